@@ -1,0 +1,131 @@
+//! [`Channel`]: validated parameters plus the derived linear constants.
+
+use crate::{ChannelError, ChannelParams};
+
+/// A validated channel model. Build it once from [`ChannelParams`]; every model
+/// function (eqs. 1-10) is a method on it, so parameters are checked once, not
+/// per call.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Channel {
+    params: ChannelParams,
+    rho: f64,
+    los_fraction: f64,
+    snr_scale: f64,
+    bits_scale: f64,
+    wavenumber_spacing: f64,
+}
+
+impl Channel {
+    /// Validates `params` and precomputes the linear constants.
+    pub fn new(params: ChannelParams) -> Result<Self, ChannelError> {
+        params.validate()?;
+        Ok(Self {
+            rho: params.rho(),
+            los_fraction: params.rician_los_fraction(),
+            snr_scale: params.snr_scale(),
+            bits_scale: params.bandwidth_slot_product(),
+            wavenumber_spacing: params.array_wavenumber_spacing(),
+            params,
+        })
+    }
+
+    /// The channel of the [`ChannelParams::paper`] preset.
+    #[must_use]
+    pub fn paper() -> Self {
+        // The preset is valid (tested), so no error can occur; fall back to the
+        // unchecked construction rather than panicking.
+        let params = ChannelParams::paper();
+        Self {
+            rho: params.rho(),
+            los_fraction: params.rician_los_fraction(),
+            snr_scale: params.snr_scale(),
+            bits_scale: params.bandwidth_slot_product(),
+            wavenumber_spacing: params.array_wavenumber_spacing(),
+            params,
+        }
+    }
+
+    /// The parameters this channel was built from.
+    #[must_use]
+    pub fn params(&self) -> &ChannelParams {
+        &self.params
+    }
+
+    /// `ρ`, linear.
+    #[must_use]
+    pub fn rho(&self) -> f64 {
+        self.rho
+    }
+
+    /// `K / (1 + K)`.
+    #[must_use]
+    pub fn rician_los_fraction(&self) -> f64 {
+        self.los_fraction
+    }
+
+    /// `P / σ²`.
+    #[must_use]
+    pub fn snr_scale(&self) -> f64 {
+        self.snr_scale
+    }
+
+    /// `B · τ`.
+    #[must_use]
+    pub fn bandwidth_slot_product(&self) -> f64 {
+        self.bits_scale
+    }
+
+    /// `2π ζ / λ`.
+    #[must_use]
+    pub fn array_wavenumber_spacing(&self) -> f64 {
+        self.wavenumber_spacing
+    }
+
+    /// A distance floored at `min_distance_m` (see [`ChannelParams::min_distance_m`]).
+    pub(crate) fn floor_distance(&self, d: f64) -> f64 {
+        d.max(self.params.min_distance_m)
+    }
+}
+
+impl Default for Channel {
+    /// The paper preset.
+    fn default() -> Self {
+        Self::paper()
+    }
+}
+
+impl TryFrom<ChannelParams> for Channel {
+    type Error = ChannelError;
+
+    fn try_from(params: ChannelParams) -> Result<Self, ChannelError> {
+        Self::new(params)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_equals_validated_construction() {
+        assert_eq!(
+            Channel::paper(),
+            Channel::new(ChannelParams::paper()).unwrap()
+        );
+    }
+
+    #[test]
+    fn invalid_params_are_rejected() {
+        let params = ChannelParams {
+            wavelength_m: -1.0,
+            ..ChannelParams::paper()
+        };
+        assert!(matches!(
+            Channel::new(params),
+            Err(ChannelError::InvalidParameter {
+                field: "wavelength_m",
+                ..
+            })
+        ));
+    }
+}

@@ -1,0 +1,133 @@
+//! Presets: each validates, round-trips through TOML and JSON, and the embedded
+//! files agree with the constructors.
+
+use ris_uav_scenario::{
+    DataSize, ScenarioConfig, ScenarioError, SweepParameter, SweepSpec, preset_toml,
+    scenario_presets, sweep_presets,
+};
+
+#[test]
+fn every_scenario_preset_validates_and_round_trips() {
+    for (name, _) in scenario_presets() {
+        let config = ScenarioConfig::preset(name).unwrap();
+        config.validate().unwrap();
+        let toml = config.to_toml_string().unwrap();
+        let back = ScenarioConfig::from_toml_str(&toml).unwrap();
+        assert_eq!(back, config, "TOML round trip of `{name}`");
+        assert_eq!(
+            back.to_toml_string().unwrap(),
+            toml,
+            "TOML text of `{name}` is stable"
+        );
+        let json = config.to_json_string();
+        assert_eq!(
+            ScenarioConfig::from_json_str(&json).unwrap(),
+            config,
+            "JSON round trip of `{name}`"
+        );
+    }
+}
+
+#[test]
+fn embedded_files_equal_the_constructors() {
+    assert_eq!(
+        ScenarioConfig::preset("paper").unwrap(),
+        ScenarioConfig::paper()
+    );
+    assert_eq!(
+        ScenarioConfig::preset("fig4").unwrap(),
+        ScenarioConfig::fig4()
+    );
+    // The paper file is complete: parsing it does not lean on defaults.
+    let text = preset_toml("paper").unwrap();
+    for section in [
+        "[area]",
+        "[time]",
+        "[devices]",
+        "[ris]",
+        "[uav]",
+        "[uav.propulsion]",
+        "[radio]",
+        "[channel]",
+    ] {
+        assert!(text.contains(section), "paper.toml lacks {section}");
+    }
+}
+
+#[test]
+fn paper_preset_has_the_papers_numbers() {
+    let c = ScenarioConfig::paper();
+    assert_eq!((c.area.size_x_m, c.area.size_y_m), (300.0, 300.0));
+    assert_eq!(c.devices.count, 50);
+    assert_eq!(c.devices.data_bits, DataSize::Fixed(50.0));
+    assert_eq!((c.ris.elements, c.ris.bits), (100, 2));
+    assert_eq!(
+        (c.uav.altitude_m, c.ris.z_m, c.devices.height_m),
+        (50.0, 1.0, 1.0)
+    );
+    assert_eq!(c.radio.channels, 3);
+    assert_eq!(f64::from(c.devices.window_slots) * c.channel.slot_s, 10.0);
+    assert_eq!(
+        (c.channel.tx_power_dbm, c.channel.noise_dbm),
+        (20.0, -110.0)
+    );
+    assert_eq!(
+        (c.channel.eta_1, c.channel.eta_2, c.channel.alpha),
+        (11.95, 0.136, 4.0)
+    );
+    assert_eq!(c.channel.bandwidth_hz * c.channel.slot_s, 1.0);
+    let f = ScenarioConfig::fig4();
+    assert_eq!((f.devices.count, f.ris.elements), (10, 50));
+    assert_eq!(f.devices.data_bits, DataSize::Fixed(60.0));
+}
+
+#[test]
+fn sweep_presets_vary_what_they_say() {
+    let names: Vec<_> = sweep_presets().collect();
+    assert_eq!(names, ["fig5", "fig6", "fig7", "fig8"]);
+    for name in names {
+        let spec = SweepSpec::preset(name).unwrap();
+        let points = spec.points().unwrap();
+        assert_eq!(points.len(), spec.values.len());
+        for (value, config) in points {
+            let got = match spec.parameter {
+                SweepParameter::RisElements => f64::from(config.ris.elements),
+                SweepParameter::DeviceCount => f64::from(config.devices.count),
+                SweepParameter::DataBits => match config.devices.data_bits {
+                    DataSize::Fixed(z) => z,
+                    DataSize::Uniform { .. } => panic!("sweep made a uniform size"),
+                },
+            };
+            assert_eq!(got, value, "{name}");
+        }
+    }
+    assert_eq!(
+        SweepSpec::preset("fig5").unwrap().values,
+        [0.0, 25.0, 50.0, 75.0, 100.0]
+    );
+    assert_eq!(
+        SweepSpec::preset("fig6").unwrap().parameter,
+        SweepParameter::DeviceCount
+    );
+}
+
+#[test]
+fn sweeps_refuse_values_they_would_have_to_round() {
+    let spec = SweepSpec::preset("fig5").unwrap();
+    let err = spec.apply(&ScenarioConfig::paper(), 12.5).unwrap_err();
+    assert_eq!(err.field_errors()[0].path, "ris.elements");
+    let err = spec.apply(&ScenarioConfig::paper(), -1.0).unwrap_err();
+    assert_eq!(err.field_errors()[0].path, "ris.elements");
+}
+
+#[test]
+fn unknown_presets_list_the_known_ones() {
+    let err = ScenarioConfig::preset("fig9").unwrap_err();
+    assert!(matches!(err, ScenarioError::UnknownPreset { .. }));
+    let text = err.to_string();
+    assert!(
+        text.contains("fig9") && text.contains("paper") && text.contains("fig8"),
+        "{text}"
+    );
+    assert!(SweepSpec::preset("paper").is_err());
+}
