@@ -23,6 +23,16 @@ pub enum PpoError {
         /// The allowed range, in words.
         range: &'static str,
     },
+    /// An integer parameter was invalid (zero, or not dividing another).
+    #[error("`{field}` = {value}: {expected}")]
+    InvalidCount {
+        /// The offending field.
+        field: &'static str,
+        /// Its value.
+        value: u64,
+        /// What it must be.
+        expected: String,
+    },
     /// Slices that must have matching lengths do not.
     #[error("`{field}` has length {got}, expected {expected}")]
     LengthMismatch {
@@ -33,4 +43,81 @@ pub enum PpoError {
         /// The length required.
         expected: usize,
     },
+    /// The environment's action space is not one the action type can represent.
+    #[error("action type `{action}` cannot act in the action space {space}")]
+    UnsupportedActionSpace {
+        /// The Rust action type.
+        action: &'static str,
+        /// The environment's space, in words.
+        space: String,
+    },
+    /// The action mask allows no choice at all where one is required.
+    #[error("the action mask of `{part}` allows nothing")]
+    EmptyMask {
+        /// Which part of the action (`choice`).
+        part: &'static str,
+    },
+    /// A sampled index does not fit the action type (e.g. move 7 of 5).
+    #[error("sampled `{part}` index {index} is out of range 0..{n}")]
+    BadSample {
+        /// Which part of the action.
+        part: &'static str,
+        /// The index.
+        index: usize,
+        /// The number of options.
+        n: usize,
+    },
+    /// The item scorer cannot be built on this environment's item layout (or the
+    /// environment reports none).
+    #[error("policy_arch `item_scorer` cannot use the environment's item layout: {reason}")]
+    BadItemLayout {
+        /// What is wrong with the layout.
+        reason: String,
+    },
+    /// The environment failed.
+    #[error("environment error: {0}")]
+    Env(String),
+    /// libtorch failed.
+    #[error("libtorch error: {0}")]
+    Torch(String),
+    /// A checkpoint could not be written or read.
+    #[error("checkpoint `{path}`: {reason}")]
+    Checkpoint {
+        /// The file concerned.
+        path: String,
+        /// What went wrong.
+        reason: String,
+    },
+    /// A checkpoint does not fit the run that tries to use it.
+    #[error(
+        "checkpoint mismatch in `{what}`: checkpoint has {checkpoint}, current run has {current}"
+    )]
+    CheckpointMismatch {
+        /// What differs (e.g. `observation_len`, `action_space`, a tensor name).
+        what: String,
+        /// The checkpoint's value.
+        checkpoint: String,
+        /// The current run's value.
+        current: String,
+    },
+    /// The training log could not be written.
+    #[error("log `{path}`: {reason}")]
+    Log {
+        /// The file concerned.
+        path: String,
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+impl From<ris_uav_env::EnvError> for PpoError {
+    fn from(e: ris_uav_env::EnvError) -> Self {
+        PpoError::Env(e.to_string())
+    }
+}
+
+impl From<tch::TchError> for PpoError {
+    fn from(e: tch::TchError) -> Self {
+        PpoError::Torch(e.to_string())
+    }
 }

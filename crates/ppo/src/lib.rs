@@ -1,30 +1,72 @@
-//! PPO building blocks for ris-uav on [`tch`] (libtorch).
-//!
-//! This crate holds the learning side of the paper's Algorithm 1: the policy and
-//! value networks the paper describes (3 linear layers, 64 hidden units, `tanh`
-//! between them) with the orthogonal initialisation of the reference PPO
-//! implementations, and generalised advantage estimation (GAE).
+//! Proximal Policy Optimization for ris-uav on [`tch`] (libtorch): the paper's
+//! Algorithm 1, written the way CleanRL's `ppo.py` writes it, generic over the
+//! env crate's [`Environment`](ris_uav_env::Environment) trait.
 //!
 //! ```
-//! use ris_uav_ppo::{Mlp, MlpConfig};
-//! use tch::{nn, Device, Kind, Tensor};
+//! use ris_uav_env::CartPole;
+//! use ris_uav_ppo::{Ppo, PpoConfig};
 //!
-//! tch::manual_seed(0);
-//! let vs = nn::VarStore::new(Device::Cpu);
-//! // A policy head for 4 observations and 2 discrete actions, as in the paper.
-//! let policy = Mlp::new(&vs.root(), &MlpConfig::policy(4, 2)).unwrap();
-//! let obs = Tensor::zeros([8, 4], (Kind::Float, Device::Cpu));
-//! let logits = policy.forward(&obs);
-//! assert_eq!(logits.size(), vec![8, 2]);
+//! // rl-zoo's CartPole hyperparameters, 8 environments, 4 iterations.
+//! let config = PpoConfig { total_timesteps: 1024, ..PpoConfig::cartpole_zoo() };
+//! let envs = (0..config.num_envs).map(|_| CartPole::new()).collect();
+//! let mut ppo = Ppo::new(config, envs)?;
+//! while !ppo.is_done() {
+//!     let stats = ppo.train_iteration()?;
+//!     assert!(stats.approx_kl.is_finite() && stats.entropy > 0.0);
+//! }
+//! assert_eq!(ppo.env_steps(), 1024);
+//!
+//! // The trained agent acts on one observation and its action mask.
+//! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+//! # use rand::SeedableRng;
+//! let push: usize = ppo.agent().act(&[0.0, 0.0, 0.05, 0.0], &[true, true], true, &mut rng)?;
+//! assert!(push < 2);
+//! # Ok::<(), ris_uav_ppo::PpoError>(())
 //! ```
 //!
+//! - [`PpoConfig`]: every hyperparameter; `Default` (CleanRL's values with the
+//!   paper's learning rate), [`PpoConfig::paper`], [`PpoConfig::cartpole_zoo`].
+//! - [`Ppo`]: rollouts from a `VecEnv`, GAE ([`gae`]), clipped surrogate, value
+//!   loss (optionally clipped), entropy bonus, global grad-norm clipping, shuffled
+//!   minibatch epochs, lr/clip annealing, target-KL stop; [`Ppo::save`] and
+//!   [`Ppo::resume`] (atomic checkpoints, see [`Checkpoint`]).
+//! - [`ActionHead`]: masked categorical, and the RIS-UAV head: categorical over
+//!   moves plus a Plackett-Luce schedule of devices (exact log-probabilities).
+//! - [`PolicyAction`]: maps samples onto `usize` or [`ris_uav_env::UavAction`].
+//! - [`Agent`]: the paper's networks (3 linear layers, 64 `tanh` units), usable
+//!   as a policy through [`Agent::act`].
+//! - [`TrainLog`]: CSV training curve and progress bar.
+//!
+//! `docs/ppo.md` describes the algorithm, the hyperparameters and the formats.
 //! Building needs libtorch: run `scripts/libtorch.sh` once at the repository root
 //! (see the README).
 
+mod action;
+mod adam;
+mod agent;
+mod checkpoint;
+mod config;
 mod error;
 mod gae;
+mod head;
+mod item_scorer;
+mod log;
 mod network;
+mod policy;
+mod ppo;
+mod rollout;
 
+pub use action::PolicyAction;
+pub use adam::Adam;
+pub use agent::{Agent, AgentShape};
+pub use checkpoint::{Checkpoint, CheckpointMeta, RngRecord, SIDECAR, SpaceRecord};
+pub use config::{PolicyArch, PpoConfig};
 pub use error::PpoError;
 pub use gae::{Gae, gae};
+pub use head::{ActionBatch, ActionHead, MASKED_LOGIT, Sample};
+pub use item_scorer::{ItemScorer, LayoutRecord};
+pub use log::{CSV_HEADER, TrainLog, csv_row};
 pub use network::{Mlp, MlpConfig};
+pub use policy::AgentPolicy;
+pub use ppo::{GoalReached, IterationStats, Ppo, ROLLING_EPISODES};
+pub use rollout::{Rollout, RolloutTensors};

@@ -25,12 +25,14 @@ const SWEEPS: [(&str, &str); 4] = [
     ("fig8", include_str!("../presets/fig8.toml")),
 ];
 
-fn unknown(name: &str) -> ScenarioError {
-    let available: Vec<&str> = SCENARIOS
-        .iter()
-        .map(|s| s.0)
-        .chain(SWEEPS.iter().map(|s| s.0))
-        .collect();
+/// The error for a missing preset, listing the presets of the kind asked for
+/// (`sweeps = false`: scenarios; `true`: sweeps).
+fn unknown(name: &str, sweeps: bool) -> ScenarioError {
+    let available: Vec<&str> = if sweeps {
+        SWEEPS.iter().map(|s| s.0).collect()
+    } else {
+        SCENARIOS.iter().map(|s| s.0).collect()
+    };
     ScenarioError::UnknownPreset {
         name: name.to_string(),
         available: available.join(", "),
@@ -56,7 +58,16 @@ pub fn preset_toml(name: &str) -> Result<&'static str, ScenarioError> {
         .find(|s| s.0 == name)
         .map(|s| s.2)
         .or_else(|| SWEEPS.iter().find(|s| s.0 == name).map(|s| s.1))
-        .ok_or_else(|| unknown(name))
+        .ok_or_else(|| {
+            let mut e = unknown(name, false);
+            if let ScenarioError::UnknownPreset { available, .. } = &mut e {
+                for s in sweep_presets() {
+                    available.push_str(", ");
+                    available.push_str(s);
+                }
+            }
+            e
+        })
 }
 
 impl ScenarioConfig {
@@ -67,7 +78,7 @@ impl ScenarioConfig {
             .iter()
             .find(|s| s.0 == name)
             .map(|s| s.2)
-            .ok_or_else(|| unknown(name))?;
+            .ok_or_else(|| unknown(name, false))?;
         let config: ScenarioConfig = parse::from_toml(text)?;
         config.validate()?;
         Ok(config)
@@ -82,7 +93,7 @@ impl SweepSpec {
             .iter()
             .find(|s| s.0 == name)
             .map(|s| s.1)
-            .ok_or_else(|| unknown(name))?;
+            .ok_or_else(|| unknown(name, true))?;
         let spec: SweepSpec = parse::from_toml(text)?;
         spec.points()?;
         Ok(spec)

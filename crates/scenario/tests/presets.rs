@@ -126,8 +126,16 @@ fn unknown_presets_list_the_known_ones() {
     assert!(matches!(err, ScenarioError::UnknownPreset { .. }));
     let text = err.to_string();
     assert!(
-        text.contains("fig9") && text.contains("paper") && text.contains("fig8"),
+        text.contains("fig9") && text.contains("paper") && !text.contains("fig8"),
         "{text}"
+    );
+    let err = SweepSpec::preset("fig9").unwrap_err().to_string();
+    assert!(err.contains("fig8") && !err.contains("paper"), "{err}");
+    assert!(
+        preset_toml("fig9")
+            .unwrap_err()
+            .to_string()
+            .contains("paper, fig4, fig5")
     );
     assert!(SweepSpec::preset("paper").is_err());
 }

@@ -1,0 +1,126 @@
+//! Arguments shared by several subcommands.
+
+use std::path::PathBuf;
+
+use ris_uav::scenario::ScenarioConfig;
+
+/// The error type of every subcommand: printed as one line, exit code 1.
+pub type Error = Box<dyn std::error::Error>;
+
+/// Where the scenario config comes from: a file or a preset (default `paper`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct ConfigSource {
+    /// A scenario config file (.toml or .json; missing fields take the paper
+    /// preset's values).
+    #[arg(long, value_name = "FILE", conflicts_with = "preset")]
+    pub config: Option<PathBuf>,
+    /// A scenario preset by name (see `ris-uav presets`).
+    #[arg(long, value_name = "NAME")]
+    pub preset: Option<String>,
+}
+
+impl ConfigSource {
+    /// The validated config.
+    pub fn load(&self) -> Result<ScenarioConfig, Error> {
+        Ok(match (&self.config, &self.preset) {
+            (Some(path), _) => ScenarioConfig::load(path)?,
+            (None, Some(name)) => ScenarioConfig::preset(name)?,
+            (None, None) => ScenarioConfig::preset("paper")?,
+        })
+    }
+}
+
+/// Output format of a table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// Aligned columns for people.
+    Table,
+    /// Comma-separated values with a header line.
+    Csv,
+    /// JSON, for scripts (Python, MATLAB, ...).
+    Json,
+}
+
+/// A list of seeds (a newtype so clap takes it as one value).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Seeds(pub Vec<u64>);
+
+/// A list of device indices (one clap value).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Indices(pub Vec<usize>);
+
+/// Parses seeds: `N`, `A..B` (B excluded), or a comma list `1,5,9`.
+pub fn parse_seeds(text: &str) -> Result<Seeds, String> {
+    seed_list(text).map(Seeds)
+}
+
+fn seed_list(text: &str) -> Result<Vec<u64>, String> {
+    let bad = || format!("`{text}` is not a seed list: use N, A..B or A,B,C");
+    if let Some((a, b)) = text.split_once("..") {
+        let (a, b): (u64, u64) = (
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        );
+        if a >= b {
+            return Err(format!("seed range `{text}` is empty (A..B needs A < B)"));
+        }
+        if b - a > 10_000_000 {
+            return Err(format!(
+                "seed range `{text}` has more than 10,000,000 seeds"
+            ));
+        }
+        return Ok((a..b).collect());
+    }
+    text.split(',')
+        .map(|s| s.trim().parse().map_err(|_| bad()))
+        .collect()
+}
+
+/// Parses `X,Y` metres.
+pub fn parse_xy(text: &str) -> Result<(f64, f64), String> {
+    let bad = || format!("`{text}` is not a position: use X,Y in metres");
+    let (x, y) = text.split_once(',').ok_or_else(bad)?;
+    let (x, y): (f64, f64) = (
+        x.trim().parse().map_err(|_| bad())?,
+        y.trim().parse().map_err(|_| bad())?,
+    );
+    if !(x.is_finite() && y.is_finite()) {
+        return Err(bad());
+    }
+    Ok((x, y))
+}
+
+/// Parses a comma list of device indices.
+pub fn parse_indices(text: &str) -> Result<Indices, String> {
+    index_list(text).map(Indices)
+}
+
+fn index_list(text: &str) -> Result<Vec<usize>, String> {
+    text.split(',')
+        .map(|s| {
+            s.trim()
+                .parse()
+                .map_err(|_| format!("`{s}` is not a device index (use 0,3,7)"))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_parse_in_every_form() {
+        assert_eq!(parse_seeds("3").unwrap().0, [3]);
+        assert_eq!(parse_seeds("2..5").unwrap().0, [2, 3, 4]);
+        assert_eq!(parse_seeds("1, 5,9").unwrap().0, [1, 5, 9]);
+        assert!(parse_seeds("5..5").is_err());
+        assert!(parse_seeds("a..b").is_err());
+        assert!(parse_seeds("-1").is_err());
+        assert_eq!(parse_xy("10, 20.5").unwrap(), (10.0, 20.5));
+        assert!(parse_xy("10").is_err());
+        assert!(parse_xy("nan,1").is_err());
+        assert_eq!(parse_indices("0,3").unwrap().0, [0, 3]);
+        assert!(parse_indices("0,x").is_err());
+    }
+}

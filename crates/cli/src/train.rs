@@ -1,0 +1,218 @@
+//! `ris-uav train` and `ris-uav evaluate`: PPO on the RIS-UAV MDP.
+
+use std::path::{Path, PathBuf};
+
+use ris_uav::env::{EnvConfig, Environment, RisUavEnv, Shaping, run_episode};
+use ris_uav::ppo::{Agent, AgentPolicy, Ppo, PpoConfig, TrainLog};
+use ris_uav::scenario::ScenarioConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::args::{ConfigSource, Error, Format, Seeds, parse_seeds};
+use crate::output::print_rows;
+use crate::simulate::{PhasesName, Row};
+
+/// What a training directory records besides the PPO checkpoint: the world and
+/// the environment settings the agent was trained in.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunFile {
+    scenario: ScenarioConfig,
+    env: EnvConfig,
+}
+
+const RUN_FILE: &str = "run.json";
+
+/// Arguments of `train`.
+#[derive(Debug, clap::Args)]
+pub struct TrainArgs {
+    #[command(flatten)]
+    source: ConfigSource,
+    /// PPO hyperparameters as TOML or JSON (all fields of `PpoConfig`; default:
+    /// the library's defaults).
+    #[arg(long, value_name = "FILE")]
+    ppo_config: Option<PathBuf>,
+    /// Total environment steps (overrides the PPO config's `total_timesteps`).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Run seed (overrides the PPO config's `seed`).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// How the RIS phases are set each slot during training.
+    #[arg(long, value_enum, default_value = "bcd")]
+    phases: PhasesName,
+    /// Reward shaping weight for partial uploads (0 = the paper's reward).
+    #[arg(long, default_value_t = 0.0)]
+    shaping: f64,
+    /// Output directory: checkpoint, `run.json`, `train.csv`.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Continue the run checkpointed in `--out` (its stored settings win over the
+    /// other flags, except `--steps`).
+    #[arg(long)]
+    resume: bool,
+    /// Save a checkpoint every this many iterations (and at the end).
+    #[arg(long, default_value_t = 50)]
+    checkpoint_every: u64,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn envs(run: &RunFile, n: usize) -> Result<Vec<RisUavEnv>, Error> {
+    (0..n)
+        .map(|_| RisUavEnv::new(run.scenario.clone(), run.env).map_err(Error::from))
+        .collect()
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("`{}`: {e}", path.display()).into())
+}
+
+fn ppo_config(path: &Path) -> Result<PpoConfig, Error> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let config: PpoConfig = match path.extension().and_then(|e| e.to_str()) {
+        Some("json") => {
+            serde_json::from_str(&text).map_err(|e| format!("`{}`: {e}", path.display()))?
+        }
+        Some("toml") => toml::from_str(&text).map_err(|e| format!("`{}`: {e}", path.display()))?,
+        _ => {
+            return Err(
+                format!("`{}`: expected a .toml or .json PPO config", path.display()).into(),
+            );
+        }
+    };
+    config.validate()?;
+    Ok(config)
+}
+
+/// Trains (or resumes) and checkpoints into `--out`.
+pub fn train(args: &TrainArgs) -> Result<(), Error> {
+    let run_path = args.out.join(RUN_FILE);
+    let (mut ppo, csv) = if args.resume {
+        let run: RunFile = read_json(&run_path)?;
+        let meta: serde_json::Value = read_json(&args.out.join(ris_uav::ppo::SIDECAR))?;
+        let mut config: PpoConfig = serde_json::from_value(meta["config"].clone())
+            .map_err(|e| format!("checkpoint in `{}`: {e}", args.out.display()))?;
+        if let Some(steps) = args.steps {
+            config.total_timesteps = steps;
+        }
+        let envs = envs(&run, config.num_envs)?;
+        let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
+        let csv = args.out.join(format!("train-from-{}.csv", ppo.iteration()));
+        (ppo, csv)
+    } else {
+        let mut config = match &args.ppo_config {
+            Some(path) => ppo_config(path)?,
+            None => PpoConfig::default(),
+        };
+        if let Some(steps) = args.steps {
+            config.total_timesteps = steps;
+        }
+        if let Some(seed) = args.seed {
+            config.seed = seed;
+        }
+        let env = EnvConfig {
+            phases: args.phases.method(),
+            shaping: Shaping {
+                progress_weight: args.shaping,
+            },
+            ..Default::default()
+        };
+        env.validate()?;
+        let run = RunFile {
+            scenario: args.source.load()?,
+            env,
+        };
+        if run_path.exists() {
+            return Err(format!(
+                "`{}` holds a run already: use --resume or another --out",
+                args.out.display()
+            )
+            .into());
+        }
+        std::fs::create_dir_all(&args.out)
+            .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
+        std::fs::write(&run_path, serde_json::to_string_pretty(&run)?)
+            .map_err(|e| format!("cannot write `{}`: {e}", run_path.display()))?;
+        let envs = envs(&run, config.num_envs)?;
+        (Ppo::new(config, envs)?, args.out.join("train.csv"))
+    };
+    let mut log = TrainLog::new(Some(&csv), args.quiet, ppo.config().total_timesteps)?;
+    let every = args.checkpoint_every.max(1);
+    while !ppo.is_done() {
+        let stats = ppo.train_iteration()?;
+        log.record(&stats)?;
+        if ppo.iteration() % every == 0 {
+            ppo.save(&args.out)?;
+        }
+    }
+    log.finish();
+    ppo.save(&args.out)?;
+    eprintln!(
+        "trained {} env steps in {:.1} s; checkpoint in `{}`, curve in `{}`",
+        ppo.env_steps(),
+        ppo.wall_seconds(),
+        args.out.display(),
+        csv.display()
+    );
+    Ok(())
+}
+
+/// Arguments of `evaluate`.
+#[derive(Debug, clap::Args)]
+pub struct EvaluateArgs {
+    /// A training directory written by `ris-uav train`.
+    #[arg(long, value_name = "DIR")]
+    checkpoint: PathBuf,
+    /// Evaluate in another world than the one trained in (must have the same
+    /// number of devices and channels).
+    #[command(flatten)]
+    source: ConfigSource,
+    /// Phase method during evaluation (default: the one trained with).
+    #[arg(long, value_enum)]
+    phases: Option<PhasesName>,
+    /// Scenario seeds: N, A..B (B excluded) or A,B,C.
+    #[arg(long, value_parser = parse_seeds, default_value = "0..10")]
+    seeds: Seeds,
+    /// Sample actions instead of taking the most probable one.
+    #[arg(long)]
+    sample: bool,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+}
+
+/// Plays the trained agent; same rows as `simulate`.
+pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
+    let run: RunFile = read_json(&args.checkpoint.join(RUN_FILE))?;
+    let scenario = if args.source.config.is_some() || args.source.preset.is_some() {
+        args.source.load()?
+    } else {
+        run.scenario
+    };
+    let phases = args.phases.map_or(run.env.phases, PhasesName::method);
+    // The paper's reward and metrics: no shaping in evaluation.
+    let env_config = EnvConfig {
+        phases,
+        ..Default::default()
+    };
+    let mut env = RisUavEnv::new(scenario, env_config)?;
+    let agent = Agent::load(&args.checkpoint, env.observation_len(), env.action_space())?;
+    let mut policy = AgentPolicy::new(agent, !args.sample);
+    let name = PhasesName::from_method(phases);
+    let mut rows = Vec::with_capacity(args.seeds.0.len());
+    for &seed in &args.seeds.0 {
+        let metrics = run_episode(&mut env, &mut policy, seed)?;
+        rows.push(Row {
+            seed,
+            policy: ris_uav::env::Policy::name(&policy).to_string(),
+            phases: name,
+            metrics,
+            trace: None,
+        });
+    }
+    print_rows(&rows, args.format)
+}

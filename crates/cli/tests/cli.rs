@@ -1,0 +1,408 @@
+//! Runs the `ris-uav` binary: happy paths checked against the library's own
+//! answers, and bad inputs giving exit code 1 or 2 with a message naming the
+//! problem.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use ris_uav::prelude::*;
+use serde_json::Value;
+
+fn ris_uav(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ris-uav"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok_json(args: &[&str]) -> Value {
+    let out = ris_uav(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap_or_else(|e| panic!("{args:?}: not JSON: {e}"))
+}
+
+/// A scratch file under the target directory, unique per test.
+fn scratch(name: &str, text: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-tests");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn presets_and_preset_show() {
+    let list = ok_json(&["presets", "--format", "json"]);
+    let names: Vec<&str> = list
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["paper", "fig4", "fig5", "fig6", "fig7", "fig8"]);
+    let out = ris_uav(&["preset", "show", "fig4"]);
+    assert!(out.status.success());
+    let shown = ScenarioConfig::from_toml_str(std::str::from_utf8(&out.stdout).unwrap()).unwrap();
+    assert_eq!(shown, ScenarioConfig::fig4());
+}
+
+#[test]
+fn link_budget_matches_the_library() {
+    let rows = ok_json(&["link-budget", "--step-m", "100", "--format", "json"]);
+    let config = ScenarioConfig::paper();
+    let channel = Channel::new(config.channel.clone()).unwrap();
+    let mut setup = ris_uav::channel::LinkBudgetSetup::paper_uav_above_ris();
+    setup.distances_m = vec![0.0, 100.0, 200.0, 300.0];
+    let want = ris_uav::channel::link_budget(&channel, &setup).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    for (row, w) in rows.iter().zip(&want) {
+        assert_eq!(row["direct_bits"].as_f64().unwrap(), w.direct_bits);
+        assert_eq!(row["ris_bits"].as_f64().unwrap(), w.ris_bits);
+        assert_eq!(row["total_bits"].as_f64().unwrap(), w.total_bits);
+    }
+    // Table and CSV forms print the same rows.
+    let csv = ris_uav(&["link-budget", "--step-m", "100", "--format", "csv"]);
+    assert_eq!(String::from_utf8(csv.stdout).unwrap().lines().count(), 5);
+}
+
+#[test]
+fn channel_matches_the_library() {
+    let out = ok_json(&[
+        "channel",
+        "--preset",
+        "fig4",
+        "--seed",
+        "3",
+        "--uav",
+        "100,40",
+        "--devices",
+        "2,5",
+    ]);
+    let config = ScenarioConfig::fig4();
+    let scenario = Scenario::generate(&config, 3).unwrap();
+    let channel = Channel::new(config.channel.clone()).unwrap();
+    let cache = DeviceRisChannels::new(
+        &channel,
+        scenario.ris_position(),
+        &scenario.device_positions(),
+        50,
+    )
+    .unwrap();
+    let mut batch = ChannelBatch::new(50).unwrap();
+    let (mut g, mut a) = ([0.0; 2], vec![Complex64::default(); 100]);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    batch
+        .fill(
+            &cache,
+            Point3::new(100.0, 40.0, 50.0),
+            &[2, 5],
+            &mut rng,
+            &mut g,
+            &mut a,
+        )
+        .unwrap();
+    let devices = out["devices"].as_array().unwrap();
+    assert_eq!(devices[1]["index"], 5);
+    assert_eq!(devices[1]["direct_gain"].as_f64().unwrap(), g[1]);
+    let c = &devices[1]["cascaded"][7];
+    assert_eq!(
+        (c[0].as_f64().unwrap(), c[1].as_f64().unwrap()),
+        (a[57].re, a[57].im)
+    );
+    assert_eq!(out["elements"], 50);
+}
+
+#[test]
+fn optimise_matches_the_library() {
+    let problem = ris_uav::phase::Problem::new(
+        vec![Complex64::new(1.0, 0.0), Complex64::new(0.0, 0.5)],
+        vec![
+            Complex64::new(0.3, 0.1),
+            Complex64::new(-0.2, 0.4),
+            Complex64::new(0.0, -0.3),
+            Complex64::new(0.5, 0.5),
+            Complex64::new(-0.1, 0.2),
+            Complex64::new(0.3, -0.3),
+        ],
+        vec![10.0, 20.0],
+    )
+    .unwrap();
+    let codebook = Codebook::new(2).unwrap();
+    for (method, want) in [
+        (
+            "bcd",
+            Bcd::default()
+                .solve(&problem.view().unwrap(), &codebook)
+                .unwrap(),
+        ),
+        (
+            "exhaustive",
+            ris_uav::phase::Exhaustive::default()
+                .solve(&problem.view().unwrap(), &codebook)
+                .unwrap(),
+        ),
+    ] {
+        let input = serde_json::json!({"problem": problem, "bits": 2, "method": method});
+        let path = scratch(&format!("optimise-{method}.json"), &input.to_string());
+        let out = ok_json(&["optimise", "--input", path.to_str().unwrap()]);
+        assert_eq!(
+            out["objective"].as_f64().unwrap(),
+            want.stats.objective,
+            "{method}"
+        );
+        let indices: Vec<usize> = serde_json::from_value(out["indices"].clone()).unwrap();
+        assert_eq!(indices, want.indices, "{method}");
+    }
+}
+
+#[test]
+fn simulate_matches_the_library() {
+    let out = ok_json(&[
+        "simulate", "--preset", "fig4", "--policy", "greedy", "--seeds", "0..3", "--format", "json",
+    ]);
+    let mut env = RisUavEnv::new(ScenarioConfig::fig4(), EnvConfig::default()).unwrap();
+    let mut greedy = GreedyDeadline::new(50).unwrap();
+    for (seed, row) in out.as_array().unwrap().iter().enumerate() {
+        let m = run_episode(&mut env, &mut greedy, seed as u64).unwrap();
+        assert_eq!(row["seed"], seed);
+        assert_eq!(row["served"], m.served);
+        assert_eq!(row["energy_j"].as_f64().unwrap(), m.energy_j);
+        assert_eq!(row["bits_received"].as_f64().unwrap(), m.bits_received);
+    }
+    let traced = ok_json(&[
+        "simulate", "--preset", "fig4", "--seeds", "1", "--trace", "--format", "json",
+    ]);
+    assert_eq!(traced[0]["trace"].as_array().unwrap().len(), 100);
+}
+
+#[test]
+fn train_then_evaluate_matches_the_library() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-train");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.to_str().unwrap();
+    let trained = ris_uav(&[
+        "train", "--preset", "fig4", "--steps", "1024", "--seed", "3", "--out", out, "--quiet",
+    ]);
+    assert!(
+        trained.status.success(),
+        "{}",
+        String::from_utf8_lossy(&trained.stderr)
+    );
+    assert!(dir.join("run.json").exists() && dir.join("train.csv").exists());
+    let rows = ok_json(&[
+        "evaluate",
+        "--checkpoint",
+        out,
+        "--seeds",
+        "0..2",
+        "--format",
+        "json",
+    ]);
+
+    let mut env = RisUavEnv::new(ScenarioConfig::fig4(), EnvConfig::default()).unwrap();
+    let agent = ris_uav::ppo::Agent::load(&dir, env.observation_len(), env.action_space()).unwrap();
+    let mut policy = ris_uav::ppo::AgentPolicy::new(agent, true);
+    for (seed, row) in rows.as_array().unwrap().iter().enumerate() {
+        let m = run_episode(&mut env, &mut policy, seed as u64).unwrap();
+        assert_eq!(row["served"], m.served);
+        assert_eq!(row["bits_received"].as_f64().unwrap(), m.bits_received);
+    }
+
+    // A second run into the same directory is refused; another world does not fit.
+    let again = ris_uav(&[
+        "train", "--preset", "fig4", "--steps", "1024", "--out", out, "--quiet",
+    ]);
+    assert_eq!(again.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
+    let other = ris_uav(&[
+        "evaluate",
+        "--checkpoint",
+        out,
+        "--preset",
+        "paper",
+        "--seeds",
+        "0",
+    ]);
+    assert_eq!(other.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&other.stderr).contains("observation_len"));
+    let resumed = ris_uav(&[
+        "train", "--preset", "fig4", "--steps", "2048", "--out", out, "--resume", "--quiet",
+    ]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+}
+
+/// (arguments, expected exit code, text the message must contain).
+#[test]
+fn bad_inputs_fail_with_a_readable_message() {
+    let bad_toml = scratch("bad.toml", "[ris\nbits = 2\n");
+    let unknown_field = scratch("unknown.toml", "[ris]\nbitz = 2\n");
+    let zero_bits = scratch("zero-bits.toml", "[ris]\nbits = 0\n");
+    let mismatched = scratch(
+        "mismatched.json",
+        r#"{"problem": {"direct": [[1, 0], [0, 1]], "cascaded": [[1, 0], [0, 1], [1, 1]], "snr_scale": [1, 1]}, "bits": 2, "method": "bcd"}"#,
+    );
+    let bits0 = scratch(
+        "bits0.json",
+        r#"{"problem": {"direct": [[1, 0]], "cascaded": [[1, 0]], "snr_scale": [1]}, "bits": 0, "method": "bcd"}"#,
+    );
+    let bad_method = scratch(
+        "method.json",
+        r#"{"problem": {"direct": [[1, 0]], "cascaded": [[1, 0]], "snr_scale": [1]}, "bits": 2, "method": "annealing"}"#,
+    );
+    let path = |p: &PathBuf| p.to_str().unwrap().to_string();
+    let cases: Vec<(Vec<String>, i32, &str)> = vec![
+        (
+            vec![
+                "simulate".into(),
+                "--config".into(),
+                "/nonexistent/x.toml".into(),
+            ],
+            1,
+            "/nonexistent/x.toml",
+        ),
+        (
+            vec!["simulate".into(), "--config".into(), path(&bad_toml)],
+            1,
+            "TOML parse error at line 1",
+        ),
+        (
+            vec![
+                "link-budget".into(),
+                "--config".into(),
+                path(&unknown_field),
+            ],
+            1,
+            "bitz",
+        ),
+        (
+            vec!["simulate".into(), "--config".into(), path(&zero_bits)],
+            1,
+            "`ris.bits` = 0",
+        ),
+        (
+            vec!["optimise".into(), "--input".into(), path(&mismatched)],
+            1,
+            "cascaded",
+        ),
+        (
+            vec!["optimise".into(), "--input".into(), path(&bits0)],
+            1,
+            "0",
+        ),
+        (
+            vec!["optimise".into(), "--input".into(), path(&bad_method)],
+            1,
+            "annealing",
+        ),
+        (
+            vec![
+                "optimise".into(),
+                "--input".into(),
+                "/nonexistent/p.json".into(),
+            ],
+            1,
+            "/nonexistent/p.json",
+        ),
+        (
+            vec!["simulate".into(), "--preset".into(), "fig9".into()],
+            1,
+            "unknown preset `fig9`",
+        ),
+        (
+            vec!["simulate".into(), "--seeds".into(), "9..3".into()],
+            2,
+            "seed range",
+        ),
+        (
+            vec!["simulate".into(), "--policy".into(), "teleport".into()],
+            2,
+            "teleport",
+        ),
+        (
+            vec!["simulate".into(), "--trace".into()],
+            1,
+            "--trace needs --format json",
+        ),
+        (
+            vec![
+                "channel".into(),
+                "--uav".into(),
+                "10,10".into(),
+                "--devices".into(),
+                "0,99".into(),
+            ],
+            1,
+            "99",
+        ),
+        (
+            vec![
+                "channel".into(),
+                "--uav".into(),
+                "10".into(),
+                "--devices".into(),
+                "0".into(),
+            ],
+            2,
+            "X,Y",
+        ),
+        (
+            vec![
+                "link-budget".into(),
+                "--config".into(),
+                "a.toml".into(),
+                "--preset".into(),
+                "paper".into(),
+            ],
+            2,
+            "cannot be used with",
+        ),
+        (vec!["frobnicate".into()], 2, "frobnicate"),
+        (
+            vec![
+                "evaluate".into(),
+                "--checkpoint".into(),
+                "/nonexistent/run".into(),
+            ],
+            1,
+            "/nonexistent/run",
+        ),
+        (
+            vec![
+                "train".into(),
+                "--out".into(),
+                "/nonexistent/run".into(),
+                "--resume".into(),
+            ],
+            1,
+            "/nonexistent/run",
+        ),
+    ];
+    assert!(cases.len() >= 10);
+    for (args, code, needle) in cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = ris_uav(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(needle),
+            "{args:?}: {stderr:?} lacks {needle:?}"
+        );
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        if code == 1 {
+            assert_eq!(
+                stderr.trim_end().lines().count(),
+                1,
+                "{args:?}: not one line: {stderr}"
+            );
+        }
+    }
+}

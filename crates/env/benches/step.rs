@@ -1,0 +1,68 @@
+//! `step` on the paper preset (I = 50, M = 100, C = 3, BCD each slot), and
+//! `VecEnv` throughput on one and two threads.
+//!
+//! `cargo bench -p ris-uav-env --bench step`
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use ris_uav_env::{EnvConfig, EnvStep, Environment, Move, RisUavEnv, UavAction, VecEnv};
+use ris_uav_scenario::ScenarioConfig;
+
+/// The action of step `k`: a move cycling through the 5 and the first `C`
+/// devices the mask allows (so BCD runs on up to 3 senders every slot).
+fn action(mask: &[bool], k: usize) -> UavAction {
+    let schedule = (0..mask.len()).filter(|&i| mask[i]).take(3).collect();
+    UavAction::new(Move::ALL[k % 5], schedule)
+}
+
+fn env() -> RisUavEnv {
+    RisUavEnv::new(ScenarioConfig::paper(), EnvConfig::default()).expect("paper preset")
+}
+
+fn bench_step(c: &mut Criterion) {
+    let mut env = env();
+    let mut obs = vec![0.0; env.observation_len()];
+    let mut mask = vec![false; 50];
+    let (mut k, mut seed) = (0usize, 0u64);
+    env.reset(seed, &mut obs).unwrap();
+    let mut group = c.benchmark_group("env");
+    group.throughput(Throughput::Elements(1));
+    group.bench_function("step_paper_bcd", |b| {
+        b.iter(|| {
+            env.action_mask(&mut mask).unwrap();
+            let t = env.step(&action(&mask, k), &mut obs).unwrap();
+            k += 1;
+            if t.done() {
+                seed += 1;
+                env.reset(seed, &mut obs).unwrap();
+            }
+            t.reward
+        })
+    });
+    group.finish();
+}
+
+fn bench_vec_env(c: &mut Criterion) {
+    let n = 8;
+    let mut group = c.benchmark_group("vec_env");
+    group.throughput(Throughput::Elements(n as u64));
+    for threads in [1, 2] {
+        let mut venv = VecEnv::new((0..n).map(|_| env()).collect(), 0, threads).unwrap();
+        let mut obs = vec![0.0; n * venv.observation_len()];
+        let mut masks = vec![false; n * 50];
+        let mut out = vec![EnvStep::default(); n];
+        let mut k = 0usize;
+        venv.reset(&mut obs).unwrap();
+        group.bench_function(format!("step_8_envs_{threads}_threads"), |b| {
+            b.iter(|| {
+                venv.action_masks(&mut masks).unwrap();
+                let actions: Vec<UavAction> = masks.chunks(50).map(|m| action(m, k)).collect();
+                k += 1;
+                venv.step(&actions, &mut obs, &mut out).unwrap();
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_step, bench_vec_env);
+criterion_main!(benches);

@@ -1,0 +1,73 @@
+//! [`EnvConfig`]: how the MDP is run on top of a scenario.
+
+use ris_uav_energy::DeliveredBits;
+use ris_uav_phase::BcdConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::EnvError;
+
+/// How the RIS phases of each slot are chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PhaseMethod {
+    /// BCD, Algorithm 2 of the paper (the default).
+    #[default]
+    Bcd,
+    /// The exact optimum when one device is scheduled (Ren et al. 2022); BCD when
+    /// several are (no exact multi-device solver is known to be cheap).
+    ExactSingleUser,
+    /// The continuous optimum for the strongest scheduled device, rounded to the
+    /// codebook.
+    QuantisedAlignment,
+    /// Uniform random phases each slot (the paper's "Random Θ" baseline).
+    Random,
+    /// The RIS is ignored: only the direct link carries data (the paper's
+    /// "without RIS", as `M = 0`).
+    NoRis,
+}
+
+/// Optional reward shaping, off by default (the paper's reward is the number of
+/// devices whose upload completed in the slot).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct Shaping {
+    /// Adds `weight · Σ_i min(l_i^n, Z_i − U_i) / Z_i` each slot: the share of each
+    /// device's data delivered in the slot, counting only bits that still
+    /// mattered. It pays for progress toward completions, so a learner sees a
+    /// signal before its first served device. `0` = off.
+    pub progress_weight: f64,
+}
+
+/// Settings of [`RisUavEnv`](crate::RisUavEnv) beyond the scenario itself.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnvConfig {
+    /// Phase optimisation per slot.
+    pub phases: PhaseMethod,
+    /// BCD settings (used by [`PhaseMethod::Bcd`] and multi-device
+    /// [`PhaseMethod::ExactSingleUser`]).
+    pub bcd: BcdConfig,
+    /// Reward shaping (off by default).
+    pub shaping: Shaping,
+    /// What the energy-efficiency metric counts as delivered (P2's `Σ s_i Z_i`
+    /// by default).
+    pub delivered_bits: DeliveredBits,
+    /// Record a per-slot trace (allocates per slot; off for training).
+    pub record_trace: bool,
+}
+
+impl EnvConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), EnvError> {
+        self.bcd.validate()?;
+        let w = self.shaping.progress_weight;
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(EnvError::InvalidConfig {
+                field: "shaping.progress_weight",
+                value: w.to_string(),
+                expected: "a finite number >= 0",
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,123 @@
+//! The gym-like [`Environment`] trait, modelled on Gymnasium's `Env` API.
+
+use crate::EnvError;
+
+/// The structure of an environment's actions, so a learner can build a matching
+/// policy head without knowing the environment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActionSpace {
+    /// One choice out of `n` (Gymnasium's `Discrete(n)`).
+    Discrete {
+        /// Number of choices.
+        n: usize,
+    },
+    /// One choice out of `choices`, plus a set of at most `max_chosen` distinct
+    /// items out of `items` (the RIS-UAV action: a move and a schedule of at most
+    /// `C` of `I` devices). Items the action mask rules out must not be chosen.
+    ChoiceAndSubset {
+        /// Number of choices of the first part (5 moves).
+        choices: usize,
+        /// Number of items the subset draws from (devices `I`).
+        items: usize,
+        /// Largest subset (channels `C`).
+        max_chosen: usize,
+    },
+}
+
+/// Where each subset item's features sit in the flat observation, for learners
+/// that score items with one shared network (permutation-equivariant heads)
+/// instead of one output per item.
+///
+/// Feature `f` of item `i` is `observation[feature_offsets[f] + i * item_stride]`;
+/// `global` lists the entries that describe no single item (for the RIS-UAV MDP:
+/// the UAV position and the slot).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ItemLayout {
+    /// Number of items (devices).
+    pub items: usize,
+    /// Offset of each per-item feature's first item.
+    pub feature_offsets: Vec<usize>,
+    /// Distance between consecutive items' entries of one feature.
+    pub item_stride: usize,
+    /// Indices of the global entries.
+    pub global: Vec<usize>,
+}
+
+/// What one [`Environment::step`] returns besides the next observation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Transition<I> {
+    /// Reward of this step.
+    pub reward: f64,
+    /// The episode reached a terminal state of the MDP (no bootstrapping past it).
+    pub terminated: bool,
+    /// The episode was cut short by a time limit outside the MDP (bootstrapping
+    /// past it is correct).
+    pub truncated: bool,
+    /// Environment-specific details of the step.
+    pub info: I,
+}
+
+impl<I> Transition<I> {
+    /// Whether the episode is over either way.
+    pub fn done(&self) -> bool {
+        self.terminated || self.truncated
+    }
+}
+
+/// A reinforcement-learning environment, in the shape of Gymnasium's `Env`.
+///
+/// Observations are flat `f32` vectors of [`observation_len`](Self::observation_len)
+/// written into caller-owned buffers, so stepping allocates nothing. After an
+/// episode ends (`terminated || truncated`), call [`reset`](Self::reset) before
+/// stepping again; stepping a finished episode is an error
+/// ([`EnvError::EpisodeOver`]).
+pub trait Environment {
+    /// One action.
+    type Action: Clone + Send + Sync;
+    /// Per-step details ([`Transition::info`]).
+    type Info: Clone + Send;
+
+    /// Length of every observation vector.
+    fn observation_len(&self) -> usize;
+
+    /// The structure of the actions.
+    fn action_space(&self) -> ActionSpace;
+
+    /// Starts a new episode drawn with `seed` and writes its first observation.
+    fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), EnvError>;
+
+    /// Applies `action`, writes the next observation and returns the transition.
+    fn step(
+        &mut self,
+        action: &Self::Action,
+        observation: &mut [f32],
+    ) -> Result<Transition<Self::Info>, EnvError>;
+
+    /// Writes which subset items can usefully be chosen now (`true` = allowed)
+    /// into `mask`, of length `items` for [`ActionSpace::ChoiceAndSubset`]; for
+    /// [`ActionSpace::Discrete`] `mask` has length `n` and marks allowed choices.
+    /// The default allows everything.
+    fn action_mask(&self, mask: &mut [bool]) -> Result<(), EnvError> {
+        mask.fill(true);
+        Ok(())
+    }
+
+    /// How the observation splits into per-item and global features, if it does
+    /// (see [`ItemLayout`]). The default says nothing.
+    fn item_layout(&self) -> Option<ItemLayout> {
+        None
+    }
+}
+
+/// Checks that a caller's buffer has the length the environment needs.
+pub(crate) fn check_len(name: &'static str, got: usize, expected: usize) -> Result<(), EnvError> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(EnvError::BufferLength {
+            name,
+            expected,
+            got,
+        })
+    }
+}

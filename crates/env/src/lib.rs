@@ -1,0 +1,64 @@
+//! The MDP of RIS-assisted UAV data collection (Sec. IV-A of the paper), baseline
+//! policies and vectorised environments, behind a gym-like [`Environment`] trait.
+//!
+//! ```
+//! use ris_uav_env::{
+//!     EnvConfig, Environment, GreedyDeadline, Move, RisUavEnv, UavAction, run_episode,
+//! };
+//! use ris_uav_scenario::ScenarioConfig;
+//!
+//! // The paper's world (I = 50, M = 100, C = 3), a new scenario per reset seed,
+//! // BCD phases every slot.
+//! let config = ScenarioConfig::preset("paper")?;
+//! let mut env = RisUavEnv::new(config, EnvConfig::default())?;
+//!
+//! // Gymnasium-style stepping into caller-owned buffers.
+//! let mut obs = vec![0.0; env.observation_len()];
+//! let mut mask = vec![false; 50];
+//! env.reset(7, &mut obs)?;
+//! env.action_mask(&mut mask)?; // devices that can send in the next slot
+//! let schedule: Vec<usize> = (0..50).filter(|&i| mask[i]).take(3).collect();
+//! let t = env.step(&UavAction::new(Move::Left, schedule), &mut obs)?;
+//! assert_eq!(t.info.slot, 1);
+//! assert!(t.info.bits > 0.0);
+//!
+//! // Or a whole episode of a baseline policy, with the paper's metrics.
+//! let mut greedy = GreedyDeadline::new(100)?;
+//! let metrics = run_episode(&mut env, &mut greedy, 7)?;
+//! assert_eq!(metrics.slots, 100);
+//! assert_eq!(metrics.total_reward, f64::from(metrics.served));
+//! assert!(metrics.energy_efficiency_bits_per_kj > 0.0);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! - [`RisUavEnv`]: state (`eq:state`), action ([`UavAction`]: one of 5
+//!   [`Move`]s and a schedule of at most `C` devices), reward (devices completed
+//!   in the slot), [`EpisodeMetrics`] (served devices, bits, propulsion energy,
+//!   energy efficiency P2) and an optional per-slot trace. docs/env.md walks one
+//!   slot through the code.
+//! - [`Policy`] and the baselines [`RandomWalk`], [`Stationary`] (the paper's)
+//!   and [`GreedyDeadline`] (ours).
+//! - [`VecEnv`]: many environments with same-step autoreset, on a thread pool,
+//!   with results independent of the thread count.
+//! - [`CartPole`]: a task unrelated to RIS, proving learners written against
+//!   [`Environment`] are generic.
+
+mod action;
+pub mod cartpole;
+mod config;
+mod environment;
+mod error;
+mod metrics;
+pub mod policy;
+mod ris_uav;
+mod vec_env;
+
+pub use action::{Move, UavAction};
+pub use cartpole::CartPole;
+pub use config::{EnvConfig, PhaseMethod, Shaping};
+pub use environment::{ActionSpace, Environment, ItemLayout, Transition};
+pub use error::EnvError;
+pub use metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
+pub use policy::{GreedyDeadline, Policy, RandomWalk, RateScheduler, Stationary, run_episode};
+pub use ris_uav::{RisUavEnv, ScenarioSource};
+pub use vec_env::{EnvStep, EpisodeSummary, VecEnv, episode_seed};

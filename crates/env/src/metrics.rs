@@ -1,0 +1,80 @@
+//! What an episode produced: per-slot records and episode metrics.
+
+use serde::{Deserialize, Serialize};
+
+use crate::Move;
+
+/// Per-step details returned in [`Transition::info`](crate::Transition::info).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct SlotInfo {
+    /// The slot `n` just played (`1..=N`).
+    pub slot: u32,
+    /// Devices whose upload completed in this slot (the paper's reward).
+    pub served_now: u32,
+    /// Bits received in this slot, all devices.
+    pub bits: f64,
+    /// Scheduled devices that could not send (asleep, expired or finished): each
+    /// wastes its channel for the slot.
+    pub wasted_channels: u32,
+    /// The move would have left the area, so the UAV stayed (Algorithm 1).
+    pub blocked_move: bool,
+    /// The phase objective `Σ_k log2(1 + Γ_k)` of the slot's scheduled devices.
+    pub phase_objective: f64,
+}
+
+/// One scheduled device's share of a slot.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DeviceSlot {
+    /// Device index.
+    pub device: usize,
+    /// SNR `Γ_i^n` (eq. 8), linear.
+    pub snr: f64,
+    /// Bits `l_i^n` (eq. 10).
+    pub bits: f64,
+}
+
+/// One slot of the trace (with [`EnvConfig::record_trace`](crate::EnvConfig::record_trace)).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SlotRecord {
+    /// The slot `n`.
+    pub slot: u32,
+    /// UAV position `(x_U^n, y_U^n)` after the move, metres.
+    pub position: [f64; 2],
+    /// The move asked for.
+    pub movement: Move,
+    /// The schedule as given.
+    pub schedule: Vec<usize>,
+    /// The scheduled devices that could send, with their SNR and bits.
+    pub sent: Vec<DeviceSlot>,
+    /// Devices completed in this slot.
+    pub completed: Vec<usize>,
+    /// The step's summary.
+    pub info: SlotInfo,
+}
+
+/// Metrics of an episode so far (final once the episode ended).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeMetrics {
+    /// Slots played.
+    pub slots: u32,
+    /// Devices in the scenario `I`.
+    pub devices: u32,
+    /// Devices served: `Σ ω_i` of P1.
+    pub served: u32,
+    /// `served / devices`.
+    pub served_share: f64,
+    /// All bits received, served or not (`Σ U_i`).
+    pub bits_received: f64,
+    /// Data of the served devices (`Σ s_i Z_i`).
+    pub bits_served: f64,
+    /// Propulsion energy, joules.
+    pub energy_j: f64,
+    /// Distance flown, metres.
+    pub distance_m: f64,
+    /// P2's energy efficiency in bits per kJ, counting what
+    /// [`EnvConfig::delivered_bits`](crate::EnvConfig::delivered_bits) says; `0`
+    /// before the first slot (no energy spent yet).
+    pub energy_efficiency_bits_per_kj: f64,
+    /// Sum of the rewards (equals `served` without shaping).
+    pub total_reward: f64,
+}

@@ -1,0 +1,334 @@
+//! Policies for [`RisUavEnv`] behind one [`Policy`] trait, and the baselines.
+//!
+//! - [`RandomWalk`]: the paper's random-walk UAV; schedules by rate.
+//! - [`Stationary`]: the paper's stationary UAV at the area's centre; schedules by
+//!   rate.
+//! - [`GreedyDeadline`]: a strong hand-written heuristic the paper does not have
+//!   (earliest deadline first among devices that can still finish, flying toward
+//!   the most urgent one).
+//!
+//! All are deterministic given the seed passed to [`Policy::reset`].
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use ris_uav_channel::{ChannelBatch, Point3, aligned_amplitude, horizontal_distance};
+
+use crate::{EnvError, EpisodeMetrics, Move, RisUavEnv, UavAction};
+
+/// A decision rule for the RIS-UAV MDP. It sees the environment's full state
+/// (heuristics need positions and windows); a learned agent reads the
+/// observation and action mask from the same environment.
+pub trait Policy {
+    /// A short name for reports.
+    fn name(&self) -> &str;
+
+    /// Prepares for a new episode; `seed` drives any randomness of the policy.
+    fn reset(&mut self, seed: u64);
+
+    /// The action for the next slot of `env`.
+    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError>;
+}
+
+/// Plays one whole episode of `policy` on `env`, reset with `seed` (the policy is
+/// reset with the same seed), and returns its metrics.
+pub fn run_episode(
+    env: &mut RisUavEnv,
+    policy: &mut dyn Policy,
+    seed: u64,
+) -> Result<EpisodeMetrics, EnvError> {
+    use crate::Environment;
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(seed, &mut obs)?;
+    policy.reset(seed);
+    while env.is_running() {
+        let action = policy.act(env)?;
+        env.step(&action, &mut obs)?;
+    }
+    Ok(env.metrics())
+}
+
+/// Ranks devices by the rate they could get from a UAV position: the single-device
+/// rate with ideally aligned continuous phases, `log2(1 + P (|h_d| + Σ|a_m|)² / σ²)`,
+/// an upper bound of what BCD gives them.
+#[derive(Debug, Clone)]
+pub struct RateScheduler {
+    batch: ChannelBatch,
+    gain: [f64; 1],
+    cascaded: Vec<ris_uav_channel::Complex64>,
+    /// `(rate, device)` of the candidates of the last call, best first.
+    ranked: Vec<(f64, usize)>,
+}
+
+impl RateScheduler {
+    /// A scheduler for environments with `M = elements`.
+    pub fn new(elements: usize) -> Result<Self, EnvError> {
+        Ok(RateScheduler {
+            batch: ChannelBatch::new(elements)?,
+            gain: [0.0],
+            cascaded: vec![Default::default(); elements],
+            ranked: Vec::new(),
+        })
+    }
+
+    /// The best-case rate of device `i` with the UAV at `at` (bits per slot with
+    /// `B τ = 1`). Uses the expected direct gain whatever the LoS model, so ranking
+    /// never consumes the environment's randomness.
+    pub fn rate(&mut self, env: &RisUavEnv, at: Point3, i: usize) -> Result<f64, EnvError> {
+        // A private RNG: the expected-gain model draws nothing, the sampled one
+        // would draw here, not from the environment's stream.
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        self.batch.fill(
+            env.ris_channels(),
+            at,
+            &[i],
+            &mut rng,
+            &mut self.gain,
+            &mut self.cascaded,
+        )?;
+        let amplitude = aligned_amplitude(self.gain[0], &self.cascaded);
+        let snr = env.channel().snr_scale() * amplitude * amplitude;
+        Ok(env.channel().bandwidth_slot_product() * snr.ln_1p() / std::f64::consts::LN_2)
+    }
+
+    /// The (up to) `C` devices that can send in the next slot with the highest
+    /// rates from `at`, best first; ties go to the earlier deadline, then the lower
+    /// index.
+    pub fn schedule(&mut self, env: &RisUavEnv, at: Point3) -> Result<Vec<usize>, EnvError> {
+        let next = env.slot() + 1;
+        self.ranked.clear();
+        for i in 0..env.scenario().devices.len() {
+            if env.can_send(i, next) {
+                let r = self.rate(env, at, i)?;
+                self.ranked.push((r, i));
+            }
+        }
+        let devices = &env.scenario().devices;
+        self.ranked.sort_by(|a, b| {
+            b.0.total_cmp(&a.0)
+                .then(devices[a.1].deadline.cmp(&devices[b.1].deadline))
+                .then(a.1.cmp(&b.1))
+        });
+        let c = env.scenario().config.radio.channels as usize;
+        Ok(self.ranked.iter().take(c).map(|&(_, i)| i).collect())
+    }
+}
+
+/// Where `movement` takes the UAV: the move's target, or where it is when the move
+/// would leave the area.
+fn landing(env: &RisUavEnv, movement: Move) -> Point3 {
+    env.target_of(movement).unwrap_or(env.position())
+}
+
+/// The paper's "Random Walk UAV": each slot one of the 5 moves uniformly at random
+/// (a move out of the area keeps the UAV in place, as for every policy); the `C`
+/// channels go to the devices with the best rates at the new position
+/// ([`RateScheduler`]). BCD (or whatever the environment is configured with) sets
+/// the phases.
+#[derive(Debug, Clone)]
+pub struct RandomWalk {
+    rng: ChaCha8Rng,
+    scheduler: RateScheduler,
+}
+
+impl RandomWalk {
+    /// A random walk for environments with `M = elements`.
+    pub fn new(elements: usize) -> Result<Self, EnvError> {
+        Ok(RandomWalk {
+            rng: ChaCha8Rng::seed_from_u64(0),
+            scheduler: RateScheduler::new(elements)?,
+        })
+    }
+}
+
+impl Policy for RandomWalk {
+    fn name(&self) -> &str {
+        "random-walk"
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5241_4E44_4F4D);
+    }
+
+    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
+        let movement = Move::ALL[self.rng.random_range(0..Move::ALL.len())];
+        let schedule = self.scheduler.schedule(env, landing(env, movement))?;
+        Ok(UavAction::new(movement, schedule))
+    }
+}
+
+/// The move among the 5 that brings the UAV closest (horizontally) to `goal`;
+/// hover when no move gets closer.
+fn toward(env: &RisUavEnv, goal: Point3) -> Move {
+    let mut best = (horizontal_distance(env.position(), goal), Move::Hover);
+    for m in Move::ALL {
+        if let Some(p) = env.target_of(m) {
+            let d = horizontal_distance(p, goal);
+            if d < best.0 - 1e-9 {
+                best = (d, m);
+            }
+        }
+    }
+    best.1
+}
+
+/// The paper's "Stationary UAV": it stays at the middle of the area (flying there
+/// first if it starts elsewhere, then hovering); the `C` channels go to the
+/// devices with the best rates ([`RateScheduler`]).
+#[derive(Debug, Clone)]
+pub struct Stationary {
+    scheduler: RateScheduler,
+}
+
+impl Stationary {
+    /// A stationary UAV for environments with `M = elements`.
+    pub fn new(elements: usize) -> Result<Self, EnvError> {
+        Ok(Stationary {
+            scheduler: RateScheduler::new(elements)?,
+        })
+    }
+}
+
+impl Policy for Stationary {
+    fn name(&self) -> &str {
+        "stationary"
+    }
+
+    fn reset(&mut self, _seed: u64) {}
+
+    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
+        let area = &env.scenario().config.area;
+        let centre = Point3::new(area.size_x_m / 2.0, area.size_y_m / 2.0, env.position().z);
+        let movement = toward(env, centre);
+        let schedule = self.scheduler.schedule(env, landing(env, movement))?;
+        Ok(UavAction::new(movement, schedule))
+    }
+}
+
+/// Earliest deadline first, with travel. Each slot:
+///
+/// 1. **Feasible devices**: unfinished devices whose deadline has not passed and
+///    that could still finish: flying straight to hover above the device takes
+///    `t = ⌈distance / V⌉` slots, after which it needs `⌈remaining / r_i⌉` slots at
+///    its best-case rate `r_i` above itself ([`RateScheduler::rate`]); it is
+///    feasible if it can start by its window and `max(n + t, T_i) + slots <= F_i`.
+/// 2. **Move** toward the feasible device with the earliest deadline (ties: the
+///    nearer one), i.e. the most urgent one that can still be saved.
+/// 3. **Schedule** the `C` devices that can send in the next slot, earliest
+///    deadline first among those that can still finish at their current rate
+///    from the new position; channels left over go to the others by rate.
+///
+/// Sending to a device never hurts another's completion here except through the
+/// shared phase configuration, so filling every channel is the default.
+#[derive(Debug, Clone)]
+pub struct GreedyDeadline {
+    scheduler: RateScheduler,
+    /// Best-case rate of each device with the UAV above it (per scenario).
+    overhead_rate: Vec<f64>,
+    /// The scenario (seed, device count) the rates above belong to; cleared by reset.
+    rates_for: Option<(Option<u64>, usize)>,
+}
+
+impl GreedyDeadline {
+    /// The heuristic for environments with `M = elements`.
+    pub fn new(elements: usize) -> Result<Self, EnvError> {
+        Ok(GreedyDeadline {
+            scheduler: RateScheduler::new(elements)?,
+            overhead_rate: Vec::new(),
+            rates_for: None,
+        })
+    }
+
+    fn refresh_rates(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
+        let key = (env.scenario().seed, env.scenario().devices.len());
+        if self.rates_for == Some(key) {
+            return Ok(());
+        }
+        let z = env.position().z;
+        self.overhead_rate.clear();
+        for (i, d) in env.scenario().devices.iter().enumerate() {
+            let above = Point3::new(d.position.x, d.position.y, z);
+            let r = self.scheduler.rate(env, above, i)?;
+            self.overhead_rate.push(r);
+        }
+        self.rates_for = Some(key);
+        Ok(())
+    }
+}
+
+impl Policy for GreedyDeadline {
+    fn name(&self) -> &str {
+        "greedy-deadline"
+    }
+
+    fn reset(&mut self, _seed: u64) {
+        self.rates_for = None;
+    }
+
+    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
+        self.refresh_rates(env)?;
+        let n = env.slot();
+        let v = env.move_distance_m();
+        let devices = &env.scenario().devices;
+
+        // 1-2: the most urgent device that can still finish.
+        let mut goal: Option<(u32, f64, usize)> = None;
+        for (i, d) in devices.iter().enumerate() {
+            if env.completed_at()[i].is_some() || d.deadline <= n {
+                continue;
+            }
+            let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
+            let rate = self.overhead_rate[i];
+            if rate <= 0.0 {
+                continue;
+            }
+            let dist = horizontal_distance(env.position(), d.position);
+            let travel = (dist / v).ceil() as u32;
+            let need = (remaining / rate).ceil() as u32;
+            let first = (n + travel).max(d.window_start);
+            if first + need > d.deadline {
+                continue;
+            }
+            let better = match goal {
+                None => true,
+                Some((f, gd, _)) => d.deadline < f || (d.deadline == f && dist < gd),
+            };
+            if better {
+                goal = Some((d.deadline, dist, i));
+            }
+        }
+        let movement = match goal {
+            Some((_, _, i)) => toward(env, devices[i].position),
+            None => Move::Hover,
+        };
+        let at = landing(env, movement);
+
+        // 3: EDF among the senders that can still finish from here.
+        let by_rate = self.scheduler.schedule(env, at)?;
+        let next = n + 1;
+        let mut urgent: Vec<(u32, usize)> = Vec::new();
+        for i in 0..devices.len() {
+            if !env.can_send(i, next) {
+                continue;
+            }
+            let d = &devices[i];
+            let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
+            let rate = self.scheduler.rate(env, at, i)?;
+            let slots_left = d.deadline - n;
+            if rate * f64::from(slots_left) >= remaining {
+                urgent.push((d.deadline, i));
+            }
+        }
+        urgent.sort_unstable();
+        let c = env.scenario().config.radio.channels as usize;
+        let mut schedule: Vec<usize> = urgent.iter().take(c).map(|&(_, i)| i).collect();
+        for i in by_rate {
+            if schedule.len() == c {
+                break;
+            }
+            if !schedule.contains(&i) {
+                schedule.push(i);
+            }
+        }
+        Ok(UavAction::new(movement, schedule))
+    }
+}

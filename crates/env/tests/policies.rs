@@ -1,0 +1,136 @@
+//! Baseline policies: determinism, behaviour, and the ranking they should show.
+
+use ris_uav_env::{
+    CartPole, EnvConfig, EnvStep, Environment, GreedyDeadline, Policy, RandomWalk, RateScheduler,
+    RisUavEnv, Stationary, VecEnv, run_episode,
+};
+use ris_uav_scenario::ScenarioConfig;
+
+fn config() -> ScenarioConfig {
+    let mut c = ScenarioConfig::paper();
+    c.ris.elements = 32;
+    c
+}
+
+fn mean_served(policy: &mut dyn Policy, seeds: u64) -> f64 {
+    let mut env = RisUavEnv::new(config(), EnvConfig::default()).unwrap();
+    (0..seeds)
+        .map(|s| f64::from(run_episode(&mut env, policy, s).unwrap().served))
+        .sum::<f64>()
+        / seeds as f64
+}
+
+#[test]
+fn baselines_are_deterministic_given_the_seed() {
+    let mut env = RisUavEnv::new(config(), EnvConfig::default()).unwrap();
+    let m = 32;
+    let policies: Vec<Box<dyn Policy>> = vec![
+        Box::new(RandomWalk::new(m).unwrap()),
+        Box::new(Stationary::new(m).unwrap()),
+        Box::new(GreedyDeadline::new(m).unwrap()),
+    ];
+    for mut p in policies {
+        let a = run_episode(&mut env, p.as_mut(), 5).unwrap();
+        let b = run_episode(&mut env, p.as_mut(), 5).unwrap();
+        assert_eq!(a, b, "{}", p.name());
+        assert_eq!(a.slots, 100);
+    }
+    // The random walk's path depends on the seed.
+    let mut walk = RandomWalk::new(m).unwrap();
+    let d1 = run_episode(&mut env, &mut walk, 1).unwrap().distance_m;
+    let mut env2 = RisUavEnv::with_scenario(env.scenario().clone(), EnvConfig::default()).unwrap();
+    let d2 = run_episode(&mut env2, &mut walk, 2).unwrap().distance_m;
+    let d1_again = run_episode(&mut env2, &mut walk, 1).unwrap().distance_m;
+    assert_eq!(d1, d1_again);
+    assert_ne!(d1, d2);
+}
+
+#[test]
+fn stationary_flies_to_the_centre_and_stays() {
+    let mut c = config();
+    c.uav.start_x_m = 50.0;
+    c.uav.start_y_m = 280.0;
+    let mut env = RisUavEnv::new(
+        c,
+        EnvConfig {
+            record_trace: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let mut p = Stationary::new(32).unwrap();
+    let m = run_episode(&mut env, &mut p, 0).unwrap();
+    // 100 m east and 130 m south at 10 m per move: 23 moves.
+    assert_eq!(m.distance_m, 230.0);
+    let last = env.trace().last().unwrap();
+    assert_eq!(last.position, [150.0, 150.0]);
+}
+
+#[test]
+fn rate_scheduler_picks_the_best_senders() {
+    let mut env = RisUavEnv::new(config(), EnvConfig::default()).unwrap();
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(3, &mut obs).unwrap();
+    let mut s = RateScheduler::new(32).unwrap();
+    let at = env.position();
+    let picked = s.schedule(&env, at).unwrap();
+    let senders: Vec<usize> = (0..50).filter(|&i| env.can_send(i, 1)).collect();
+    assert_eq!(picked.len(), senders.len().min(3));
+    let worst_picked = picked
+        .iter()
+        .map(|&i| s.rate(&env, at, i).unwrap())
+        .fold(f64::INFINITY, f64::min);
+    for i in senders.iter().filter(|i| !picked.contains(i)) {
+        assert!(s.rate(&env, at, *i).unwrap() <= worst_picked);
+    }
+}
+
+#[test]
+fn greedy_deadline_beats_the_papers_baselines() {
+    let seeds = 10;
+    let greedy = mean_served(&mut GreedyDeadline::new(32).unwrap(), seeds);
+    let walk = mean_served(&mut RandomWalk::new(32).unwrap(), seeds);
+    let still = mean_served(&mut Stationary::new(32).unwrap(), seeds);
+    assert!(
+        greedy > walk && greedy > still,
+        "greedy {greedy}, walk {walk}, stationary {still}"
+    );
+}
+
+#[test]
+fn cartpole_runs_and_vec_env_resets_it() {
+    let mut pole = CartPole::new();
+    let mut obs = [0.0f32; 4];
+    pole.reset(0, &mut obs).unwrap();
+    assert!(obs.iter().all(|o| o.abs() <= 0.05));
+    // Always pushing right tips the pole over well before 500 steps.
+    let mut steps = 0;
+    loop {
+        steps += 1;
+        let t = pole.step(&1, &mut obs).unwrap();
+        assert_eq!(t.reward, 1.0);
+        if t.done() {
+            assert!(t.terminated && !t.truncated);
+            break;
+        }
+    }
+    assert!((5..60).contains(&steps), "{steps}");
+    assert!(pole.step(&1, &mut obs).is_err());
+    assert!(pole.reset(0, &mut obs).is_ok() && pole.step(&2, &mut obs).is_err());
+
+    let mut venv = VecEnv::new(vec![CartPole::new(), CartPole::new()], 0, 1).unwrap();
+    let mut obs = [0.0f32; 8];
+    let mut out = vec![EnvStep::default(); 2];
+    venv.reset(&mut obs).unwrap();
+    let mut finished = 0;
+    for _ in 0..200 {
+        venv.step(&[1, 1], &mut obs, &mut out).unwrap();
+        for o in &out {
+            if let Some(s) = o.finished {
+                assert_eq!(s.episode_return, f64::from(s.length));
+                finished += 1;
+            }
+        }
+    }
+    assert!(finished >= 4, "{finished}");
+}

@@ -1,0 +1,87 @@
+//! The solver interface shared by every algorithm.
+
+use crate::{Codebook, PhaseError, ProblemRef};
+
+/// What a solve reports besides the indices.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveStats {
+    /// The objective `f(q)` of `eq:max-sum-bcd` at the returned indices, in
+    /// bit/s/Hz, recomputed from scratch (not the solver's running value).
+    pub objective: f64,
+    /// Full passes over the `M` elements (BCD: sweeps begun, the last being
+    /// the one that changed nothing; `0` for the non-iterative solvers).
+    pub sweeps: usize,
+    /// Candidate configurations scored. BCD: `Q` per element update;
+    /// exhaustive: `Q^M`; exact single-user: `M Q + 1` arcs; random and
+    /// quantised alignment: 1.
+    pub evaluations: u64,
+    /// `true` when the solver finished by its own rule: BCD met its stopping
+    /// rule (a sweep changed nothing) rather than its `max_sweeps` cap; the
+    /// other solvers always finish.
+    pub converged: bool,
+}
+
+/// Indices and statistics of one solve (the allocating form).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Solution {
+    /// Phase index `q_m` in `0..Q` for each RIS element.
+    pub indices: Vec<usize>,
+    /// Objective and statistics.
+    pub stats: SolveStats,
+}
+
+/// A discrete phase optimiser for `eq:max-sum-bcd`.
+///
+/// Design: a solver value owns its configuration *and* its scratch buffers.
+/// Scratch grows to the largest problem seen and is then reused, so
+/// [`Solver::solve_into`] allocates nothing once warm: keep one solver per
+/// thread (or per environment) and call it every slot. The indices are
+/// written into a caller buffer of length `M`; solvers that can start from a
+/// given point (BCD with [`crate::BcdInit::Given`]) read it on entry.
+/// [`Solver::solve`] is the convenient allocating wrapper (it starts from a
+/// buffer of zeros).
+pub trait Solver {
+    /// A short name for reports ("bcd", "exhaustive", ...).
+    fn name(&self) -> &'static str;
+
+    /// Solves `problem` over `codebook`, writing the chosen index of every
+    /// element into `indices` (length `M`).
+    ///
+    /// # Errors
+    /// [`PhaseError::IndicesLength`] if `indices.len() != M`, and whatever the
+    /// particular solver refuses (too many devices or configurations, an
+    /// out-of-range start or device).
+    fn solve_into(
+        &mut self,
+        problem: &ProblemRef<'_>,
+        codebook: &Codebook,
+        indices: &mut [usize],
+    ) -> Result<SolveStats, PhaseError>;
+
+    /// Allocating form of [`Solver::solve_into`], starting from all-zero
+    /// indices.
+    ///
+    /// # Errors
+    /// As [`Solver::solve_into`].
+    fn solve(
+        &mut self,
+        problem: &ProblemRef<'_>,
+        codebook: &Codebook,
+    ) -> Result<Solution, PhaseError> {
+        let mut indices = vec![0; problem.elements()];
+        let stats = self.solve_into(problem, codebook, &mut indices)?;
+        Ok(Solution { indices, stats })
+    }
+}
+
+/// Rejects an output buffer of the wrong length.
+pub(crate) fn check_len(problem: &ProblemRef<'_>, indices: &[usize]) -> Result<(), PhaseError> {
+    if indices.len() == problem.elements() {
+        Ok(())
+    } else {
+        Err(PhaseError::IndicesLength {
+            expected: problem.elements(),
+            found: indices.len(),
+        })
+    }
+}

@@ -1,0 +1,83 @@
+//! Trains PPO on the paper preset of `RisUavEnv` (a new scenario every episode)
+//! and compares its greedy policy with the baselines on 100 held-out scenarios.
+//!
+//! ```text
+//! cargo run --release -p ris-uav-ppo --example train_ris [-- --steps N] [--shaping W] [--seed S] [--csv path]
+//! ```
+
+use std::path::Path;
+
+use ris_uav_env::{
+    EnvConfig, GreedyDeadline, Policy, RandomWalk, RisUavEnv, Shaping, Stationary, run_episode,
+};
+use ris_uav_ppo::{AgentPolicy, Ppo, PpoConfig, TrainLog};
+use ris_uav_scenario::ScenarioConfig;
+
+/// Held-out scenario seeds: never drawn by the training `VecEnv` streams in practice
+/// (those are SplitMix64 outputs of the run seed), and the same for every method.
+const TEST_SEEDS: std::ops::Range<u64> = 1_000_000..1_000_100;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut config = PpoConfig {
+        num_envs: 8,
+        n_steps: 100,
+        minibatch_size: 200,
+        total_timesteps: 200_000,
+        gamma: 0.98,
+        ..PpoConfig::default()
+    };
+    let mut shaping = 0.2;
+    let mut csv = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(arg) = args.next() {
+        let value = args.next().ok_or(format!("{arg} needs a value"))?;
+        match arg.as_str() {
+            "--steps" => config.total_timesteps = value.parse()?,
+            "--shaping" => shaping = value.parse()?,
+            "--seed" => config.seed = value.parse()?,
+            "--csv" => csv = Some(value),
+            other => return Err(format!("unknown argument `{other}`").into()),
+        }
+    }
+    let scenario = ScenarioConfig::preset("paper")?;
+    let m = scenario.ris.elements as usize;
+    let train_env = EnvConfig {
+        shaping: Shaping { progress_weight: shaping },
+        ..Default::default()
+    };
+    let envs = (0..config.num_envs)
+        .map(|_| RisUavEnv::new(scenario.clone(), train_env))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut ppo = Ppo::new(config.clone(), envs)?;
+    let mut log = TrainLog::new(csv.as_deref().map(Path::new), false, config.total_timesteps)?;
+    while !ppo.is_done() {
+        let stats = ppo.train_iteration()?;
+        log.record(&stats)?;
+    }
+    log.finish();
+    println!(
+        "trained {} env steps in {:.1} s = {:.0} env steps/s (rollout + update), shaping {shaping}",
+        ppo.env_steps(),
+        ppo.wall_seconds(),
+        ppo.env_steps() as f64 / ppo.wall_seconds()
+    );
+
+    // Evaluation without shaping: the paper's reward, served devices.
+    let mut env = RisUavEnv::new(scenario, EnvConfig::default())?;
+    let mut policies: Vec<Box<dyn Policy>> = vec![
+        Box::new(AgentPolicy::new(ppo.into_agent(), true)),
+        Box::new(RandomWalk::new(m)?),
+        Box::new(Stationary::new(m)?),
+        Box::new(GreedyDeadline::new(m)?),
+    ];
+    println!("mean served devices (of 50) on {} held-out scenarios:", TEST_SEEDS.end - TEST_SEEDS.start);
+    for policy in &mut policies {
+        let served: Vec<f64> = TEST_SEEDS
+            .map(|s| run_episode(&mut env, policy.as_mut(), s).map(|m| f64::from(m.served)))
+            .collect::<Result<_, _>>()?;
+        let mean = served.iter().sum::<f64>() / served.len() as f64;
+        let sd = (served.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (served.len() - 1) as f64).sqrt();
+        println!("  {:<16} {mean:6.2}  (sd {sd:.2})", policy.name());
+    }
+    Ok(())
+}

@@ -1,0 +1,205 @@
+//! [`Agent`]: the policy and value networks with their action head; what a trained
+//! run hands to evaluation code.
+
+use std::marker::PhantomData;
+
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use ris_uav_env::ActionSpace;
+use tch::{Device, Kind, Tensor, nn};
+
+use crate::{
+    ActionHead, ItemScorer, LayoutRecord, Mlp, MlpConfig, PolicyAction, PolicyArch, PpoError,
+    Sample,
+};
+
+/// Shape of an agent: what a checkpoint must agree with to be loaded into it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AgentShape {
+    /// Observation length (network input).
+    pub observation_len: usize,
+    /// The environment's action space (sets the policy output).
+    pub action_space: ActionSpace,
+    /// Hidden units per layer.
+    pub hidden: i64,
+    /// Hidden layers.
+    pub hidden_layers: usize,
+    /// The policy network.
+    pub arch: PolicyArch,
+    /// Width of the item scorer's encoder (ignored by the MLP).
+    pub item_hidden: i64,
+    /// Where the items' features sit in the observation (required by the item
+    /// scorer, `None` for the MLP).
+    pub item_layout: Option<LayoutRecord>,
+}
+
+/// The policy network of an [`Agent`].
+#[derive(Debug)]
+enum PolicyNet {
+    Mlp(Mlp),
+    Items(ItemScorer),
+}
+
+/// A PPO actor-critic: separate policy and value networks (the paper's 3 linear
+/// layers, 64 `tanh` units; CleanRL's and SB3's default for MLP policies), acting
+/// through an [`ActionHead`] built from the environment's action space.
+///
+/// The policy outputs `choices + items` logits for a [`ActionSpace::ChoiceAndSubset`]
+/// (one per move, one per device): with [`PolicyArch::Mlp`] from the flat
+/// observation (its size grows linearly with `I`), with [`PolicyArch::ItemScorer`]
+/// from one network shared by the items (its size does not depend on `I`).
+#[derive(Debug)]
+pub struct Agent<A> {
+    vs: nn::VarStore,
+    policy: PolicyNet,
+    value: Mlp,
+    head: ActionHead,
+    shape: AgentShape,
+    _action: PhantomData<fn() -> A>,
+}
+
+fn network(inputs: usize, outputs: usize, shape: &AgentShape, gain: f64) -> MlpConfig {
+    MlpConfig {
+        inputs: inputs as i64,
+        hidden: shape.hidden,
+        hidden_layers: shape.hidden_layers,
+        outputs: outputs as i64,
+        hidden_gain: std::f64::consts::SQRT_2,
+        output_gain: gain,
+    }
+}
+
+impl<A: PolicyAction> Agent<A> {
+    /// Fresh networks, orthogonally initialised from a ChaCha8 stream of `seed`
+    /// (not libtorch's global generator, so nothing running concurrently can
+    /// change them).
+    pub fn new(shape: AgentShape, seed: u64) -> Result<Self, PpoError> {
+        A::initial(&shape.action_space)?;
+        let head = ActionHead::new(shape.action_space)?;
+        if shape.observation_len == 0 {
+            return Err(PpoError::BadDimension {
+                field: "observation_len",
+                value: 0,
+            });
+        }
+        let vs = nn::VarStore::new(Device::Cpu);
+        let obs = shape.observation_len;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(0x1417);
+        let policy = match (shape.arch, &shape.item_layout, head) {
+            (PolicyArch::Mlp, _, _) => PolicyNet::Mlp(Mlp::new_seeded(
+                &(vs.root() / "policy"),
+                &network(obs, head.logits_len(), &shape, 0.01),
+                &mut rng,
+            )?),
+            (PolicyArch::ItemScorer, Some(layout), ActionHead::ChoiceAndSubset { choices, items, .. }) => {
+                if shape.item_hidden < 1 {
+                    return Err(PpoError::BadDimension {
+                        field: "item_hidden",
+                        value: shape.item_hidden,
+                    });
+                }
+                layout.validate(obs, items)?;
+                PolicyNet::Items(ItemScorer::new(
+                    &(vs.root() / "policy"),
+                    layout,
+                    choices,
+                    shape.item_hidden,
+                    &mut rng,
+                )?)
+            }
+            (PolicyArch::ItemScorer, None, _) => {
+                return Err(PpoError::BadItemLayout {
+                    reason: "the environment reports no item layout".into(),
+                });
+            }
+            (PolicyArch::ItemScorer, Some(_), ActionHead::Categorical { .. }) => {
+                return Err(PpoError::BadItemLayout {
+                    reason: "the action space has no subset part".into(),
+                });
+            }
+        };
+        let value = Mlp::new_seeded(
+            &(vs.root() / "value"),
+            &network(obs, 1, &shape, 1.0),
+            &mut rng,
+        )?;
+        Ok(Agent {
+            vs,
+            policy,
+            value,
+            head,
+            shape,
+            _action: PhantomData,
+        })
+    }
+
+    /// The agent's shape.
+    pub fn shape(&self) -> &AgentShape {
+        &self.shape
+    }
+
+    /// The action head.
+    pub fn head(&self) -> ActionHead {
+        self.head
+    }
+
+    /// The variables of both networks (`policy/l0/weight`, ..., `value/l2/bias`).
+    pub fn var_store(&self) -> &nn::VarStore {
+        &self.vs
+    }
+
+    /// Mutable access to the variables (for loading checkpoints).
+    pub fn var_store_mut(&mut self) -> &mut nn::VarStore {
+        &mut self.vs
+    }
+
+    /// Policy logits `[B, logits_len]` of observations `[B, observation_len]`.
+    pub fn logits(&self, obs: &Tensor) -> Tensor {
+        match &self.policy {
+            PolicyNet::Mlp(net) => net.forward(obs),
+            PolicyNet::Items(net) => net.forward(obs),
+        }
+    }
+
+    /// Values `[B]` of observations `[B, observation_len]`.
+    pub fn values(&self, obs: &Tensor) -> Tensor {
+        self.value.forward(obs).squeeze_dim(1)
+    }
+
+    /// Policy logits and value of one observation, as plain numbers.
+    pub fn evaluate_one(&self, obs: &[f32]) -> Result<(Vec<f32>, f32), PpoError> {
+        if obs.len() != self.shape.observation_len {
+            return Err(PpoError::LengthMismatch {
+                field: "observation",
+                got: obs.len(),
+                expected: self.shape.observation_len,
+            });
+        }
+        tch::no_grad(|| {
+            let x = Tensor::from_slice(obs).view([1, obs.len() as i64]);
+            let logits = Vec::<f32>::try_from(self.logits(&x).view([-1]))?;
+            let value = self.values(&x).to_kind(Kind::Float).double_value(&[0]) as f32;
+            Ok((logits, value))
+        })
+    }
+
+    /// The action for one observation and its action mask (see
+    /// [`ris_uav_env::Environment::action_mask`]): sampled from the policy, or with
+    /// `greedy` its most probable action (argmax move, the `C` highest-logit allowed
+    /// devices). `rng` is used only when sampling.
+    pub fn act<R: RngCore + ?Sized>(
+        &self,
+        obs: &[f32],
+        mask: &[bool],
+        greedy: bool,
+        rng: &mut R,
+    ) -> Result<A, PpoError> {
+        let (logits, _) = self.evaluate_one(obs)?;
+        let mut sample = Sample::default();
+        self.head.sample(&logits, mask, greedy, rng, &mut sample)?;
+        let mut action = A::initial(&self.shape.action_space)?;
+        action.assign(sample.choice, &sample.subset)?;
+        Ok(action)
+    }
+}

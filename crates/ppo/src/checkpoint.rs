@@ -1,0 +1,432 @@
+//! Checkpoints: a directory holding `weights-<iteration>.safetensors` (both
+//! networks and Adam's moments) and `checkpoint.json` (config, environment shape,
+//! tensor shapes, counters, RNG state, and the weights file's length and FNV-1a
+//! hash). Every file is written to a temporary name in the same directory, synced,
+//! then renamed, and the sidecar is renamed last: a crash at any moment leaves the
+//! previous checkpoint or the new one, never a mix.
+
+use std::collections::{BTreeMap, HashMap, VecDeque};
+use std::fs::{self, File};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use rand_chacha::ChaCha8Rng;
+use ris_uav_env::{ActionSpace, Environment};
+use serde::{Deserialize, Serialize};
+use tch::Tensor;
+
+use crate::ppo::{Progress, config_seed_env};
+use crate::{Agent, AgentShape, PolicyAction, Ppo, PpoConfig, PpoError};
+
+/// Name of the sidecar in a checkpoint directory.
+pub const SIDECAR: &str = "checkpoint.json";
+const FORMAT: u32 = 1;
+
+/// [`ActionSpace`] in serialisable form.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum SpaceRecord {
+    /// [`ActionSpace::Discrete`].
+    Discrete {
+        /// Options.
+        n: usize,
+    },
+    /// [`ActionSpace::ChoiceAndSubset`].
+    ChoiceAndSubset {
+        /// Choices.
+        choices: usize,
+        /// Items.
+        items: usize,
+        /// Largest subset.
+        max_chosen: usize,
+    },
+}
+
+impl From<ActionSpace> for SpaceRecord {
+    fn from(s: ActionSpace) -> Self {
+        match s {
+            ActionSpace::Discrete { n } => SpaceRecord::Discrete { n },
+            ActionSpace::ChoiceAndSubset {
+                choices,
+                items,
+                max_chosen,
+            } => SpaceRecord::ChoiceAndSubset {
+                choices,
+                items,
+                max_chosen,
+            },
+        }
+    }
+}
+
+impl From<SpaceRecord> for ActionSpace {
+    fn from(s: SpaceRecord) -> Self {
+        match s {
+            SpaceRecord::Discrete { n } => ActionSpace::Discrete { n },
+            SpaceRecord::ChoiceAndSubset {
+                choices,
+                items,
+                max_chosen,
+            } => ActionSpace::ChoiceAndSubset {
+                choices,
+                items,
+                max_chosen,
+            },
+        }
+    }
+}
+
+/// State of the sampling RNG (ChaCha8: seed, stream, word position).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RngRecord {
+    /// The 32-byte seed, hex.
+    pub seed: String,
+    /// The stream.
+    pub stream: u64,
+    /// The word position, decimal (a `u128`).
+    pub word_pos: String,
+}
+
+/// The sidecar `checkpoint.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CheckpointMeta {
+    /// Format version (1).
+    pub format: u32,
+    /// The run's configuration.
+    pub config: PpoConfig,
+    /// Observation length of the environments.
+    pub observation_len: usize,
+    /// Action space of the environments.
+    pub action_space: SpaceRecord,
+    /// Every network variable and its shape.
+    pub tensors: BTreeMap<String, Vec<i64>>,
+    /// File name of the weights in the same directory.
+    pub weights_file: String,
+    /// Its length in bytes.
+    pub weights_bytes: u64,
+    /// Its FNV-1a 64-bit hash, hex.
+    pub weights_fnv1a: String,
+    /// Iterations completed.
+    pub iteration: u64,
+    /// Environment steps taken.
+    pub env_steps: u64,
+    /// Episodes finished.
+    pub episodes: u64,
+    /// Adam updates taken.
+    pub adam_steps: u64,
+    /// Wall seconds of the run so far.
+    pub wall_seconds: f64,
+    /// The last episodes' (return, length), for the rolling mean.
+    pub recent_episodes: Vec<(f64, u32)>,
+    /// The sampling RNG.
+    pub rng: RngRecord,
+}
+
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> PpoError + '_ {
+    move |e| PpoError::Checkpoint {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    }
+}
+
+/// Writes `bytes` to `dir/name` atomically (temp file, fsync, rename).
+fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), PpoError> {
+    let tmp = dir.join(format!(".{name}.tmp"));
+    let dst = dir.join(name);
+    let mut f = File::create(&tmp).map_err(io_err(&tmp))?;
+    f.write_all(bytes).map_err(io_err(&tmp))?;
+    f.sync_all().map_err(io_err(&tmp))?;
+    fs::rename(&tmp, &dst).map_err(io_err(&dst))
+}
+
+fn mismatch(
+    what: &str,
+    checkpoint: impl std::fmt::Debug,
+    current: impl std::fmt::Debug,
+) -> PpoError {
+    PpoError::CheckpointMismatch {
+        what: what.to_string(),
+        checkpoint: format!("{checkpoint:?}"),
+        current: format!("{current:?}"),
+    }
+}
+
+/// A checkpoint read from disk and verified against its sidecar.
+#[derive(Debug)]
+pub struct Checkpoint {
+    /// The sidecar.
+    pub meta: CheckpointMeta,
+    tensors: HashMap<String, Tensor>,
+    weights_path: PathBuf,
+}
+
+impl Checkpoint {
+    /// Reads `dir/checkpoint.json` and the weights it names, checking the weights'
+    /// length and hash: a missing, truncated or replaced file is an error naming it.
+    pub fn read(dir: &Path) -> Result<Self, PpoError> {
+        let sidecar = dir.join(SIDECAR);
+        let text = fs::read_to_string(&sidecar).map_err(io_err(&sidecar))?;
+        let meta: CheckpointMeta =
+            serde_json::from_str(&text).map_err(|e| PpoError::Checkpoint {
+                path: sidecar.display().to_string(),
+                reason: format!("unreadable sidecar (truncated or corrupt?): {e}"),
+            })?;
+        if meta.format != FORMAT {
+            return Err(mismatch("format", meta.format, FORMAT));
+        }
+        meta.config.validate()?;
+        let weights_path = dir.join(&meta.weights_file);
+        let bytes = fs::read(&weights_path).map_err(io_err(&weights_path))?;
+        let bad = |reason: String| PpoError::Checkpoint {
+            path: weights_path.display().to_string(),
+            reason,
+        };
+        if bytes.len() as u64 != meta.weights_bytes {
+            return Err(bad(format!(
+                "{} bytes, the sidecar expects {} (truncated or replaced)",
+                bytes.len(),
+                meta.weights_bytes
+            )));
+        }
+        let hash = format!("{:016x}", fnv1a(&bytes));
+        if hash != meta.weights_fnv1a {
+            return Err(bad(format!(
+                "FNV-1a hash {hash}, the sidecar expects {} (corrupt or replaced)",
+                meta.weights_fnv1a
+            )));
+        }
+        let tensors = Tensor::read_safetensors(&weights_path)
+            .map_err(|e| bad(e.to_string()))?
+            .into_iter()
+            .collect();
+        Ok(Checkpoint {
+            meta,
+            tensors,
+            weights_path,
+        })
+    }
+
+    /// The agent shape the checkpoint was trained with.
+    pub fn shape(&self) -> AgentShape {
+        AgentShape {
+            observation_len: self.meta.observation_len,
+            action_space: self.meta.action_space.into(),
+            hidden: self.meta.config.hidden,
+            hidden_layers: self.meta.config.hidden_layers,
+        }
+    }
+
+    /// Checks the checkpoint fits environments of this observation length and
+    /// action space.
+    pub fn check_env(&self, observation_len: usize, space: ActionSpace) -> Result<(), PpoError> {
+        if self.meta.observation_len != observation_len {
+            return Err(mismatch(
+                "observation_len",
+                self.meta.observation_len,
+                observation_len,
+            ));
+        }
+        let space = SpaceRecord::from(space);
+        if self.meta.action_space != space {
+            return Err(mismatch("action_space", self.meta.action_space, space));
+        }
+        Ok(())
+    }
+
+    /// Copies the network weights into `agent`, checking every variable's name
+    /// and shape.
+    pub fn load_into<A: PolicyAction>(&self, agent: &mut Agent<A>) -> Result<(), PpoError> {
+        let path = self.weights_path.display().to_string();
+        let vars = agent.var_store().variables();
+        for (name, mut var) in vars {
+            let src = self
+                .tensors
+                .get(&name)
+                .ok_or_else(|| PpoError::Checkpoint {
+                    path: path.clone(),
+                    reason: format!("network tensor `{name}` is missing"),
+                })?;
+            if src.size() != var.size() {
+                return Err(mismatch(
+                    &format!("shape of `{name}`"),
+                    src.size(),
+                    var.size(),
+                ));
+            }
+            tch::no_grad(|| var.f_copy_(src))?;
+        }
+        Ok(())
+    }
+
+    /// The agent stored in the checkpoint (for evaluation).
+    pub fn agent<A: PolicyAction>(&self) -> Result<Agent<A>, PpoError> {
+        let mut agent = Agent::new(self.shape(), 0)?;
+        self.load_into(&mut agent)?;
+        Ok(agent)
+    }
+}
+
+impl<A: PolicyAction> Agent<A> {
+    /// Loads the agent of the checkpoint in `dir`, checking it fits environments
+    /// with this observation length and action space.
+    pub fn load(dir: &Path, observation_len: usize, space: ActionSpace) -> Result<Self, PpoError> {
+        let ckpt = Checkpoint::read(dir)?;
+        ckpt.check_env(observation_len, space)?;
+        ckpt.agent()
+    }
+}
+
+impl<E> Ppo<E>
+where
+    E: Environment + Send,
+    E::Action: PolicyAction,
+{
+    /// Writes a checkpoint of the run into `dir` (created if needed), atomically,
+    /// and removes the weights of older checkpoints there.
+    pub fn save(&self, dir: &Path) -> Result<(), PpoError> {
+        fs::create_dir_all(dir).map_err(io_err(dir))?;
+        let mut named: Vec<(String, Tensor)> =
+            self.agent.var_store().variables().into_iter().collect();
+        named.sort_by(|a, b| a.0.cmp(&b.0));
+        let tensors = named.iter().map(|(n, t)| (n.clone(), t.size())).collect();
+        named.extend(self.adam.state());
+        let weights_file = format!("weights-{:08}.safetensors", self.progress.iteration);
+        let tmp = dir.join(format!(".{weights_file}.tmp"));
+        Tensor::write_safetensors(&named, &tmp).map_err(|e| PpoError::Checkpoint {
+            path: tmp.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        let bytes = fs::read(&tmp).map_err(io_err(&tmp))?;
+        write_atomic(dir, &weights_file, &bytes)?;
+        let _ = fs::remove_file(&tmp);
+        let shape = self.agent.shape();
+        let meta = CheckpointMeta {
+            format: FORMAT,
+            config: self.config.clone(),
+            observation_len: shape.observation_len,
+            action_space: shape.action_space.into(),
+            tensors,
+            weights_bytes: bytes.len() as u64,
+            weights_fnv1a: format!("{:016x}", fnv1a(&bytes)),
+            weights_file: weights_file.clone(),
+            iteration: self.progress.iteration,
+            env_steps: self.progress.env_steps,
+            episodes: self.progress.episodes,
+            adam_steps: self.adam.steps(),
+            wall_seconds: self.wall_seconds(),
+            recent_episodes: self.progress.recent.iter().copied().collect(),
+            rng: RngRecord {
+                seed: self
+                    .rng
+                    .get_seed()
+                    .iter()
+                    .map(|b| format!("{b:02x}"))
+                    .collect(),
+                stream: self.rng.get_stream(),
+                word_pos: self.rng.get_word_pos().to_string(),
+            },
+        };
+        let json = serde_json::to_vec_pretty(&meta).map_err(|e| PpoError::Checkpoint {
+            path: dir.join(SIDECAR).display().to_string(),
+            reason: e.to_string(),
+        })?;
+        write_atomic(dir, SIDECAR, &json)?;
+        if let Ok(d) = File::open(dir) {
+            let _ = d.sync_all();
+        }
+        // Old weights are unreachable now; remove them (best effort).
+        if let Ok(entries) = fs::read_dir(dir) {
+            for e in entries.flatten() {
+                let name = e.file_name().to_string_lossy().to_string();
+                if name.starts_with("weights-")
+                    && name.ends_with(".safetensors")
+                    && name != weights_file
+                {
+                    let _ = fs::remove_file(e.path());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Continues the run checkpointed in `dir` with its stored configuration on
+    /// `envs` (which must match its observation length and action space).
+    ///
+    /// Restored exactly: weights, Adam moments and step, counters, the rolling
+    /// episode window and the sampling RNG. Episodes in flight at save time are not
+    /// (the `Environment` trait has no state snapshot): the environments restart
+    /// from a `VecEnv` seeded from the run seed and the iteration, so a resumed run
+    /// is reproducible but not bit-identical to one never interrupted.
+    pub fn resume(dir: &Path, envs: Vec<E>) -> Result<Self, PpoError> {
+        let ckpt = Checkpoint::read(dir)?;
+        let config = ckpt.meta.config.clone();
+        Self::resume_checked(ckpt, envs, config)
+    }
+
+    /// As [`resume`](Self::resume) with another configuration (e.g. a longer
+    /// `total_timesteps`); its network fields must describe the stored networks.
+    pub fn resume_with_config(
+        dir: &Path,
+        envs: Vec<E>,
+        config: PpoConfig,
+    ) -> Result<Self, PpoError> {
+        config.validate()?;
+        Self::resume_checked(Checkpoint::read(dir)?, envs, config)
+    }
+
+    fn resume_checked(ckpt: Checkpoint, envs: Vec<E>, config: PpoConfig) -> Result<Self, PpoError> {
+        let shape = Self::shape_of(&config, &envs)?;
+        ckpt.check_env(shape.observation_len, shape.action_space)?;
+        tch::set_num_threads(config.torch_threads);
+        let mut agent = Agent::new(shape, 0)?;
+        ckpt.load_into(&mut agent)?;
+        let m = &ckpt.meta;
+        let rng = restore_rng(&m.rng, &dir_name(&ckpt))?;
+        let progress = Progress {
+            iteration: m.iteration,
+            env_steps: m.env_steps,
+            episodes: m.episodes,
+            wall_seconds: m.wall_seconds,
+            recent: m.recent_episodes.iter().copied().collect::<VecDeque<_>>(),
+        };
+        let env_seed = config_seed_env(&config, m.iteration);
+        let mut ppo = Self::assemble(config, agent, envs, rng, progress, env_seed)?;
+        ppo.adam.load_state(
+            &ckpt.tensors,
+            m.adam_steps,
+            &ckpt.weights_path.display().to_string(),
+        )?;
+        Ok(ppo)
+    }
+}
+
+fn dir_name(c: &Checkpoint) -> String {
+    c.weights_path.display().to_string()
+}
+
+fn restore_rng(r: &RngRecord, path: &str) -> Result<ChaCha8Rng, PpoError> {
+    use rand::SeedableRng;
+    let bad = |what: &str| PpoError::Checkpoint {
+        path: path.to_string(),
+        reason: format!("bad RNG {what} in the sidecar"),
+    };
+    if r.seed.len() != 64 || !r.seed.is_ascii() {
+        return Err(bad("seed"));
+    }
+    let mut seed = [0u8; 32];
+    for (i, b) in seed.iter_mut().enumerate() {
+        *b = u8::from_str_radix(&r.seed[2 * i..2 * i + 2], 16).map_err(|_| bad("seed"))?;
+    }
+    let mut rng = ChaCha8Rng::from_seed(seed);
+    rng.set_stream(r.stream);
+    rng.set_word_pos(r.word_pos.parse().map_err(|_| bad("word position"))?);
+    Ok(rng)
+}

@@ -1,0 +1,96 @@
+//! [`TrainLog`]: the training curve as CSV, and an indicatif progress bar.
+
+use std::fs::File;
+use std::io::{BufWriter, IsTerminal, Write};
+use std::path::Path;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::{IterationStats, PpoError};
+
+/// Header of the CSV training curve, one row per iteration.
+pub const CSV_HEADER: &str = "iteration,env_steps,episodes,mean_return,mean_length,rolling_return,policy_loss,value_loss,entropy,approx_kl,clip_fraction,learning_rate,epochs,wall_seconds";
+
+/// One CSV row (empty fields where no episode ended), without newline.
+pub fn csv_row(s: &IterationStats) -> String {
+    let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+    format!(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3}",
+        s.iteration,
+        s.env_steps,
+        s.episodes,
+        opt(s.mean_return),
+        opt(s.mean_length),
+        opt(s.rolling_return),
+        s.policy_loss,
+        s.value_loss,
+        s.entropy,
+        s.approx_kl,
+        s.clip_fraction,
+        s.learning_rate,
+        s.epochs,
+        s.wall_seconds
+    )
+}
+
+/// Writes the curve to a CSV file (if given) and drives a progress bar over the
+/// run's environment steps, showing steps/s and the rolling mean return. The bar
+/// is hidden when `quiet` or when stderr is not a terminal.
+#[derive(Debug)]
+pub struct TrainLog {
+    csv: Option<(BufWriter<File>, String)>,
+    bar: ProgressBar,
+}
+
+impl TrainLog {
+    /// Creates (truncates) the CSV file and writes its header; `total_steps` is
+    /// the bar's length.
+    pub fn new(csv: Option<&Path>, quiet: bool, total_steps: u64) -> Result<Self, PpoError> {
+        let csv = match csv {
+            Some(path) => {
+                let name = path.display().to_string();
+                let err = |e: std::io::Error| PpoError::Log {
+                    path: name.clone(),
+                    reason: e.to_string(),
+                };
+                let mut w = BufWriter::new(File::create(path).map_err(err)?);
+                writeln!(w, "{CSV_HEADER}").map_err(err)?;
+                Some((w, name))
+            }
+            None => None,
+        };
+        let target = if quiet || !std::io::stderr().is_terminal() {
+            ProgressDrawTarget::hidden()
+        } else {
+            ProgressDrawTarget::stderr()
+        };
+        let bar = ProgressBar::with_draw_target(Some(total_steps), target);
+        let style =
+            ProgressStyle::with_template("{bar:30} {pos}/{len} steps ({per_sec}, eta {eta}) {msg}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar());
+        bar.set_style(style);
+        Ok(TrainLog { csv, bar })
+    }
+
+    /// Appends one iteration (flushing the CSV so a crash loses nothing written).
+    pub fn record(&mut self, stats: &IterationStats) -> Result<(), PpoError> {
+        self.bar.set_position(stats.env_steps);
+        if let Some(r) = stats.rolling_return {
+            self.bar.set_message(format!("return {r:.1}"));
+        }
+        if let Some((w, name)) = &mut self.csv {
+            writeln!(w, "{}", csv_row(stats))
+                .and_then(|_| w.flush())
+                .map_err(|e| PpoError::Log {
+                    path: name.clone(),
+                    reason: e.to_string(),
+                })?;
+        }
+        Ok(())
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

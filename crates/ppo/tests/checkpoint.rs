@@ -1,0 +1,157 @@
+//! Checkpoints: save -> load gives identical outputs, resume continues the run
+//! reproducibly, and missing, truncated or mismatched checkpoints are errors
+//! naming what is wrong.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use ris_uav_env::{ActionSpace, CartPole};
+use ris_uav_ppo::{Agent, Ppo, PpoConfig, PpoError, SIDECAR};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ris-uav-ppo-test-{}-{name}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    dir
+}
+
+fn config() -> PpoConfig {
+    PpoConfig {
+        num_envs: 2,
+        n_steps: 16,
+        minibatch_size: 16,
+        update_epochs: 2,
+        ..PpoConfig::cartpole_zoo()
+    }
+}
+
+fn envs(n: usize) -> Vec<CartPole> {
+    (0..n).map(|_| CartPole::new()).collect()
+}
+
+fn trained(dir: &Path) -> Ppo<CartPole> {
+    let mut ppo = Ppo::new(config(), envs(2)).unwrap();
+    for _ in 0..3 {
+        ppo.train_iteration().unwrap();
+    }
+    ppo.save(dir).unwrap();
+    ppo
+}
+
+#[test]
+fn save_load_gives_identical_outputs() {
+    let dir = scratch("roundtrip");
+    let ppo = trained(&dir);
+    let loaded: Agent<usize> = Agent::load(&dir, 4, ActionSpace::Discrete { n: 2 }).unwrap();
+    for obs in [[0.0f32, 0.1, -0.05, 0.2], [1.0, -0.5, 0.1, 0.0]] {
+        assert_eq!(
+            ppo.agent().evaluate_one(&obs).unwrap(),
+            loaded.evaluate_one(&obs).unwrap()
+        );
+    }
+    // Saving again replaces the old weights file.
+    let mut ppo = ppo;
+    ppo.train_iteration().unwrap();
+    ppo.save(&dir).unwrap();
+    let weights: Vec<_> = fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".safetensors"))
+        .collect();
+    assert_eq!(weights.len(), 1);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn resume_continues_reproducibly() {
+    let dir = scratch("resume");
+    let ppo = trained(&dir);
+    let mut a = Ppo::resume(&dir, envs(2)).unwrap();
+    let mut b = Ppo::resume(&dir, envs(2)).unwrap();
+    assert_eq!(
+        (a.iteration(), a.env_steps(), a.episodes()),
+        (3, 96, ppo.episodes())
+    );
+    assert_eq!(a.rolling_return(), ppo.rolling_return());
+    let obs = [0.01f32, 0.0, 0.02, 0.0];
+    assert_eq!(
+        a.agent().evaluate_one(&obs).unwrap(),
+        ppo.agent().evaluate_one(&obs).unwrap()
+    );
+    let (mut sa, mut sb) = (a.train_iteration().unwrap(), b.train_iteration().unwrap());
+    sa.wall_seconds = 0.0;
+    sb.wall_seconds = 0.0;
+    assert_eq!(sa, sb);
+    assert_eq!((sa.iteration, sa.env_steps), (4, 128));
+    // Annealing continues from the stored iteration, not from scratch.
+    let frac = 1.0 - 3.0 / config().num_iterations() as f64;
+    assert!((sa.learning_rate - 1e-3 * frac).abs() < 1e-15);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn missing_and_truncated_checkpoints_are_errors() {
+    let dir = scratch("broken");
+    let err = Ppo::resume(&dir, envs(2)).err().unwrap();
+    assert!(
+        matches!(&err, PpoError::Checkpoint { path, .. } if path.ends_with(SIDECAR)),
+        "{err}"
+    );
+    trained(&dir);
+    let weights = fs::read_dir(&dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|e| e == "safetensors"))
+        .unwrap();
+    let bytes = fs::read(&weights).unwrap();
+    fs::write(&weights, &bytes[..bytes.len() / 2]).unwrap();
+    let err = Ppo::resume(&dir, envs(2)).err().unwrap();
+    assert!(err.to_string().contains("truncated"), "{err}");
+    // Same length, one byte flipped: the hash catches it.
+    let mut flipped = bytes.clone();
+    let last = flipped.len() - 1;
+    flipped[last] ^= 1;
+    fs::write(&weights, &flipped).unwrap();
+    let err = Ppo::resume(&dir, envs(2)).err().unwrap();
+    assert!(err.to_string().contains("hash"), "{err}");
+    fs::write(&weights, &bytes).unwrap();
+    Ppo::resume(&dir, envs(2)).unwrap();
+    // A truncated sidecar.
+    let sidecar = dir.join(SIDECAR);
+    let text = fs::read_to_string(&sidecar).unwrap();
+    fs::write(&sidecar, &text[..text.len() / 2]).unwrap();
+    let err = Ppo::resume(&dir, envs(2)).err().unwrap();
+    assert!(err.to_string().contains("unreadable sidecar"), "{err}");
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn mismatched_checkpoints_are_errors() {
+    let dir = scratch("mismatch");
+    trained(&dir);
+    let err = Agent::<usize>::load(&dir, 5, ActionSpace::Discrete { n: 2 }).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "checkpoint mismatch in `observation_len`: checkpoint has 4, current run has 5"
+    );
+    let err = Agent::<usize>::load(&dir, 4, ActionSpace::Discrete { n: 3 }).unwrap_err();
+    assert!(
+        matches!(&err, PpoError::CheckpointMismatch { what, .. } if what == "action_space"),
+        "{err}"
+    );
+    let other = PpoConfig {
+        hidden: 32,
+        ..config()
+    };
+    let err = Ppo::resume_with_config(&dir, envs(2), other).err().unwrap();
+    assert!(
+        matches!(&err, PpoError::CheckpointMismatch { what, .. } if what.starts_with("shape of `")),
+        "{err}"
+    );
+    let err = Ppo::resume(&dir, envs(3)).err().unwrap();
+    assert!(
+        matches!(err, PpoError::LengthMismatch { field: "envs", .. }),
+        "{err}"
+    );
+    fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,0 +1,200 @@
+//! PPO learns: CartPole with a fixed seed (short run, lower bar), and a toy
+//! move-and-schedule environment that only the subset head can solve; and the
+//! same seed gives the same curve.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use ris_uav_env::{ActionSpace, CartPole, EnvError, Environment, Transition, UavAction};
+use ris_uav_ppo::{Ppo, PpoConfig};
+
+/// A random policy scores about 22 on CartPole; the zoo hyperparameters pass
+/// 150 well before 20k steps (about 300 at 18k for seed 1 in the example). A
+/// learner with a sign error, no update or a broken log-prob stays far below.
+#[test]
+fn cartpole_return_rises_within_20k_steps() {
+    let config = PpoConfig {
+        total_timesteps: 100_000,
+        ..PpoConfig::cartpole_zoo()
+    };
+    let envs = (0..config.num_envs).map(|_| CartPole::new()).collect();
+    let mut ppo = Ppo::new(config, envs).unwrap();
+    let first = ppo.train_iteration().unwrap();
+    let mut last = first.clone();
+    while ppo.env_steps() < 20_480 {
+        last = ppo.train_iteration().unwrap();
+    }
+    let start = first.mean_return.unwrap();
+    let end = last.rolling_return.unwrap();
+    assert!(start < 40.0, "random-policy return {start}");
+    assert!(
+        end > 150.0,
+        "rolling return after {} steps: {end}",
+        ppo.env_steps()
+    );
+}
+
+#[test]
+fn same_seed_same_curve() {
+    let run = |seed| {
+        let config = PpoConfig {
+            seed,
+            ..PpoConfig::cartpole_zoo()
+        };
+        let envs = (0..config.num_envs).map(|_| CartPole::new()).collect();
+        let mut ppo = Ppo::new(config, envs).unwrap();
+        (0..3)
+            .map(|_| {
+                let mut s = ppo.train_iteration().unwrap();
+                s.wall_seconds = 0.0;
+                s
+            })
+            .collect::<Vec<_>>()
+    };
+    let (a, b) = (run(5), run(5));
+    assert_eq!(a, b);
+    assert_ne!(a, run(6));
+}
+
+/// Items with hidden fixed values; the observation says which items are
+/// available (the action mask) and a parity bit. Reward per step: the sum of the
+/// values of the scheduled items plus 1 if the move's index has the observed
+/// parity. Best play: the C most valuable available items and a matching move.
+#[derive(Debug, Clone)]
+struct ValuableItems {
+    rng: ChaCha8Rng,
+    available: [bool; ITEMS],
+    parity: usize,
+    step: u32,
+}
+
+const ITEMS: usize = 6;
+const VALUES: [f64; ITEMS] = [0.1, 0.9, 0.3, 1.0, 0.0, 0.6];
+const HORIZON: u32 = 16;
+
+impl ValuableItems {
+    fn new() -> Self {
+        ValuableItems {
+            rng: ChaCha8Rng::seed_from_u64(0),
+            available: [true; ITEMS],
+            parity: 0,
+            step: 0,
+        }
+    }
+
+    fn draw(&mut self, obs: &mut [f32]) {
+        for a in &mut self.available {
+            *a = self.rng.random_bool(0.6);
+        }
+        self.parity = self.rng.random_range(0..2);
+        obs[0] = self.parity as f32;
+        for (o, &a) in obs[1..].iter_mut().zip(&self.available) {
+            *o = if a { 1.0 } else { 0.0 };
+        }
+    }
+}
+
+impl Environment for ValuableItems {
+    type Action = UavAction;
+    type Info = ();
+
+    fn observation_len(&self) -> usize {
+        1 + ITEMS
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        ActionSpace::ChoiceAndSubset {
+            choices: 5,
+            items: ITEMS,
+            max_chosen: 2,
+        }
+    }
+
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
+        self.rng = ChaCha8Rng::seed_from_u64(seed);
+        self.step = 0;
+        self.draw(obs);
+        Ok(())
+    }
+
+    fn step(&mut self, action: &UavAction, obs: &mut [f32]) -> Result<Transition<()>, EnvError> {
+        let mut reward = if action.movement.index() % 2 == self.parity {
+            1.0
+        } else {
+            0.0
+        };
+        for &i in &action.schedule {
+            assert!(self.available[i], "scheduled a masked item");
+            reward += VALUES[i];
+        }
+        self.step += 1;
+        self.draw(obs);
+        Ok(Transition {
+            reward,
+            terminated: false,
+            truncated: self.step >= HORIZON,
+            info: (),
+        })
+    }
+
+    fn action_mask(&self, mask: &mut [bool]) -> Result<(), EnvError> {
+        mask.copy_from_slice(&self.available);
+        Ok(())
+    }
+}
+
+/// Mean return of a policy that plays uniformly at random (Monte Carlo).
+fn random_return() -> f64 {
+    let mut env = ValuableItems::new();
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut obs = [0.0; 1 + ITEMS];
+    let (mut total, episodes) = (0.0, 2000);
+    for e in 0..episodes {
+        env.reset(e, &mut obs).unwrap();
+        for _ in 0..HORIZON {
+            let mut avail: Vec<usize> = (0..ITEMS).filter(|&i| env.available[i]).collect();
+            let mut schedule = Vec::new();
+            while schedule.len() < 2 && !avail.is_empty() {
+                schedule.push(avail.swap_remove(rng.random_range(0..avail.len())));
+            }
+            let m = ris_uav_env::Move::from_index(rng.random_range(0..5)).unwrap();
+            total += env
+                .step(&UavAction::new(m, schedule), &mut obs)
+                .unwrap()
+                .reward;
+        }
+    }
+    total / episodes as f64
+}
+
+#[test]
+fn subset_head_learns_the_valuable_items() {
+    let config = PpoConfig {
+        num_envs: 8,
+        n_steps: 32,
+        minibatch_size: 64,
+        update_epochs: 4,
+        learning_rate: 3e-3,
+        total_timesteps: 40_000,
+        gamma: 0.9,
+        ..PpoConfig::default()
+    };
+    let envs = (0..config.num_envs).map(|_| ValuableItems::new()).collect();
+    let mut ppo = Ppo::new(config, envs).unwrap();
+    let first = ppo.train_iteration().unwrap();
+    let mut last = first.clone();
+    while !ppo.is_done() {
+        last = ppo.train_iteration().unwrap();
+    }
+    let random = random_return();
+    let start = first.mean_return.unwrap();
+    let end = last.rolling_return.unwrap();
+    eprintln!("random {random:.2}, first iteration {start:.2}, end {end:.2}");
+    assert!(
+        (start - random).abs() < 0.15 * random,
+        "untrained {start} vs random {random}"
+    );
+    assert!(
+        end > 1.5 * random,
+        "return only rose from {start} to {end} (random {random})"
+    );
+}

@@ -1,0 +1,12 @@
+//! With the `ppo` feature, gives this crate's tests and doc tests an absolute
+//! rpath to libtorch (passed on by ris-uav-ppo's build script), so they run
+//! without LD_LIBRARY_PATH.
+
+fn main() {
+    println!("cargo:rerun-if-env-changed=DEP_RIS_UAV_PPO_LIBTORCH_LIB");
+    if let Ok(lib) = std::env::var("DEP_RIS_UAV_PPO_LIBTORCH_LIB") {
+        println!("cargo:rustc-link-arg=-Wl,-rpath,{lib}");
+        // Passed on as DEP_RIS_UAV_LIBTORCH_LIB to crates built on the facade.
+        println!("cargo:libtorch_lib={lib}");
+    }
+}

@@ -1,0 +1,82 @@
+//! RIS-assisted UAV data collection from time-constrained IoT devices: the
+//! system of *"RIS-Assisted UAV for Timely Data Collection in IoT Networks"*
+//! (Al-Hilo et al.), as one facade over small crates you can also use alone.
+//!
+//! | module | crate | what |
+//! |---|---|---|
+//! | [`channel`] | `ris-uav-channel` | LoS probability, direct link, RIS array response and cascaded channel, SNR, bits per slot (eqs. 1-10) |
+//! | [`phase`] | `ris-uav-phase` | discrete RIS phases: BCD (Algorithm 2), exhaustive, random, exact single-device optimum |
+//! | [`energy`] | `ris-uav-energy` | rotary-wing propulsion power (eq. 13 / Zeng 2019), trajectory energy, energy efficiency |
+//! | [`scenario`] | `ris-uav-scenario` | TOML/JSON configs, presets, seeded scenarios |
+//! | [`env`] | `ris-uav-env` | the MDP, baseline policies, vectorised environments |
+//! | `ppo` (feature `ppo`, default) | `ris-uav-ppo` | PPO on tch (libtorch) |
+//!
+//! With `default-features = false` everything but `ppo` is available and
+//! nothing links libtorch.
+//!
+//! # A five-minute tour
+//!
+//! Build the paper's world, look at one slot's RIS phases, then play a whole
+//! episode with a baseline policy:
+//!
+//! ```
+//! use ris_uav::prelude::*;
+//!
+//! // 1. The paper preset: 50 devices in 300 m x 300 m, M = 100, b = 2, C = 3.
+//! let config = ScenarioConfig::preset("paper")?;
+//! let scenario = Scenario::generate(&config, 0)?;
+//!
+//! // 2. One slot: channels of three devices from the UAV's start, then BCD.
+//! let channel = Channel::new(config.channel.clone())?;
+//! let m = config.ris.elements as usize;
+//! let devices = scenario.device_positions();
+//! let cache = DeviceRisChannels::new(&channel, scenario.ris_position(), &devices, m)?;
+//! let mut batch = ChannelBatch::new(m)?;
+//! let (mut gains, mut cascaded) = ([0.0; 3], vec![Complex64::default(); 3 * m]);
+//! let mut rng = ChaCha8Rng::seed_from_u64(0); // drawn from only with sampled LoS states
+//! batch.fill(&cache, scenario.uav_start(), &[0, 1, 2], &mut rng, &mut gains, &mut cascaded)?;
+//! let direct: Vec<Complex64> = gains.iter().map(|&g| Complex64::new(g, 0.0)).collect();
+//! let snr = [channel.snr_scale(); 3];
+//! let problem = ProblemRef::new(&direct, &cascaded, &snr)?;
+//! let bcd = Bcd::default().solve(&problem, &Codebook::new(config.ris.bits)?)?;
+//! assert!(bcd.stats.converged);
+//!
+//! // 3. A whole episode of the earliest-deadline heuristic, BCD every slot.
+//! let mut env = RisUavEnv::new(config, EnvConfig::default())?;
+//! let metrics = run_episode(&mut env, &mut GreedyDeadline::new(m)?, 0)?;
+//! assert_eq!(metrics.slots, 100);
+//! println!("served {} of 50, {:.1} bits/kJ", metrics.served, metrics.energy_efficiency_bits_per_kj);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+/// Channel physics (`ris-uav-channel`).
+pub use ris_uav_channel as channel;
+/// UAV propulsion energy (`ris-uav-energy`).
+pub use ris_uav_energy as energy;
+/// The MDP, policies and vectorised environments (`ris-uav-env`).
+pub use ris_uav_env as env;
+/// Discrete RIS phase optimisation (`ris-uav-phase`).
+pub use ris_uav_phase as phase;
+/// The PPO agent (`ris-uav-ppo`, feature `ppo`).
+#[cfg(feature = "ppo")]
+pub use ris_uav_ppo as ppo;
+/// Configs, presets and scenario generation (`ris-uav-scenario`).
+pub use ris_uav_scenario as scenario;
+
+/// The handful of types most programs need.
+pub mod prelude {
+    pub use ris_uav_channel::{
+        Channel, ChannelBatch, ChannelParams, Complex64, DeviceRisChannels, Point3,
+    };
+    pub use ris_uav_energy::{PropulsionConfig, PropulsionModel};
+    pub use ris_uav_env::{
+        EnvConfig, Environment, EpisodeMetrics, GreedyDeadline, Move, PhaseMethod, Policy,
+        RandomWalk, RisUavEnv, Stationary, UavAction, VecEnv, run_episode,
+    };
+    pub use ris_uav_phase::{Bcd, Codebook, ExactSingleUser, ProblemRef, Solver};
+    pub use ris_uav_scenario::{Scenario, ScenarioConfig};
+
+    /// The seeded generator the workspace uses everywhere, and its seeding trait.
+    pub use rand::SeedableRng;
+    pub use rand_chacha::ChaCha8Rng;
+}
