@@ -3,6 +3,9 @@
 //!
 //! `cargo bench -p ris-uav-env --bench step`
 
+// criterion_group! generates an undocumented `pub fn`.
+#![allow(missing_docs)]
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ris_uav_env::{EnvConfig, EnvStep, Environment, Move, RisUavEnv, UavAction, VecEnv};
 use ris_uav_scenario::ScenarioConfig;

@@ -306,11 +306,10 @@ impl Policy for GreedyDeadline {
         let by_rate = self.scheduler.schedule(env, at)?;
         let next = n + 1;
         let mut urgent: Vec<(u32, usize)> = Vec::new();
-        for i in 0..devices.len() {
+        for (i, d) in devices.iter().enumerate() {
             if !env.can_send(i, next) {
                 continue;
             }
-            let d = &devices[i];
             let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
             let rate = self.scheduler.rate(env, at, i)?;
             let slots_left = d.deadline - n;

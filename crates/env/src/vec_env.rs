@@ -194,18 +194,20 @@ impl<E: Environment + Send> VecEnv<E> {
         }
     }
 
-    /// Writes every environment's action mask into `masks` (`[n, mask_len]`).
+    /// Writes every environment's action mask into `masks`, row-major
+    /// `[n, mask_len]`, where `mask_len` is `n` choices for
+    /// [`ActionSpace::Discrete`](crate::ActionSpace::Discrete) and `items` for
+    /// [`ActionSpace::ChoiceAndSubset`](crate::ActionSpace::ChoiceAndSubset).
     pub fn action_masks(&self, masks: &mut [bool]) -> Result<(), EnvError> {
-        let n = self.len();
-        if masks.len() % n != 0 {
-            return Err(EnvError::BufferLength {
-                name: "masks",
-                expected: n * (masks.len() / n + 1),
-                got: masks.len(),
-            });
+        let width = match self.action_space() {
+            crate::ActionSpace::Discrete { n } => n,
+            crate::ActionSpace::ChoiceAndSubset { items, .. } => items,
+        };
+        check_len("masks", masks.len(), self.len() * width)?;
+        if width == 0 {
+            return Ok(());
         }
-        let width = masks.len() / n;
-        for (slot, mask) in self.slots.iter().zip(masks.chunks_mut(width.max(1))) {
+        for (slot, mask) in self.slots.iter().zip(masks.chunks_mut(width)) {
             slot.env.action_mask(mask)?;
         }
         Ok(())

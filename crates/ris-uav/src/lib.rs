@@ -8,7 +8,7 @@
 //! | [`phase`] | `ris-uav-phase` | discrete RIS phases: BCD (Algorithm 2), exhaustive, random, exact single-device optimum |
 //! | [`energy`] | `ris-uav-energy` | rotary-wing propulsion power (eq. 13 / Zeng 2019), trajectory energy, energy efficiency |
 //! | [`scenario`] | `ris-uav-scenario` | TOML/JSON configs, presets, seeded scenarios |
-//! | [`env`] | `ris-uav-env` | the MDP, baseline policies, vectorised environments |
+//! | [`env`](mod@env) | `ris-uav-env` | the MDP, baseline policies, vectorised environments |
 //! | `ppo` (feature `ppo`, default) | `ris-uav-ppo` | PPO on tch (libtorch) |
 //!
 //! With `default-features = false` everything but `ppo` is available and
@@ -46,6 +46,41 @@
 //! let metrics = run_episode(&mut env, &mut GreedyDeadline::new(m)?, 0)?;
 //! assert_eq!(metrics.slots, 100);
 //! println!("served {} of 50, {:.1} bits/kJ", metrics.served, metrics.energy_efficiency_bits_per_kj);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+//!
+//! # Training an agent (feature `ppo`)
+//!
+//! PPO (Algorithm 1) on the same environment, briefly, then the trained agent
+//! plays through the same [`run_episode`](crate::env::run_episode) as the baselines:
+//!
+//! ```
+//! # #[cfg(feature = "ppo")] {
+//! use ris_uav::ppo::{AgentPolicy, Ppo, PpoConfig};
+//! use ris_uav::prelude::*;
+//!
+//! let world = ScenarioConfig::preset("fig4")?; // 10 devices, M = 50
+//! let config = PpoConfig {
+//!     num_envs: 2,
+//!     n_steps: 100,
+//!     minibatch_size: 100,
+//!     total_timesteps: 400,
+//!     ..PpoConfig::default()
+//! };
+//! let envs = (0..config.num_envs)
+//!     .map(|_| RisUavEnv::new(world.clone(), EnvConfig::default()))
+//!     .collect::<Result<Vec<_>, _>>()?;
+//! let mut ppo = Ppo::new(config, envs)?;
+//! while !ppo.is_done() {
+//!     let stats = ppo.train_iteration()?;
+//!     assert!(stats.entropy.is_finite());
+//! }
+//! let mut agent = AgentPolicy::new(ppo.into_agent(), true);
+//! let mut env = RisUavEnv::new(world, EnvConfig::default())?;
+//! let metrics = run_episode(&mut env, &mut agent, 0)?;
+//! assert_eq!(metrics.slots, 100);
+//! # }
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
