@@ -282,10 +282,11 @@ impl Policy for GreedyDeadline {
                 continue;
             }
             let dist = horizontal_distance(env.position(), d.position);
-            let travel = (dist / v).ceil() as u32;
-            let need = (remaining / rate).ceil() as u32;
-            let first = (n + travel).max(d.window_start);
-            if first + need > d.deadline {
+            // In f64: a tiny rate makes `need` huge, which must not overflow.
+            let travel = (dist / v).ceil();
+            let need = (remaining / rate).ceil();
+            let first = (f64::from(n) + travel).max(f64::from(d.window_start));
+            if first + need > f64::from(d.deadline) {
                 continue;
             }
             let better = match goal {

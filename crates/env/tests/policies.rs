@@ -134,3 +134,20 @@ fn cartpole_runs_and_vec_env_resets_it() {
     }
     assert!(finished >= 4, "{finished}");
 }
+
+#[test]
+fn greedy_copes_with_devices_it_cannot_reach() {
+    // A huge area, slow UAV and tiny rates far away: the feasibility arithmetic
+    // must not overflow, and the policy just hovers or heads somewhere valid.
+    let mut c = config();
+    c.area.size_x_m = 1.0e6;
+    c.area.size_y_m = 1.0e6;
+    c.ris.x_m = 5.0e5;
+    c.ris.y_m = 0.0;
+    c.uav.start_x_m = 0.0;
+    c.uav.start_y_m = 0.0;
+    c.uav.speed_m_s = 0.001;
+    let mut env = RisUavEnv::new(c, EnvConfig::default()).unwrap();
+    let m = run_episode(&mut env, &mut GreedyDeadline::new(32).unwrap(), 0).unwrap();
+    assert_eq!(m.slots, 100);
+}
