@@ -35,6 +35,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--steps" => config.total_timesteps = value.parse()?,
             "--shaping" => shaping = value.parse()?,
             "--seed" => config.seed = value.parse()?,
+            "--arch" => {
+                config.policy_arch = serde_json::from_value(serde_json::Value::String(value))?
+            }
+            "--gamma" => config.gamma = value.parse()?,
+            "--lambda" => config.gae_lambda = value.parse()?,
+            "--ent" => config.ent_coef = value.parse()?,
+            "--lr" => config.learning_rate = value.parse()?,
+            "--epochs" => config.update_epochs = value.parse()?,
+            "--minibatch" => config.minibatch_size = value.parse()?,
+            "--n-steps" => config.n_steps = value.parse()?,
+            "--envs" => config.num_envs = value.parse()?,
+            "--item-hidden" => config.item_hidden = value.parse()?,
+            "--max-grad-norm" => config.max_grad_norm = Some(value.parse()?),
             "--csv" => csv = Some(value),
             other => return Err(format!("unknown argument `{other}`").into()),
         }
@@ -42,7 +55,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let scenario = ScenarioConfig::preset("paper")?;
     let m = scenario.ris.elements as usize;
     let train_env = EnvConfig {
-        shaping: Shaping { progress_weight: shaping },
+        shaping: Shaping {
+            progress_weight: shaping,
+        },
         ..Default::default()
     };
     let envs = (0..config.num_envs)
@@ -56,27 +71,40 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     log.finish();
     println!(
-        "trained {} env steps in {:.1} s = {:.0} env steps/s (rollout + update), shaping {shaping}",
+        "trained {} env steps in {:.1} s = {:.0} env steps/s (rollout + update), shaping {shaping}, {:?}",
         ppo.env_steps(),
         ppo.wall_seconds(),
-        ppo.env_steps() as f64 / ppo.wall_seconds()
+        ppo.env_steps() as f64 / ppo.wall_seconds(),
+        config.policy_arch
     );
 
     // Evaluation without shaping: the paper's reward, served devices.
     let mut env = RisUavEnv::new(scenario, EnvConfig::default())?;
+    let (rollout_s, update_s) = ppo.phase_seconds();
+    println!("time in rollouts {rollout_s:.1} s, in updates {update_s:.1} s");
+    let agent = ppo.into_agent();
+    let mut copy = ris_uav_ppo::Agent::new(agent.shape().clone(), 0)?;
+    copy.var_store_mut().copy(agent.var_store())?;
+    let sampled = AgentPolicy::new(copy, false);
     let mut policies: Vec<Box<dyn Policy>> = vec![
-        Box::new(AgentPolicy::new(ppo.into_agent(), true)),
+        Box::new(AgentPolicy::new(agent, true)),
+        Box::new(sampled),
         Box::new(RandomWalk::new(m)?),
         Box::new(Stationary::new(m)?),
         Box::new(GreedyDeadline::new(m)?),
     ];
-    println!("mean served devices (of 50) on {} held-out scenarios:", TEST_SEEDS.end - TEST_SEEDS.start);
+    println!(
+        "mean served devices (of 50) on {} held-out scenarios:",
+        TEST_SEEDS.end - TEST_SEEDS.start
+    );
     for policy in &mut policies {
         let served: Vec<f64> = TEST_SEEDS
             .map(|s| run_episode(&mut env, policy.as_mut(), s).map(|m| f64::from(m.served)))
             .collect::<Result<_, _>>()?;
         let mean = served.iter().sum::<f64>() / served.len() as f64;
-        let sd = (served.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (served.len() - 1) as f64).sqrt();
+        let sd = (served.iter().map(|x| (x - mean).powi(2)).sum::<f64>()
+            / (served.len() - 1) as f64)
+            .sqrt();
         println!("  {:<16} {mean:6.2}  (sd {sd:.2})", policy.name());
     }
     Ok(())

@@ -33,10 +33,12 @@ pub struct AgentShape {
     pub item_layout: Option<LayoutRecord>,
 }
 
-/// The policy network of an [`Agent`].
+/// The networks of an [`Agent`].
 #[derive(Debug)]
-enum PolicyNet {
-    Mlp(Mlp),
+enum Nets {
+    /// The paper's separate policy and value MLPs.
+    Mlp { policy: Mlp, value: Mlp },
+    /// The item scorer, which outputs both.
     Items(ItemScorer),
 }
 
@@ -51,8 +53,7 @@ enum PolicyNet {
 #[derive(Debug)]
 pub struct Agent<A> {
     vs: nn::VarStore,
-    policy: PolicyNet,
-    value: Mlp,
+    nets: Nets,
     head: ActionHead,
     shape: AgentShape,
     _action: PhantomData<fn() -> A>,
@@ -86,13 +87,25 @@ impl<A: PolicyAction> Agent<A> {
         let obs = shape.observation_len;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0x1417);
-        let policy = match (shape.arch, &shape.item_layout, head) {
-            (PolicyArch::Mlp, _, _) => PolicyNet::Mlp(Mlp::new_seeded(
-                &(vs.root() / "policy"),
-                &network(obs, head.logits_len(), &shape, 0.01),
-                &mut rng,
-            )?),
-            (PolicyArch::ItemScorer, Some(layout), ActionHead::ChoiceAndSubset { choices, items, .. }) => {
+        let nets = match (shape.arch, &shape.item_layout, head) {
+            (PolicyArch::Mlp, _, _) => {
+                let policy = Mlp::new_seeded(
+                    &(vs.root() / "policy"),
+                    &network(obs, head.logits_len(), &shape, 0.01),
+                    &mut rng,
+                )?;
+                let value = Mlp::new_seeded(
+                    &(vs.root() / "value"),
+                    &network(obs, 1, &shape, 1.0),
+                    &mut rng,
+                )?;
+                Nets::Mlp { policy, value }
+            }
+            (
+                PolicyArch::ItemScorer,
+                Some(layout),
+                ActionHead::ChoiceAndSubset { choices, items, .. },
+            ) => {
                 if shape.item_hidden < 1 {
                     return Err(PpoError::BadDimension {
                         field: "item_hidden",
@@ -100,7 +113,7 @@ impl<A: PolicyAction> Agent<A> {
                     });
                 }
                 layout.validate(obs, items)?;
-                PolicyNet::Items(ItemScorer::new(
+                Nets::Items(ItemScorer::new(
                     &(vs.root() / "policy"),
                     layout,
                     choices,
@@ -119,15 +132,9 @@ impl<A: PolicyAction> Agent<A> {
                 });
             }
         };
-        let value = Mlp::new_seeded(
-            &(vs.root() / "value"),
-            &network(obs, 1, &shape, 1.0),
-            &mut rng,
-        )?;
         Ok(Agent {
             vs,
-            policy,
-            value,
+            nets,
             head,
             shape,
             _action: PhantomData,
@@ -156,15 +163,27 @@ impl<A: PolicyAction> Agent<A> {
 
     /// Policy logits `[B, logits_len]` of observations `[B, observation_len]`.
     pub fn logits(&self, obs: &Tensor) -> Tensor {
-        match &self.policy {
-            PolicyNet::Mlp(net) => net.forward(obs),
-            PolicyNet::Items(net) => net.forward(obs),
+        match &self.nets {
+            Nets::Mlp { policy, .. } => policy.forward(obs),
+            Nets::Items(net) => net.forward(obs).0,
         }
     }
 
     /// Values `[B]` of observations `[B, observation_len]`.
     pub fn values(&self, obs: &Tensor) -> Tensor {
-        self.value.forward(obs).squeeze_dim(1)
+        match &self.nets {
+            Nets::Mlp { value, .. } => value.forward(obs).squeeze_dim(1),
+            Nets::Items(net) => net.forward(obs).1,
+        }
+    }
+
+    /// Policy logits `[B, logits_len]` and values `[B]` in one call (one pass
+    /// through the item scorer's shared encoder).
+    pub fn logits_and_values(&self, obs: &Tensor) -> (Tensor, Tensor) {
+        match &self.nets {
+            Nets::Mlp { policy, value } => (policy.forward(obs), value.forward(obs).squeeze_dim(1)),
+            Nets::Items(net) => net.forward(obs),
+        }
     }
 
     /// Policy logits and value of one observation, as plain numbers.

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use tch::Tensor;
 
 use crate::ppo::{Progress, config_seed_env};
-use crate::{Agent, AgentShape, PolicyAction, Ppo, PpoConfig, PpoError};
+use crate::{Agent, AgentShape, LayoutRecord, PolicyAction, Ppo, PpoConfig, PpoError};
 
 /// Name of the sidecar in a checkpoint directory.
 pub const SIDECAR: &str = "checkpoint.json";
@@ -100,6 +100,10 @@ pub struct CheckpointMeta {
     pub observation_len: usize,
     /// Action space of the environments.
     pub action_space: SpaceRecord,
+    /// The item layout the item scorer was built on (`None` for the MLP; absent
+    /// in checkpoints written before the item scorer existed).
+    #[serde(default)]
+    pub item_layout: Option<LayoutRecord>,
     /// Every network variable and its shape.
     pub tensors: BTreeMap<String, Vec<i64>>,
     /// File name of the weights in the same directory.
@@ -221,6 +225,9 @@ impl Checkpoint {
             action_space: self.meta.action_space.into(),
             hidden: self.meta.config.hidden,
             hidden_layers: self.meta.config.hidden_layers,
+            arch: self.meta.config.policy_arch,
+            item_hidden: self.meta.config.item_hidden,
+            item_layout: self.meta.item_layout.clone(),
         }
     }
 
@@ -313,6 +320,7 @@ where
             config: self.config.clone(),
             observation_len: shape.observation_len,
             action_space: shape.action_space.into(),
+            item_layout: shape.item_layout.clone(),
             tensors,
             weights_bytes: bytes.len() as u64,
             weights_fnv1a: format!("{:016x}", fnv1a(&bytes)),
@@ -385,6 +393,24 @@ where
     fn resume_checked(ckpt: Checkpoint, envs: Vec<E>, config: PpoConfig) -> Result<Self, PpoError> {
         let shape = Self::shape_of(&config, &envs)?;
         ckpt.check_env(shape.observation_len, shape.action_space)?;
+        let stored = ckpt.shape();
+        if stored.arch != shape.arch {
+            return Err(mismatch("policy_arch", stored.arch, shape.arch));
+        }
+        if stored.item_hidden != shape.item_hidden && shape.arch == crate::PolicyArch::ItemScorer {
+            return Err(mismatch(
+                "item_hidden",
+                stored.item_hidden,
+                shape.item_hidden,
+            ));
+        }
+        if stored.item_layout != shape.item_layout {
+            return Err(mismatch(
+                "item_layout",
+                stored.item_layout,
+                shape.item_layout,
+            ));
+        }
         tch::set_num_threads(config.torch_threads);
         let mut agent = Agent::new(shape, 0)?;
         ckpt.load_into(&mut agent)?;

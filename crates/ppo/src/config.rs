@@ -131,8 +131,10 @@ impl Default for PpoConfig {
     }
 }
 
+/// 16: measured on the 2-core box, the encoder's cost grows with `I` times this
+/// width in every update, and 32 halved the training throughput.
 fn default_item_hidden() -> i64 {
-    32
+    16
 }
 
 impl PpoConfig {

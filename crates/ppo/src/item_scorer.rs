@@ -11,15 +11,21 @@
 //! - encoder: `e_i = tanh(W_2 tanh(W_1 [item_i, global] + b_1) + b_2)`, shared by
 //!   all items (2 linear layers, `tanh`);
 //! - head (the third linear layer), per item: a schedule logit `s_i`, an attention
-//!   logit `a_i` and `choices` move votes `v_i`;
+//!   logit `a_i`, a value share `u_i` and `choices` move votes `v_i`;
 //! - move logits: the attention-weighted vote `sum_i softmax(a)_i v_i`, so the move
 //!   follows the items the network attends to (e.g. "fly toward the most urgent
 //!   device");
+//! - value: `V = sum_i u_i`. The RIS-UAV reward is a sum over devices (served
+//!   devices, plus the shaping's per-device progress), so its value is close to a
+//!   sum of per-device terms that depend on the device and the UAV; a flat MLP has
+//!   to discover that structure from 300 inputs, with noisy returns;
 //! - output `[move logits, s_1 .. s_I]`, the same layout as the MLP's, so masking,
 //!   Plackett-Luce sampling and log-probabilities are unchanged.
 //!
-//! Relabelling the items permutes the schedule logits the same way and leaves the
-//! move logits unchanged (tested). The value network stays the paper's flat MLP.
+//! Policy and value share the encoder (a shared trunk, trained by the combined PPO
+//! loss), so one pass gives both. Relabelling the items permutes the schedule
+//! logits the same way and leaves the move logits and the value unchanged
+//! (tested).
 
 use rand::RngCore;
 use ris_uav_env::ItemLayout;
@@ -105,7 +111,7 @@ pub struct ItemScorer {
 impl ItemScorer {
     /// Creates the variables under `path` (`encoder/l0`, `encoder/l1`, `head/l0`),
     /// orthogonally initialised from `rng` (gain `sqrt 2` for the encoder, 0.01 for
-    /// the head, so the initial policy is near uniform), gathers precomputed once
+    /// the head, so the initial policy is near uniform and the initial value near 0), gathers precomputed once
     /// from `layout` (validate it first).
     pub fn new<R: RngCore + ?Sized>(
         path: &nn::Path,
@@ -143,7 +149,7 @@ impl ItemScorer {
                 inputs: hidden,
                 hidden,
                 hidden_layers: 0,
-                outputs: 2 + choices as i64,
+                outputs: 3 + choices as i64,
                 hidden_gain: std::f64::consts::SQRT_2,
                 output_gain: 0.01,
             },
@@ -160,8 +166,9 @@ impl ItemScorer {
         })
     }
 
-    /// Logits `[B, choices + I]` (moves, then items) of observations `[B, L]`.
-    pub fn forward(&self, obs: &Tensor) -> Tensor {
+    /// Logits `[B, choices + I]` (moves, then items) and values `[B]` of
+    /// observations `[B, L]`.
+    pub fn forward(&self, obs: &Tensor) -> (Tensor, Tensor) {
         let b = obs.size()[0];
         let items = obs
             .index_select(1, &self.item_index)
@@ -174,8 +181,85 @@ impl ItemScorer {
         let out = self.head.forward(&embedding);
         let scores = out.select(2, 0);
         let attention = out.select(2, 1).softmax(1, Kind::Float).unsqueeze(1);
-        let votes = out.narrow(2, 2, self.choices);
+        let values = out.select(2, 2).sum_dim_intlist(1, false, Kind::Float);
+        let votes = out.narrow(2, 3, self.choices);
         let moves = attention.bmm(&votes).squeeze_dim(1);
-        Tensor::cat(&[moves, scores], 1)
+        (Tensor::cat(&[moves, scores], 1), values)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Relabelling the items permutes the schedule logits and leaves the move
+    /// logits and the value unchanged; the globals are read from their indices.
+    #[test]
+    fn permuting_items_permutes_scores_only() {
+        let (items, features) = (4usize, 2usize);
+        // Observation: [g0, f0 of items 0..4, f1 of items 0..4, g1].
+        let layout = LayoutRecord {
+            items,
+            feature_offsets: vec![1, 1 + items],
+            item_stride: 1,
+            global: vec![0, 1 + features * items],
+        };
+        layout.validate(2 + features * items, items).unwrap();
+        let vs = nn::VarStore::new(tch::Device::Cpu);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let net = ItemScorer::new(&vs.root(), &layout, 5, 8, &mut rng).unwrap();
+        // Larger head weights than the 0.01 init, so the outputs differ visibly.
+        tch::no_grad(|| {
+            for (_, mut v) in vs.variables() {
+                let scaled = &v * 50.0;
+                v.copy_(&scaled);
+            }
+        });
+        let obs: Vec<f32> = (0..10)
+            .map(|k| ((k * 7 % 10) as f32) / 10.0 - 0.4)
+            .collect();
+        let perm = [2usize, 0, 3, 1];
+        let mut permuted = obs.clone();
+        for (new, &old) in perm.iter().enumerate() {
+            for f in 0..features {
+                permuted[1 + f * items + new] = obs[1 + f * items + old];
+            }
+        }
+        let run = |o: &[f32]| {
+            let (l, v) = net.forward(&Tensor::from_slice(o).view([1, 10]));
+            (
+                Vec::<f32>::try_from(l.view([-1])).unwrap(),
+                v.double_value(&[0]),
+            )
+        };
+        let ((a, va), (b, vb)) = (run(&obs), run(&permuted));
+        assert_eq!(a.len(), 5 + items);
+        for m in 0..5 {
+            assert!((a[m] - b[m]).abs() < 1e-5, "move {m}: {} vs {}", a[m], b[m]);
+        }
+        for (new, &old) in perm.iter().enumerate() {
+            assert!((b[5 + new] - a[5 + old]).abs() < 1e-5);
+        }
+        assert!((va - vb).abs() < 1e-5);
+        // Not a constant function: the items' scores differ.
+        assert!((a[5] - a[6]).abs() > 1e-4, "scores {:?}", &a[5..]);
+    }
+
+    #[test]
+    fn bad_layouts_are_refused() {
+        let layout = LayoutRecord {
+            items: 3,
+            feature_offsets: vec![0, 3],
+            item_stride: 1,
+            global: vec![6],
+        };
+        assert!(layout.validate(7, 3).is_ok());
+        for (obs_len, items) in [(6, 3), (7, 4)] {
+            assert!(matches!(
+                layout.validate(obs_len, items),
+                Err(PpoError::BadItemLayout { .. })
+            ));
+        }
     }
 }

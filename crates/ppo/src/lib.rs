@@ -35,6 +35,9 @@
 //! - [`PolicyAction`]: maps samples onto `usize` or [`ris_uav_env::UavAction`].
 //! - [`Agent`]: the paper's networks (3 linear layers, 64 `tanh` units), usable
 //!   as a policy through [`Agent::act`].
+//! - [`ItemScorer`] ([`PolicyArch::ItemScorer`], our design beyond the paper): a
+//!   permutation-equivariant policy and value over the environment's
+//!   [`ItemLayout`](ris_uav_env::ItemLayout).
 //! - [`TrainLog`]: CSV training curve and progress bar.
 //!
 //! `docs/ppo.md` describes the algorithm, the hyperparameters and the formats.

@@ -39,7 +39,11 @@ impl AgentPolicy {
 
 impl Policy for AgentPolicy {
     fn name(&self) -> &str {
-        if self.greedy { "ppo-greedy" } else { "ppo-sampled" }
+        if self.greedy {
+            "ppo-greedy"
+        } else {
+            "ppo-sampled"
+        }
     }
 
     fn reset(&mut self, seed: u64) {

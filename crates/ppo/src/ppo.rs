@@ -12,7 +12,9 @@ use ris_uav_env::{EnvStep, Environment, EpisodeSummary, VecEnv};
 use tch::{Kind, Tensor};
 
 use crate::rollout::{Rollout, RolloutTensors};
-use crate::{ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PpoConfig, PpoError, Sample};
+use crate::{
+    ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PolicyArch, PpoConfig, PpoError, Sample,
+};
 
 /// Episodes in the rolling mean of [`Ppo::rolling_return`] (SB3's and the 20).
 pub const ROLLING_EPISODES: usize = 20;
@@ -86,6 +88,7 @@ where
     wall_offset: f64,
     goal: Option<f64>,
     reached: Option<GoalReached>,
+    phase_seconds: [f64; 2],
     obs: Vec<f32>,
     masks: Vec<bool>,
     actions: Vec<E::Action>,
@@ -137,11 +140,25 @@ where
             got: 0,
             expected: config.num_envs,
         })?;
+        let item_layout = match config.policy_arch {
+            PolicyArch::Mlp => None,
+            PolicyArch::ItemScorer => Some(
+                first
+                    .item_layout()
+                    .ok_or_else(|| PpoError::BadItemLayout {
+                        reason: "the environment reports no item layout".into(),
+                    })?
+                    .into(),
+            ),
+        };
         Ok(AgentShape {
             observation_len: first.observation_len(),
             action_space: first.action_space(),
             hidden: config.hidden,
             hidden_layers: config.hidden_layers,
+            arch: config.policy_arch,
+            item_hidden: config.item_hidden,
+            item_layout,
         })
     }
 
@@ -154,7 +171,7 @@ where
         env_seed: u64,
     ) -> Result<Self, PpoError> {
         tch::set_num_threads(config.torch_threads);
-        let shape = agent.shape();
+        let shape = agent.shape().clone();
         let head = agent.head();
         let wrapped = envs
             .into_iter()
@@ -184,6 +201,7 @@ where
             started: Instant::now(),
             goal: None,
             reached: None,
+            phase_seconds: [0.0; 2],
             masks: vec![true; n * head.mask_len()],
             actions: vec![action; n],
             out: vec![EnvStep::default(); n],
@@ -239,6 +257,13 @@ where
         self.wall_offset + self.started.elapsed().as_secs_f64()
     }
 
+    /// Wall seconds this process spent in rollouts (environment steps, policy
+    /// forward passes, sampling, GAE) and in updates (gradient steps), in that
+    /// order, since the run was created or resumed.
+    pub fn phase_seconds(&self) -> (f64, f64) {
+        (self.phase_seconds[0], self.phase_seconds[1])
+    }
+
     /// Mean return of the last [`ROLLING_EPISODES`] episodes (`None` before any).
     pub fn rolling_return(&self) -> Option<f64> {
         let r = &self.progress.recent;
@@ -269,8 +294,12 @@ where
         let frac = self.remaining();
         let lr = self.config.learning_rate * if self.config.anneal_lr { frac } else { 1.0 };
         let clip = self.config.clip_coef * if self.config.anneal_clip { frac } else { 1.0 };
+        let t0 = Instant::now();
         let (episodes, ret_sum, len_sum) = self.collect()?;
+        let t1 = Instant::now();
         let stats = self.update(lr, clip)?;
+        self.phase_seconds[0] += (t1 - t0).as_secs_f64();
+        self.phase_seconds[1] += t1.elapsed().as_secs_f64();
         self.progress.iteration += 1;
         self.progress.wall_seconds = self.wall_seconds();
         let mean = |s: f64| (episodes > 0).then(|| s / episodes as f64);
@@ -295,8 +324,7 @@ where
     /// Runs the rollout; returns (episodes finished, sum of their returns, lengths).
     fn collect(&mut self) -> Result<(usize, f64, f64), PpoError> {
         let head = self.agent.head();
-        let shape = self.agent.shape();
-        let (n, obs_len) = (self.envs.len(), shape.observation_len);
+        let (n, obs_len) = (self.envs.len(), self.agent.shape().observation_len);
         let (width, k, items) = (head.logits_len(), head.max_drawn(), head.mask_len());
         let categorical_n = match head {
             ActionHead::Categorical { n } => n,
@@ -311,8 +339,9 @@ where
             buf.obs[row0 * obs_len..(row0 + n) * obs_len].copy_from_slice(&self.obs);
             tch::no_grad(|| {
                 let x = Tensor::from_slice(&self.obs).view([n as i64, obs_len as i64]);
-                self.agent.logits(&x).copy_data(&mut self.logits, n * width);
-                self.agent.values(&x).copy_data(&mut self.values, n);
+                let (logits, values) = self.agent.logits_and_values(&x);
+                logits.copy_data(&mut self.logits, n * width);
+                values.copy_data(&mut self.values, n);
             });
             for i in 0..n {
                 let row = row0 + i;
@@ -452,8 +481,7 @@ where
                     selected = all.select(&perm_t.narrow(0, start as i64, mb as i64));
                     &selected
                 };
-                let logits = self.agent.logits(&m.obs);
-                let new_values = self.agent.values(&m.obs);
+                let (logits, new_values) = self.agent.logits_and_values(&m.obs);
                 let (new_logp, entropy) = head.evaluate(&logits, &m.actions);
                 let log_ratio = &new_logp - &m.logp;
                 let ratio = log_ratio.exp();
