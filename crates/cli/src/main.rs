@@ -9,6 +9,7 @@ mod link_budget;
 mod optimise;
 mod output;
 mod presets;
+mod reproduce;
 mod simulate;
 mod train;
 
@@ -44,6 +45,10 @@ enum Command {
     Train(train::TrainArgs),
     /// Play a trained agent; same output as `simulate`.
     Evaluate(train::EvaluateArgs),
+    /// Reproduce the paper's Figs. 3-8 (data as CSV/JSON, plots as SVG).
+    Reproduce(reproduce::ReproduceArgs),
+    /// Merge the output directories of sharded `reproduce --shard` runs.
+    Merge(reproduce::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -57,6 +62,8 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(&a),
         Command::Train(a) => train::train(&a),
         Command::Evaluate(a) => train::evaluate(&a),
+        Command::Reproduce(a) => reproduce::run(&a),
+        Command::Merge(a) => reproduce::merge(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

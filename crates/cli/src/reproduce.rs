@@ -1,0 +1,148 @@
+//! `ris-uav reproduce` and `ris-uav merge`: the paper's Figs. 3-8.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use ris_uav_experiments::{Figure, Profile, Runner, SeedRange, Shard, merge_dirs, reproduce};
+
+use crate::args::Error;
+
+/// Which figures `reproduce` makes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FigureName {
+    /// Convergence of the DRL agent (training curves).
+    Fig3,
+    /// UAV trajectories without RIS and with M = 50.
+    Fig4,
+    /// Served devices vs RIS elements M.
+    Fig5,
+    /// Served share vs number of devices I.
+    Fig6,
+    /// Served share vs data size Z.
+    Fig7,
+    /// Energy efficiency (bits/kJ) vs M.
+    Fig8,
+    /// All of the above.
+    All,
+}
+
+/// Arguments of `reproduce`.
+#[derive(Debug, clap::Args)]
+pub struct ReproduceArgs {
+    /// Figures to make (default: all).
+    #[arg(value_enum, default_values_t = [FigureName::All])]
+    figures: Vec<FigureName>,
+    /// Few test scenarios and short training (minutes on 2 cores) instead of the
+    /// paper's 500 scenarios and full training.
+    #[arg(long)]
+    quick: bool,
+    /// Compute only slice k of n (0-based) of every experiment's grid, for
+    /// `ris-uav merge`.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<Shard>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Override the number of test scenarios per method and point.
+    #[arg(long, value_name = "N")]
+    seeds: Option<u64>,
+    /// Override the environment steps of each agent's training.
+    #[arg(long, value_name = "N")]
+    steps: Option<u64>,
+    /// Override the training seeds of Fig. 3 (how many: seeds 1..=N).
+    #[arg(long, value_name = "N")]
+    training_seeds: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Output directory (one subdirectory per experiment).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+/// Arguments of `merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// Output directories of the shards of one `reproduce --shard` run.
+    #[arg(required = true, value_name = "DIR")]
+    inputs: Vec<PathBuf>,
+    /// Where the merged data and the figures go.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+fn runner(threads: Option<usize>, quiet: bool) -> Runner {
+    let default = Runner::default();
+    Runner {
+        threads: threads.unwrap_or(default.threads),
+        quiet,
+    }
+}
+
+/// Runs the experiments and writes data and figures.
+pub fn run(args: &ReproduceArgs) -> Result<(), Error> {
+    let mut profile = if args.quick {
+        Profile::quick()
+    } else {
+        Profile::full()
+    };
+    if let Some(count) = args.seeds {
+        profile.test_seeds = SeedRange {
+            count,
+            ..profile.test_seeds
+        };
+    }
+    if let Some(steps) = args.steps {
+        profile.training.ppo.total_timesteps = steps;
+    }
+    if let Some(n) = args.training_seeds {
+        profile.training_seeds = (1..=n).collect();
+    }
+    let mut figures: Vec<Figure> = Vec::new();
+    for f in &args.figures {
+        let add: &[Figure] = match f {
+            FigureName::Fig3 => &[Figure::Fig3],
+            FigureName::Fig4 => &[Figure::Fig4],
+            FigureName::Fig5 => &[Figure::Fig5],
+            FigureName::Fig6 => &[Figure::Fig6],
+            FigureName::Fig7 => &[Figure::Fig7],
+            FigureName::Fig8 => &[Figure::Fig8],
+            FigureName::All => &Figure::ALL,
+        };
+        for &g in add {
+            if !figures.contains(&g) {
+                figures.push(g);
+            }
+        }
+    }
+    let started = Instant::now();
+    let written = reproduce(
+        &figures,
+        &profile,
+        args.shard,
+        &runner(args.threads, args.quiet),
+        &args.out,
+    )?;
+    for path in &written {
+        println!("{}", path.display());
+    }
+    eprintln!(
+        "reproduced {} in {:.1} s into `{}`",
+        figures
+            .iter()
+            .map(|f| f.name())
+            .collect::<Vec<_>>()
+            .join(", "),
+        started.elapsed().as_secs_f64(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Merges shard directories and draws the figures.
+pub fn merge(args: &MergeArgs) -> Result<(), Error> {
+    for path in merge_dirs(&args.inputs, &args.out)? {
+        println!("{}", path.display());
+    }
+    Ok(())
+}

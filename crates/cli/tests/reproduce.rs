@@ -1,0 +1,119 @@
+//! `ris-uav reproduce` and `ris-uav merge` on a tiny budget: shards merged by
+//! the CLI equal the unsharded run byte for byte, and bad flags are usage errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn ris_uav(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ris-uav"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("cli-reproduce")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn ok(args: &[&str]) {
+    let out = ris_uav(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+const TINY: [&str; 10] = [
+    "--quick",
+    "--seeds",
+    "2",
+    "--steps",
+    "400",
+    "--training-seeds",
+    "2",
+    "--threads",
+    "2",
+    "--quiet",
+];
+
+#[test]
+fn sharded_reproduce_then_merge_equals_the_unsharded_run() {
+    let whole = scratch("whole");
+    let mut args = vec![
+        "reproduce",
+        "fig5",
+        "fig3",
+        "--out",
+        whole.to_str().unwrap(),
+    ];
+    args.extend(TINY);
+    ok(&args);
+    let shards: Vec<PathBuf> = (0..2).map(|k| scratch(&format!("shard-{k}"))).collect();
+    for (k, dir) in shards.iter().enumerate() {
+        let shard = format!("{k}/2");
+        let mut args = vec![
+            "reproduce",
+            "fig5",
+            "fig3",
+            "--shard",
+            &shard,
+            "--out",
+            dir.to_str().unwrap(),
+        ];
+        args.extend(TINY);
+        ok(&args);
+    }
+    let merged = scratch("merged");
+    ok(&[
+        "merge",
+        "--out",
+        merged.to_str().unwrap(),
+        shards[0].to_str().unwrap(),
+        shards[1].to_str().unwrap(),
+    ]);
+    for f in [
+        "elements/episodes.csv",
+        "elements/episodes.json",
+        "elements/fig5.csv",
+        "elements/fig8.svg",
+        "convergence/training.csv",
+        "convergence/fig3.svg",
+    ] {
+        let a = std::fs::read(whole.join(f)).unwrap();
+        let b = std::fs::read(merged.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert!(a == b, "{f} differs after merge");
+    }
+    let rows = std::fs::read_to_string(whole.join("elements/fig5.csv")).unwrap();
+    assert_eq!(rows.lines().count(), 1 + 7 * 5);
+}
+
+#[test]
+fn bad_shards_and_missing_inputs_are_rejected() {
+    let out = ris_uav(&[
+        "reproduce",
+        "fig5",
+        "--shard",
+        "2/2",
+        "--out",
+        "/nonexistent",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("shard"));
+    let out = ris_uav(&["reproduce", "fig9", "--out", "/nonexistent"]);
+    assert_eq!(out.status.code(), Some(2));
+    let empty = scratch("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let out = ris_uav(&[
+        "merge",
+        "--out",
+        scratch("nothing").to_str().unwrap(),
+        empty.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no experiment data"));
+}

@@ -1,0 +1,69 @@
+//! Reproduction of the paper's numerical results (Figs. 3-8): seeded Monte
+//! Carlo sweeps of every method over the figures' parameters, sharded or not,
+//! written as CSV and JSON with the config that produced them, and drawn as SVG.
+//!
+//! ```
+//! use ris_uav_experiments::{Method, Runner, SweepExperiment, SweepFigure, SeedRange, TrainingConfig};
+//! use ris_uav_scenario::SweepSpec;
+//!
+//! // Fig. 5's sweep (M = 0..100) with two baselines on 2 test scenarios.
+//! let mut sweep = SweepSpec::preset("fig5")?;
+//! sweep.values = vec![0.0, 100.0];
+//! let experiment = SweepExperiment {
+//!     sweep,
+//!     methods: vec![Method::GreedyDeadlineBcd, Method::StationaryBcd],
+//!     test_seeds: SeedRange { first: 1_000_000, count: 2 },
+//!     training: TrainingConfig::quick(),
+//! };
+//! let runner = Runner { threads: 2, quiet: true };
+//! let result = experiment.run(None, &runner)?;
+//! assert_eq!(result.records.len(), 2 * 2 * 2);
+//! // Same seeds, any thread count: the same numbers.
+//! let again = experiment.run(None, &Runner { threads: 1, quiet: true })?;
+//! assert_eq!(result.to_csv(), again.to_csv());
+//! let dir = std::env::temp_dir().join(format!("ris-uav-doc-{}", std::process::id()));
+//! result.write(&dir)?;
+//! ris_uav_experiments::write_sweep_figure(&result, SweepFigure::Fig5, &dir)?;
+//! assert!(dir.join("fig5.svg").exists());
+//! # std::fs::remove_dir_all(&dir).ok();
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! - [`SweepExperiment`] (Figs. 5-8): [`Method`]s × sweep points × test seeds
+//!   ([`SeedRange`]) → [`EpisodeRecord`]s; [`SweepResult::merge`] combines
+//!   [`Shard`]s into exactly the unsharded result.
+//! - [`ConvergenceExperiment`] (Fig. 3): training curves over training seeds.
+//! - [`TrajectoryExperiment`] (Fig. 4): one scenario without RIS and with
+//!   `M = 50`, the UAV path and the served devices.
+//! - [`reproduce`] and [`merge_dirs`]: the `ris-uav reproduce` / `merge`
+//!   commands' library side, with the [`Profile`]s `quick` and `full`.
+//! - DRL agents: one PPO network per sweep point ([`TrainingConfig`] says why).
+//!
+//! docs/reproduction.md reports the results against the paper's claims.
+
+mod convergence;
+mod error;
+mod figures;
+pub mod io;
+mod method;
+pub mod plot;
+mod reproduce;
+mod runner;
+mod shard;
+mod sweep;
+mod training;
+mod trajectory;
+
+pub use convergence::{ConvergenceExperiment, ConvergenceResult, TrainingRow};
+pub use error::ExperimentError;
+pub use figures::{PointSummary, SweepFigure, mean_std, summarise, write_sweep_figure};
+pub use method::Method;
+pub use reproduce::{Figure, Profile, merge_dirs, reproduce};
+pub use runner::Runner;
+pub use shard::{Shard, selected};
+pub use sweep::{
+    Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON, EpisodeRecord, SeedRange,
+    SweepExperiment, SweepResult, TEST_SEED_BASE,
+};
+pub use training::{TrainedAgent, TrainingConfig, copy_agent, train_agent};
+pub use trajectory::{Panel, TrajectoryExperiment, TrajectoryResult};

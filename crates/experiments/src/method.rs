@@ -1,0 +1,137 @@
+//! [`Method`]: the compared solution approaches (the paper's five and ours).
+
+use ris_uav_env::PhaseMethod;
+use serde::{Deserialize, Serialize};
+
+use crate::ExperimentError;
+
+/// A way of flying the UAV and setting the RIS phases.
+///
+/// The trajectory part is a trained PPO agent (`Drl*`), a random walk, a
+/// stationary UAV or our GreedyDeadline heuristic; the phase part is the
+/// environment's [`PhaseMethod`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The paper's proposal: PPO trajectory and schedule, BCD phases.
+    DrlBcd,
+    /// The paper's "Random Walk UAV": random moves, rate-based schedule, BCD.
+    RandomWalkBcd,
+    /// The paper's "Stationary UAV" at the centre, rate-based schedule, BCD.
+    StationaryBcd,
+    /// The paper's "Random Θ": PPO trajectory, uniform random phases.
+    DrlRandomPhases,
+    /// The paper's "Without RIS": PPO trajectory, direct link only.
+    DrlNoRis,
+    /// Ours: the GreedyDeadline heuristic with BCD phases.
+    GreedyDeadlineBcd,
+    /// Ours: PPO trajectory, the exact phase optimum when one device sends (BCD
+    /// when several do).
+    DrlExactSingleUser,
+}
+
+impl Method {
+    /// The paper's five methods, in its legend order.
+    pub const PAPER: [Method; 5] = [
+        Method::DrlBcd,
+        Method::RandomWalkBcd,
+        Method::StationaryBcd,
+        Method::DrlRandomPhases,
+        Method::DrlNoRis,
+    ];
+
+    /// All seven methods: the paper's five, then ours.
+    pub const ALL: [Method; 7] = [
+        Method::DrlBcd,
+        Method::RandomWalkBcd,
+        Method::StationaryBcd,
+        Method::DrlRandomPhases,
+        Method::DrlNoRis,
+        Method::GreedyDeadlineBcd,
+        Method::DrlExactSingleUser,
+    ];
+
+    /// The short name used in files and on the command line (`drl-bcd`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::DrlBcd => "drl-bcd",
+            Method::RandomWalkBcd => "random-walk-bcd",
+            Method::StationaryBcd => "stationary-bcd",
+            Method::DrlRandomPhases => "drl-random-phases",
+            Method::DrlNoRis => "drl-no-ris",
+            Method::GreedyDeadlineBcd => "greedy-deadline-bcd",
+            Method::DrlExactSingleUser => "drl-exact-single-user",
+        }
+    }
+
+    /// The legend label of the plots.
+    pub fn label(self) -> &'static str {
+        match self {
+            Method::DrlBcd => "DRL + BCD",
+            Method::RandomWalkBcd => "Random walk UAV + BCD",
+            Method::StationaryBcd => "Stationary UAV + BCD",
+            Method::DrlRandomPhases => "DRL + random phases",
+            Method::DrlNoRis => "DRL without RIS",
+            Method::GreedyDeadlineBcd => "GreedyDeadline + BCD (ours)",
+            Method::DrlExactSingleUser => "DRL + exact single-user (ours)",
+        }
+    }
+
+    /// The method named `name` (see [`Method::name`]).
+    pub fn from_name(name: &str) -> Result<Method, ExperimentError> {
+        Method::ALL
+            .into_iter()
+            .find(|m| m.name() == name)
+            .ok_or_else(|| ExperimentError::Invalid {
+                field: "method",
+                value: name.to_string(),
+                expected: "one of drl-bcd, random-walk-bcd, stationary-bcd, drl-random-phases, drl-no-ris, greedy-deadline-bcd, drl-exact-single-user",
+            })
+    }
+
+    /// How the environment sets the phases for this method.
+    pub fn phases(self) -> PhaseMethod {
+        match self {
+            Method::DrlRandomPhases => PhaseMethod::Random,
+            Method::DrlNoRis => PhaseMethod::NoRis,
+            Method::DrlExactSingleUser => PhaseMethod::ExactSingleUser,
+            _ => PhaseMethod::Bcd,
+        }
+    }
+
+    /// Whether the trajectory comes from a trained PPO agent.
+    pub fn is_drl(self) -> bool {
+        matches!(
+            self,
+            Method::DrlBcd
+                | Method::DrlRandomPhases
+                | Method::DrlNoRis
+                | Method::DrlExactSingleUser
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_match_serde() {
+        for m in Method::ALL {
+            assert_eq!(Method::from_name(m.name()).unwrap(), m);
+            assert_eq!(
+                serde_json::to_string(&m).unwrap(),
+                format!("\"{}\"", m.name())
+            );
+        }
+        assert!(Method::from_name("drl").is_err());
+    }
+
+    #[test]
+    fn phases_follow_the_paper_baselines() {
+        assert_eq!(Method::DrlNoRis.phases(), PhaseMethod::NoRis);
+        assert_eq!(Method::DrlRandomPhases.phases(), PhaseMethod::Random);
+        assert_eq!(Method::StationaryBcd.phases(), PhaseMethod::Bcd);
+        assert_eq!(Method::ALL.iter().filter(|m| m.is_drl()).count(), 4);
+    }
+}

@@ -1,0 +1,138 @@
+//! SVG line charts with plotters: axis labels with units, a legend.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::ExperimentError;
+
+/// One line of a chart: a legend label and its points, with an optional
+/// spread (`±` half-width per point) drawn as a shaded band.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Legend label.
+    pub label: String,
+    /// `(x, y)` points in x order.
+    pub points: Vec<(f64, f64)>,
+    /// Half-width of the band around each point (same length as `points`), or empty.
+    pub spread: Vec<f64>,
+}
+
+/// Axis titles (with units) and the chart title.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Axes<'a> {
+    /// Chart title.
+    pub title: &'a str,
+    /// x-axis title with its unit.
+    pub x: &'a str,
+    /// y-axis title with its unit.
+    pub y: &'a str,
+}
+
+const PALETTE: [RGBColor; 7] = [
+    RGBColor(214, 39, 40),
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(23, 190, 207),
+];
+
+fn plot_err(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
+    ExperimentError::Plot {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    }
+}
+
+/// The `[min, max]` of `values` widened by 5 % (and to a unit range if flat).
+fn padded(values: impl Iterator<Item = f64>, from_zero: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() {
+        (lo, hi) = (0.0, 1.0);
+    }
+    if from_zero {
+        lo = lo.min(0.0);
+    }
+    let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 };
+    (lo - pad, hi + pad)
+}
+
+/// Draws `series` as lines with markers (and shaded spreads) into the SVG file
+/// `path`, 800 × 560 px.
+pub fn line_chart(path: &Path, axes: Axes<'_>, series: &[Series]) -> Result<(), ExperimentError> {
+    let root = SVGBackend::new(path, (800, 560)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+    draw_lines(&root, axes, series).map_err(|e| plot_err(path, e))?;
+    root.present().map_err(|e| plot_err(path, e))
+}
+
+fn draw_lines<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    axes: Axes<'_>,
+    series: &[Series],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let xs = padded(
+        series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
+        false,
+    );
+    let ys = padded(
+        series.iter().flat_map(|s| {
+            s.points.iter().enumerate().flat_map(|(i, p)| {
+                let w = s.spread.get(i).copied().unwrap_or(0.0);
+                [p.1 - w, p.1 + w]
+            })
+        }),
+        true,
+    );
+    let mut chart = ChartBuilder::on(area)
+        .caption(axes.title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(64)
+        .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?;
+    chart
+        .configure_mesh()
+        .x_desc(axes.x)
+        .y_desc(axes.y)
+        .axis_desc_style(("sans-serif", 16))
+        .draw()?;
+    for (k, s) in series.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        if s.spread.len() == s.points.len() && !s.points.is_empty() {
+            let upper = s.points.iter().zip(&s.spread).map(|(p, w)| (p.0, p.1 + w));
+            let lower = s
+                .points
+                .iter()
+                .zip(&s.spread)
+                .rev()
+                .map(|(p, w)| (p.0, p.1 - w));
+            chart.draw_series(std::iter::once(Polygon::new(
+                upper.chain(lower).collect::<Vec<_>>(),
+                color.mix(0.2).filled(),
+            )))?;
+        }
+        chart
+            .draw_series(LineSeries::new(
+                s.points.iter().copied(),
+                color.stroke_width(2),
+            ))?
+            .label(s.label.as_str())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+        if s.points.len() <= 30 {
+            chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}

@@ -1,0 +1,302 @@
+//! [`reproduce`] and [`merge_dirs`]: whole figures into an output directory.
+//!
+//! Layout of `out/`: one directory per experiment, holding its data
+//! (JSON with the config, CSV) and the figures drawn from it:
+//! `convergence/` (Fig. 3), `trajectory/` (Fig. 4), `elements/` (Figs. 5
+//! and 8: one M sweep serves both), `devices/` (Fig. 6), `data-size/` (Fig. 7).
+
+use std::path::{Path, PathBuf};
+
+use ris_uav_scenario::{ScenarioConfig, SweepSpec};
+use serde::{Deserialize, Serialize};
+
+use crate::convergence::TRAINING_JSON;
+use crate::sweep::EPISODES_JSON;
+use crate::trajectory::TRAJECTORY_JSON;
+use crate::{
+    ConvergenceExperiment, ConvergenceResult, ExperimentError, Method, Runner, SeedRange, Shard,
+    SweepExperiment, SweepFigure, SweepResult, TEST_SEED_BASE, TrainingConfig,
+    TrajectoryExperiment, TrajectoryResult, write_sweep_figure,
+};
+
+/// A figure of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Figure {
+    /// Convergence of the DRL agent.
+    Fig3,
+    /// Trajectories without and with RIS.
+    Fig4,
+    /// Served devices versus `M`.
+    Fig5,
+    /// Served share versus `I`.
+    Fig6,
+    /// Served share versus the data size.
+    Fig7,
+    /// Energy efficiency versus `M`.
+    Fig8,
+}
+
+impl Figure {
+    /// All six, in order.
+    pub const ALL: [Figure; 6] = [
+        Figure::Fig3,
+        Figure::Fig4,
+        Figure::Fig5,
+        Figure::Fig6,
+        Figure::Fig7,
+        Figure::Fig8,
+    ];
+
+    /// `fig3` .. `fig8`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Figure::Fig3 => "fig3",
+            Figure::Fig4 => "fig4",
+            Figure::Fig5 => "fig5",
+            Figure::Fig6 => "fig6",
+            Figure::Fig7 => "fig7",
+            Figure::Fig8 => "fig8",
+        }
+    }
+
+    /// The experiment directory the figure's data and plot live in.
+    pub fn dir(self) -> &'static str {
+        match self {
+            Figure::Fig3 => "convergence",
+            Figure::Fig4 => "trajectory",
+            Figure::Fig5 | Figure::Fig8 => "elements",
+            Figure::Fig6 => "devices",
+            Figure::Fig7 => "data-size",
+        }
+    }
+}
+
+/// The settings of a reproduction: how many test scenarios, how much training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Profile {
+    /// Test scenarios of every (method, point) of Figs. 5-8.
+    pub test_seeds: SeedRange,
+    /// Training of every agent.
+    pub training: TrainingConfig,
+    /// Training seeds of Fig. 3.
+    pub training_seeds: Vec<u64>,
+    /// Methods of Figs. 5-8.
+    pub methods: Vec<Method>,
+    /// Seed of Fig. 4's scenario.
+    pub trajectory_seed: u64,
+}
+
+impl Profile {
+    /// `--quick`: 20 test scenarios, 150 000 training steps per agent (one agent
+    /// per point), 3 training seeds for Fig. 3.
+    pub fn quick() -> Profile {
+        Profile {
+            test_seeds: SeedRange {
+                first: TEST_SEED_BASE,
+                count: 20,
+            },
+            training: TrainingConfig::quick(),
+            training_seeds: vec![1, 2, 3],
+            methods: Method::ALL.to_vec(),
+            trajectory_seed: TEST_SEED_BASE,
+        }
+    }
+
+    /// The paper's 500 test scenarios, 400 000 training steps per agent (one per
+    /// point and DRL phase method), 5 training seeds for Fig. 3.
+    pub fn full() -> Profile {
+        Profile {
+            test_seeds: SeedRange {
+                first: TEST_SEED_BASE,
+                count: 500,
+            },
+            training: TrainingConfig::full(),
+            training_seeds: vec![1, 2, 3, 4, 5],
+            ..Profile::quick()
+        }
+    }
+
+    /// The sweep experiment of Fig. 5 (also Fig. 8's), 6 or 7.
+    pub fn sweep(&self, figure: Figure) -> Result<SweepExperiment, ExperimentError> {
+        let preset = match figure {
+            Figure::Fig5 | Figure::Fig8 => "fig5",
+            Figure::Fig6 => "fig6",
+            Figure::Fig7 => "fig7",
+            Figure::Fig3 | Figure::Fig4 => {
+                return Err(ExperimentError::Invalid {
+                    field: "figure",
+                    value: figure.name().into(),
+                    expected: "a sweep figure (fig5 .. fig8)",
+                });
+            }
+        };
+        Ok(SweepExperiment {
+            sweep: SweepSpec::preset(preset)?,
+            methods: self.methods.clone(),
+            test_seeds: self.test_seeds,
+            training: self.training.clone(),
+        })
+    }
+
+    /// Fig. 3's experiment: the paper preset, DRL+BCD, the training seeds.
+    pub fn convergence(&self) -> Result<ConvergenceExperiment, ExperimentError> {
+        Ok(ConvergenceExperiment {
+            scenario: ScenarioConfig::preset("paper")?,
+            training: self.training.clone(),
+            seeds: self.training_seeds.clone(),
+        })
+    }
+
+    /// Fig. 4's experiment: the `fig4` preset (10 devices, 60 bits, M = 50).
+    pub fn trajectory(&self) -> Result<TrajectoryExperiment, ExperimentError> {
+        Ok(TrajectoryExperiment {
+            scenario: ScenarioConfig::preset("fig4")?,
+            scenario_seed: self.trajectory_seed,
+            training: self.training.clone(),
+        })
+    }
+}
+
+/// Draws the figures of one experiment directory from its data.
+fn render(dir: &Path, name: &str) -> Result<Vec<PathBuf>, ExperimentError> {
+    match name {
+        "convergence" => ConvergenceResult::read(dir)?.write_figure(dir),
+        "trajectory" => TrajectoryResult::read(dir)?.write(dir),
+        _ => {
+            let result = SweepResult::read(dir)?;
+            let figures: &[SweepFigure] = match name {
+                "elements" => &[SweepFigure::Fig5, SweepFigure::Fig8],
+                "devices" => &[SweepFigure::Fig6],
+                _ => &[SweepFigure::Fig7],
+            };
+            let mut out = Vec::new();
+            for &f in figures {
+                out.extend(write_sweep_figure(&result, f, dir)?);
+            }
+            Ok(out)
+        }
+    }
+}
+
+/// Runs the experiments behind `figures` with `profile` into `out` and, unless
+/// sharded, draws the figures. A shard computes its slice of every sweep and
+/// of Fig. 3's seeds; Fig. 4 (two episodes) belongs to shard 0. Returns the
+/// files written.
+pub fn reproduce(
+    figures: &[Figure],
+    profile: &Profile,
+    shard: Option<Shard>,
+    runner: &Runner,
+    out: &Path,
+) -> Result<Vec<PathBuf>, ExperimentError> {
+    let mut dirs: Vec<(&'static str, Figure)> = Vec::new();
+    for &f in figures {
+        if !dirs.iter().any(|d| d.0 == f.dir()) {
+            dirs.push((f.dir(), f));
+        }
+    }
+    let mut written = Vec::new();
+    for (name, figure) in dirs {
+        let dir = out.join(name);
+        match figure {
+            Figure::Fig3 => {
+                let result = profile.convergence()?.run(shard, runner)?;
+                result.write(&dir)?;
+                written.push(dir.join(TRAINING_JSON));
+            }
+            Figure::Fig4 => {
+                if shard.is_some_and(|s| s.index != 0) {
+                    continue;
+                }
+                let result = profile.trajectory()?.run(runner)?;
+                crate::io::create_dir(&dir)?;
+                crate::io::write_json(&dir.join(TRAJECTORY_JSON), &result)?;
+                written.push(dir.join(TRAJECTORY_JSON));
+            }
+            _ => {
+                let result = profile.sweep(figure)?.run(shard, runner)?;
+                result.write(&dir)?;
+                written.push(dir.join(EPISODES_JSON));
+            }
+        }
+        if shard.is_none() {
+            written.extend(render(&dir, name)?);
+        }
+    }
+    Ok(written)
+}
+
+/// Merges the shard directories `inputs` (each an `out` of a sharded
+/// [`reproduce`]) into `out`, experiment by experiment, and draws the figures.
+/// Fails when a shard is missing or repeated, or the shards' configs differ.
+pub fn merge_dirs(inputs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
+    if inputs.is_empty() {
+        return Err(ExperimentError::Merge {
+            reason: "no input directories".into(),
+        });
+    }
+    let mut written = Vec::new();
+    for name in [
+        "convergence",
+        "trajectory",
+        "elements",
+        "devices",
+        "data-size",
+    ] {
+        let file = match name {
+            "convergence" => TRAINING_JSON,
+            "trajectory" => TRAJECTORY_JSON,
+            _ => EPISODES_JSON,
+        };
+        let dirs: Vec<PathBuf> = inputs
+            .iter()
+            .map(|d| d.join(name))
+            .filter(|d| d.join(file).exists())
+            .collect();
+        if dirs.is_empty() {
+            continue;
+        }
+        let target = out.join(name);
+        match name {
+            "convergence" => {
+                let parts = dirs
+                    .iter()
+                    .map(|d| ConvergenceResult::read(d))
+                    .collect::<Result<_, _>>()?;
+                ConvergenceResult::merge(parts)?.write(&target)?;
+            }
+            "trajectory" => {
+                let mut parts = dirs.iter().map(|d| TrajectoryResult::read(d));
+                let first = parts.next().ok_or_else(|| ExperimentError::Merge {
+                    reason: "no trajectory".into(),
+                })??;
+                for p in parts {
+                    if p? != first {
+                        return Err(ExperimentError::Merge {
+                            reason: "two different Fig. 4 results".into(),
+                        });
+                    }
+                }
+                crate::io::create_dir(&target)?;
+                crate::io::write_json(&target.join(TRAJECTORY_JSON), &first)?;
+            }
+            _ => {
+                let parts = dirs
+                    .iter()
+                    .map(|d| SweepResult::read(d))
+                    .collect::<Result<_, _>>()?;
+                SweepResult::merge(parts)?.write(&target)?;
+            }
+        }
+        written.push(target.join(file));
+        written.extend(render(&target, name)?);
+    }
+    if written.is_empty() {
+        return Err(ExperimentError::Merge {
+            reason: "no experiment data found in the input directories".into(),
+        });
+    }
+    Ok(written)
+}

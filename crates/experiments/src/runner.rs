@@ -1,0 +1,59 @@
+//! [`Runner`]: the thread pool and progress bar every experiment runs on.
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::ExperimentError;
+
+/// Where and how loudly experiments run. Results never depend on `threads`:
+/// each episode is a pure function of (method, point, seed) and each agent of
+/// its world and seed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Runner {
+    /// Worker threads (>= 1).
+    pub threads: usize,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+impl Default for Runner {
+    /// All available cores, with a progress bar.
+    fn default() -> Self {
+        Runner {
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            quiet: false,
+        }
+    }
+}
+
+impl Runner {
+    /// A rayon pool of `threads` workers.
+    pub fn pool(&self) -> Result<rayon::ThreadPool, ExperimentError> {
+        if self.threads == 0 {
+            return Err(ExperimentError::Invalid {
+                field: "threads",
+                value: "0".into(),
+                expected: "at least 1",
+            });
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(self.threads)
+            .build()
+            .map_err(|e| ExperimentError::Runtime(format!("thread pool: {e}")))
+    }
+
+    /// A progress bar over `total` work items (hidden when quiet or when stderr
+    /// is not a terminal).
+    pub fn progress(&self, total: u64, what: &str) -> ProgressBar {
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+        if self.quiet {
+            bar.set_draw_target(ProgressDrawTarget::hidden());
+        }
+        if let Ok(style) = ProgressStyle::with_template(
+            "{prefix:>12} [{elapsed_precise}] {bar:30} {pos}/{len} {msg} (eta {eta})",
+        ) {
+            bar.set_style(style);
+        }
+        bar.set_prefix(what.to_string());
+        bar
+    }
+}

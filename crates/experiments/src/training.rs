@@ -1,0 +1,155 @@
+//! [`TrainingConfig`] and [`train_agent`]: one PPO agent per world.
+//!
+//! **One network per sweep point.** The paper's observation (`eq:state`) has
+//! `6 I + 3` entries, so one MLP cannot span Fig. 6's `I = 10..50` without
+//! padding absent devices with fake ones, which changes the MDP the network
+//! sees; and a point's best policy depends on `M`, `I` and `Z` anyway. So every
+//! sweep point gets its own agent, trained on freshly generated scenarios of
+//! that point's config, as the paper's per-figure results imply.
+
+use ris_uav_env::{EnvConfig, PhaseMethod, RisUavEnv, Shaping, UavAction};
+use ris_uav_ppo::{Agent, IterationStats, PolicyArch, Ppo, PpoConfig};
+use ris_uav_scenario::ScenarioConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::ExperimentError;
+
+/// How the DRL agents are trained.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainingConfig {
+    /// PPO hyperparameters; `seed` is replaced by each agent's seed.
+    pub ppo: PpoConfig,
+    /// Reward shaping weight for partial uploads during training
+    /// ([`Shaping::progress_weight`]; evaluation always uses the paper's reward).
+    pub shaping: f64,
+    /// Train a separate agent for each DRL phase method (random phases, no RIS,
+    /// exact single-user) instead of evaluating the BCD-trained agent of the
+    /// point with the other phase methods.
+    pub per_phase_method: bool,
+}
+
+impl TrainingConfig {
+    /// A short budget for `reproduce --quick`: 150 000 env steps (1 500
+    /// episodes, 375 iterations of 4 × 100 steps) per agent, one agent per point
+    /// shared by the DRL phase methods. The policy is the item scorer
+    /// ([`PolicyArch::ItemScorer`]): on the paper preset it learned about twice
+    /// as fast as the paper's MLP in our runs; set `ppo.policy_arch` to
+    /// [`PolicyArch::Mlp`] for the paper's network.
+    pub fn quick() -> Self {
+        TrainingConfig {
+            ppo: PpoConfig {
+                num_envs: 4,
+                n_steps: 100,
+                minibatch_size: 100,
+                total_timesteps: 150_000,
+                gamma: 0.98,
+                policy_arch: PolicyArch::ItemScorer,
+                ..PpoConfig::default()
+            },
+            shaping: 0.2,
+            per_phase_method: false,
+        }
+    }
+
+    /// The full budget: 400 000 env steps (4 000 episodes, 1 000 PPO iterations
+    /// of 4 × 100 steps: twice the ~500 iterations after which the paper's Fig. 3
+    /// converges), one agent per point and DRL phase method.
+    pub fn full() -> Self {
+        TrainingConfig {
+            ppo: PpoConfig {
+                total_timesteps: 400_000,
+                ..TrainingConfig::quick().ppo
+            },
+            shaping: 0.2,
+            per_phase_method: true,
+        }
+    }
+
+    /// Checks the PPO config and the shaping weight.
+    pub fn validate(&self) -> Result<(), ExperimentError> {
+        self.ppo.validate()?;
+        if !(self.shaping.is_finite() && self.shaping >= 0.0) {
+            return Err(ExperimentError::Invalid {
+                field: "training.shaping",
+                value: self.shaping.to_string(),
+                expected: "a finite number >= 0",
+            });
+        }
+        Ok(())
+    }
+
+    /// The world and phase method the agent of a DRL method is trained in:
+    /// with [`per_phase_method`](Self::per_phase_method) "no RIS" trains on the
+    /// point's world with `M = 0` and BCD (the same MDP), the others on their own
+    /// phase method; otherwise every DRL method uses the point's BCD agent.
+    pub fn agent_world(
+        &self,
+        point: &ScenarioConfig,
+        phases: PhaseMethod,
+    ) -> (ScenarioConfig, PhaseMethod) {
+        match (self.per_phase_method, phases) {
+            (true, PhaseMethod::NoRis) => {
+                let mut world = point.clone();
+                world.ris.elements = 0;
+                (world, PhaseMethod::Bcd)
+            }
+            (true, p) => (point.clone(), p),
+            (false, _) => (point.clone(), PhaseMethod::Bcd),
+        }
+    }
+}
+
+/// A trained agent and its training curve (one row per PPO iteration).
+#[derive(Debug)]
+pub struct TrainedAgent {
+    /// The agent after the last iteration.
+    pub agent: Agent<UavAction>,
+    /// What each iteration did.
+    pub log: Vec<IterationStats>,
+}
+
+/// Trains one agent with PPO on scenarios drawn from `scenario`, phases set by
+/// `phases`, seeded `seed`. Deterministic: the same arguments give the same
+/// weights (libtorch runs single-threaded per agent).
+pub fn train_agent(
+    scenario: &ScenarioConfig,
+    phases: PhaseMethod,
+    training: &TrainingConfig,
+    seed: u64,
+) -> Result<TrainedAgent, ExperimentError> {
+    training.validate()?;
+    let config = PpoConfig {
+        seed,
+        ..training.ppo.clone()
+    };
+    let env = EnvConfig {
+        phases,
+        shaping: Shaping {
+            progress_weight: training.shaping,
+        },
+        ..EnvConfig::default()
+    };
+    let envs = (0..config.num_envs)
+        .map(|_| RisUavEnv::new(scenario.clone(), env))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut ppo = Ppo::new(config, envs)?;
+    let mut log = Vec::new();
+    while !ppo.is_done() {
+        log.push(ppo.train_iteration()?);
+    }
+    Ok(TrainedAgent {
+        agent: ppo.into_agent(),
+        log,
+    })
+}
+
+/// An independent copy of `agent` (the networks are not shareable across
+/// threads, so each parallel task plays its own copy).
+pub fn copy_agent(agent: &Agent<UavAction>) -> Result<Agent<UavAction>, ExperimentError> {
+    let mut copy = Agent::new(agent.shape().clone(), 0)?;
+    copy.var_store_mut()
+        .copy(agent.var_store())
+        .map_err(|e| ExperimentError::Runtime(format!("copying an agent: {e}")))?;
+    Ok(copy)
+}

@@ -1,0 +1,338 @@
+//! [`TrajectoryExperiment`] (Fig. 4): the DRL+BCD agent's path on one
+//! scenario, without RIS and with it.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+use rayon::prelude::*;
+use ris_uav_env::{EnvConfig, EpisodeMetrics, PhaseMethod, RisUavEnv, run_episode};
+use ris_uav_ppo::AgentPolicy;
+use ris_uav_scenario::ScenarioConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::training::train_agent;
+use crate::{ExperimentError, Runner, TrainingConfig, io};
+
+/// One scenario (Fig. 4: 10 devices of 60 bits), played by an agent trained
+/// without RIS (`M = 0`) and one trained with the config's `M` (50).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryExperiment {
+    /// The world with RIS (the `fig4` preset).
+    pub scenario: ScenarioConfig,
+    /// Seed of the shown scenario (same devices in both panels).
+    pub scenario_seed: u64,
+    /// How the two agents are trained (each on its own world's scenarios).
+    pub training: TrainingConfig,
+}
+
+/// A device as drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DeviceView {
+    /// Position, metres.
+    pub x: f64,
+    /// Position, metres.
+    pub y: f64,
+    /// Window start `T_i`, slot.
+    pub window_start: u32,
+    /// Deadline `F_i`, slot.
+    pub deadline: u32,
+    /// The slot its upload completed, if it did.
+    pub completed_at: Option<u32>,
+}
+
+/// One slot of the UAV path.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathPoint {
+    /// Slot `n`.
+    pub slot: u32,
+    /// UAV position after the move, metres.
+    pub x: f64,
+    /// UAV position after the move, metres.
+    pub y: f64,
+    /// Devices scheduled.
+    pub scheduled: Vec<usize>,
+    /// Devices completed in the slot.
+    pub completed: Vec<usize>,
+}
+
+/// One panel of Fig. 4.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Panel {
+    /// RIS elements `M` (0: without RIS).
+    pub elements: u32,
+    /// RIS position, metres.
+    pub ris: [f64; 2],
+    /// UAV start, metres.
+    pub start: [f64; 2],
+    /// The devices.
+    pub devices: Vec<DeviceView>,
+    /// The path, slot by slot.
+    pub path: Vec<PathPoint>,
+    /// The episode's metrics.
+    pub metrics: EpisodeMetrics,
+}
+
+/// Both panels and the experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectoryResult {
+    /// The experiment.
+    pub experiment: TrajectoryExperiment,
+    /// Without RIS, then with RIS.
+    pub panels: Vec<Panel>,
+}
+
+/// File of the result as JSON.
+pub const TRAJECTORY_JSON: &str = "trajectory.json";
+
+impl TrajectoryExperiment {
+    /// Trains the two agents (in parallel) and plays the scenario greedily.
+    pub fn run(&self, runner: &Runner) -> Result<TrajectoryResult, ExperimentError> {
+        self.training.validate()?;
+        self.scenario.validate()?;
+        let worlds: Vec<ScenarioConfig> = [0, self.scenario.ris.elements]
+            .into_iter()
+            .map(|m| {
+                let mut c = self.scenario.clone();
+                c.ris.elements = m;
+                c
+            })
+            .collect();
+        let bar = runner.progress(2, "fig4");
+        bar.set_message("two agents");
+        let seed = self.training.ppo.seed;
+        let panels = runner.pool()?.install(|| {
+            worlds
+                .par_iter()
+                .map(|world| {
+                    let trained = train_agent(world, PhaseMethod::Bcd, &self.training, seed)?;
+                    let env_config = EnvConfig {
+                        record_trace: true,
+                        ..EnvConfig::default()
+                    };
+                    let mut env = RisUavEnv::new(world.clone(), env_config)?;
+                    let mut policy = AgentPolicy::new(trained.agent, true);
+                    let metrics = run_episode(&mut env, &mut policy, self.scenario_seed)?;
+                    bar.inc(1);
+                    Ok(panel(&env, world.ris.elements, metrics))
+                })
+                .collect::<Result<Vec<_>, ExperimentError>>()
+        })?;
+        bar.finish_and_clear();
+        Ok(TrajectoryResult {
+            experiment: self.clone(),
+            panels,
+        })
+    }
+}
+
+fn panel(env: &RisUavEnv, elements: u32, metrics: EpisodeMetrics) -> Panel {
+    let sc = env.scenario();
+    let ris = sc.ris_position();
+    let start = sc.uav_start();
+    Panel {
+        elements,
+        ris: [ris.x, ris.y],
+        start: [start.x, start.y],
+        devices: sc
+            .devices
+            .iter()
+            .zip(env.completed_at())
+            .map(|(d, &c)| DeviceView {
+                x: d.position.x,
+                y: d.position.y,
+                window_start: d.window_start,
+                deadline: d.deadline,
+                completed_at: c,
+            })
+            .collect(),
+        path: env
+            .trace()
+            .iter()
+            .map(|r| PathPoint {
+                slot: r.slot,
+                x: r.position[0],
+                y: r.position[1],
+                scheduled: r.schedule.clone(),
+                completed: r.completed.clone(),
+            })
+            .collect(),
+        metrics,
+    }
+}
+
+impl TrajectoryResult {
+    /// Writes `trajectory.json`, `fig4-devices.csv`
+    /// (`elements,device,x_m,y_m,window_start,deadline,completed_at`),
+    /// `fig4-path.csv` (`elements,slot,x_m,y_m,scheduled,completed`, device lists
+    /// separated by `;`) and `fig4.svg` into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
+        io::create_dir(dir)?;
+        let json = dir.join(TRAJECTORY_JSON);
+        io::write_json(&json, self)?;
+        let join = |v: &[usize]| {
+            v.iter()
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(";")
+        };
+        let mut devices =
+            String::from("elements,device,x_m,y_m,window_start,deadline,completed_at\n");
+        let mut path = String::from("elements,slot,x_m,y_m,scheduled,completed\n");
+        for p in &self.panels {
+            for (i, d) in p.devices.iter().enumerate() {
+                let done = d.completed_at.map(|c| c.to_string()).unwrap_or_default();
+                let _ = writeln!(
+                    devices,
+                    "{},{i},{},{},{},{},{done}",
+                    p.elements, d.x, d.y, d.window_start, d.deadline
+                );
+            }
+            for s in &p.path {
+                let _ = writeln!(
+                    path,
+                    "{},{},{},{},{},{}",
+                    p.elements,
+                    s.slot,
+                    s.x,
+                    s.y,
+                    join(&s.scheduled),
+                    join(&s.completed)
+                );
+            }
+        }
+        let devices_path = dir.join("fig4-devices.csv");
+        let path_path = dir.join("fig4-path.csv");
+        io::write_text(&devices_path, &devices)?;
+        io::write_text(&path_path, &path)?;
+        let svg = dir.join("fig4.svg");
+        self.draw(&svg)?;
+        Ok(vec![json, devices_path, path_path, svg])
+    }
+
+    /// Reads the `trajectory.json` of `dir`.
+    pub fn read(dir: &Path) -> Result<TrajectoryResult, ExperimentError> {
+        io::read_json(&dir.join(TRAJECTORY_JSON))
+    }
+
+    fn draw(&self, path: &Path) -> Result<(), ExperimentError> {
+        let err = |e: &dyn std::fmt::Display| ExperimentError::Plot {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        };
+        let root = SVGBackend::new(path, (1400, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let areas = root.split_evenly((1, self.panels.len().max(1)));
+        let area = &self.experiment.scenario.area;
+        for (p, a) in self.panels.iter().zip(&areas) {
+            draw_panel(a, p, (area.size_x_m, area.size_y_m)).map_err(|e| err(&e))?;
+        }
+        root.present().map_err(|e| err(&e))
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    p: &Panel,
+    (x_max, y_max): (f64, f64),
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let title = if p.elements == 0 {
+        format!(
+            "(a) without RIS: {} of {} served",
+            p.metrics.served,
+            p.devices.len()
+        )
+    } else {
+        format!(
+            "(b) with RIS (M = {}): {} of {} served",
+            p.elements,
+            p.metrics.served,
+            p.devices.len()
+        )
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(56)
+        .build_cartesian_2d(-10.0..x_max + 10.0, -10.0..y_max + 10.0)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .draw()?;
+    let uav = RGBColor(214, 39, 40);
+    let path: Vec<(f64, f64)> = std::iter::once((p.start[0], p.start[1]))
+        .chain(p.path.iter().map(|s| (s.x, s.y)))
+        .collect();
+    chart
+        .draw_series(LineSeries::new(path, uav.stroke_width(2)))?
+        .label("UAV path (red: slot numbers)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], uav.stroke_width(2)));
+    // Slot numbers where the UAV is at a new place, at most every 5th slot.
+    let mut last: Option<(f64, f64)> = None;
+    for s in p.path.iter().filter(|s| s.slot % 5 == 0) {
+        if last.is_some_and(|(x, y)| (x - s.x).hypot(y - s.y) < 12.0) {
+            continue;
+        }
+        last = Some((s.x, s.y));
+        chart.draw_series(std::iter::once(Text::new(
+            s.slot.to_string(),
+            (s.x + 3.0, s.y + 3.0),
+            ("sans-serif", 11).into_font().color(&uav),
+        )))?;
+    }
+    let blue = RGBColor(31, 119, 180);
+    chart
+        .draw_series(
+            p.devices
+                .iter()
+                .filter(|d| d.completed_at.is_some())
+                .map(|d| Circle::new((d.x, d.y), 12, blue.filled())),
+        )?
+        .label("served device (deadline inside)")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 6, blue.filled()));
+    chart
+        .draw_series(
+            p.devices
+                .iter()
+                .filter(|d| d.completed_at.is_none())
+                .map(|d| Circle::new((d.x, d.y), 12, blue.stroke_width(2))),
+        )?
+        .label("unserved device")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 6, blue.stroke_width(2)));
+    for d in &p.devices {
+        let color = if d.completed_at.is_some() {
+            WHITE
+        } else {
+            BLACK
+        };
+        chart.draw_series(std::iter::once(Text::new(
+            d.deadline.to_string(),
+            (d.x - 5.0, d.y + 4.0),
+            ("sans-serif", 11).into_font().color(&color),
+        )))?;
+    }
+    if p.elements > 0 {
+        let green = RGBColor(44, 160, 44);
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(p.ris[0] - 8.0, p.ris[1]), (p.ris[0] + 8.0, p.ris[1] + 6.0)],
+                green.filled(),
+            )))?
+            .label("RIS")
+            .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 16, y + 4)], green.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()?;
+    Ok(())
+}

@@ -1,0 +1,308 @@
+//! A reduced end-to-end reproduction (tiny training, two test scenarios) of
+//! every figure: shapes and schemas of the outputs, shard + merge equal to the
+//! unsharded run, byte-identical reruns on another thread count, and the
+//! physics a sweep over `M` must respect.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use ris_uav_env::{EnvConfig, Environment, Move, PhaseMethod, RisUavEnv, UavAction};
+use ris_uav_experiments::{
+    EPISODES_CSV_HEADER, Figure, Method, Profile, Runner, Shard, SweepResult, merge_dirs, reproduce,
+};
+use ris_uav_scenario::{DataSize, ScenarioConfig};
+
+fn tiny() -> Profile {
+    let mut p = Profile::quick();
+    p.test_seeds.count = 2;
+    // One PPO iteration of 4 x 100 steps per agent.
+    p.training.ppo.total_timesteps = 400;
+    p.training_seeds = vec![1, 2];
+    p
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join("experiments-tests")
+        .join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// The unsharded tiny run of every figure on 2 threads, made once.
+fn unsharded() -> &'static PathBuf {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = scratch("unsharded");
+        reproduce(
+            &Figure::ALL,
+            &tiny(),
+            None,
+            &Runner {
+                threads: 2,
+                quiet: true,
+            },
+            &dir,
+        )
+        .unwrap();
+        dir
+    })
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Every data and figure file, relative to the output directory.
+const FILES: [&str; 19] = [
+    "convergence/training.json",
+    "convergence/training.csv",
+    "convergence/fig3.csv",
+    "convergence/fig3.svg",
+    "trajectory/trajectory.json",
+    "trajectory/fig4-devices.csv",
+    "trajectory/fig4-path.csv",
+    "trajectory/fig4.svg",
+    "elements/episodes.json",
+    "elements/episodes.csv",
+    "elements/fig5.csv",
+    "elements/fig5.svg",
+    "elements/fig8.csv",
+    "elements/fig8.svg",
+    "devices/episodes.csv",
+    "devices/fig6.csv",
+    "devices/fig6.svg",
+    "data-size/episodes.csv",
+    "data-size/fig7.svg",
+];
+
+#[test]
+fn every_figure_has_its_data_and_plot() {
+    let dir = unsharded();
+    for f in FILES {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    // Episodes: 7 methods x 5 points x 2 seeds, the documented header, numbers that
+    // hold together.
+    for sweep in ["elements", "devices", "data-size"] {
+        let csv = read(&dir.join(sweep).join("episodes.csv"));
+        let mut lines = csv.lines();
+        assert_eq!(lines.next(), Some(EPISODES_CSV_HEADER));
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        assert_eq!(rows.len(), 70, "{sweep}");
+        for r in &rows {
+            assert_eq!(r.len(), 13);
+            Method::from_name(r[0]).unwrap();
+            let served: u32 = r[5].parse().unwrap();
+            let devices: u32 = r[4].parse().unwrap();
+            assert!(served <= devices);
+            assert_eq!(r[3], "100", "every episode runs the horizon N = 100");
+        }
+        let json: SweepResult =
+            serde_json::from_str(&read(&dir.join(sweep).join("episodes.json"))).unwrap();
+        assert_eq!(json.shard, None);
+        assert_eq!(json.experiment.test_seeds.count, 2);
+        assert_eq!(json.records.len(), 70);
+    }
+    // Summaries: one row per (method, point).
+    for (path, x) in [
+        ("elements/fig5.csv", ["0", "25", "50", "75", "100"]),
+        ("elements/fig8.csv", ["0", "25", "50", "75", "100"]),
+        ("devices/fig6.csv", ["10", "20", "30", "40", "50"]),
+        ("data-size/fig7.csv", ["10", "30", "50", "70", "90"]),
+    ] {
+        let csv = read(&dir.join(path));
+        let mut lines = csv.lines();
+        assert_eq!(lines.next(), Some("method,value,episodes,mean,std"));
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        assert_eq!(rows.len(), 35, "{path}");
+        for (k, r) in rows.iter().enumerate() {
+            assert_eq!(r[1], x[k % 5], "{path}");
+            assert_eq!(r[2], "2");
+            let mean: f64 = r[3].parse().unwrap();
+            assert!(mean >= 0.0 && mean.is_finite());
+            if path.contains("fig6") || path.contains("fig7") {
+                assert!(mean <= 100.0, "a share in percent");
+            }
+        }
+    }
+    // Fig. 3: both seeds, one iteration each.
+    let fig3 = read(&dir.join("convergence/fig3.csv"));
+    assert_eq!(
+        fig3.lines().next(),
+        Some("iteration,env_steps,runs,mean_return,std_return")
+    );
+    assert!(fig3.lines().nth(1).unwrap().starts_with("1,400,2,"));
+    // Fig. 4: the same 10 devices in both panels, a path of N slots each.
+    let traj: serde_json::Value =
+        serde_json::from_str(&read(&dir.join("trajectory/trajectory.json"))).unwrap();
+    let panels = traj["panels"].as_array().unwrap();
+    assert_eq!(panels.len(), 2);
+    assert_eq!(panels[0]["elements"], 0);
+    assert_eq!(panels[1]["elements"], 50);
+    for p in panels {
+        assert_eq!(p["devices"].as_array().unwrap().len(), 10);
+        assert_eq!(p["path"].as_array().unwrap().len(), 100);
+    }
+    assert_eq!(panels[0]["devices"], {
+        let mut d = panels[1]["devices"].clone();
+        for (a, b) in d
+            .as_array_mut()
+            .unwrap()
+            .iter_mut()
+            .zip(panels[0]["devices"].as_array().unwrap())
+        {
+            a["completed_at"] = b["completed_at"].clone();
+        }
+        d
+    });
+    // Plots: axis titles with units and a legend.
+    let svg = read(&dir.join("elements/fig8.svg"));
+    assert!(svg.contains("energy efficiency (bits/kJ)") && svg.contains("RIS elements M"));
+    assert!(svg.contains("DRL + BCD") && svg.contains("Stationary UAV + BCD"));
+    assert!(read(&dir.join("trajectory/fig4.svg")).contains("x (m)"));
+}
+
+#[test]
+fn shards_merge_into_exactly_the_unsharded_run() {
+    let inputs: Vec<PathBuf> = (0..3)
+        .map(|k| {
+            let dir = scratch(&format!("shard-{k}"));
+            let shard = Shard::new(k, 3).unwrap();
+            reproduce(
+                &Figure::ALL,
+                &tiny(),
+                Some(shard),
+                &Runner {
+                    threads: 1,
+                    quiet: true,
+                },
+                &dir,
+            )
+            .unwrap();
+            dir
+        })
+        .collect();
+    // A shard alone holds part of the grid and no figures.
+    let part: SweepResult =
+        serde_json::from_str(&read(&inputs[1].join("elements/episodes.json"))).unwrap();
+    assert!(!part.records.is_empty() && part.records.len() < 70);
+    assert!(!inputs[1].join("elements/fig5.svg").exists());
+    let merged = scratch("merged");
+    merge_dirs(&inputs, &merged).unwrap();
+    for f in FILES {
+        assert_eq!(
+            read(&merged.join(f)),
+            read(&unsharded().join(f)),
+            "{f} differs"
+        );
+    }
+    // A missing shard is an error, not a smaller result.
+    let err = merge_dirs(&inputs[..2], &scratch("merged-partial")).unwrap_err();
+    assert!(err.to_string().contains("missing"), "{err}");
+}
+
+#[test]
+fn same_seeds_give_byte_identical_files_on_any_thread_count() {
+    let again = scratch("again");
+    let figures = [Figure::Fig5, Figure::Fig3];
+    reproduce(
+        &figures,
+        &tiny(),
+        None,
+        &Runner {
+            threads: 1,
+            quiet: true,
+        },
+        &again,
+    )
+    .unwrap();
+    for f in [
+        "elements/episodes.csv",
+        "elements/episodes.json",
+        "elements/fig5.svg",
+        "convergence/training.csv",
+    ] {
+        assert_eq!(
+            read(&again.join(f)),
+            read(&unsharded().join(f)),
+            "{f} differs"
+        );
+    }
+}
+
+/// Plays one fixed action sequence with one sender per slot (devices never
+/// finish: 10^9 bits each) and returns the bits each slot delivered.
+fn bits_per_slot(elements: u32, phases: PhaseMethod) -> Vec<f64> {
+    let mut config = ScenarioConfig::preset("paper").unwrap();
+    config.ris.elements = elements;
+    config.devices.data_bits = DataSize::Fixed(1e9);
+    let env_config = EnvConfig {
+        phases,
+        record_trace: true,
+        ..EnvConfig::default()
+    };
+    let mut env = RisUavEnv::new(config, env_config).unwrap();
+    let mut obs = vec![0.0; env.observation_len()];
+    let mut mask = vec![false; 50];
+    env.reset(7, &mut obs).unwrap();
+    let moves = [
+        Move::Backward,
+        Move::Backward,
+        Move::Left,
+        Move::Hover,
+        Move::Right,
+        Move::Forward,
+    ];
+    for n in 0..100 {
+        env.action_mask(&mut mask).unwrap();
+        let schedule: Vec<usize> = (0..50).filter(|&i| mask[i]).take(1).collect();
+        env.step(&UavAction::new(moves[n % moves.len()], schedule), &mut obs)
+            .unwrap();
+    }
+    env.trace().iter().map(|r| r.info.bits).collect()
+}
+
+/// With one sender the exact discrete optimum can only gain from more elements:
+/// the `M`-element array is the first `M` elements of a larger one (eqs. 5, 7
+/// index phases from element 1), and an added element always has one of its
+/// `Q = 4` levels within 45° of the current sum, which never shortens it. BCD, a
+/// local method, is bounded by that optimum; with several senders neither
+/// monotonicity holds in general, so the test uses one.
+#[test]
+fn more_ris_elements_never_reduce_the_bits_on_one_trajectory() {
+    let exact: Vec<Vec<f64>> = [0, 25, 50]
+        .into_iter()
+        .map(|m| bits_per_slot(m, PhaseMethod::ExactSingleUser))
+        .collect();
+    let sent = exact[0].iter().filter(|&&b| b > 0.0).count();
+    assert!(
+        sent > 50,
+        "the sequence must send in most slots, sent in {sent}"
+    );
+    for pair in exact.windows(2) {
+        for (n, (a, b)) in pair[0].iter().zip(&pair[1]).enumerate() {
+            assert!(
+                b + 1e-9 >= *a,
+                "slot {}: {b} bits with more elements < {a}",
+                n + 1
+            );
+        }
+    }
+    assert!(exact[2].iter().sum::<f64>() > exact[0].iter().sum::<f64>());
+    let bcd = bits_per_slot(50, PhaseMethod::Bcd);
+    for (n, (b, e)) in bcd.iter().zip(&exact[2]).enumerate() {
+        assert!(
+            *b <= e + 1e-9,
+            "slot {}: BCD {b} above the exact optimum {e}",
+            n + 1
+        );
+    }
+    // M = 0 with BCD is the no-RIS world.
+    assert_eq!(
+        bits_per_slot(0, PhaseMethod::Bcd),
+        bits_per_slot(50, PhaseMethod::NoRis)
+    );
+}
