@@ -14,7 +14,9 @@ use crate::output::emit_json;
 pub struct Args {
     #[command(flatten)]
     source: ConfigSource,
-    /// Scenario seed: which generated world's devices to use.
+    /// Scenario seed: which generated world's devices to use. With a sampled
+    /// LoS model (`channel.direct_gain = "sampled"`) it also seeds the LoS draws
+    /// of this one call (a stream of its own, not an episode's).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// UAV position X,Y in metres (at the config's altitude).

@@ -29,29 +29,29 @@ pub struct TrainArgs {
     source: ConfigSource,
     /// PPO hyperparameters as TOML or JSON (all fields of `PpoConfig`; default:
     /// the library's defaults).
-    #[arg(long, value_name = "FILE")]
+    #[arg(long, value_name = "FILE", conflicts_with = "resume")]
     ppo_config: Option<PathBuf>,
     /// Total environment steps (overrides the PPO config's `total_timesteps`).
     #[arg(long)]
     steps: Option<u64>,
     /// Run seed (overrides the PPO config's `seed`).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "resume")]
     seed: Option<u64>,
     /// How the RIS phases are set each slot during training.
-    #[arg(long, value_enum, default_value = "bcd")]
+    #[arg(long, value_enum, default_value = "bcd", conflicts_with = "resume")]
     phases: PhasesName,
     /// Reward shaping weight for partial uploads (0 = the paper's reward).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, conflicts_with = "resume")]
     shaping: f64,
     /// Output directory: checkpoint, `run.json`, `train.csv`.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// Continue the run checkpointed in `--out` (its stored settings win over the
-    /// other flags, except `--steps`).
+    /// Continue the run checkpointed in `--out` with its stored settings (only
+    /// `--steps` may change them).
     #[arg(long)]
     resume: bool,
-    /// Save a checkpoint every this many iterations (and at the end).
-    #[arg(long, default_value_t = 50)]
+    /// Save a checkpoint every this many iterations (and at the end), >= 1.
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u64).range(1..))]
     checkpoint_every: u64,
     /// No progress bar.
     #[arg(long)]
@@ -133,15 +133,17 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
             )
             .into());
         }
+        // Everything is checked before anything is written, so a refused run
+        // leaves no directory behind that looks like a run.
+        let ppo = Ppo::new(config.clone(), envs(&run, config.num_envs)?)?;
         std::fs::create_dir_all(&args.out)
             .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
         std::fs::write(&run_path, serde_json::to_string_pretty(&run)?)
             .map_err(|e| format!("cannot write `{}`: {e}", run_path.display()))?;
-        let envs = envs(&run, config.num_envs)?;
-        (Ppo::new(config, envs)?, args.out.join("train.csv"))
+        (ppo, args.out.join("train.csv"))
     };
     let mut log = TrainLog::new(Some(&csv), args.quiet, ppo.config().total_timesteps)?;
-    let every = args.checkpoint_every.max(1);
+    let every = args.checkpoint_every;
     while !ppo.is_done() {
         let stats = ppo.train_iteration()?;
         log.record(&stats)?;

@@ -182,6 +182,25 @@ fn simulate_matches_the_library() {
 
 #[test]
 fn train_then_evaluate_matches_the_library() {
+    // A refused run writes nothing.
+    let refused = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-train-refused");
+    let _ = std::fs::remove_dir_all(&refused);
+    let out = ris_uav(&[
+        "train",
+        "--steps",
+        "0",
+        "--out",
+        refused.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(!refused.join("run.json").exists());
+
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-train");
     let _ = std::fs::remove_dir_all(&dir);
     let out = dir.to_str().unwrap();

@@ -37,10 +37,10 @@ impl Move {
 
     /// The move of index `i`, or [`EnvError::UnknownChoice`].
     pub fn from_index(i: usize) -> Result<Move, EnvError> {
-        Move::ALL
-            .get(i)
-            .copied()
-            .ok_or(EnvError::UnknownChoice { choice: i, n: 5 })
+        Move::ALL.get(i).copied().ok_or(EnvError::UnknownChoice {
+            choice: i,
+            n: Move::ALL.len(),
+        })
     }
 
     /// The unit step `(dx, dy)` of this move.

@@ -13,7 +13,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::{ChannelBatch, Point3, aligned_amplitude, horizontal_distance};
 
-use crate::{EnvError, EpisodeMetrics, Move, RisUavEnv, UavAction};
+use crate::{EnvError, EpisodeMetrics, Move, PhaseMethod, RisUavEnv, UavAction};
 
 /// A decision rule for the RIS-UAV MDP. It sees the environment's full state
 /// (heuristics need positions and windows); a learned agent reads the
@@ -70,22 +70,37 @@ impl RateScheduler {
         })
     }
 
-    /// The best-case rate of device `i` with the UAV at `at` (bits per slot with
-    /// `B τ = 1`). Uses the expected direct gain whatever the LoS model, so ranking
-    /// never consumes the environment's randomness.
+    /// The best-case rate of device `i` with the UAV at `at`, in bits per slot
+    /// (`B τ log2(1 + Γ)`): the expected direct gain (eq. 3, whatever LoS model
+    /// the environment samples, so ranking never draws randomness) plus, unless
+    /// the environment ignores the RIS ([`PhaseMethod::NoRis`]), the cascaded
+    /// amplitude with ideally aligned phases.
     pub fn rate(&mut self, env: &RisUavEnv, at: Point3, i: usize) -> Result<f64, EnvError> {
-        // A private RNG: the expected-gain model draws nothing, the sampled one
-        // would draw here, not from the environment's stream.
-        let mut rng = ChaCha8Rng::seed_from_u64(0);
-        self.batch.fill(
-            env.ris_channels(),
-            at,
-            &[i],
-            &mut rng,
-            &mut self.gain,
-            &mut self.cascaded,
-        )?;
-        let amplitude = aligned_amplitude(self.gain[0], &self.cascaded);
+        let device = env
+            .scenario()
+            .devices
+            .get(i)
+            .ok_or(EnvError::UnknownDevice {
+                index: i,
+                devices: env.scenario().devices.len(),
+            })?;
+        let gain = env.channel().expected_direct_gain(at, device.position)?;
+        let amplitude = if env.config().phases == PhaseMethod::NoRis {
+            gain
+        } else {
+            // The batch's direct gain is discarded: only the cascaded part is used,
+            // and it is deterministic, so any RNG will do.
+            let mut rng = ChaCha8Rng::seed_from_u64(0);
+            self.batch.fill(
+                env.ris_channels(),
+                at,
+                &[i],
+                &mut rng,
+                &mut self.gain,
+                &mut self.cascaded,
+            )?;
+            aligned_amplitude(gain, &self.cascaded)
+        };
         let snr = env.channel().snr_scale() * amplitude * amplitude;
         Ok(env.channel().bandwidth_slot_product() * snr.ln_1p() / std::f64::consts::LN_2)
     }
@@ -222,10 +237,9 @@ impl Policy for Stationary {
 #[derive(Debug, Clone)]
 pub struct GreedyDeadline {
     scheduler: RateScheduler,
-    /// Best-case rate of each device with the UAV above it (per scenario).
+    /// Best-case rate of each device with the UAV above it, computed on the
+    /// first slot of each episode (empty after reset).
     overhead_rate: Vec<f64>,
-    /// The scenario (seed, device count) the rates above belong to; cleared by reset.
-    rates_for: Option<(Option<u64>, usize)>,
 }
 
 impl GreedyDeadline {
@@ -234,13 +248,11 @@ impl GreedyDeadline {
         Ok(GreedyDeadline {
             scheduler: RateScheduler::new(elements)?,
             overhead_rate: Vec::new(),
-            rates_for: None,
         })
     }
 
     fn refresh_rates(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
-        let key = (env.scenario().seed, env.scenario().devices.len());
-        if self.rates_for == Some(key) {
+        if self.overhead_rate.len() == env.scenario().devices.len() {
             return Ok(());
         }
         let z = env.position().z;
@@ -250,7 +262,6 @@ impl GreedyDeadline {
             let r = self.scheduler.rate(env, above, i)?;
             self.overhead_rate.push(r);
         }
-        self.rates_for = Some(key);
         Ok(())
     }
 }
@@ -261,7 +272,7 @@ impl Policy for GreedyDeadline {
     }
 
     fn reset(&mut self, _seed: u64) {
-        self.rates_for = None;
+        self.overhead_rate.clear();
     }
 
     fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {

@@ -84,6 +84,8 @@ pub struct RisUavEnv {
     position: Point3,
     fetched: Vec<f64>,
     completed_at: Vec<Option<u32>>,
+    /// Largest data size of the scenario (observation scale), set with the scenario.
+    z_max: f64,
     meter: EnergyMeter<Propulsion>,
     total_reward: f64,
     running: bool,
@@ -99,13 +101,14 @@ impl RisUavEnv {
     }
 
     /// An environment playing the one world `scenario` in every episode.
+    /// The scenario is checked as [`Scenario::from_devices`] checks a layout
+    /// (devices in the area, windows inside the horizon, positive data sizes).
     pub fn with_scenario(scenario: Scenario, env_config: EnvConfig) -> Result<Self, EnvError> {
-        scenario.config.validate()?;
-        Self::build(
-            ScenarioSource::Fixed(scenario.clone()),
-            scenario,
-            env_config,
-        )
+        let checked = Scenario {
+            seed: scenario.seed,
+            ..Scenario::from_devices(&scenario.config, scenario.devices)?
+        };
+        Self::build(ScenarioSource::Fixed(checked.clone()), checked, env_config)
     }
 
     fn build(
@@ -129,6 +132,7 @@ impl RisUavEnv {
         )?;
         let meter = EnergyMeter::new(propulsion, sc.channel.slot_s)?;
         let devices = scenario.devices.len();
+        let z_max = largest_data_size(&scenario);
         Ok(RisUavEnv {
             bcd: Bcd::new(config.bcd)?,
             exact: ExactSingleUser::new(),
@@ -147,6 +151,7 @@ impl RisUavEnv {
             position: scenario.uav_start(),
             fetched: vec![0.0; devices],
             completed_at: vec![None; devices],
+            z_max,
             meter,
             total_reward: 0.0,
             running: false,
@@ -353,10 +358,7 @@ impl RisUavEnv {
         let n = f64::from(self.slot);
         let devices = &self.scenario.devices;
         let count = devices.len();
-        let z_max = devices
-            .iter()
-            .map(|d| d.data_bits)
-            .fold(f64::MIN_POSITIVE, f64::max);
+        let z_max = self.z_max;
         obs[0] = (self.position.x / x_max) as f32;
         obs[1] = (self.position.y / y_max) as f32;
         let blocks = &mut obs[2..2 + 6 * count];
@@ -370,6 +372,15 @@ impl RisUavEnv {
         }
         obs[2 + 6 * count] = (n / horizon) as f32;
     }
+}
+
+/// `Z_max`, the observation's data scale (positive: data sizes are validated > 0).
+fn largest_data_size(scenario: &Scenario) -> f64 {
+    scenario
+        .devices
+        .iter()
+        .map(|d| d.data_bits)
+        .fold(f64::MIN_POSITIVE, f64::max)
 }
 
 impl Environment for RisUavEnv {
@@ -392,6 +403,7 @@ impl Environment for RisUavEnv {
         check_len("observation", observation.len(), self.observation_len())?;
         if let ScenarioSource::Generate(config) = &self.source {
             self.scenario = Scenario::generate(config, seed)?;
+            self.z_max = largest_data_size(&self.scenario);
             self.cache = DeviceRisChannels::new(
                 &self.channel,
                 self.scenario.ris_position(),

@@ -99,6 +99,13 @@ impl<E: Environment + Send> VecEnv<E> {
                 expected: "one observation length and action space",
             });
         }
+        if obs_len == 0 {
+            return Err(EnvError::InvalidConfig {
+                field: "envs",
+                value: "observation length 0".into(),
+                expected: "observations of at least one entry",
+            });
+        }
         if threads == 0 {
             return Err(EnvError::InvalidConfig {
                 field: "threads",

@@ -151,3 +151,37 @@ fn greedy_copes_with_devices_it_cannot_reach() {
     let m = run_episode(&mut env, &mut GreedyDeadline::new(32).unwrap(), 0).unwrap();
     assert_eq!(m.slots, 100);
 }
+
+#[test]
+fn rate_scheduler_follows_the_environment_s_link() {
+    // With the RIS ignored the ranking rate is the direct link's alone; with it,
+    // the aligned cascade adds to it. Both use the expected gain (eq. 3).
+    let mut env = RisUavEnv::new(config(), EnvConfig::default()).unwrap();
+    let no_ris = EnvConfig {
+        phases: ris_uav_env::PhaseMethod::NoRis,
+        ..Default::default()
+    };
+    let mut env_no_ris = RisUavEnv::new(config(), no_ris).unwrap();
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(4, &mut obs).unwrap();
+    env_no_ris.reset(4, &mut obs).unwrap();
+    let mut s = RateScheduler::new(32).unwrap();
+    let at = env.position();
+    let device = env.scenario().devices[0].position;
+    let gain = env.channel().expected_direct_gain(at, device).unwrap();
+    let direct_only = (1.0 + env.channel().snr_scale() * gain * gain).log2();
+    let r_no_ris = s.rate(&env_no_ris, at, 0).unwrap();
+    assert!((r_no_ris - direct_only).abs() <= 1e-12 * direct_only.max(1e-12));
+    assert!(s.rate(&env, at, 0).unwrap() > r_no_ris);
+    assert!(s.rate(&env, at, 50).is_err());
+}
+
+#[test]
+fn fixed_scenarios_are_checked() {
+    let mut scenario = ris_uav_scenario::Scenario::generate(&config(), 0).unwrap();
+    scenario.devices[3].data_bits = 0.0;
+    let err = RisUavEnv::with_scenario(scenario, EnvConfig::default())
+        .err()
+        .unwrap();
+    assert!(err.to_string().contains("devices[3].data_bits"), "{err}");
+}

@@ -62,7 +62,7 @@ pub use reproduce::{Figure, Profile, merge_dirs, reproduce};
 pub use runner::Runner;
 pub use shard::{Shard, selected};
 pub use sweep::{
-    Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON, EpisodeRecord, SeedRange,
+    Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON, EpisodeRecord, MAX_CELLS, SeedRange,
     SweepExperiment, SweepResult, TEST_SEED_BASE,
 };
 pub use training::{TrainedAgent, TrainingConfig, copy_agent, train_agent};

@@ -18,6 +18,9 @@ use crate::shard::selected;
 use crate::training::{copy_agent, train_agent};
 use crate::{ExperimentError, Method, Runner, Shard, TrainingConfig, io};
 
+/// Largest grid (methods × points × seeds) an experiment may ask for.
+pub const MAX_CELLS: u64 = 100_000_000;
+
 /// The test scenarios: seeds `first .. first + count`. Held out from training
 /// (the training environments draw their seeds from SplitMix64 streams of the
 /// agent's seed).
@@ -127,11 +130,23 @@ impl SweepExperiment {
                 expected: "at least 1, and first + count must fit in u64",
             });
         }
+        // The grid is enumerated: keep it to what a run could ever finish.
+        let cells = (self.methods.len() as u64)
+            .checked_mul(self.sweep.values.len() as u64)
+            .and_then(|c| c.checked_mul(self.test_seeds.count));
+        if cells.is_none_or(|c| c > MAX_CELLS) {
+            return Err(ExperimentError::Invalid {
+                field: "test_seeds.count",
+                value: self.test_seeds.count.to_string(),
+                expected: "methods x points x seeds at most 100,000,000 cells",
+            });
+        }
         self.training.validate()?;
         Ok(self.sweep.points()?)
     }
 
-    /// Number of cells: methods × points × seeds.
+    /// Number of cells: methods × points × seeds (bounded by [`MAX_CELLS`] once
+    /// validated).
     pub fn grid_len(&self) -> usize {
         self.methods.len() * self.sweep.values.len() * self.test_seeds.count as usize
     }
@@ -344,6 +359,8 @@ impl SweepResult {
             reason: "no results given".into(),
         })?;
         let experiment = first.experiment.clone();
+        // Read back from files: check it before sizing anything by it.
+        experiment.validate()?;
         let len = experiment.grid_len();
         let mut slots: Vec<Option<EpisodeRecord>> = vec![None; len];
         for part in std::iter::once(first).chain(parts) {

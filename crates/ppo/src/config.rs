@@ -205,7 +205,28 @@ impl PpoConfig {
         positive_count("update_epochs", self.update_epochs as u64)?;
         positive_count("hidden_layers", self.hidden_layers as u64)?;
         positive_count("env_threads", self.env_threads as u64)?;
-        positive_count("torch_threads", self.torch_threads.max(0) as u64)?;
+        if self.torch_threads < 1 {
+            return Err(PpoError::OutOfRange {
+                field: "torch_threads",
+                value: f64::from(self.torch_threads),
+                range: "[1, 2^31)",
+            });
+        }
+        // A rollout of num_envs * n_steps transitions must fit in memory's index range.
+        if self
+            .num_envs
+            .checked_mul(self.n_steps)
+            .is_none_or(|b| b > 1 << 32)
+        {
+            return Err(PpoError::InvalidCount {
+                field: "n_steps",
+                value: self.n_steps as u64,
+                expected: format!(
+                    "num_envs * n_steps at most 2^32 (num_envs = {})",
+                    self.num_envs
+                ),
+            });
+        }
         for (field, value) in [("hidden", self.hidden), ("item_hidden", self.item_hidden)] {
             if value < 1 {
                 return Err(PpoError::BadDimension { field, value });
@@ -306,6 +327,17 @@ mod tests {
 
     #[test]
     fn bad_fields_are_named() {
+        let c = PpoConfig {
+            torch_threads: -2,
+            ..PpoConfig::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("-2"));
+        let c = PpoConfig {
+            num_envs: usize::MAX / 2,
+            n_steps: 4,
+            ..PpoConfig::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("n_steps"));
         let c = PpoConfig {
             minibatch_size: 100,
             ..PpoConfig::default()

@@ -5,7 +5,7 @@
 //! | module | crate | what |
 //! |---|---|---|
 //! | [`channel`] | `ris-uav-channel` | LoS probability, direct link, RIS array response and cascaded channel, SNR, bits per slot (eqs. 1-10) |
-//! | [`phase`] | `ris-uav-phase` | discrete RIS phases: BCD (Algorithm 2), exhaustive, random, exact single-device optimum |
+//! | [`phase`] | `ris-uav-phase` | discrete RIS phases: BCD (Algorithm 2), exhaustive, random, quantised alignment, exact single-device optimum |
 //! | [`energy`] | `ris-uav-energy` | rotary-wing propulsion power (eq. 13 / Zeng 2019), trajectory energy, energy efficiency |
 //! | [`scenario`] | `ris-uav-scenario` | TOML/JSON configs, presets, seeded scenarios |
 //! | [`env`](mod@env) | `ris-uav-env` | the MDP, baseline policies, vectorised environments |

@@ -333,11 +333,7 @@ impl ScenarioConfig {
         }
 
         if let Err(e) = self.uav.propulsion.validate() {
-            errs.push(FieldError::new(
-                "uav.propulsion",
-                "(see reason)",
-                e.to_string(),
-            ));
+            errs.push(propulsion_field_error(&e));
         }
         if let Err(e) = self.channel.validate() {
             errs.push(channel_field_error(&e));
@@ -348,6 +344,18 @@ impl ScenarioConfig {
         } else {
             Err(ScenarioError::Invalid(FieldErrors(errs)))
         }
+    }
+}
+
+/// Maps a propulsion-parameter error onto the `uav.propulsion.` path.
+fn propulsion_field_error(e: &ris_uav_energy::EnergyError) -> FieldError {
+    match e {
+        ris_uav_energy::EnergyError::InvalidParameter {
+            field,
+            value,
+            requirement,
+        } => FieldError::new(format!("uav.propulsion.{field}"), value, *requirement),
+        other => FieldError::new("uav.propulsion", "(see reason)", other.to_string()),
     }
 }
 

@@ -83,6 +83,15 @@ impl SweepSpec {
                 "at least one value",
             )])));
         }
+        for (k, v) in self.values.iter().enumerate() {
+            if self.values[..k].contains(v) {
+                return Err(ScenarioError::Invalid(FieldErrors(vec![FieldError::new(
+                    "values",
+                    v,
+                    "each value once",
+                )])));
+            }
+        }
         let base = ScenarioConfig::preset(&self.base)?;
         self.values
             .iter()

@@ -50,7 +50,7 @@ fn each_bad_value_names_its_field() {
         ("[channel]\nbeta_2 = 2.0", "channel.beta_2"),
         (
             "[uav.propulsion]\nmodel = \"rotary_wing\"\nweight_n = 20.0\nair_density_kg_m3 = -1.0\nrotor_radius_m = 0.4\ndisc_area_m2 = 0.503\nblade_angular_velocity_rad_s = 300.0\nrotor_solidity = 0.05\nfuselage_drag_ratio = 0.6\nprofile_drag_coefficient = 0.012\ninduced_power_correction = 0.1",
-            "uav.propulsion",
+            "uav.propulsion.air_density_kg_m3",
         ),
     ];
     assert!(table.len() >= 15);

@@ -121,6 +121,14 @@ fn sweeps_refuse_values_they_would_have_to_round() {
 }
 
 #[test]
+fn sweeps_refuse_repeated_values() {
+    let mut spec = SweepSpec::preset("fig5").unwrap();
+    spec.values.push(50.0);
+    let err = spec.points().unwrap_err();
+    assert_eq!(err.field_errors()[0].path, "values");
+}
+
+#[test]
 fn unknown_presets_list_the_known_ones() {
     let err = ScenarioConfig::preset("fig9").unwrap_err();
     assert!(matches!(err, ScenarioError::UnknownPreset { .. }));
