@@ -19,22 +19,11 @@ impl Channel {
     /// Validates `params` and precomputes the linear constants.
     pub fn new(params: ChannelParams) -> Result<Self, ChannelError> {
         params.validate()?;
-        Ok(Self {
-            rho: params.rho(),
-            los_fraction: params.rician_los_fraction(),
-            snr_scale: params.snr_scale(),
-            bits_scale: params.bandwidth_slot_product(),
-            wavenumber_spacing: params.array_wavenumber_spacing(),
-            params,
-        })
+        Ok(Self::from_valid(params))
     }
 
-    /// The channel of the [`ChannelParams::paper`] preset.
-    #[must_use]
-    pub fn paper() -> Self {
-        // The preset is valid (tested), so no error can occur; fall back to the
-        // unchecked construction rather than panicking.
-        let params = ChannelParams::paper();
+    /// Precomputes the linear constants of parameters already validated.
+    fn from_valid(params: ChannelParams) -> Self {
         Self {
             rho: params.rho(),
             los_fraction: params.rician_los_fraction(),
@@ -43,6 +32,14 @@ impl Channel {
             wavenumber_spacing: params.array_wavenumber_spacing(),
             params,
         }
+    }
+
+    /// The channel of the [`ChannelParams::paper`] preset.
+    #[must_use]
+    pub fn paper() -> Self {
+        // The preset is valid (tested: `paper_equals_validated_construction`), so
+        // it skips validation rather than carrying an impossible error.
+        Self::from_valid(ChannelParams::paper())
     }
 
     /// The parameters this channel was built from.

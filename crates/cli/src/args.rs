@@ -7,6 +7,12 @@ use ris_uav::scenario::ScenarioConfig;
 /// The error type of every subcommand: printed as one line, exit code 1.
 pub type Error = Box<dyn std::error::Error>;
 
+/// A whole text file, or an error naming it.
+pub fn read_file(path: &std::path::Path) -> Result<String, Error> {
+    std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read `{}`: {e}", path.display()).into())
+}
+
 /// Where the scenario config comes from: a file or a preset (default `paper`).
 #[derive(Debug, Clone, clap::Args)]
 pub struct ConfigSource {

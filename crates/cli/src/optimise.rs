@@ -10,7 +10,7 @@ use ris_uav::phase::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::args::Error;
+use crate::args::{Error, read_file};
 use crate::output::emit_json;
 
 /// Arguments of `optimise`.
@@ -67,8 +67,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
     let text = if args.input.as_os_str() == "-" {
         std::io::read_to_string(std::io::stdin())?
     } else {
-        std::fs::read_to_string(&args.input)
-            .map_err(|e| format!("cannot read `{}`: {e}", args.input.display()))?
+        read_file(&args.input)?
     };
     let input: Input =
         serde_json::from_str(&text).map_err(|e| format!("bad optimise input: {e}"))?;

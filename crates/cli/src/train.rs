@@ -7,7 +7,7 @@ use ris_uav::ppo::{Agent, AgentPolicy, Ppo, PpoConfig, TrainLog};
 use ris_uav::scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::args::{ConfigSource, Error, Format, Seeds, parse_seeds};
+use crate::args::{ConfigSource, Error, Format, Seeds, parse_seeds, read_file};
 use crate::output::print_rows;
 use crate::simulate::{PhasesName, Row};
 
@@ -65,14 +65,12 @@ fn envs(run: &RunFile, n: usize) -> Result<Vec<RisUavEnv>, Error> {
 }
 
 fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let text = read_file(path)?;
     serde_json::from_str(&text).map_err(|e| format!("`{}`: {e}", path.display()).into())
 }
 
 fn ppo_config(path: &Path) -> Result<PpoConfig, Error> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let text = read_file(path)?;
     let config: PpoConfig = match path.extension().and_then(|e| e.to_str()) {
         Some("json") => {
             serde_json::from_str(&text).map_err(|e| format!("`{}`: {e}", path.display()))?

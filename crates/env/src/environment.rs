@@ -1,10 +1,13 @@
 //! The gym-like [`Environment`] trait, modelled on Gymnasium's `Env` API.
 
+use serde::{Deserialize, Serialize};
+
 use crate::EnvError;
 
 /// The structure of an environment's actions, so a learner can build a matching
 /// policy head without knowing the environment.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
 pub enum ActionSpace {
     /// One choice out of `n` (Gymnasium's `Discrete(n)`).
     Discrete {

@@ -105,6 +105,12 @@ impl RateScheduler {
         Ok(env.channel().bandwidth_slot_product() * snr.ln_1p() / std::f64::consts::LN_2)
     }
 
+    /// Every device that could send in the next slot with its rate, best first,
+    /// as the last [`schedule`](Self::schedule) ranked them.
+    pub fn ranked(&self) -> &[(f64, usize)] {
+        &self.ranked
+    }
+
     /// The (up to) `C` devices that can send in the next slot with the highest
     /// rates from `at`, best first; ties go to the earlier deadline, then the lower
     /// index.
@@ -316,14 +322,10 @@ impl Policy for GreedyDeadline {
 
         // 3: EDF among the senders that can still finish from here.
         let by_rate = self.scheduler.schedule(env, at)?;
-        let next = n + 1;
         let mut urgent: Vec<(u32, usize)> = Vec::new();
-        for (i, d) in devices.iter().enumerate() {
-            if !env.can_send(i, next) {
-                continue;
-            }
+        for &(rate, i) in self.scheduler.ranked() {
+            let d = &devices[i];
             let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
-            let rate = self.scheduler.rate(env, at, i)?;
             let slots_left = d.deadline - n;
             if rate * f64::from(slots_left) >= remaining {
                 urgent.push((d.deadline, i));

@@ -461,15 +461,26 @@ impl Environment for RisUavEnv {
         let wasted_channels = (action.schedule.len() - k) as u32;
         let mut phase_objective = 0.0;
         if k > 0 {
-            let m = self.indices.len();
-            self.batch.fill(
-                &self.cache,
-                self.position,
-                &self.senders,
-                &mut self.los_rng,
-                &mut self.gains[..k],
-                &mut self.cascaded[..k * m],
-            )?;
+            if self.config.phases == PhaseMethod::NoRis {
+                // Only the direct gains: the cascade would be thrown away. Same
+                // code and the same draws (one per sender, in order) as the batch.
+                for (g, &i) in self.gains[..k].iter_mut().zip(&self.senders) {
+                    let device = self.scenario.devices[i].position;
+                    *g = self
+                        .channel
+                        .direct_gain(self.position, device, &mut self.los_rng)?;
+                }
+            } else {
+                let m = self.indices.len();
+                self.batch.fill(
+                    &self.cache,
+                    self.position,
+                    &self.senders,
+                    &mut self.los_rng,
+                    &mut self.gains[..k],
+                    &mut self.cascaded[..k * m],
+                )?;
+            }
             phase_objective = self.solve_phases()?;
         }
 

@@ -394,3 +394,22 @@ fn bcd_beats_random_phases_slot_by_slot() {
     let bits = |t: &[ris_uav_env::SlotRecord]| t.iter().map(|r| r.info.bits).sum::<f64>();
     assert!(bits(&bcd) > bits(&random));
 }
+
+#[test]
+fn ignoring_the_ris_matches_no_ris_with_sampled_los_states() {
+    // NoRis computes only direct gains; it must draw the LoS states exactly as
+    // the full batch does, so it replays the M = 0 world slot for slot.
+    let mut config = small_config();
+    config.channel.direct_gain = ris_uav_channel::DirectGainModel::Sampled;
+    let no_ris = EnvConfig {
+        phases: PhaseMethod::NoRis,
+        ..Default::default()
+    };
+    let ignored = play(&mut RisUavEnv::new(config.clone(), no_ris).unwrap(), 13);
+    config.ris.elements = 0;
+    let absent = play(
+        &mut RisUavEnv::new(config, EnvConfig::default()).unwrap(),
+        13,
+    );
+    assert_eq!(ignored, absent);
+}

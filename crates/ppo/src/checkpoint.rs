@@ -22,60 +22,6 @@ use crate::{Agent, AgentShape, LayoutRecord, PolicyAction, Ppo, PpoConfig, PpoEr
 pub const SIDECAR: &str = "checkpoint.json";
 const FORMAT: u32 = 1;
 
-/// [`ActionSpace`] in serialisable form.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, rename_all = "snake_case")]
-pub enum SpaceRecord {
-    /// [`ActionSpace::Discrete`].
-    Discrete {
-        /// Options.
-        n: usize,
-    },
-    /// [`ActionSpace::ChoiceAndSubset`].
-    ChoiceAndSubset {
-        /// Choices.
-        choices: usize,
-        /// Items.
-        items: usize,
-        /// Largest subset.
-        max_chosen: usize,
-    },
-}
-
-impl From<ActionSpace> for SpaceRecord {
-    fn from(s: ActionSpace) -> Self {
-        match s {
-            ActionSpace::Discrete { n } => SpaceRecord::Discrete { n },
-            ActionSpace::ChoiceAndSubset {
-                choices,
-                items,
-                max_chosen,
-            } => SpaceRecord::ChoiceAndSubset {
-                choices,
-                items,
-                max_chosen,
-            },
-        }
-    }
-}
-
-impl From<SpaceRecord> for ActionSpace {
-    fn from(s: SpaceRecord) -> Self {
-        match s {
-            SpaceRecord::Discrete { n } => ActionSpace::Discrete { n },
-            SpaceRecord::ChoiceAndSubset {
-                choices,
-                items,
-                max_chosen,
-            } => ActionSpace::ChoiceAndSubset {
-                choices,
-                items,
-                max_chosen,
-            },
-        }
-    }
-}
-
 /// State of the sampling RNG (ChaCha8: seed, stream, word position).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -99,7 +45,7 @@ pub struct CheckpointMeta {
     /// Observation length of the environments.
     pub observation_len: usize,
     /// Action space of the environments.
-    pub action_space: SpaceRecord,
+    pub action_space: ActionSpace,
     /// The item layout the item scorer was built on (`None` for the MLP; absent
     /// in checkpoints written before the item scorer existed).
     #[serde(default)]
@@ -222,7 +168,7 @@ impl Checkpoint {
     pub fn shape(&self) -> AgentShape {
         AgentShape {
             observation_len: self.meta.observation_len,
-            action_space: self.meta.action_space.into(),
+            action_space: self.meta.action_space,
             hidden: self.meta.config.hidden,
             hidden_layers: self.meta.config.hidden_layers,
             arch: self.meta.config.policy_arch,
@@ -241,7 +187,6 @@ impl Checkpoint {
                 observation_len,
             ));
         }
-        let space = SpaceRecord::from(space);
         if self.meta.action_space != space {
             return Err(mismatch("action_space", self.meta.action_space, space));
         }
@@ -319,7 +264,7 @@ where
             format: FORMAT,
             config: self.config.clone(),
             observation_len: shape.observation_len,
-            action_space: shape.action_space.into(),
+            action_space: shape.action_space,
             item_layout: shape.item_layout.clone(),
             tensors,
             weights_bytes: bytes.len() as u64,

@@ -62,7 +62,7 @@ mod rollout;
 pub use action::PolicyAction;
 pub use adam::Adam;
 pub use agent::{Agent, AgentShape};
-pub use checkpoint::{Checkpoint, CheckpointMeta, RngRecord, SIDECAR, SpaceRecord};
+pub use checkpoint::{Checkpoint, CheckpointMeta, RngRecord, SIDECAR};
 pub use config::{PolicyArch, PpoConfig};
 pub use error::PpoError;
 pub use gae::{Gae, gae};
