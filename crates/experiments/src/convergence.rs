@@ -209,7 +209,7 @@ impl ConvergenceResult {
     }
 
     /// Writes `fig3.csv` (`iteration,env_steps,runs,mean_return,std_return`) and
-    /// `fig3.svg` (mean with a ±1 std band) into `dir`.
+    /// `fig3.svg` and `fig3.png` (mean with a ±1 std band) into `dir`.
     pub fn write_figure(&self, dir: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
         io::create_dir(dir)?;
         let curve = self.curve();
@@ -227,14 +227,13 @@ impl ConvergenceResult {
             points: curve.iter().map(|c| (c.0 as f64, c.3)).collect(),
             spread: curve.iter().map(|c| c.4).collect(),
         };
-        let svg_path = dir.join("fig3.svg");
         let y = if self.experiment.training.shaping > 0.0 {
             "cumulative training reward per episode (served + shaping)"
         } else {
             "cumulative reward per episode (served devices)"
         };
-        line_chart(
-            &svg_path,
+        let plots = line_chart(
+            &dir.join("fig3"),
             Axes {
                 title: "Fig. 3: DRL agent convergence",
                 x: "PPO iteration",
@@ -242,6 +241,6 @@ impl ConvergenceResult {
             },
             &[series],
         )?;
-        Ok(vec![csv_path, svg_path])
+        Ok([vec![csv_path], plots].concat())
     }
 }

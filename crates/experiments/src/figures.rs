@@ -129,8 +129,8 @@ pub fn summarise(result: &SweepResult, figure: SweepFigure) -> Vec<PointSummary>
     out
 }
 
-/// Writes `<fig>.csv` (`method,value,episodes,mean,std`) and `<fig>.svg` into
-/// `dir`; returns the two paths.
+/// Writes `<fig>.csv` (`method,value,episodes,mean,std`), `<fig>.svg` and
+/// `<fig>.png` into `dir`; returns the three paths.
 pub fn write_sweep_figure(
     result: &SweepResult,
     figure: SweepFigure,
@@ -166,7 +166,6 @@ pub fn write_sweep_figure(
             spread: Vec::new(),
         })
         .collect();
-    let svg_path = dir.join(format!("{}.svg", figure.name()));
-    line_chart(&svg_path, figure.axes(), &series)?;
-    Ok(vec![csv_path, svg_path])
+    let plots = line_chart(&dir.join(figure.name()), figure.axes(), &series)?;
+    Ok([vec![csv_path], plots].concat())
 }

@@ -1,6 +1,6 @@
 //! Reproduction of the paper's numerical results (Figs. 3-8): seeded Monte
 //! Carlo sweeps of every method over the figures' parameters, sharded or not,
-//! written as CSV and JSON with the config that produced them, and drawn as SVG.
+//! written as CSV and JSON with the config that produced them, and drawn as SVG and PNG.
 //!
 //! ```
 //! use ris_uav_experiments::{Method, Runner, SweepExperiment, SweepFigure, SeedRange, TrainingConfig};
@@ -24,7 +24,7 @@
 //! let dir = std::env::temp_dir().join(format!("ris-uav-doc-{}", std::process::id()));
 //! result.write(&dir)?;
 //! ris_uav_experiments::write_sweep_figure(&result, SweepFigure::Fig5, &dir)?;
-//! assert!(dir.join("fig5.svg").exists());
+//! assert!(dir.join("fig5.svg").exists() && dir.join("fig5.png").exists());
 //! # std::fs::remove_dir_all(&dir).ok();
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```

@@ -1,8 +1,13 @@
-//! SVG line charts with plotters: axis labels with units, a legend.
+//! Charts with plotters, each written twice: SVG (vector, text as text) and PNG
+//! (bitmap, text drawn with the DejaVu Sans font embedded in this crate, so no
+//! system font is needed). Line charts have axis labels with units and a legend.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
 
 use crate::ExperimentError;
 
@@ -61,17 +66,72 @@ fn padded(values: impl Iterator<Item = f64>, from_zero: bool) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Draws `series` as lines with markers (and shaded spreads) into the SVG file
-/// `path`, 800 × 560 px.
-pub fn line_chart(path: &Path, axes: Axes<'_>, series: &[Series]) -> Result<(), ExperimentError> {
-    let root = SVGBackend::new(path, (800, 560)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| plot_err(path, e))?;
-    draw_lines(&root, axes, series).map_err(|e| plot_err(path, e))?;
-    root.present().map_err(|e| plot_err(path, e))
+/// DejaVu Sans (Bitstream Vera licence, `assets/DejaVuSans-LICENSE.txt`), the
+/// `sans-serif` of the figures: it draws the PNGs' text and sizes the SVGs'.
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// Registers [`FONT`] as plotters' `sans-serif` once per process.
+fn register_sans_serif() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            register_font("sans-serif", FontStyle::Normal, FONT)
+                .map_err(|_| "the embedded DejaVu Sans font does not parse".to_string())
+        })
+        .clone()
+}
+
+/// Draws one figure with `draw` into `<stem>.svg` and `<stem>.png`, `size`
+/// pixels, on a white background; returns both paths. `draw` is called once per
+/// format (a macro, because it must be generic over the drawing backend).
+macro_rules! both_formats {
+    ($stem:expr, $size:expr, |$area:ident| $draw:expr) => {{
+        let stem: &std::path::Path = $stem;
+        let svg = stem.with_extension("svg");
+        let png = stem.with_extension("png");
+        $crate::plot::register_font_for(&svg)?;
+        {
+            let $area = plotters::prelude::SVGBackend::new(&svg, $size).into_drawing_area();
+            $crate::plot::paint(&$area, &svg, |$area| $draw)?;
+        }
+        {
+            let $area = plotters::prelude::BitMapBackend::new(&png, $size).into_drawing_area();
+            $crate::plot::paint(&$area, &png, |$area| $draw)?;
+        }
+        Ok::<_, $crate::ExperimentError>(vec![svg, png])
+    }};
+}
+pub(crate) use both_formats;
+
+/// Makes sure the font is registered before drawing into `path` (both backends
+/// measure text with it).
+pub(crate) fn register_font_for(path: &Path) -> Result<(), ExperimentError> {
+    register_sans_serif().map_err(|reason| plot_err(path, reason))
+}
+
+/// Fills `area` white, draws into it and writes the file `path`.
+pub(crate) fn paint<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    path: &Path,
+    draw: impl FnOnce(&DrawingArea<DB, Shift>) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>,
+) -> Result<(), ExperimentError> {
+    area.fill(&WHITE).map_err(|e| plot_err(path, e))?;
+    draw(area).map_err(|e| plot_err(path, e))?;
+    area.present().map_err(|e| plot_err(path, e))
+}
+
+/// Draws `series` as lines with markers (and shaded spreads), 800 × 560 px,
+/// into `<stem>.svg` and `<stem>.png`; returns both paths.
+pub fn line_chart(
+    stem: &Path,
+    axes: Axes<'_>,
+    series: &[Series],
+) -> Result<Vec<PathBuf>, ExperimentError> {
+    both_formats!(stem, (800, 560), |area| draw_lines(area, axes, series))
 }
 
 fn draw_lines<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
+    area: &DrawingArea<DB, Shift>,
     axes: Axes<'_>,
     series: &[Series],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {

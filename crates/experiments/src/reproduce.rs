@@ -89,7 +89,7 @@ pub struct Profile {
 }
 
 impl Profile {
-    /// `--quick`: 20 test scenarios, 150 000 training steps per agent (one agent
+    /// `--quick`: 20 test scenarios, 400 000 training steps per agent (one agent
     /// per point), 3 training seeds for Fig. 3.
     pub fn quick() -> Profile {
         Profile {
@@ -104,7 +104,7 @@ impl Profile {
         }
     }
 
-    /// The paper's 500 test scenarios, 400 000 training steps per agent (one per
+    /// The paper's 500 test scenarios, 1.5 M training steps per agent (one per
     /// point and DRL phase method), 5 training seeds for Fig. 3.
     pub fn full() -> Profile {
         Profile {

@@ -8,7 +8,7 @@
 //! that point's config, as the paper's per-figure results imply.
 
 use ris_uav_env::{EnvConfig, PhaseMethod, RisUavEnv, Shaping, UavAction};
-use ris_uav_ppo::{Agent, IterationStats, PolicyArch, Ppo, PpoConfig};
+use ris_uav_ppo::{Agent, IterationStats, Ppo, PpoConfig};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
@@ -30,38 +30,30 @@ pub struct TrainingConfig {
 }
 
 impl TrainingConfig {
-    /// A short budget for `reproduce --quick`: 150 000 env steps (1 500
-    /// episodes, 375 iterations of 4 × 100 steps) per agent, one agent per point
-    /// shared by the DRL phase methods. The policy is the item scorer
-    /// ([`PolicyArch::ItemScorer`]): on the paper preset it learned about twice
-    /// as fast as the paper's MLP in our runs; set `ppo.policy_arch` to
-    /// [`PolicyArch::Mlp`] for the paper's network.
+    /// A short budget for `reproduce --quick`: [`PpoConfig::ris_uav`] (the item
+    /// scorer and the setup that beats the paper's baselines in docs/ppo.md) with
+    /// 400 000 env steps (500 iterations of 8 x 100 steps) per agent, progress
+    /// shaping 0.5, one agent per point shared by the DRL phase methods. Set
+    /// `ppo.policy_arch` to [`PolicyArch::Mlp`](ris_uav_ppo::PolicyArch::Mlp) for the paper's network.
     pub fn quick() -> Self {
         TrainingConfig {
             ppo: PpoConfig {
-                num_envs: 4,
-                n_steps: 100,
-                minibatch_size: 100,
-                total_timesteps: 150_000,
-                gamma: 0.98,
-                policy_arch: PolicyArch::ItemScorer,
-                ..PpoConfig::default()
+                total_timesteps: 400_000,
+                ..PpoConfig::ris_uav()
             },
-            shaping: 0.2,
+            shaping: 0.5,
             per_phase_method: false,
         }
     }
 
-    /// The full budget: 400 000 env steps (4 000 episodes, 1 000 PPO iterations
-    /// of 4 × 100 steps: twice the ~500 iterations after which the paper's Fig. 3
-    /// converges), one agent per point and DRL phase method.
+    /// The full budget: [`PpoConfig::ris_uav`] with its 1.5 M env steps
+    /// (1 875 iterations of 8 x 100 steps; the paper's Fig. 3 converges after
+    /// about 500 iterations of its own size), progress shaping 0.5, one agent per
+    /// point and DRL phase method.
     pub fn full() -> Self {
         TrainingConfig {
-            ppo: PpoConfig {
-                total_timesteps: 400_000,
-                ..TrainingConfig::quick().ppo
-            },
-            shaping: 0.2,
+            ppo: PpoConfig::ris_uav(),
+            shaping: 0.5,
             per_phase_method: true,
         }
     }

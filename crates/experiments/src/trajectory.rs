@@ -12,7 +12,7 @@ use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::training::train_agent;
-use crate::{ExperimentError, Runner, TrainingConfig, io};
+use crate::{ExperimentError, Runner, TrainingConfig, io, plot};
 
 /// One scenario (Fig. 4: 10 devices of 60 bits), played by an agent trained
 /// without RIS (`M = 0`) and one trained with the config's `M` (50).
@@ -170,7 +170,7 @@ impl TrajectoryResult {
     /// Writes `trajectory.json`, `fig4-devices.csv`
     /// (`elements,device,x_m,y_m,window_start,deadline,completed_at`),
     /// `fig4-path.csv` (`elements,slot,x_m,y_m,scheduled,completed`, device lists
-    /// separated by `;`) and `fig4.svg` into `dir`.
+    /// separated by `;`), `fig4.svg` and `fig4.png` into `dir`.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
         io::create_dir(dir)?;
         let json = dir.join(TRAJECTORY_JSON);
@@ -210,9 +210,8 @@ impl TrajectoryResult {
         let path_path = dir.join("fig4-path.csv");
         io::write_text(&devices_path, &devices)?;
         io::write_text(&path_path, &path)?;
-        let svg = dir.join("fig4.svg");
-        self.draw(&svg)?;
-        Ok(vec![json, devices_path, path_path, svg])
+        let plots = self.draw(&dir.join("fig4"))?;
+        Ok([vec![json, devices_path, path_path], plots].concat())
     }
 
     /// Reads the `trajectory.json` of `dir`.
@@ -220,19 +219,17 @@ impl TrajectoryResult {
         io::read_json(&dir.join(TRAJECTORY_JSON))
     }
 
-    fn draw(&self, path: &Path) -> Result<(), ExperimentError> {
-        let err = |e: &dyn std::fmt::Display| ExperimentError::Plot {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        };
-        let root = SVGBackend::new(path, (1400, 700)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let areas = root.split_evenly((1, self.panels.len().max(1)));
+    /// Both panels side by side into `<stem>.svg` and `<stem>.png`.
+    fn draw(&self, stem: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
         let area = &self.experiment.scenario.area;
-        for (p, a) in self.panels.iter().zip(&areas) {
-            draw_panel(a, p, (area.size_x_m, area.size_y_m)).map_err(|e| err(&e))?;
-        }
-        root.present().map_err(|e| err(&e))
+        let size = (area.size_x_m, area.size_y_m);
+        plot::both_formats!(stem, (1400, 700), |root| {
+            let areas = root.split_evenly((1, self.panels.len().max(1)));
+            self.panels
+                .iter()
+                .zip(&areas)
+                .try_for_each(|(p, a)| draw_panel(a, p, size))
+        })
     }
 }
 

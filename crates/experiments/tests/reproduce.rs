@@ -15,8 +15,8 @@ use ris_uav_scenario::{DataSize, ScenarioConfig};
 fn tiny() -> Profile {
     let mut p = Profile::quick();
     p.test_seeds.count = 2;
-    // One PPO iteration of 4 x 100 steps per agent.
-    p.training.ppo.total_timesteps = 400;
+    // One PPO iteration of 8 x 100 steps per agent.
+    p.training.ppo.total_timesteps = 800;
     p.training_seeds = vec![1, 2];
     p
 }
@@ -54,27 +54,37 @@ fn read(path: &Path) -> String {
 }
 
 /// Every data and figure file, relative to the output directory.
-const FILES: [&str; 19] = [
+const FILES: [&str; 25] = [
     "convergence/training.json",
     "convergence/training.csv",
     "convergence/fig3.csv",
     "convergence/fig3.svg",
+    "convergence/fig3.png",
     "trajectory/trajectory.json",
     "trajectory/fig4-devices.csv",
     "trajectory/fig4-path.csv",
     "trajectory/fig4.svg",
+    "trajectory/fig4.png",
     "elements/episodes.json",
     "elements/episodes.csv",
     "elements/fig5.csv",
     "elements/fig5.svg",
+    "elements/fig5.png",
     "elements/fig8.csv",
     "elements/fig8.svg",
+    "elements/fig8.png",
     "devices/episodes.csv",
     "devices/fig6.csv",
     "devices/fig6.svg",
+    "devices/fig6.png",
     "data-size/episodes.csv",
     "data-size/fig7.svg",
+    "data-size/fig7.png",
 ];
+
+fn bytes(path: &Path) -> Vec<u8> {
+    std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
 
 #[test]
 fn every_figure_has_its_data_and_plot() {
@@ -134,7 +144,7 @@ fn every_figure_has_its_data_and_plot() {
         fig3.lines().next(),
         Some("iteration,env_steps,runs,mean_return,std_return")
     );
-    assert!(fig3.lines().nth(1).unwrap().starts_with("1,400,2,"));
+    assert!(fig3.lines().nth(1).unwrap().starts_with("1,800,2,"));
     // Fig. 4: the same 10 devices in both panels, a path of N slots each.
     let traj: serde_json::Value =
         serde_json::from_str(&read(&dir.join("trajectory/trajectory.json"))).unwrap();
@@ -163,6 +173,13 @@ fn every_figure_has_its_data_and_plot() {
     assert!(svg.contains("energy efficiency (bits/kJ)") && svg.contains("RIS elements M"));
     assert!(svg.contains("DRL + BCD") && svg.contains("Stationary UAV + BCD"));
     assert!(read(&dir.join("trajectory/fig4.svg")).contains("x (m)"));
+    // PNGs: the signature, and far more than a blank canvas compresses to (the
+    // lines and the text drawn with the embedded font).
+    for f in FILES.iter().filter(|f| f.ends_with(".png")) {
+        let png = bytes(&dir.join(f));
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{f}");
+        assert!(png.len() > 10_000, "{f}: only {} bytes", png.len());
+    }
 }
 
 #[test]
@@ -193,9 +210,8 @@ fn shards_merge_into_exactly_the_unsharded_run() {
     let merged = scratch("merged");
     merge_dirs(&inputs, &merged).unwrap();
     for f in FILES {
-        assert_eq!(
-            read(&merged.join(f)),
-            read(&unsharded().join(f)),
+        assert!(
+            bytes(&merged.join(f)) == bytes(&unsharded().join(f)),
             "{f} differs"
         );
     }
@@ -223,11 +239,11 @@ fn same_seeds_give_byte_identical_files_on_any_thread_count() {
         "elements/episodes.csv",
         "elements/episodes.json",
         "elements/fig5.svg",
+        "elements/fig5.png",
         "convergence/training.csv",
     ] {
-        assert_eq!(
-            read(&again.join(f)),
-            read(&unsharded().join(f)),
+        assert!(
+            bytes(&again.join(f)) == bytes(&unsharded().join(f)),
             "{f} differs"
         );
     }

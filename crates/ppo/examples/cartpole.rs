@@ -42,6 +42,8 @@ fn run() -> Result<bool, PpoError> {
         ppo.iteration(),
         steps as f64 / wall
     );
+    let (rollout_s, update_s) = ppo.phase_seconds();
+    println!("time in rollouts {rollout_s:.2} s, in updates {update_s:.2} s");
     let reached = ppo.goal_reached();
     match reached {
         Some(g) => println!(

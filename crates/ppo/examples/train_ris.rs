@@ -10,7 +10,7 @@ use std::path::Path;
 use ris_uav_env::{
     EnvConfig, GreedyDeadline, Policy, RandomWalk, RisUavEnv, Shaping, Stationary, run_episode,
 };
-use ris_uav_ppo::{AgentPolicy, PolicyArch, Ppo, PpoConfig, TrainLog};
+use ris_uav_ppo::{AgentPolicy, Ppo, PpoConfig, TrainLog};
 use ris_uav_scenario::ScenarioConfig;
 
 /// Held-out scenario seeds: never drawn by the training `VecEnv` streams in practice
@@ -18,22 +18,8 @@ use ris_uav_scenario::ScenarioConfig;
 const TEST_SEEDS: std::ops::Range<u64> = 1_000_000..1_000_100;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    // The setup that beats the paper's baselines (docs/ppo.md): the item scorer,
-    // short-horizon credit (gamma = lambda = 0.9), progress shaping 0.5, no entropy
-    // bonus, loose gradient clipping, 1.5 M steps.
-    let mut config = PpoConfig {
-        num_envs: 8,
-        n_steps: 100,
-        minibatch_size: 400,
-        update_epochs: 4,
-        total_timesteps: 1_500_000,
-        gamma: 0.9,
-        gae_lambda: 0.9,
-        ent_coef: 0.0,
-        max_grad_norm: Some(5.0),
-        policy_arch: PolicyArch::ItemScorer,
-        ..PpoConfig::default()
-    };
+    // The setup that beats the paper's baselines (docs/ppo.md).
+    let mut config = PpoConfig::ris_uav();
     let mut shaping = 0.5;
     let mut csv = None;
     let mut args = std::env::args().skip(1);

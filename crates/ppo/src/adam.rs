@@ -5,17 +5,32 @@
 
 use std::collections::HashMap;
 
-use tch::{Kind, Tensor, nn::VarStore};
+use tch::{Device, Kind, Tensor, nn::VarStore};
 
 use crate::PpoError;
 
 /// Adam's state for every trainable variable of a [`VarStore`].
+///
+/// The variables, their gradients and both moments live in four flat buffers
+/// (each variable re-pointed at its slice of the parameter buffer with
+/// `set_data`, its gradient likewise after the first backward pass), so zeroing,
+/// clipping and the update are a handful of libtorch calls whatever the number
+/// of variables: per-call overhead, not arithmetic, dominates these small
+/// networks' updates. Every variable is expected to take part in every loss; one
+/// that does not gets a zero gradient (its moments decay), where
+/// `torch.optim.Adam` would skip it.
 #[derive(Debug)]
 pub struct Adam {
     names: Vec<String>,
     params: Vec<Tensor>,
-    m: Vec<Tensor>,
-    v: Vec<Tensor>,
+    /// `(offset, length)` of each variable in the flat buffers.
+    spans: Vec<(i64, i64)>,
+    flat_params: Tensor,
+    flat_grads: Tensor,
+    /// Whether every variable's gradient already points into `flat_grads`.
+    grads_bound: bool,
+    m: Tensor,
+    v: Tensor,
     step: u64,
     beta1: f64,
     beta2: f64,
@@ -23,7 +38,8 @@ pub struct Adam {
 }
 
 impl Adam {
-    /// Zero moments for every trainable variable of `vs`, in name order.
+    /// Zero moments for every trainable variable of `vs`, in name order; the
+    /// variables keep their values but now share one buffer.
     pub fn new(vs: &VarStore, beta1: f64, beta2: f64, eps: f64) -> Self {
         let mut named: Vec<(String, Tensor)> = vs
             .variables()
@@ -31,13 +47,32 @@ impl Adam {
             .filter(|(_, t)| t.requires_grad())
             .collect();
         named.sort_by(|a, b| a.0.cmp(&b.0));
-        let (names, params): (Vec<_>, Vec<_>) = named.into_iter().unzip();
-        let zeros = |p: &Tensor| p.zeros_like();
+        let (names, mut params): (Vec<_>, Vec<_>) = named.into_iter().unzip();
+        let mut spans = Vec::with_capacity(params.len());
+        let mut total = 0;
+        for p in &params {
+            let n = p.numel() as i64;
+            spans.push((total, n));
+            total += n;
+        }
+        let options = (Kind::Float, Device::Cpu);
+        let flat_params = Tensor::zeros([total], options);
+        tch::no_grad(|| {
+            for (p, &(offset, n)) in params.iter_mut().zip(&spans) {
+                let slot = flat_params.narrow(0, offset, n).view(p.size().as_slice());
+                slot.shallow_clone().copy_(p);
+                p.set_data(&slot);
+            }
+        });
         Adam {
-            m: params.iter().map(zeros).collect(),
-            v: params.iter().map(zeros).collect(),
             names,
             params,
+            spans,
+            flat_grads: Tensor::zeros([total], options),
+            grads_bound: false,
+            m: Tensor::zeros([total], options),
+            v: Tensor::zeros([total], options),
+            flat_params,
             step: 0,
             beta1,
             beta2,
@@ -50,36 +85,48 @@ impl Adam {
         self.step
     }
 
+    /// Points every variable's gradient at its slice of `flat_grads` (copying
+    /// what the backward pass wrote), once every gradient exists; later backward
+    /// passes then accumulate into the flat buffer in place.
+    fn bind_grads(&mut self) {
+        if self.grads_bound {
+            return;
+        }
+        tch::no_grad(|| {
+            for (p, &(offset, n)) in self.params.iter().zip(&self.spans) {
+                let mut g = p.grad();
+                let slot = self.flat_grads.narrow(0, offset, n);
+                if g.defined() {
+                    slot.shallow_clone().copy_(&g.view([-1]));
+                    g.set_data(&slot.view(p.size().as_slice()));
+                } else {
+                    let _ = slot.shallow_clone().zero_();
+                }
+            }
+        });
+        self.grads_bound = self.params.iter().all(|p| p.grad().defined());
+    }
+
     /// Zeroes every gradient.
     pub fn zero_grad(&mut self) {
-        for p in &mut self.params {
-            p.zero_grad();
+        if self.grads_bound {
+            let _ = self.flat_grads.zero_();
+        } else {
+            for p in &mut self.params {
+                p.zero_grad();
+            }
         }
     }
 
     /// Scales all gradients so their global L2 norm is at most `max`, and returns
     /// the norm before scaling.
     pub fn clip_grad_norm(&mut self, max: f64) -> f64 {
+        self.bind_grads();
         tch::no_grad(|| {
-            let norms: Vec<Tensor> = self
-                .params
-                .iter()
-                .map(|p| p.grad())
-                .filter(|g| g.defined())
-                .map(|g| g.norm())
-                .collect();
-            if norms.is_empty() {
-                return 0.0;
-            }
-            let total = Tensor::stack(&norms, 0).norm().double_value(&[]);
+            let total = self.flat_grads.norm().double_value(&[]);
             let coef = max / (total + 1e-6);
             if coef < 1.0 {
-                for p in &self.params {
-                    let mut g = p.grad();
-                    if g.defined() {
-                        let _ = g.g_mul_scalar_(coef);
-                    }
-                }
+                let _ = self.flat_grads.g_mul_scalar_(coef);
             }
             total
         })
@@ -87,33 +134,35 @@ impl Adam {
 
     /// One Adam update with learning rate `lr`.
     pub fn step(&mut self, lr: f64) {
+        self.bind_grads();
         self.step += 1;
         let t = self.step as i32;
         let bias1 = 1.0 - self.beta1.powi(t);
         let bias2_sqrt = (1.0 - self.beta2.powi(t)).sqrt();
+        let g = &self.flat_grads;
         tch::no_grad(|| {
-            for ((p, m), v) in self.params.iter_mut().zip(&mut self.m).zip(&mut self.v) {
-                let g = p.grad();
-                if !g.defined() {
-                    continue;
-                }
-                // m <- b1 m + (1-b1) g ; v <- b2 v + (1-b2) g^2
-                let _ = m.lerp_(&g, 1.0 - self.beta1);
-                let _ = v.lerp_(&g.square(), 1.0 - self.beta2);
-                // p <- p - lr/bias1 * m / (sqrt(v)/sqrt(bias2) + eps)
-                let denom = v.sqrt() / bias2_sqrt + self.eps;
-                let update = (&*m / denom) * (lr / bias1);
-                let _ = p.f_sub_(&update);
-            }
+            // m <- b1 m + (1-b1) g ; v <- b2 v + (1-b2) g^2
+            let _ = self.m.lerp_(g, 1.0 - self.beta1);
+            let _ = self.v.lerp_(&g.square(), 1.0 - self.beta2);
+            // p <- p - lr/bias1 * m / (sqrt(v)/sqrt(bias2) + eps), as
+            // p + m / d with d = -(bias1/lr) (sqrt(v)/sqrt(bias2) + eps).
+            let mut denom = self.v.sqrt();
+            let _ = denom
+                .g_div_scalar_(bias2_sqrt)
+                .g_add_scalar_(self.eps)
+                .g_mul_scalar_(-bias1 / lr);
+            let _ = self.flat_params.addcdiv_(&self.m, &denom);
         });
     }
 
     /// The moments as named tensors (`adam.m/<var>`, `adam.v/<var>`), for checkpoints.
     pub fn state(&self) -> Vec<(String, Tensor)> {
         let mut out = Vec::with_capacity(2 * self.names.len());
-        for ((name, m), v) in self.names.iter().zip(&self.m).zip(&self.v) {
-            out.push((format!("adam.m/{name}"), m.shallow_clone()));
-            out.push((format!("adam.v/{name}"), v.shallow_clone()));
+        for ((name, p), &(offset, n)) in self.names.iter().zip(&self.params).zip(&self.spans) {
+            for (prefix, flat) in [("adam.m", &self.m), ("adam.v", &self.v)] {
+                let slice = flat.narrow(0, offset, n).view(p.size().as_slice());
+                out.push((format!("{prefix}/{name}"), slice));
+            }
         }
         out
     }
@@ -126,8 +175,9 @@ impl Adam {
         step: u64,
         path: &str,
     ) -> Result<(), PpoError> {
-        for ((name, m), v) in self.names.iter().zip(&mut self.m).zip(&mut self.v) {
-            for (prefix, dst) in [("adam.m", &mut *m), ("adam.v", &mut *v)] {
+        for ((name, p), &(offset, n)) in self.names.iter().zip(&self.params).zip(&self.spans) {
+            for (prefix, flat) in [("adam.m", &self.m), ("adam.v", &self.v)] {
+                let mut dst = flat.narrow(0, offset, n).view(p.size().as_slice());
                 let key = format!("{prefix}/{name}");
                 let src = tensors.get(&key).ok_or_else(|| PpoError::Checkpoint {
                     path: path.to_string(),
@@ -145,5 +195,76 @@ impl Adam {
         }
         self.step = step;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use tch::nn::{self, OptimizerConfig};
+
+    use crate::{Mlp, MlpConfig};
+
+    /// Two identical stacked networks and a regression loss on them.
+    fn setup() -> (VarStore, Mlp, Tensor, Tensor) {
+        let vs = VarStore::new(Device::Cpu);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let net = Mlp::stacked_seeded(
+            &vs.root(),
+            &[MlpConfig::policy(3, 2), MlpConfig::value(3)],
+            &mut rng,
+        )
+        .unwrap();
+        let x = Tensor::linspace(-1.0, 1.0, 48, (Kind::Float, Device::Cpu)).view([16, 3]);
+        let y = (&x * 2.0).sin().narrow(1, 0, 2);
+        (vs, net, x, y)
+    }
+
+    fn loss(net: &Mlp, x: &Tensor, y: &Tensor) -> Tensor {
+        let out = net.forward_stacked(x);
+        (out.get(0) - y).square().mean(Kind::Float)
+            + out.get(1).select(1, 0).square().mean(Kind::Float)
+    }
+
+    /// The flat-buffer Adam, with global-norm clipping, follows libtorch's own
+    /// Adam (with `clip_grad_norm`) step for step, and the networks keep their
+    /// values when the buffers are bound.
+    #[test]
+    fn matches_libtorch_adam_with_clipping() {
+        let (vs_a, net_a, x, y) = setup();
+        let (vs_b, net_b, _, _) = setup();
+        let before = loss(&net_a, &x, &y).double_value(&[]);
+        let mut ours = Adam::new(&vs_a, 0.9, 0.999, 1e-5);
+        assert_eq!(loss(&net_a, &x, &y).double_value(&[]), before);
+        let mut theirs = nn::Adam {
+            beta1: 0.9,
+            beta2: 0.999,
+            wd: 0.0,
+            eps: 1e-5,
+            amsgrad: false,
+        }
+        .build(&vs_b, 3e-3)
+        .unwrap();
+        let mut clipped = 0;
+        for _ in 0..30 {
+            ours.zero_grad();
+            loss(&net_a, &x, &y).backward();
+            let norm_a = ours.clip_grad_norm(0.5);
+            ours.step(3e-3);
+            theirs.zero_grad();
+            loss(&net_b, &x, &y).backward();
+            theirs.clip_grad_norm(0.5);
+            theirs.step();
+            clipped += usize::from(norm_a > 0.5);
+        }
+        assert!(clipped > 0, "the test should exercise clipping");
+        let (a, b) = (vs_a.variables(), vs_b.variables());
+        for (name, va) in &a {
+            let diff = (va - &b[name]).abs().max().double_value(&[]);
+            assert!(diff < 1e-5, "{name}: max |difference| {diff}");
+        }
+        assert!(loss(&net_a, &x, &y).double_value(&[]) < before);
+        assert_eq!(ours.steps(), 30);
     }
 }

@@ -36,8 +36,9 @@ pub struct AgentShape {
 /// The networks of an [`Agent`].
 #[derive(Debug)]
 enum Nets {
-    /// The paper's separate policy and value MLPs.
-    Mlp { policy: Mlp, value: Mlp },
+    /// The paper's separate policy and value MLPs, stacked (member 0 the policy,
+    /// member 1 the value), and the policy's width.
+    Mlp { net: Mlp, logits: i64 },
     /// The item scorer, which outputs both.
     Items(ItemScorer),
 }
@@ -89,17 +90,18 @@ impl<A: PolicyAction> Agent<A> {
         rng.set_stream(0x1417);
         let nets = match (shape.arch, &shape.item_layout, head) {
             (PolicyArch::Mlp, _, _) => {
-                let policy = Mlp::new_seeded(
-                    &(vs.root() / "policy"),
-                    &network(obs, head.logits_len(), &shape, 0.01),
+                let net = Mlp::stacked_seeded(
+                    &(vs.root() / "mlp"),
+                    &[
+                        network(obs, head.logits_len(), &shape, 0.01),
+                        network(obs, 1, &shape, 1.0),
+                    ],
                     &mut rng,
                 )?;
-                let value = Mlp::new_seeded(
-                    &(vs.root() / "value"),
-                    &network(obs, 1, &shape, 1.0),
-                    &mut rng,
-                )?;
-                Nets::Mlp { policy, value }
+                Nets::Mlp {
+                    net,
+                    logits: head.logits_len() as i64,
+                }
             }
             (
                 PolicyArch::ItemScorer,
@@ -151,7 +153,9 @@ impl<A: PolicyAction> Agent<A> {
         self.head
     }
 
-    /// The variables of both networks (`policy/l0/weight`, ..., `value/l2/bias`).
+    /// The variables of the networks (`mlp/l0/weight`, ..., `mlp/l2/bias`, each
+    /// with the policy at index 0 and the value at index 1, for the MLP;
+    /// `policy/l0/weight`, ... for the item scorer).
     pub fn var_store(&self) -> &nn::VarStore {
         &self.vs
     }
@@ -163,25 +167,22 @@ impl<A: PolicyAction> Agent<A> {
 
     /// Policy logits `[B, logits_len]` of observations `[B, observation_len]`.
     pub fn logits(&self, obs: &Tensor) -> Tensor {
-        match &self.nets {
-            Nets::Mlp { policy, .. } => policy.forward(obs),
-            Nets::Items(net) => net.forward(obs).0,
-        }
+        self.logits_and_values(obs).0
     }
 
     /// Values `[B]` of observations `[B, observation_len]`.
     pub fn values(&self, obs: &Tensor) -> Tensor {
-        match &self.nets {
-            Nets::Mlp { value, .. } => value.forward(obs).squeeze_dim(1),
-            Nets::Items(net) => net.forward(obs).1,
-        }
+        self.logits_and_values(obs).1
     }
 
-    /// Policy logits `[B, logits_len]` and values `[B]` in one call (one pass
-    /// through the item scorer's shared encoder).
+    /// Policy logits `[B, logits_len]` and values `[B]`: both networks come out
+    /// of one batched pass, so asking for one costs as much as asking for both.
     pub fn logits_and_values(&self, obs: &Tensor) -> (Tensor, Tensor) {
         match &self.nets {
-            Nets::Mlp { policy, value } => (policy.forward(obs), value.forward(obs).squeeze_dim(1)),
+            Nets::Mlp { net, logits } => {
+                let out = net.forward_stacked(obs);
+                (out.get(0).narrow(1, 0, *logits), out.get(1).select(1, 0))
+            }
             Nets::Items(net) => net.forward(obs),
         }
     }
@@ -197,8 +198,9 @@ impl<A: PolicyAction> Agent<A> {
         }
         tch::no_grad(|| {
             let x = Tensor::from_slice(obs).view([1, obs.len() as i64]);
-            let logits = Vec::<f32>::try_from(self.logits(&x).view([-1]))?;
-            let value = self.values(&x).to_kind(Kind::Float).double_value(&[0]) as f32;
+            let (logits, value) = self.logits_and_values(&x);
+            let logits = Vec::<f32>::try_from(logits.view([-1]))?;
+            let value = value.to_kind(Kind::Float).double_value(&[0]) as f32;
             Ok((logits, value))
         })
     }

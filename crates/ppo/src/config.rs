@@ -174,6 +174,27 @@ impl PpoConfig {
         }
     }
 
+    /// The setup that learns the RIS-UAV task best in our runs (docs/ppo.md): the
+    /// item scorer ([`PolicyArch::ItemScorer`]), 8 envs x 100 steps (one episode
+    /// each), minibatches of 400, 4 epochs, short-horizon credit (gamma = lambda
+    /// = 0.9), no entropy bonus, gradient norm clipped at 5, 1.5 M steps; the rest
+    /// as [`Default`]. Pair it with progress shaping 0.5 in the environment.
+    pub fn ris_uav() -> Self {
+        PpoConfig {
+            num_envs: 8,
+            n_steps: 100,
+            minibatch_size: 400,
+            update_epochs: 4,
+            total_timesteps: 1_500_000,
+            gamma: 0.9,
+            gae_lambda: 0.9,
+            ent_coef: 0.0,
+            max_grad_norm: Some(5.0),
+            policy_arch: PolicyArch::ItemScorer,
+            ..Self::default()
+        }
+    }
+
     /// Transitions per rollout: `num_envs * n_steps`.
     pub fn batch_size(&self) -> usize {
         self.num_envs * self.n_steps

@@ -43,6 +43,16 @@ pub enum PpoError {
         /// The length required.
         expected: usize,
     },
+    /// Networks stacked into one [`Mlp`](crate::Mlp) differ in a dimension they must share.
+    #[error("stacked networks disagree on `{field}`: {got} against the first member's {expected}")]
+    MemberMismatch {
+        /// The dimension (`inputs`, `hidden` or `hidden_layers`).
+        field: &'static str,
+        /// The later member's value.
+        got: i64,
+        /// The first member's value.
+        expected: i64,
+    },
     /// The environment's action space is not one the action type can represent.
     #[error("action type `{action}` cannot act in the action space {space}")]
     UnsupportedActionSpace {

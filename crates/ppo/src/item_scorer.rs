@@ -32,7 +32,6 @@ use ris_uav_env::ItemLayout;
 use serde::{Deserialize, Serialize};
 use tch::{Kind, Tensor, nn};
 
-use crate::network::tanh;
 use crate::{Mlp, MlpConfig, PpoError};
 
 /// [`ItemLayout`] in serialisable form (stored in checkpoints).
@@ -104,12 +103,12 @@ pub struct ItemScorer {
     items: i64,
     features: i64,
     choices: i64,
-    encoder: Mlp,
-    head: Mlp,
+    /// Encoder (2 `tanh` layers) and head (the third linear layer) in one network.
+    net: Mlp,
 }
 
 impl ItemScorer {
-    /// Creates the variables under `path` (`encoder/l0`, `encoder/l1`, `head/l0`),
+    /// Creates the variables under `path` (`l0`, `l1`: the encoder, `l2`: the head),
     /// orthogonally initialised from `rng` (gain `sqrt 2` for the encoder, 0.01 for
     /// the head, so the initial policy is near uniform and the initial value near 0), gathers precomputed once
     /// from `layout` (validate it first).
@@ -131,24 +130,12 @@ impl ItemScorer {
             .collect();
         let global: Vec<i64> = layout.global.iter().map(|&g| g as i64).collect();
         let inputs = (features + global.len()) as i64;
-        let encoder = Mlp::new_seeded(
-            &(path / "encoder"),
+        let net = Mlp::new_seeded(
+            path,
             &MlpConfig {
                 inputs,
                 hidden,
-                hidden_layers: 1,
-                outputs: hidden,
-                hidden_gain: std::f64::consts::SQRT_2,
-                output_gain: std::f64::consts::SQRT_2,
-            },
-            rng,
-        )?;
-        let head = Mlp::new_seeded(
-            &(path / "head"),
-            &MlpConfig {
-                inputs: hidden,
-                hidden,
-                hidden_layers: 0,
+                hidden_layers: 2,
                 outputs: 3 + choices as i64,
                 hidden_gain: std::f64::consts::SQRT_2,
                 output_gain: 0.01,
@@ -161,8 +148,7 @@ impl ItemScorer {
             items: layout.items as i64,
             features: features as i64,
             choices: choices as i64,
-            encoder,
-            head,
+            net,
         })
     }
 
@@ -177,8 +163,7 @@ impl ItemScorer {
         let g = global.size()[1];
         let global = global.unsqueeze(1).expand([b, self.items, g], false);
         let input = Tensor::cat(&[items, global], 2);
-        let embedding = tanh(&self.encoder.forward(&input));
-        let out = self.head.forward(&embedding);
+        let out = self.net.forward(&input);
         let scores = out.select(2, 0);
         let attention = out.select(2, 1).softmax(1, Kind::Float).unsqueeze(1);
         let values = out.select(2, 2).sum_dim_intlist(1, false, Kind::Float);

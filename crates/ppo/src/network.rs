@@ -76,83 +76,175 @@ impl MlpConfig {
     }
 }
 
-/// A multilayer perceptron with orthogonally initialised weights and zero biases.
+/// `S` multilayer perceptrons of one shape (same inputs, hidden widths and depth),
+/// evaluated together in one batched pass: the paper's separate policy and value
+/// networks are `S = 2` members of one `Mlp`, a single network is `S = 1`.
+///
+/// Variables (under the path given to [`new_seeded`](Self::new_seeded)):
+/// `l<k>/weight` of shape `[S, in, out]` (input-major, the layout `baddbmm`
+/// takes) and `l<k>/bias` of shape `[S, 1, out]`, member `s` at index `s`. A
+/// member with fewer outputs than the widest one has its extra output columns
+/// initialised to zero; they receive no gradient from a loss that reads only the
+/// member's own outputs, so Adam leaves them at zero.
+///
+/// Hidden activations are `tanh`, computed as `tanh(z) = 2 sigmoid(2z) - 1` with
+/// the affine parts folded into the neighbouring layers' (small) weights and biases
+/// (factors of 2, and a bias correction `b - sum_in W` for the `-1`): a hidden
+/// layer then costs one `baddbmm` and one `sigmoid` on the activations. The function is the
+/// same as the plain definition (tested); libtorch's CPU `tanh` kernel is about
+/// 5x slower than its `sigmoid` (54 µs against 10 µs on a 256 x 64 batch here),
+/// and the hidden activations dominate an update's time.
 #[derive(Debug)]
 pub struct Mlp {
-    layers: Vec<nn::Linear>,
+    weights: Vec<Tensor>,
+    biases: Vec<Tensor>,
+    members: i64,
+    inputs: i64,
 }
 
 impl Mlp {
-    /// Creates the network's variables under `path` (named `l0`, `l1`, ...).
-    pub fn new(path: &nn::Path, config: &MlpConfig) -> Result<Self, PpoError> {
-        config.validate()?;
-        Self::build(path, config, |gain| nn::Init::Orthogonal { gain })
-    }
-
-    /// As [`new`](Self::new), but the orthogonal weights come from `rng` instead
-    /// of libtorch's global generator, so concurrent code (parallel tests, other
-    /// threads) cannot change them: same `rng` state, same weights.
+    /// One network (`S = 1`), orthogonal weights drawn from `rng` (not libtorch's
+    /// global generator, so concurrent code cannot change them: same `rng` state,
+    /// same weights) and zero biases.
     pub fn new_seeded<R: RngCore + ?Sized>(
         path: &nn::Path,
         config: &MlpConfig,
         rng: &mut R,
     ) -> Result<Self, PpoError> {
-        config.validate()?;
-        let zero = MlpConfig {
-            hidden_gain: 1.0,
-            output_gain: 1.0,
-            ..config.clone()
-        };
-        let mut net = Self::build(path, &zero, |_| nn::Init::Const(0.0))?;
-        let last = net.layers.len() - 1;
-        for (i, layer) in net.layers.iter_mut().enumerate() {
-            let gain = if i == last {
-                config.output_gain
-            } else {
-                config.hidden_gain
-            };
-            let size = layer.ws.size();
-            let w = orthogonal(size[0], size[1], gain, rng);
-            tch::no_grad(|| layer.ws.f_copy_(&w))?;
-        }
-        Ok(net)
+        Self::stacked_seeded(path, std::slice::from_ref(config), rng)
     }
 
-    fn build(
+    /// `configs.len()` networks stacked into one (see the type's docs). They must
+    /// agree on `inputs`, `hidden` and `hidden_layers`; `outputs` and the gains may
+    /// differ. Weights are drawn member by member, layer by layer, from `rng`.
+    pub fn stacked_seeded<R: RngCore + ?Sized>(
         path: &nn::Path,
-        config: &MlpConfig,
-        init: impl Fn(f64) -> nn::Init,
+        configs: &[MlpConfig],
+        rng: &mut R,
     ) -> Result<Self, PpoError> {
-        let mut layers = Vec::with_capacity(config.hidden_layers + 1);
-        let mut width = config.inputs;
-        for i in 0..=config.hidden_layers {
-            let last = i == config.hidden_layers;
-            let (out, gain) = if last {
-                (config.outputs, config.output_gain)
+        let first = configs.first().ok_or(PpoError::BadDimension {
+            field: "members",
+            value: 0,
+        })?;
+        for config in configs {
+            config.validate()?;
+            for (field, value, expected) in [
+                ("inputs", config.inputs, first.inputs),
+                ("hidden", config.hidden, first.hidden),
+                (
+                    "hidden_layers",
+                    config.hidden_layers as i64,
+                    first.hidden_layers as i64,
+                ),
+            ] {
+                if value != expected {
+                    return Err(PpoError::MemberMismatch {
+                        field,
+                        got: value,
+                        expected,
+                    });
+                }
+            }
+        }
+        let members = configs.len() as i64;
+        let outputs = configs.iter().map(|c| c.outputs).max().unwrap_or(1);
+        let layers = first.hidden_layers + 1;
+        let mut weights = Vec::with_capacity(layers);
+        let mut biases = Vec::with_capacity(layers);
+        let mut width = first.inputs;
+        for k in 0..layers {
+            let out = if k + 1 == layers {
+                outputs
             } else {
-                (config.hidden, config.hidden_gain)
+                first.hidden
             };
-            let layer_config = nn::LinearConfig {
-                ws_init: init(gain),
-                bs_init: Some(nn::Init::Const(0.0)),
-                bias: true,
-            };
-            layers.push(nn::linear(path / format!("l{i}"), width, out, layer_config));
+            let zero = nn::Init::Const(0.0);
+            let lp = path / format!("l{k}");
+            weights.push(lp.var("weight", &[members, width, out], zero));
+            biases.push(lp.var("bias", &[members, 1, out], zero));
             width = out;
         }
-        Ok(Mlp { layers })
+        for (s, config) in configs.iter().enumerate() {
+            let mut width = config.inputs;
+            for (k, w) in weights.iter_mut().enumerate() {
+                let last = k + 1 == layers;
+                let (out, gain) = if last {
+                    (config.outputs, config.output_gain)
+                } else {
+                    (config.hidden, config.hidden_gain)
+                };
+                // torch's [out, in] orthogonal matrix, stored input-major.
+                let q = orthogonal(out, width, gain, rng).tr();
+                tch::no_grad(|| w.get(s as i64).narrow(1, 0, out).f_copy_(&q))?;
+                width = out;
+            }
+        }
+        Ok(Mlp {
+            weights,
+            biases,
+            members,
+            inputs: first.inputs,
+        })
     }
 
-    /// Applies the network to a batch `[batch, inputs]`, giving `[batch, outputs]`.
+    /// Number of stacked networks `S`.
+    pub fn members(&self) -> i64 {
+        self.members
+    }
+
+    /// Applies every member to the same batch `[N, inputs]`, giving
+    /// `[S, N, outputs]` (member `s`'s own outputs are the first columns of row `s`).
+    pub fn forward_stacked(&self, input: &Tensor) -> Tensor {
+        let n = input.size()[0];
+        let x = input
+            .unsqueeze(0)
+            .expand([self.members, n, self.inputs], false);
+        self.forward_batched(&x, self.members)
+    }
+
+    /// Applies the first member to `[..., inputs]` (any leading dimensions),
+    /// giving `[..., outputs]`.
     pub fn forward(&self, input: &Tensor) -> Tensor {
-        let last = self.layers.len() - 1;
-        self.layers
-            .iter()
-            .enumerate()
-            .fold(input.shallow_clone(), |x, (i, layer)| {
-                let y = layer.forward(&x);
-                if i == last { y } else { tanh(&y) }
-            })
+        let mut size = input.size();
+        let x = input.reshape([1, -1, self.inputs]);
+        let out = self.forward_batched(&x, 1).get(0);
+        if let Some(last) = size.last_mut() {
+            *last = out.size()[1];
+        }
+        out.reshape(size)
+    }
+
+    /// The folded forward pass of the first `members` members on
+    /// `[members, N, inputs]` (see the type's docs).
+    fn forward_batched(&self, x: &Tensor, members: i64) -> Tensor {
+        let last = self.weights.len() - 1;
+        // `act` holds either the input (`folded == false`) or `s` with h = 2s - 1.
+        let mut act = x.shallow_clone();
+        let mut folded = false;
+        for (k, (w, b)) in self.weights.iter().zip(&self.biases).enumerate() {
+            let (w, b) = if members < self.members {
+                (&w.narrow(0, 0, members), &b.narrow(0, 0, members))
+            } else {
+                (w, b)
+            };
+            // z = b + h W; with h = 2s - 1 that is (b - sum_in W) + s (2W).
+            let (bias, weight) = if folded {
+                (b - w.sum_dim_intlist(1, true, Kind::Float), w * 2.0)
+            } else {
+                (b.shallow_clone(), w.shallow_clone())
+            };
+            if k == last {
+                return bias.baddbmm(&act, &weight, 1.0, 1.0);
+            }
+            // tanh(z) = 2 sigmoid(2z) - 1: keep s = sigmoid(2z). The factors go on
+            // the (small) parameters: `baddbmm`'s alpha and beta would cost a
+            // multiplication of the (large) activation gradients in the backward pass.
+            act = (bias * 2.0)
+                .baddbmm(&act, &(weight * 2.0), 1.0, 1.0)
+                .sigmoid();
+            folded = true;
+        }
+        unreachable!("an Mlp has at least one layer")
     }
 }
 
@@ -177,13 +269,6 @@ pub fn orthogonal<R: RngCore + ?Sized>(rows: i64, cols: i64, gain: f64, rng: &mu
     let q = q * r.diagonal(0, 0, 1).sign().unsqueeze(0);
     let q = if rows < cols { q.tr() } else { q };
     (q * gain).to_kind(Kind::Float).contiguous()
-}
-
-/// `tanh(x)` computed as `2 sigmoid(2x) - 1` (the same function): this libtorch's
-/// CPU `tanh` kernel is about 4x slower than its `sigmoid` (68 µs against 15 µs
-/// on a 256 x 64 batch), and the hidden activations dominate the update's time.
-pub fn tanh(x: &Tensor) -> Tensor {
-    (x * 2.0).sigmoid() * 2.0 - 1.0
 }
 
 impl Module for Mlp {
@@ -218,10 +303,73 @@ mod tests {
         assert_eq!(a, b);
     }
 
+    /// The folded pass equals the plain definition `tanh(x W + b)` layer by layer,
+    /// for every stacked member, with their own output widths.
     #[test]
-    fn tanh_via_sigmoid_is_tanh() {
-        let x = Tensor::linspace(-20.0, 20.0, 4001, (tch::Kind::Float, tch::Device::Cpu));
-        let diff = (tanh(&x) - x.tanh()).abs().max().double_value(&[]);
-        assert!(diff < 3e-7, "max |difference| {diff}");
+    fn folded_forward_is_the_tanh_mlp() {
+        use rand::SeedableRng;
+        let vs = nn::VarStore::new(tch::Device::Cpu);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let policy = MlpConfig {
+            output_gain: 3.0,
+            ..MlpConfig::policy(5, 3)
+        };
+        let net =
+            Mlp::stacked_seeded(&vs.root(), &[policy, MlpConfig::value(5)], &mut rng).unwrap();
+        // Non-zero biases, so the bias folding is exercised.
+        tch::no_grad(|| {
+            for b in &net.biases {
+                b.shallow_clone().copy_(&(b.rand_like() - 0.5));
+            }
+        });
+        let x = Tensor::linspace(-3.0, 3.0, 35, (Kind::Float, tch::Device::Cpu)).view([7, 5]);
+        let out = net.forward_stacked(&x);
+        assert_eq!(out.size(), [2, 7, 3]);
+        for s in 0..2 {
+            let mut h = x.shallow_clone();
+            for (k, (w, b)) in net.weights.iter().zip(&net.biases).enumerate() {
+                h = h.matmul(&w.get(s)) + b.get(s);
+                if k + 1 < net.weights.len() {
+                    h = h.tanh();
+                }
+            }
+            let diff = (out.get(s) - h).abs().max().double_value(&[]);
+            assert!(diff < 1e-5, "member {s}: max |difference| {diff}");
+        }
+        // The value member's padding columns start (and, untouched, stay) at zero.
+        let w_out = net.weights.last().unwrap().get(1);
+        assert_eq!(
+            w_out
+                .narrow(1, 1, 2)
+                .abs()
+                .sum(Kind::Float)
+                .double_value(&[]),
+            0.0
+        );
+        // A single member over leading dimensions equals member 0 of the stack.
+        let one = net.forward(&x.view([7, 1, 5]));
+        assert_eq!(one.size(), [7, 1, 3]);
+        let diff = (one.view([7, 3]) - out.get(0))
+            .abs()
+            .max()
+            .double_value(&[]);
+        assert!(diff < 1e-5, "{diff}");
+    }
+
+    #[test]
+    fn mismatched_members_are_refused() {
+        use rand::SeedableRng;
+        let vs = nn::VarStore::new(tch::Device::Cpu);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let err = Mlp::stacked_seeded(
+            &vs.root(),
+            &[MlpConfig::policy(5, 3), MlpConfig::value(6)],
+            &mut rng,
+        )
+        .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "stacked networks disagree on `inputs`: 6 against the first member's 5"
+        );
     }
 }

@@ -466,6 +466,8 @@ where
         let mut perm: Vec<i64> = (0..batch as i64).collect();
         let mut logs: Vec<Tensor> = Vec::new();
         let mut epochs = 0;
+        // With one minibatch per epoch, every epoch normalises the same advantages.
+        let whole_batch_adv = (c.norm_adv && mb == batch).then(|| normalised(&all.advantages));
         for _ in 0..c.update_epochs {
             epochs += 1;
             perm.shuffle(&mut self.rng);
@@ -494,11 +496,10 @@ where
                         .mean(Kind::Float);
                     (kl, cf)
                 });
-                let adv = if c.norm_adv {
-                    (&m.advantages - m.advantages.mean(Kind::Float))
-                        / (m.advantages.std(true) + 1e-8)
-                } else {
-                    m.advantages.shallow_clone()
+                let adv = match &whole_batch_adv {
+                    Some(adv) => adv.shallow_clone(),
+                    None if c.norm_adv => normalised(&m.advantages),
+                    None => m.advantages.shallow_clone(),
                 };
                 let pg1 = -&adv * &ratio;
                 let pg2 = -&adv * ratio.clamp(1.0 - clip, 1.0 + clip);
@@ -552,6 +553,12 @@ where
         out[5] = epochs as f64;
         Ok(out)
     }
+}
+
+/// Advantages normalised to mean 0 and (sample) standard deviation 1, per minibatch
+/// as in CleanRL and SB3.
+fn normalised(adv: &Tensor) -> Tensor {
+    (adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8)
 }
 
 /// The `VecEnv` seed of a run restarted at `iteration` (a fresh run: the run seed).

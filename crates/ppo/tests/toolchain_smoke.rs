@@ -1,6 +1,7 @@
 //! Proves the libtorch toolchain end to end: the paper's network, trained with
 //! Adam, fits a known function. If this fails, tch/libtorch is broken, not PPO.
 
+use rand::SeedableRng;
 use ris_uav_ppo::{Mlp, MlpConfig};
 use tch::{Device, Kind, Tensor, nn, nn::OptimizerConfig};
 
@@ -12,7 +13,8 @@ fn adam_fits_a_sine() {
     tch::manual_seed(7);
     tch::set_num_threads(1);
     let vs = nn::VarStore::new(Device::Cpu);
-    let net = Mlp::new(&vs.root(), &MlpConfig::value(1)).expect("valid config");
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let net = Mlp::new_seeded(&vs.root(), &MlpConfig::value(1), &mut rng).expect("valid config");
     let mut opt = nn::Adam::default().build(&vs, 1e-2).expect("adam");
     let x = Tensor::linspace(-1.0, 1.0, 256, (Kind::Float, Device::Cpu)).unsqueeze(1);
     let y = (&x * 3.0).sin();
@@ -31,7 +33,8 @@ fn adam_fits_a_sine() {
 #[test]
 fn bad_shape_is_an_error() {
     let vs = nn::VarStore::new(Device::Cpu);
-    let err = Mlp::new(&vs.root(), &MlpConfig::policy(0, 5)).unwrap_err();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let err = Mlp::new_seeded(&vs.root(), &MlpConfig::policy(0, 5), &mut rng).unwrap_err();
     assert_eq!(
         err.to_string(),
         "network field `inputs` must be at least 1, got 0"
