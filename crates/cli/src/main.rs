@@ -51,7 +51,37 @@ enum Command {
     Merge(reproduce::MergeArgs),
 }
 
+/// glibc malloc settings that keep libtorch's per-minibatch buffers on the heap
+/// (docs/ppo.md, "Performance": 10-45 % faster training). glibc reads them only
+/// at start-up, so the first start re-executes itself with them; any of them
+/// already in the environment (yours) leaves the environment as it is.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+fn tune_malloc() {
+    use std::os::unix::process::CommandExt;
+    const SETTINGS: [(&str, &str); 3] = [
+        ("MALLOC_MMAP_THRESHOLD_", "268435456"),
+        ("MALLOC_TRIM_THRESHOLD_", "1073741824"),
+        ("MALLOC_TOP_PAD_", "67108864"),
+    ];
+    if SETTINGS.iter().any(|(k, _)| std::env::var_os(k).is_some()) {
+        return;
+    }
+    if let Ok(exe) = std::env::current_exe() {
+        // `exec` only returns on failure; then run untuned.
+        let mut args = std::env::args_os();
+        let mut command = std::process::Command::new(exe);
+        if let Some(arg0) = args.next() {
+            command.arg0(arg0);
+        }
+        let _ = command.args(args).envs(SETTINGS).exec();
+    }
+}
+
+#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+fn tune_malloc() {}
+
 fn main() -> ExitCode {
+    tune_malloc();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Presets(a) => presets::list(&a),

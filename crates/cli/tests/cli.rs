@@ -43,7 +43,18 @@ fn presets_and_preset_show() {
         .iter()
         .map(|r| r["name"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["paper", "fig4", "fig5", "fig6", "fig7", "fig8"]);
+    assert_eq!(
+        names,
+        [
+            "paper",
+            "fig4",
+            "ris-regime",
+            "fig5",
+            "fig6",
+            "fig7",
+            "fig8"
+        ]
+    );
     let out = ris_uav(&["preset", "show", "fig4"]);
     assert!(out.status.success());
     let shown = ScenarioConfig::from_toml_str(std::str::from_utf8(&out.stdout).unwrap()).unwrap();

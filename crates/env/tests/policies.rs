@@ -185,3 +185,27 @@ fn fixed_scenarios_are_checked() {
         .unwrap();
     assert!(err.to_string().contains("devices[3].data_bits"), "{err}");
 }
+
+/// The `ris-regime` preset is the regime its name promises: GreedyDeadline + BCD
+/// serves several times more devices with M = 100 than without an RIS (the
+/// paper preset's direct link makes the two nearly equal), and M = 50 lies between.
+#[test]
+fn in_the_ris_regime_the_ris_multiplies_served_devices() {
+    let served = |m: u32| -> f64 {
+        let mut config = ScenarioConfig::preset("ris-regime").unwrap();
+        config.ris.elements = m;
+        let mut env = RisUavEnv::new(config, EnvConfig::default()).unwrap();
+        let mut policy = GreedyDeadline::new(m as usize).unwrap();
+        (1_000_000..1_000_020)
+            .map(|s| f64::from(run_episode(&mut env, &mut policy, s).unwrap().served))
+            .sum::<f64>()
+            / 20.0
+    };
+    let (none, half, full) = (served(0), served(50), served(100));
+    assert!(
+        none > 0.5,
+        "the direct link alone should still serve some: {none}"
+    );
+    assert!(none < half && half < full, "{none} {half} {full}");
+    assert!(full > 4.0 * none, "M = 100 gives {full}, no RIS {none}");
+}

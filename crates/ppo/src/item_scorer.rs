@@ -108,10 +108,11 @@ pub struct ItemScorer {
 }
 
 impl ItemScorer {
-    /// Creates the variables under `path` (`l0`, `l1`: the encoder, `l2`: the head),
-    /// orthogonally initialised from `rng` (gain `sqrt 2` for the encoder, 0.01 for
-    /// the head, so the initial policy is near uniform and the initial value near 0), gathers precomputed once
-    /// from `layout` (validate it first).
+    /// Creates the variables under `path` (`l0`, `l1`: the encoder, `l2`: the
+    /// head), orthogonally initialised from `rng` (gain `sqrt 2` for the encoder,
+    /// 0.01 for the head, so the initial policy is near uniform and the initial
+    /// value near 0), with the gathers precomputed once from `layout` (validate it
+    /// first).
     pub fn new<R: RngCore + ?Sized>(
         path: &nn::Path,
         layout: &LayoutRecord,

@@ -88,12 +88,12 @@ impl MlpConfig {
 /// member's own outputs, so Adam leaves them at zero.
 ///
 /// Hidden activations are `tanh`, computed as `tanh(z) = 2 sigmoid(2z) - 1` with
-/// the affine parts folded into the neighbouring layers' (small) weights and biases
-/// (factors of 2, and a bias correction `b - sum_in W` for the `-1`): a hidden
-/// layer then costs one `baddbmm` and one `sigmoid` on the activations. The function is the
-/// same as the plain definition (tested); libtorch's CPU `tanh` kernel is about
-/// 5x slower than its `sigmoid` (54 µs against 10 µs on a 256 x 64 batch here),
-/// and the hidden activations dominate an update's time.
+/// the affine parts folded into the neighbouring layers' (small) weights and
+/// biases (factors of 2, and a bias correction `b - sum_in W` for the `-1`): a
+/// hidden layer then costs one `baddbmm` and one `sigmoid` on the activations.
+/// The function is the plain definition's (tested); libtorch's CPU `tanh` kernel
+/// is about 5x slower than its `sigmoid` (54 µs against 10 µs on a 256 x 64
+/// batch here), and the hidden activations dominate an update's time.
 #[derive(Debug)]
 pub struct Mlp {
     weights: Vec<Tensor>,

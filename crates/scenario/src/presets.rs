@@ -4,7 +4,7 @@ use crate::parse;
 use crate::{ScenarioConfig, ScenarioError, SweepSpec};
 
 /// Scenario presets: name, one-line description, embedded TOML.
-const SCENARIOS: [(&str, &str, &str); 2] = [
+const SCENARIOS: [(&str, &str, &str); 3] = [
     (
         "paper",
         "the paper's simulation-parameter table plus documented choices",
@@ -14,6 +14,11 @@ const SCENARIOS: [(&str, &str, &str); 2] = [
         "fig4",
         "trajectory figure: 10 devices, 60-bit data, M = 50",
         include_str!("../presets/fig4.toml"),
+    ),
+    (
+        "ris-regime",
+        "the paper preset where the RIS matters: beta_1 = 3.35, rho = 0 dB",
+        include_str!("../presets/ris-regime.toml"),
     ),
 ];
 

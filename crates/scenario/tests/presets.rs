@@ -38,6 +38,11 @@ fn embedded_files_equal_the_constructors() {
         ScenarioConfig::preset("fig4").unwrap(),
         ScenarioConfig::fig4()
     );
+    // `ris-regime` is the paper preset with exactly two channel values changed.
+    let mut regime = ScenarioConfig::paper();
+    regime.channel.beta_1 = 3.35;
+    regime.channel.rho_db = 0.0;
+    assert_eq!(ScenarioConfig::preset("ris-regime").unwrap(), regime);
     // The paper file is complete: parsing it does not lean on defaults.
     let text = preset_toml("paper").unwrap();
     for section in [
@@ -143,7 +148,7 @@ fn unknown_presets_list_the_known_ones() {
         preset_toml("fig9")
             .unwrap_err()
             .to_string()
-            .contains("paper, fig4, fig5")
+            .contains("paper, fig4, ris-regime, fig5")
     );
     assert!(SweepSpec::preset("paper").is_err());
 }
