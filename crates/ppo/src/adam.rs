@@ -18,7 +18,9 @@ use crate::PpoError;
 /// of variables: per-call overhead, not arithmetic, dominates these small
 /// networks' updates. Every variable is expected to take part in every loss; one
 /// that does not gets a zero gradient (its moments decay), where
-/// `torch.optim.Adam` would skip it.
+/// `torch.optim.Adam` would skip it. Use one `Adam` per `VarStore`: a second one
+/// re-points the variables at its own buffer, and the first then updates a
+/// buffer nobody reads.
 #[derive(Debug)]
 pub struct Adam {
     names: Vec<String>,
