@@ -51,6 +51,23 @@ struct Slot<E> {
     length: u32,
 }
 
+impl<E: Environment> Slot<E> {
+    /// Starts episode `episode` of environment `i` in a vector seeded `seed`:
+    /// zeroed counters, the environment reset into `obs`.
+    fn start_episode(
+        &mut self,
+        seed: u64,
+        i: usize,
+        episode: u64,
+        obs: &mut [f32],
+    ) -> Result<(), EnvError> {
+        self.episode = episode;
+        self.episode_return = 0.0;
+        self.length = 0;
+        self.env.reset(episode_seed(seed, i, episode), obs)
+    }
+}
+
 /// The seed of episode `episode` of environment `env` in a vector seeded `seed`:
 /// SplitMix64 of the three, so streams never overlap by accident and do not
 /// depend on the order environments finish in.
@@ -179,10 +196,7 @@ impl<E: Environment + Send> VecEnv<E> {
         )?;
         let (seed, obs_len) = (self.seed, self.obs_len);
         let work = |(i, (slot, obs)): (usize, (&mut Slot<E>, &mut [f32]))| {
-            slot.episode = 0;
-            slot.episode_return = 0.0;
-            slot.length = 0;
-            slot.env.reset(episode_seed(seed, i, 0), obs)
+            slot.start_episode(seed, i, 0, obs)
         };
         let slots = &mut self.slots;
         match &self.pool {
@@ -251,10 +265,7 @@ impl<E: Environment + Send> VecEnv<E> {
                     length: slot.length,
                     terminated: t.terminated,
                 });
-                slot.episode += 1;
-                slot.episode_return = 0.0;
-                slot.length = 0;
-                slot.env.reset(episode_seed(seed, i, slot.episode), obs)?;
+                slot.start_episode(seed, i, slot.episode + 1, obs)?;
             }
             result.reward = t.reward;
             result.terminated = t.terminated;

@@ -325,11 +325,5 @@ fn draw_panel<DB: DrawingBackend>(
             .label("RIS")
             .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 16, y + 4)], green.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()?;
-    Ok(())
+    plot::draw_legend(&mut chart)
 }
