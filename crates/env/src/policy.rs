@@ -246,6 +246,8 @@ pub struct GreedyDeadline {
     /// Best-case rate of each device with the UAV above it, computed on the
     /// first slot of each episode (empty after reset).
     overhead_rate: Vec<f64>,
+    /// Scratch: `(deadline, device)` of the senders that can still finish.
+    urgent: Vec<(u32, usize)>,
 }
 
 impl GreedyDeadline {
@@ -254,6 +256,7 @@ impl GreedyDeadline {
         Ok(GreedyDeadline {
             scheduler: RateScheduler::new(elements)?,
             overhead_rate: Vec::new(),
+            urgent: Vec::new(),
         })
     }
 
@@ -322,18 +325,18 @@ impl Policy for GreedyDeadline {
 
         // 3: EDF among the senders that can still finish from here.
         let by_rate = self.scheduler.schedule(env, at)?;
-        let mut urgent: Vec<(u32, usize)> = Vec::new();
+        self.urgent.clear();
         for &(rate, i) in self.scheduler.ranked() {
             let d = &devices[i];
             let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
             let slots_left = d.deadline - n;
             if rate * f64::from(slots_left) >= remaining {
-                urgent.push((d.deadline, i));
+                self.urgent.push((d.deadline, i));
             }
         }
-        urgent.sort_unstable();
+        self.urgent.sort_unstable();
         let c = env.scenario().config.radio.channels as usize;
-        let mut schedule: Vec<usize> = urgent.iter().take(c).map(|&(_, i)| i).collect();
+        let mut schedule: Vec<usize> = self.urgent.iter().take(c).map(|&(_, i)| i).collect();
         for i in by_rate {
             if schedule.len() == c {
                 break;
