@@ -109,6 +109,24 @@ impl Adam {
         self.grads_bound = self.params.iter().all(|p| p.grad().defined());
     }
 
+    /// Every variable's gradient slot in the flat gradient buffer, by name, for
+    /// code that computes gradients itself instead of calling `backward`. From
+    /// then on [`clip_grad_norm`](Self::clip_grad_norm) and [`step`](Self::step)
+    /// read the buffer as it is (autograd's `.grad` is no longer consulted), so
+    /// every slot must be written before each step.
+    pub(crate) fn gradient_slots(&mut self) -> Vec<(String, Tensor)> {
+        self.grads_bound = true;
+        self.names
+            .iter()
+            .zip(&self.params)
+            .zip(&self.spans)
+            .map(|((name, p), &(offset, n))| {
+                let slot = self.flat_grads.narrow(0, offset, n);
+                (name.clone(), slot.view(p.size().as_slice()))
+            })
+            .collect()
+    }
+
     /// Zeroes every gradient.
     pub fn zero_grad(&mut self) {
         if self.grads_bound {

@@ -10,7 +10,7 @@ use tch::{Device, Kind, Tensor, nn};
 
 use crate::{
     ActionHead, ItemScorer, LayoutRecord, Mlp, MlpConfig, PolicyAction, PolicyArch, PpoError,
-    Sample,
+    Sample, network::MlpGrads,
 };
 
 /// Shape of an agent: what a checkpoint must agree with to be loaded into it.
@@ -60,6 +60,9 @@ pub struct Agent<A> {
     _action: PhantomData<fn() -> A>,
 }
 
+/// Where the stacked MLP's variables live in the `VarStore`.
+const MLP_PATH: &str = "mlp";
+
 fn network(inputs: usize, outputs: usize, shape: &AgentShape, gain: f64) -> MlpConfig {
     MlpConfig {
         inputs: inputs as i64,
@@ -91,7 +94,7 @@ impl<A: PolicyAction> Agent<A> {
         let nets = match (shape.arch, &shape.item_layout, head) {
             (PolicyArch::Mlp, _, _) => {
                 let net = Mlp::stacked_seeded(
-                    &(vs.root() / "mlp"),
+                    &(vs.root() / MLP_PATH),
                     &[
                         network(obs, head.logits_len(), &shape, 0.01),
                         network(obs, 1, &shape, 1.0),
@@ -153,9 +156,9 @@ impl<A: PolicyAction> Agent<A> {
         self.head
     }
 
-    /// The variables of the networks (`mlp/l0/weight`, ..., `mlp/l2/bias`, each
+    /// The variables of the networks (`mlp.l0.weight`, ..., `mlp.l2.bias`, each
     /// with the policy at index 0 and the value at index 1, for the MLP;
-    /// `policy/l0/weight`, ... for the item scorer).
+    /// `policy.l0.weight`, ... for the item scorer).
     pub fn var_store(&self) -> &nn::VarStore {
         &self.vs
     }
@@ -175,8 +178,9 @@ impl<A: PolicyAction> Agent<A> {
         self.logits_and_values(obs).1
     }
 
-    /// Policy logits `[B, logits_len]` and values `[B]`: both networks come out
-    /// of one batched pass, so asking for one costs as much as asking for both.
+    /// Policy logits `[B, logits_len]` and values `[B]`, differentiable (for a
+    /// loss to backpropagate through): both networks come out of one batched
+    /// pass, so asking for one costs as much as asking for both.
     pub fn logits_and_values(&self, obs: &Tensor) -> (Tensor, Tensor) {
         match &self.nets {
             Nets::Mlp { net, logits } => {
@@ -185,6 +189,73 @@ impl<A: PolicyAction> Agent<A> {
             }
             Nets::Items(net) => net.forward(obs),
         }
+    }
+
+    /// [`logits_and_values`](Self::logits_and_values) without autograd, the
+    /// faster path for acting and evaluation: the same function (equal to float
+    /// rounding), contiguous logits `[B, logits_len]` and values `[B]`.
+    pub fn infer(&self, obs: &Tensor) -> (Tensor, Tensor) {
+        match &self.nets {
+            Nets::Mlp { net, logits } => {
+                let (out_t, _) = net.forward_traced(obs);
+                let logits = out_t.get(0).narrow(0, 0, *logits).tr().contiguous();
+                (logits, out_t.get(1).get(0))
+            }
+            Nets::Items(net) => tch::no_grad(|| net.forward(obs)),
+        }
+    }
+
+    /// The stacked MLP and the policy's width, when the agent's loss can be
+    /// differentiated by hand (see [`crate::analytic`]): MLP networks and a
+    /// categorical head.
+    pub(crate) fn analytic(&self) -> Option<(&Mlp, i64)> {
+        match (&self.nets, self.head) {
+            (Nets::Mlp { net, logits }, ActionHead::Categorical { .. }) => Some((net, *logits)),
+            _ => None,
+        }
+    }
+
+    /// The MLP's gradient slots out of an optimiser's `slots` (by variable name).
+    pub(crate) fn mlp_grads(&self, slots: Vec<(String, Tensor)>) -> Result<MlpGrads, PpoError> {
+        let Nets::Mlp { net, .. } = &self.nets else {
+            return Err(PpoError::LengthMismatch {
+                field: "MLP gradient slots",
+                got: 0,
+                expected: 1,
+            });
+        };
+        let mut slots: std::collections::HashMap<String, Tensor> = slots.into_iter().collect();
+        let layers = net.layer_shapes();
+        let expected = 2 * layers.len();
+        let got = slots.len();
+        let mut take = |name: String, shape: &[i64]| {
+            slots
+                .remove(&name)
+                .filter(|t| t.size() == shape)
+                .ok_or(PpoError::LengthMismatch {
+                    field: "MLP gradient slots",
+                    got,
+                    expected,
+                })
+        };
+        let mut grads = MlpGrads {
+            weights: Vec::with_capacity(layers.len()),
+            biases: Vec::with_capacity(layers.len()),
+        };
+        for (k, (w, b)) in layers.iter().enumerate() {
+            grads
+                .weights
+                .push(take(format!("{MLP_PATH}.l{k}.weight"), w)?);
+            grads.biases.push(take(format!("{MLP_PATH}.l{k}.bias"), b)?);
+        }
+        if !slots.is_empty() {
+            return Err(PpoError::LengthMismatch {
+                field: "MLP gradient slots",
+                got,
+                expected,
+            });
+        }
+        Ok(grads)
     }
 
     /// Policy logits and value of one observation, as plain numbers.
@@ -196,13 +267,11 @@ impl<A: PolicyAction> Agent<A> {
                 expected: self.shape.observation_len,
             });
         }
-        tch::no_grad(|| {
-            let x = Tensor::from_slice(obs).view([1, obs.len() as i64]);
-            let (logits, value) = self.logits_and_values(&x);
-            let logits = Vec::<f32>::try_from(logits.view([-1]))?;
-            let value = value.to_kind(Kind::Float).double_value(&[0]) as f32;
-            Ok((logits, value))
-        })
+        let x = Tensor::from_slice(obs).view([1, obs.len() as i64]);
+        let (logits, value) = self.infer(&x);
+        let logits = Vec::<f32>::try_from(logits.view([-1]))?;
+        let value = value.to_kind(Kind::Float).double_value(&[0]) as f32;
+        Ok((logits, value))
     }
 
     /// The action for one observation and its action mask (see

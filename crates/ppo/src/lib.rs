@@ -47,6 +47,7 @@
 mod action;
 mod adam;
 mod agent;
+mod analytic;
 mod checkpoint;
 mod config;
 mod error;

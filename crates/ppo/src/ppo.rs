@@ -11,6 +11,8 @@ use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{EnvStep, Environment, EpisodeSummary, VecEnv};
 use tch::{Kind, Tensor};
 
+use crate::analytic::{self, CategoricalBatch, LossCoefs};
+use crate::network::MlpGrads;
 use crate::rollout::{Rollout, RolloutTensors};
 use crate::{
     ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PolicyArch, PpoConfig, PpoError, Sample,
@@ -99,6 +101,16 @@ where
     logits: Vec<f32>,
     values: Vec<f32>,
     rollout: Rollout,
+    analytic: Option<AnalyticState>,
+}
+
+/// What the hand-differentiated update of an MLP-and-categorical agent keeps
+/// between minibatches (see [`analytic`]).
+struct AnalyticState {
+    /// The networks' gradient slots in the optimiser's flat buffer.
+    grads: MlpGrads,
+    /// Buffers reused between minibatches.
+    scratch: analytic::Scratch,
 }
 
 /// The rollout-sampling RNG of a run: its own ChaCha stream of the run's seed.
@@ -192,7 +204,16 @@ where
             config.adam_eps,
         );
         let rollout = Rollout::new(config.n_steps, n, shape.observation_len, &head);
+        let mut adam = adam;
+        let analytic = match agent.analytic() {
+            Some(_) => Some(AnalyticState {
+                grads: agent.mlp_grads(adam.gradient_slots())?,
+                scratch: analytic::Scratch::default(),
+            }),
+            None => None,
+        };
         Ok(Ppo {
+            analytic,
             wall_offset: progress.wall_seconds,
             adam,
             envs,
@@ -339,7 +360,7 @@ where
             buf.obs[row0 * obs_len..(row0 + n) * obs_len].copy_from_slice(&self.obs);
             tch::no_grad(|| {
                 let x = Tensor::from_slice(&self.obs).view([n as i64, obs_len as i64]);
-                let (logits, values) = self.agent.logits_and_values(&x);
+                let (logits, values) = self.agent.infer(&x);
                 logits.copy_data(&mut self.logits, n * width);
                 values.copy_data(&mut self.values, n);
             });
@@ -411,7 +432,7 @@ where
         }
         tch::no_grad(|| {
             let x = Tensor::from_slice(&self.obs).view([n as i64, obs_len as i64]);
-            self.agent.values(&x).copy_data(&mut self.values, n);
+            self.agent.infer(&x).1.copy_data(&mut self.values, n);
         });
         let params = Gae {
             gamma: self.config.gamma,
@@ -446,7 +467,7 @@ where
         let mut v = vec![0.0f32; m];
         tch::no_grad(|| {
             let x = Tensor::from_slice(&self.final_obs).view([m as i64, obs_len]);
-            self.agent.values(&x).copy_data(&mut v, m);
+            self.agent.infer(&x).1.copy_data(&mut v, m);
         });
         let gamma = self.config.gamma as f32;
         for (&i, v) in self.truncated.iter().zip(v) {
@@ -463,101 +484,157 @@ where
         let all = self.rollout.tensors(&head);
         let batch = self.rollout.len();
         let mb = c.minibatch_size;
+        let coefs = LossCoefs {
+            clip,
+            vf_coef: c.vf_coef,
+            ent_coef: c.ent_coef,
+            clip_vloss: c.clip_vloss,
+        };
         let mut perm: Vec<i64> = (0..batch as i64).collect();
-        let mut logs: Vec<Tensor> = Vec::new();
+        let mut sums = [0.0; 5];
+        let mut minibatches = 0;
         let mut epochs = 0;
-        // With one minibatch per epoch, every epoch normalises the same advantages.
-        let whole_batch_adv = (c.norm_adv && mb == batch).then(|| normalised(&all.advantages));
+        // The hand-differentiated loss where the agent allows it, else autograd.
+        let mut analytic = self.agent.analytic().zip(self.analytic.as_mut());
+        // With one minibatch per epoch, every epoch sees the same (normalised)
+        // advantages, and the analytic loss the same layout of the batch.
+        let whole_batch_adv =
+            (analytic.is_none() && c.norm_adv && mb == batch).then(|| normalised(&all.advantages));
+        let whole_batch = match &analytic {
+            Some(((_, n), _)) if mb == batch => Some(CategoricalBatch::new(
+                &self.rollout,
+                None,
+                all.obs.shallow_clone(),
+                c.norm_adv,
+                *n as usize,
+            )?),
+            _ => None,
+        };
         for _ in 0..c.update_epochs {
             epochs += 1;
             perm.shuffle(&mut self.rng);
             let perm_t = Tensor::from_slice(&perm);
             let mut last_kl = None;
             for start in (0..batch).step_by(mb) {
-                // One minibatch covering the batch needs no gather: the losses are
-                // means, invariant to the order.
-                let selected;
-                let m: &RolloutTensors = if mb == batch {
-                    &all
-                } else {
-                    selected = all.select(&perm_t.narrow(0, start as i64, mb as i64));
-                    &selected
+                let rows = &perm[start..start + mb];
+                let stats = match (&mut analytic, &whole_batch) {
+                    (Some(((net, _), state)), Some(whole)) => {
+                        analytic::step(net, whole, &coefs, &mut state.scratch, &state.grads)?
+                    }
+                    (Some(((net, n), state)), None) => {
+                        let obs = all
+                            .obs
+                            .index_select(0, &perm_t.narrow(0, start as i64, mb as i64));
+                        let prepared = CategoricalBatch::new(
+                            &self.rollout,
+                            Some(rows),
+                            obs,
+                            c.norm_adv,
+                            *n as usize,
+                        )?;
+                        analytic::step(net, &prepared, &coefs, &mut state.scratch, &state.grads)?
+                    }
+                    (None, _) => {
+                        // One minibatch covering the batch needs no gather: the
+                        // losses are means, invariant to the order.
+                        let selected;
+                        let m: &RolloutTensors = if mb == batch {
+                            &all
+                        } else {
+                            selected = all.select(&perm_t.narrow(0, start as i64, mb as i64));
+                            &selected
+                        };
+                        let adv = match &whole_batch_adv {
+                            Some(adv) => adv.shallow_clone(),
+                            None if c.norm_adv => normalised(&m.advantages),
+                            None => m.advantages.shallow_clone(),
+                        };
+                        let (loss, stats) = autograd_loss(&self.agent, m, &adv, &coefs);
+                        self.adam.zero_grad();
+                        loss.backward();
+                        let stats = Vec::<f64>::try_from(stats.to_kind(Kind::Double))?;
+                        std::array::from_fn(|k| stats[k])
+                    }
                 };
-                let (logits, new_values) = self.agent.logits_and_values(&m.obs);
-                let (new_logp, entropy) = head.evaluate(&logits, &m.actions);
-                let log_ratio = &new_logp - &m.logp;
-                let ratio = log_ratio.exp();
-                let (approx_kl, clip_frac) = tch::no_grad(|| {
-                    let kl = ((&ratio - 1.0) - &log_ratio).mean(Kind::Float);
-                    let cf = (&ratio - 1.0)
-                        .abs()
-                        .gt(clip)
-                        .to_kind(Kind::Float)
-                        .mean(Kind::Float);
-                    (kl, cf)
-                });
-                let adv = match &whole_batch_adv {
-                    Some(adv) => adv.shallow_clone(),
-                    None if c.norm_adv => normalised(&m.advantages),
-                    None => m.advantages.shallow_clone(),
-                };
-                let pg1 = -&adv * &ratio;
-                let pg2 = -&adv * ratio.clamp(1.0 - clip, 1.0 + clip);
-                let pg_loss = pg1.maximum(&pg2).mean(Kind::Float);
-                let v_loss = if c.clip_vloss {
-                    let unclipped = (&new_values - &m.returns).square();
-                    let v_clipped = &m.values + (&new_values - &m.values).clamp(-clip, clip);
-                    let clipped = (v_clipped - &m.returns).square();
-                    unclipped.maximum(&clipped).mean(Kind::Float) * 0.5
-                } else {
-                    (&new_values - &m.returns).square().mean(Kind::Float) * 0.5
-                };
-                let ent = entropy.mean(Kind::Float);
-                let mut loss = &pg_loss + &v_loss * c.vf_coef;
-                if c.ent_coef != 0.0 {
-                    loss -= &ent * c.ent_coef;
-                }
-                self.adam.zero_grad();
-                loss.backward();
                 if let Some(max) = c.max_grad_norm {
                     self.adam.clip_grad_norm(max);
                 }
                 self.adam.step(lr);
-                if c.target_kl.is_some() {
-                    last_kl = Some(approx_kl.shallow_clone());
+                last_kl = Some(stats[3]);
+                for (sum, x) in sums.iter_mut().zip(stats) {
+                    *sum += x;
                 }
-                logs.push(Tensor::stack(
-                    &[
-                        pg_loss.detach(),
-                        v_loss.detach(),
-                        ent.detach(),
-                        approx_kl,
-                        clip_frac,
-                    ],
-                    0,
-                ));
+                minibatches += 1;
             }
             if let (Some(target), Some(kl)) = (c.target_kl, last_kl)
-                && kl.double_value(&[]) > target
+                && kl > target
             {
                 break;
             }
         }
-        let means = Vec::<f64>::try_from(
-            Tensor::stack(&logs, 0)
-                .mean_dim(0, false, Kind::Float)
-                .to_kind(Kind::Double),
-        )?;
         let mut out = [0.0; 6];
-        out[..5].copy_from_slice(&means[..5]);
+        for (o, sum) in out.iter_mut().zip(sums) {
+            *o = sum / f64::from(minibatches.max(1));
+        }
         out[5] = epochs as f64;
         Ok(out)
     }
 }
 
+/// The PPO loss of minibatch `m` with advantages `adv` through autograd, and its
+/// [policy loss, value loss, entropy, approx KL, clip fraction] (detached).
+pub(crate) fn autograd_loss<A: PolicyAction>(
+    agent: &Agent<A>,
+    m: &RolloutTensors,
+    adv: &Tensor,
+    c: &LossCoefs,
+) -> (Tensor, Tensor) {
+    let clip = c.clip;
+    let (logits, new_values) = agent.logits_and_values(&m.obs);
+    let (new_logp, entropy) = agent.head().evaluate(&logits, &m.actions);
+    let log_ratio = &new_logp - &m.logp;
+    let ratio = log_ratio.exp();
+    let (approx_kl, clip_frac) = tch::no_grad(|| {
+        let kl = ((&ratio - 1.0) - &log_ratio).mean(Kind::Float);
+        let cf = (&ratio - 1.0)
+            .abs()
+            .gt(clip)
+            .to_kind(Kind::Float)
+            .mean(Kind::Float);
+        (kl, cf)
+    });
+    let pg1 = -adv * &ratio;
+    let pg2 = -adv * ratio.clamp(1.0 - clip, 1.0 + clip);
+    let pg_loss = pg1.maximum(&pg2).mean(Kind::Float);
+    let v_loss = if c.clip_vloss {
+        let unclipped = (&new_values - &m.returns).square();
+        let v_clipped = &m.values + (&new_values - &m.values).clamp(-clip, clip);
+        let clipped = (v_clipped - &m.returns).square();
+        unclipped.maximum(&clipped).mean(Kind::Float) * 0.5
+    } else {
+        (&new_values - &m.returns).square().mean(Kind::Float) * 0.5
+    };
+    let ent = entropy.mean(Kind::Float);
+    let mut loss = &pg_loss + &v_loss * c.vf_coef;
+    if c.ent_coef != 0.0 {
+        loss -= &ent * c.ent_coef;
+    }
+    let stats = Tensor::stack(
+        &[
+            pg_loss.detach(),
+            v_loss.detach(),
+            ent.detach(),
+            approx_kl,
+            clip_frac,
+        ],
+        0,
+    );
+    (loss, stats)
+}
+
 /// Advantages normalised to mean 0 and (sample) standard deviation 1, per minibatch
 /// as in CleanRL and SB3.
-fn normalised(adv: &Tensor) -> Tensor {
+pub(crate) fn normalised(adv: &Tensor) -> Tensor {
     (adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8)
 }
 
