@@ -8,7 +8,7 @@
 //! that point's config, as the paper's per-figure results imply.
 
 use ris_uav_env::{EnvConfig, PhaseMethod, RisUavEnv, Shaping, UavAction};
-use ris_uav_ppo::{Agent, IterationStats, Ppo, PpoConfig};
+use ris_uav_ppo::{Agent, Gradients, IterationStats, Ppo, PpoConfig};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
@@ -35,10 +35,16 @@ impl TrainingConfig {
     /// 400 000 env steps (500 iterations of 8 x 100 steps) per agent, progress
     /// shaping 0.5, one agent per point shared by the DRL phase methods. Set
     /// `ppo.policy_arch` to [`PolicyArch::Mlp`](ris_uav_ppo::PolicyArch::Mlp) for the paper's network.
+    ///
+    /// Both budgets train with [`Gradients::Autograd`]: the published results
+    /// (`docs/results/`) were made with it. [`Gradients::Analytic`] computes the
+    /// same loss about 1.6x faster, but float rounding sends a seeded run along
+    /// another trajectory, so switching means regenerating those results.
     pub fn quick() -> Self {
         TrainingConfig {
             ppo: PpoConfig {
                 total_timesteps: 400_000,
+                gradients: Gradients::Autograd,
                 ..PpoConfig::ris_uav()
             },
             shaping: 0.5,
@@ -52,7 +58,10 @@ impl TrainingConfig {
     /// point and DRL phase method.
     pub fn full() -> Self {
         TrainingConfig {
-            ppo: PpoConfig::ris_uav(),
+            ppo: PpoConfig {
+                gradients: Gradients::Autograd,
+                ..PpoConfig::ris_uav()
+            },
             shaping: 0.5,
             per_phase_method: true,
         }

@@ -2,7 +2,7 @@
 //! and compares its greedy policy with the baselines on 100 held-out scenarios.
 //!
 //! ```text
-//! cargo run --release -p ris-uav-ppo --example train_ris [-- --steps N] [--arch mlp|item_scorer] [--shaping W] [--seed S] [--csv path] ...
+//! cargo run --release -p ris-uav-ppo --example train_ris [-- --steps N] [--arch mlp|item_scorer] [--gradients analytic|autograd] [--shaping W] [--seed S] [--csv path] ...
 //! ```
 
 use std::path::Path;
@@ -40,6 +40,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "--minibatch" => config.minibatch_size = value.parse()?,
             "--n-steps" => config.n_steps = value.parse()?,
             "--envs" => config.num_envs = value.parse()?,
+            "--gradients" => {
+                config.gradients = serde_json::from_value(serde_json::Value::String(value))?
+            }
+            "--torch-threads" => config.torch_threads = value.parse()?,
+            "--env-threads" => config.env_threads = value.parse()?,
             "--item-hidden" => config.item_hidden = value.parse()?,
             "--max-grad-norm" => config.max_grad_norm = Some(value.parse()?),
             "--csv" => csv = Some(value),

@@ -10,7 +10,7 @@ use tch::{Device, Kind, Tensor, nn};
 
 use crate::{
     ActionHead, ItemScorer, LayoutRecord, Mlp, MlpConfig, PolicyAction, PolicyArch, PpoError,
-    Sample, network::MlpGrads,
+    Sample, analytic::Net, network::MlpGrads,
 };
 
 /// Shape of an agent: what a checkpoint must agree with to be loaded into it.
@@ -62,6 +62,8 @@ pub struct Agent<A> {
 
 /// Where the stacked MLP's variables live in the `VarStore`.
 const MLP_PATH: &str = "mlp";
+/// Where the item scorer's variables live in the `VarStore`.
+const ITEMS_PATH: &str = "policy";
 
 fn network(inputs: usize, outputs: usize, shape: &AgentShape, gain: f64) -> MlpConfig {
     MlpConfig {
@@ -119,7 +121,7 @@ impl<A: PolicyAction> Agent<A> {
                 }
                 layout.validate(obs, items)?;
                 Nets::Items(ItemScorer::new(
-                    &(vs.root() / "policy"),
+                    &(vs.root() / ITEMS_PATH),
                     layout,
                     choices,
                     shape.item_hidden,
@@ -191,38 +193,29 @@ impl<A: PolicyAction> Agent<A> {
         }
     }
 
-    /// [`logits_and_values`](Self::logits_and_values) without autograd, the
-    /// faster path for acting and evaluation: the same function (equal to float
-    /// rounding), contiguous logits `[B, logits_len]` and values `[B]`.
+    /// [`logits_and_values`](Self::logits_and_values) without autograd, for
+    /// acting and evaluation: contiguous logits `[B, logits_len]` and values `[B]`.
     pub fn infer(&self, obs: &Tensor) -> (Tensor, Tensor) {
+        tch::no_grad(|| {
+            let (logits, values) = self.logits_and_values(obs);
+            (logits.contiguous(), values)
+        })
+    }
+
+    /// The network, as the hand-differentiated loss of [`crate::analytic`] sees it.
+    pub(crate) fn analytic_net(&self) -> Net<'_> {
         match &self.nets {
-            Nets::Mlp { net, logits } => {
-                let (out_t, _) = net.forward_traced(obs);
-                let logits = out_t.get(0).narrow(0, 0, *logits).tr().contiguous();
-                (logits, out_t.get(1).get(0))
-            }
-            Nets::Items(net) => tch::no_grad(|| net.forward(obs)),
+            Nets::Mlp { net, .. } => Net::Stacked(net),
+            Nets::Items(scorer) => Net::Items(scorer),
         }
     }
 
-    /// The stacked MLP and the policy's width, when the agent's loss can be
-    /// differentiated by hand (see [`crate::analytic`]): MLP networks and a
-    /// categorical head.
-    pub(crate) fn analytic(&self) -> Option<(&Mlp, i64)> {
-        match (&self.nets, self.head) {
-            (Nets::Mlp { net, logits }, ActionHead::Categorical { .. }) => Some((net, *logits)),
-            _ => None,
-        }
-    }
-
-    /// The MLP's gradient slots out of an optimiser's `slots` (by variable name).
+    /// The network's gradient slots out of an optimiser's `slots` (by variable
+    /// name), layer by layer.
     pub(crate) fn mlp_grads(&self, slots: Vec<(String, Tensor)>) -> Result<MlpGrads, PpoError> {
-        let Nets::Mlp { net, .. } = &self.nets else {
-            return Err(PpoError::LengthMismatch {
-                field: "MLP gradient slots",
-                got: 0,
-                expected: 1,
-            });
+        let (prefix, net) = match &self.nets {
+            Nets::Mlp { net, .. } => (MLP_PATH, net),
+            Nets::Items(scorer) => (ITEMS_PATH, scorer.mlp()),
         };
         let mut slots: std::collections::HashMap<String, Tensor> = slots.into_iter().collect();
         let layers = net.layer_shapes();
@@ -233,7 +226,7 @@ impl<A: PolicyAction> Agent<A> {
                 .remove(&name)
                 .filter(|t| t.size() == shape)
                 .ok_or(PpoError::LengthMismatch {
-                    field: "MLP gradient slots",
+                    field: "gradient slots",
                     got,
                     expected,
                 })
@@ -245,12 +238,12 @@ impl<A: PolicyAction> Agent<A> {
         for (k, (w, b)) in layers.iter().enumerate() {
             grads
                 .weights
-                .push(take(format!("{MLP_PATH}.l{k}.weight"), w)?);
-            grads.biases.push(take(format!("{MLP_PATH}.l{k}.bias"), b)?);
+                .push(take(format!("{prefix}.l{k}.weight"), w)?);
+            grads.biases.push(take(format!("{prefix}.l{k}.bias"), b)?);
         }
         if !slots.is_empty() {
             return Err(PpoError::LengthMismatch {
-                field: "MLP gradient slots",
+                field: "gradient slots",
                 got,
                 expected,
             });

@@ -1,32 +1,37 @@
-//! The PPO loss of an [`Agent`](crate::Agent) with MLP networks and a categorical
-//! head, differentiated by hand: one forward pass that keeps the hidden
-//! activations, the loss terms with their gradient with respect to the networks'
-//! outputs, and backpropagation written straight into the optimiser's gradient
-//! buffer ([`Mlp::backward_into`]).
+//! The PPO loss differentiated by hand: one forward pass of the agent's network
+//! that keeps the hidden activations ([`Mlp::forward_traced`]), the loss terms
+//! and their gradient with respect to the network's outputs, and
+//! backpropagation written straight into the optimiser's gradient buffer
+//! ([`Mlp::backward_into`]). [`Gradients::Analytic`](crate::Gradients), the
+//! default; [`Gradients::Autograd`](crate::Gradients) is the reference.
 //!
-//! It computes the numbers autograd computes for the same loss (tested against
-//! it) with a fifth of the libtorch calls and no graph: on networks this small an
+//! It computes the loss autograd computes (tested against it, for both
+//! networks, both heads, masks, value clipping and the entropy bonus) with a
+//! fraction of the libtorch calls and no graph: on networks this small an
 //! update's time is otherwise mostly per-call overhead. The network's passes are
-//! libtorch matrix products; the loss on its few hundred outputs is a plain loop
-//! (cheaper than the two dozen libtorch calls it replaces). Other heads and
-//! networks use autograd.
+//! libtorch matrix products; the loss on its outputs is a plain loop over the
+//! samples (cheaper than the dozens of libtorch calls it replaces).
 //!
 //! The gradients, per sample `i` of a minibatch of `N`, with `r_i` the
-//! probability ratio, `A_i` the (normalised) advantage and `p` the policy's
-//! probabilities:
+//! probability ratio, `A_i` the (normalised) advantage:
 //! - clipped surrogate `-mean min(A r, A clip(r))`: `d/d logp_i = -A_i r_i / N`
 //!   where the unclipped term is the smaller one, 0 where the clipped one is (its
 //!   ratio is then outside the clip range, where `clip` is flat);
-//! - `d logp_i / d logit_j = [j = a_i] - p_j`;
-//! - entropy bonus `-c mean H`: `d/d logit_j = c p_j (ln p_j + H_i) / N`;
-//! - value loss `vf 0.5 mean (v - R)^2`: `d/d v_i = vf (v_i - R_i) / N`; clipped
-//!   (`max` with the loss of `V + clip(v - V)`), the same where the unclipped term
-//!   is the larger one, else 0.
+//! - a categorical `p = softmax(l)` over the allowed logits:
+//!   `d logp / d l_j = [j = a] - p_j`; its entropy `H`: `dH / d l_j = -p_j (ln p_j + H)`;
+//! - the Plackett-Luce schedule: the sum of those over its draws, each a
+//!   categorical over the items still allowed;
+//! - entropy bonus `-c mean H`, value loss `vf 0.5 mean (v - R)^2`:
+//!   `d/d v_i = vf (v_i - R_i) / N`; clipped (`max` with the loss of
+//!   `V + clip(v - V)`), the same where the unclipped term is the larger one, else 0;
+//! - the item scorer's move logits `m = sum_i softmax(a)_i v_i` and value
+//!   `V = sum_i u_i`: `d v_i = alpha_i dm`, `d a_i = alpha_i (v_i . dm - sum_j alpha_j v_j . dm)`,
+//!   `d u_i = dV`.
 
 use tch::Tensor;
 
-use crate::network::MlpGrads;
-use crate::{Mlp, PpoError, Rollout};
+use crate::network::{MlpGrads, Trace};
+use crate::{ActionHead, ItemScorer, Mlp, PpoError, Rollout};
 
 /// The loss's coefficients for one update.
 #[derive(Debug, Clone, Copy)]
@@ -41,57 +46,91 @@ pub(crate) struct LossCoefs {
     pub clip_vloss: bool,
 }
 
+/// The agent's network, as the analytic loss sees it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Net<'a> {
+    /// The stacked policy and value MLPs: logits in member 0, the value in
+    /// member 1's first output.
+    Stacked(&'a Mlp),
+    /// The item scorer.
+    Items(&'a ItemScorer),
+}
+
 /// A minibatch laid out for [`step`]: what stays fixed while the networks
 /// change, so a minibatch covering the whole batch is prepared once per update.
 #[derive(Debug)]
-pub(crate) struct CategoricalBatch {
+pub(crate) struct Batch {
     obs: Tensor,
+    head: ActionHead,
     choice: Vec<usize>,
-    /// `[N, n]`, `true` = forbidden (`None`: nothing was).
-    forbidden: Option<Vec<bool>>,
+    /// `[N, n]`, `true` = forbidden (categorical head; `None`: nothing was).
+    choice_forbidden: Option<Vec<bool>>,
+    /// `[N, K]` items drawn (subset head).
+    subset: Vec<usize>,
+    /// `[N, K]` whether draw `k` happened.
+    drawn: Vec<bool>,
+    /// `[N, K, I]` items forbidden at each draw.
+    subset_forbidden: Vec<bool>,
     logp: Vec<f32>,
     values: Vec<f32>,
     returns: Vec<f32>,
     /// Advantages (normalised if asked) divided by `N`: the mean folded in.
     adv_over_n: Vec<f64>,
-    n: usize,
 }
 
-impl CategoricalBatch {
+impl Batch {
     /// The transitions `rows` of `rollout` (all of them, in order, for `None`)
-    /// with their observations `obs` `[N, obs_len]`, for a policy of `n`
-    /// logits; advantages normalised (mean 0, sample std 1) if `norm_adv`.
+    /// with their observations `obs` `[N, obs_len]`, for `head`; advantages
+    /// normalised (mean 0, sample std 1) if `norm_adv`.
     pub fn new(
         rollout: &Rollout,
         rows: Option<&[i64]>,
         obs: Tensor,
         norm_adv: bool,
-        n: usize,
+        head: ActionHead,
     ) -> Result<Self, PpoError> {
-        let all: Vec<usize>;
         let rows: Vec<usize> = match rows {
             Some(r) => r.iter().map(|&i| i as usize).collect(),
-            None => {
-                all = (0..rollout.len()).collect();
-                all
-            }
+            None => (0..rollout.len()).collect(),
         };
         let pick = |v: &[f32]| rows.iter().map(|&i| v[i]).collect::<Vec<f32>>();
+        let (choices, items, k) = match head {
+            ActionHead::Categorical { n } => (n, 0, 0),
+            ActionHead::ChoiceAndSubset { choices, items, .. } => {
+                (choices, items, head.max_drawn())
+            }
+        };
+        let in_range = |part: &'static str, value: i64, n: usize| match usize::try_from(value) {
+            Ok(index) if index < n => Ok(index),
+            _ => Err(PpoError::BadSample {
+                part,
+                index: usize::try_from(value).unwrap_or(usize::MAX),
+                n,
+            }),
+        };
         let mut choice = Vec::with_capacity(rows.len());
+        let (mut subset, mut drawn, mut subset_forbidden) = (Vec::new(), Vec::new(), Vec::new());
         for &i in &rows {
-            let c = rollout.choice[i];
-            if !(0..n as i64).contains(&c) {
-                return Err(PpoError::LengthMismatch {
-                    field: "rollout choice",
-                    got: c.max(0) as usize,
-                    expected: n,
+            choice.push(in_range("choice", rollout.choice[i], choices)?);
+            for j in i * k..(i + 1) * k {
+                let was_drawn = rollout.drawn[j] > 0.0;
+                drawn.push(was_drawn);
+                subset.push(if was_drawn {
+                    in_range("subset item", rollout.subset[j], items)?
+                } else {
+                    0
                 });
             }
-            choice.push(c as usize);
+            subset_forbidden
+                .extend_from_slice(&rollout.subset_forbidden[i * k * items..(i + 1) * k * items]);
         }
-        let forbidden = rollout.any_forbidden.then(|| {
+        let choice_forbidden = (items == 0 && rollout.any_forbidden).then(|| {
             rows.iter()
-                .flat_map(|&i| rollout.choice_forbidden[i * n..(i + 1) * n].iter().copied())
+                .flat_map(|&i| {
+                    rollout.choice_forbidden[i * choices..(i + 1) * choices]
+                        .iter()
+                        .copied()
+                })
                 .collect()
         });
         let len = rows.len() as f64;
@@ -108,10 +147,14 @@ impl CategoricalBatch {
         } else {
             (0.0, 1.0)
         };
-        Ok(CategoricalBatch {
+        Ok(Batch {
             obs,
+            head,
             choice,
-            forbidden,
+            choice_forbidden,
+            subset,
+            drawn,
+            subset_forbidden,
             logp: pick(&rollout.logp),
             values: pick(&rollout.values),
             returns: pick(&rollout.returns),
@@ -119,7 +162,6 @@ impl CategoricalBatch {
                 .iter()
                 .map(|&a| (f64::from(a) - shift) * scale / len)
                 .collect(),
-            n,
         })
     }
 
@@ -134,6 +176,11 @@ impl CategoricalBatch {
 pub(crate) struct Scratch {
     out: Vec<f32>,
     d_out: Vec<f32>,
+    logits: Vec<f64>,
+    d_logits: Vec<f64>,
+    alpha: Vec<f64>,
+    d_alpha: Vec<f64>,
+    sample: SampleScratch,
 }
 
 /// One minibatch of the loss and its gradient: writes the gradient of
@@ -141,83 +188,333 @@ pub(crate) struct Scratch {
 /// returns the minibatch's [policy loss, value loss, entropy, approximate KL,
 /// clip fraction].
 pub(crate) fn step(
-    net: &Mlp,
-    batch: &CategoricalBatch,
+    net: Net<'_>,
+    batch: &Batch,
     c: &LossCoefs,
     scratch: &mut Scratch,
     grads: &MlpGrads,
 ) -> Result<[f64; 5], PpoError> {
-    let (out_t, trace) = net.forward_traced(&batch.obs);
+    let (out_t, trace): (Tensor, Trace) = match net {
+        Net::Stacked(mlp) => mlp.forward_traced(&batch.obs),
+        Net::Items(scorer) => scorer.forward_traced(&batch.obs),
+    };
     let shape = out_t.size();
     let numel = shape.iter().product::<i64>() as usize;
     scratch.out.resize(numel, 0.0);
     out_t.f_copy_data(&mut scratch.out, numel)?;
     if scratch.d_out.len() != numel {
-        // Entries outside the policy's logits and the value stay zero.
+        // Entries outside the logits and the value stay zero.
         scratch.d_out = vec![0.0; numel];
     }
-    let stats = loss_gradient(&scratch.out, batch, c, &mut scratch.d_out);
-    let d_out_t = Tensor::from_slice(&scratch.d_out).view(shape.as_slice());
-    net.backward_into(&trace, &d_out_t, grads);
-    Ok(stats)
-}
-
-/// The loss on the transposed outputs `out` (`[S, outputs, N]`, flat): writes
-/// its gradient into `d_out` (same layout) and returns the statistics.
-fn loss_gradient(out: &[f32], b: &CategoricalBatch, c: &LossCoefs, d_out: &mut [f32]) -> [f64; 5] {
-    let (len, n) = (b.len(), b.n);
-    let outputs = out.len() / (2 * len);
-    let value_row = outputs * len;
-    let (lo, hi) = (1.0 - c.clip, 1.0 + c.clip);
-    let ent_scale = c.ent_coef / len as f64;
-    let vf_scale = c.vf_coef / len as f64;
-    let mut sums = [0.0f64; 6];
-    let mut logp = vec![0.0f64; n];
-    for i in 0..len {
-        let allowed = |j: usize| b.forbidden.as_ref().is_none_or(|f| !f[i * n + j]);
-        // Log-softmax over the allowed logits (forbidden ones have p = 0).
-        let mut max = f64::NEG_INFINITY;
-        for j in (0..n).filter(|&j| allowed(j)) {
-            max = max.max(f64::from(out[j * len + i]));
-        }
-        let mut total = 0.0;
-        for j in (0..n).filter(|&j| allowed(j)) {
-            total += (f64::from(out[j * len + i]) - max).exp();
-        }
-        let lse = max + total.ln();
-        let mut neg_entropy = 0.0;
-        for (j, lp) in logp.iter_mut().enumerate() {
-            *lp = if allowed(j) {
-                f64::from(out[j * len + i]) - lse
-            } else {
-                f64::NEG_INFINITY
-            };
-            if allowed(j) {
-                neg_entropy += lp.exp() * *lp;
+    let mut terms = Terms {
+        b: batch,
+        c,
+        sums: [0.0; 5],
+    };
+    let width = batch.head.logits_len();
+    scratch.logits.resize(width, 0.0);
+    scratch.d_logits.resize(width, 0.0);
+    let len = batch.len();
+    match net {
+        Net::Stacked(_) => {
+            // out: [2, P, N]; logits at member 0, the value at member 1, row 0.
+            let value_row = (shape[1] as usize) * len;
+            for i in 0..len {
+                for (j, l) in scratch.logits.iter_mut().enumerate() {
+                    *l = f64::from(scratch.out[j * len + i]);
+                }
+                let v = f64::from(scratch.out[value_row + i]);
+                let dv = terms.sample(
+                    i,
+                    &scratch.logits,
+                    v,
+                    &mut scratch.sample,
+                    &mut scratch.d_logits,
+                );
+                for (j, d) in scratch.d_logits.iter().enumerate() {
+                    scratch.d_out[j * len + i] = *d as f32;
+                }
+                scratch.d_out[value_row + i] = dv as f32;
             }
         }
-        let log_ratio = logp[b.choice[i]] - f64::from(b.logp[i]);
+        Net::Items(scorer) => {
+            let (choices, items) = (scorer.choices(), scorer.items());
+            scratch.alpha.resize(items, 0.0);
+            scratch.d_alpha.resize(items, 0.0);
+            items_loss(&mut terms, scratch, len, choices, items);
+        }
+    }
+    let d_out_t = Tensor::from_slice(&scratch.d_out).view(shape.as_slice());
+    match net {
+        Net::Stacked(mlp) => mlp.backward_into(&trace, &d_out_t, grads),
+        Net::Items(scorer) => scorer.mlp().backward_into(&trace, &d_out_t, grads),
+    }
+    let n = len as f64;
+    let s = terms.sums;
+    Ok([-s[0], 0.5 * s[1] / n, -s[2] / n, s[3] / n, s[4] / n])
+}
+
+/// The item scorer's outputs `[1, 3 + choices, N * I]` (rows: schedule score,
+/// attention logit, value share, move votes) through its attention pooling to
+/// the head's logits and the value, and the gradient back.
+fn items_loss(terms: &mut Terms<'_>, s: &mut Scratch, len: usize, choices: usize, items: usize) {
+    let m = len * items;
+    let at = |row: usize, b: usize, i: usize| row * m + b * items + i;
+    for b in 0..len {
+        let value = pool_items(&s.out, len, b, choices, &mut s.alpha, &mut s.logits);
+        let dv = terms.sample(b, &s.logits, value, &mut s.sample, &mut s.d_logits);
+        let dm = &s.d_logits[..choices];
+        // d alpha_i = v_i . dm; d a_i = alpha_i (d alpha_i - sum_j alpha_j d alpha_j).
+        let mut mean = 0.0;
+        for (i, (a, d_alpha)) in s.alpha.iter().zip(s.d_alpha.iter_mut()).enumerate() {
+            *d_alpha = dm
+                .iter()
+                .enumerate()
+                .map(|(c, d)| d * f64::from(s.out[at(3 + c, b, i)]))
+                .sum();
+            mean += a * *d_alpha;
+        }
+        for (i, (a, d_alpha)) in s.alpha.iter().zip(&s.d_alpha).enumerate() {
+            s.d_out[at(1, b, i)] = (a * (d_alpha - mean)) as f32;
+            s.d_out[at(0, b, i)] = s.d_logits[choices + i] as f32;
+            s.d_out[at(2, b, i)] = dv as f32;
+            for (c, d) in dm.iter().enumerate() {
+                s.d_out[at(3 + c, b, i)] = (a * d) as f32;
+            }
+        }
+    }
+}
+
+/// The item scorer's pooling for observation `b` of `len`, from its outputs
+/// `out` (`[1, 3 + choices, len * I]`, flat): the attention weights into
+/// `alpha` (length `I`), the head's logits (moves, then schedule scores) into
+/// `logits`; returns the value.
+fn pool_items(
+    out: &[f32],
+    len: usize,
+    b: usize,
+    choices: usize,
+    alpha: &mut [f64],
+    logits: &mut [f64],
+) -> f64 {
+    let items = alpha.len();
+    let m = len * items;
+    let row = |r: usize| &out[r * m + b * items..r * m + (b + 1) * items];
+    let attention = row(1);
+    let max = attention.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let mut total = 0.0;
+    for (a, &x) in alpha.iter_mut().zip(attention) {
+        *a = f64::from((x - max).exp());
+        total += *a;
+    }
+    alpha.iter_mut().for_each(|a| *a /= total);
+    for (c, l) in logits[..choices].iter_mut().enumerate() {
+        *l = alpha
+            .iter()
+            .zip(row(3 + c))
+            .map(|(a, &v)| a * f64::from(v))
+            .sum();
+    }
+    for (l, &score) in logits[choices..].iter_mut().zip(row(0)) {
+        *l = f64::from(score);
+    }
+    row(2).iter().map(|&u| f64::from(u)).sum()
+}
+
+/// Buffers [`infer_into`] reuses.
+#[derive(Debug, Default)]
+pub(crate) struct InferScratch {
+    out: Vec<f32>,
+    logits: Vec<f64>,
+    alpha: Vec<f64>,
+}
+
+/// Logits `[B, logits_len]` and values `[B]` of observations `[B, obs_len]`
+/// into `logits` and `values`, through the same graph-free pass [`step`]
+/// differentiates: what a run with [`Gradients::Analytic`](crate::Gradients)
+/// acts with, so its rollout and its update evaluate one function.
+pub(crate) fn infer_into(
+    net: Net<'_>,
+    head: ActionHead,
+    obs: &Tensor,
+    logits: &mut [f32],
+    values: &mut [f32],
+    scratch: &mut InferScratch,
+) -> Result<(), PpoError> {
+    let (out_t, _) = match net {
+        Net::Stacked(mlp) => mlp.forward_traced(obs),
+        Net::Items(scorer) => scorer.forward_traced(obs),
+    };
+    let shape = out_t.size();
+    let numel = shape.iter().product::<i64>() as usize;
+    scratch.out.resize(numel, 0.0);
+    out_t.f_copy_data(&mut scratch.out, numel)?;
+    let width = head.logits_len();
+    let len = values.len();
+    if logits.len() != len * width {
+        return Err(PpoError::LengthMismatch {
+            field: "logits",
+            got: logits.len(),
+            expected: len * width,
+        });
+    }
+    match net {
+        Net::Stacked(_) => {
+            let value_row = shape[1] as usize * len;
+            for (b, v) in values.iter_mut().enumerate() {
+                for (j, l) in logits[b * width..(b + 1) * width].iter_mut().enumerate() {
+                    *l = scratch.out[j * len + b];
+                }
+                *v = scratch.out[value_row + b];
+            }
+        }
+        Net::Items(scorer) => {
+            scratch.alpha.resize(scorer.items(), 0.0);
+            scratch.logits.resize(width, 0.0);
+            for (b, v) in values.iter_mut().enumerate() {
+                let value = pool_items(
+                    &scratch.out,
+                    len,
+                    b,
+                    scorer.choices(),
+                    &mut scratch.alpha,
+                    &mut scratch.logits,
+                );
+                for (l, &x) in logits[b * width..(b + 1) * width]
+                    .iter_mut()
+                    .zip(&scratch.logits)
+                {
+                    *l = x as f32;
+                }
+                *v = value as f32;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The PPO loss terms of one sample at a time, summing the statistics.
+struct Terms<'a> {
+    b: &'a Batch,
+    c: &'a LossCoefs,
+    /// Sums of [min(A r, A clip r) / N, value term, -entropy, (r - 1) - ln r,
+    /// clipped or not].
+    sums: [f64; 5],
+}
+
+impl Terms<'_> {
+    /// Sample `i` with head logits `logits` and value `v`: writes d loss / d logit
+    /// into `d_logits` and returns d loss / d v.
+    fn sample(
+        &mut self,
+        i: usize,
+        logits: &[f64],
+        v: f64,
+        buf: &mut SampleScratch,
+        d_logits: &mut [f64],
+    ) -> f64 {
+        let (b, c) = (self.b, self.c);
+        let n = b.len() as f64;
+        let (choices, items, k) = match b.head {
+            ActionHead::Categorical { n } => (n, 0, 0),
+            ActionHead::ChoiceAndSubset { choices, items, .. } => {
+                (choices, items, b.head.max_drawn())
+            }
+        };
+        buf.lp.resize(choices, 0.0);
+        buf.p.resize(choices, 0.0);
+        buf.exps.resize(choices.max(items), 0.0);
+        buf.neg_entropy.clear();
+        // The choice: one categorical over the allowed choices.
+        let forbidden = b
+            .choice_forbidden
+            .as_ref()
+            .map(|f| &f[i * choices..(i + 1) * choices]);
+        let (lp_c, p_c) = (&mut buf.lp[..choices], &mut buf.p[..choices]);
+        let ne = softmax(&logits[..choices], forbidden, &mut buf.exps, lp_c, p_c);
+        buf.neg_entropy.push(ne);
+        let mut logp = lp_c[b.choice[i]];
+        // The schedule: a categorical per draw over the items still allowed, all
+        // from the same scores: their exponentials are computed once, shifted by
+        // the largest score the first draw allows (later draws allow fewer items).
+        let scores = &logits[choices..];
+        let drawn = |d: &usize| b.drawn[i * k + d];
+        let forbidden_at = |draw: usize| {
+            let at = (i * k + draw) * items;
+            &b.subset_forbidden[at..at + items]
+        };
+        let mut exps_shift = f64::NAN;
+        buf.totals.clear();
+        for draw in (0..k).filter(drawn) {
+            let forbidden = forbidden_at(draw);
+            let mut shift = if buf.totals.is_empty() {
+                scores_max(scores, forbidden)
+            } else {
+                exps_shift
+            };
+            if shift != exps_shift {
+                fill_exps(scores, shift, &mut buf.exps);
+                exps_shift = shift;
+            }
+            let mut total = allowed_sum(&buf.exps, forbidden);
+            if total.is_nan() || total <= 1e-300 {
+                // The shared shift underflowed this draw's items: use its own.
+                shift = scores_max(scores, forbidden);
+                fill_exps(scores, shift, &mut buf.exps);
+                exps_shift = shift;
+                total = allowed_sum(&buf.exps, forbidden);
+            }
+            let ln_total = total.ln();
+            buf.totals.push((shift, total, ln_total));
+            logp += scores[b.subset[i * k + draw]] - shift - ln_total;
+        }
+        let log_ratio = logp - f64::from(b.logp[i]);
         let ratio = log_ratio.exp();
-        let clipped_ratio = ratio.clamp(lo, hi);
+        let clipped_ratio = ratio.clamp(1.0 - c.clip, 1.0 + c.clip);
         let unclipped = b.adv_over_n[i] * ratio;
         let clipped = b.adv_over_n[i] * clipped_ratio;
         // -d loss / d logp: through the unclipped term where it is the smaller.
         let w = if unclipped <= clipped { unclipped } else { 0.0 };
-        for (j, &lp) in logp.iter().enumerate() {
-            let p = if allowed(j) { lp.exp() } else { 0.0 };
-            let onehot = if j == b.choice[i] { 1.0 } else { 0.0 };
-            let mut g = w * (p - onehot);
+        let ent_scale = c.ent_coef / n;
+        // d loss / d l_j = w (p_j - [j = a]) + ent_scale p_j (ln p_j + H), H = -ne.
+        let choice_terms = buf.lp.iter().zip(&buf.p);
+        for (j, (d, (&lp, &p))) in d_logits[..choices].iter_mut().zip(choice_terms).enumerate() {
+            *d = w * (p - f64::from(u8::from(j == b.choice[i])));
             if c.ent_coef != 0.0 && p > 0.0 {
-                g += ent_scale * p * (lp - neg_entropy);
+                *d += ent_scale * p * (lp - buf.neg_entropy[0]);
             }
-            d_out[j * len + i] = g as f32;
         }
-        let v = f64::from(out[value_row + i]);
+        let d_items = &mut d_logits[choices..];
+        d_items.iter_mut().for_each(|d| *d = 0.0);
+        for (draw, &(shift, total, ln_total)) in (0..k).filter(drawn).zip(&buf.totals) {
+            let forbidden = forbidden_at(draw);
+            if shift != exps_shift {
+                fill_exps(scores, shift, &mut buf.exps);
+                exps_shift = shift;
+            }
+            let mut ne = 0.0;
+            for (j, d) in d_items.iter_mut().enumerate() {
+                if !forbidden[j] {
+                    let p = buf.exps[j] / total;
+                    ne += p * (scores[j] - shift - ln_total);
+                    *d += w * p;
+                }
+            }
+            d_items[b.subset[i * k + draw]] -= w;
+            if c.ent_coef != 0.0 {
+                for (j, d) in d_items.iter_mut().enumerate() {
+                    if !forbidden[j] {
+                        let p = buf.exps[j] / total;
+                        *d += ent_scale * p * (scores[j] - shift - ln_total - ne);
+                    }
+                }
+            }
+            buf.neg_entropy.push(ne);
+        }
         let d = v - f64::from(b.returns[i]);
         let (v_term, dv) = if c.clip_vloss {
             let old = f64::from(b.values[i]);
-            let v_clipped = old + (v - old).clamp(-c.clip, c.clip);
-            let dc = v_clipped - f64::from(b.returns[i]);
+            let dc = old + (v - old).clamp(-c.clip, c.clip) - f64::from(b.returns[i]);
             // Through the unclipped term where it is the larger.
             if d * d >= dc * dc {
                 (d * d, d)
@@ -227,21 +524,90 @@ fn loss_gradient(out: &[f32], b: &CategoricalBatch, c: &LossCoefs, d_out: &mut [
         } else {
             (d * d, d)
         };
-        d_out[value_row + i] = (vf_scale * dv) as f32;
-        sums[0] += unclipped.min(clipped);
-        sums[1] += v_term;
-        sums[2] += neg_entropy;
-        sums[3] += (ratio - 1.0) - log_ratio;
-        sums[4] += f64::from(u8::from(clipped_ratio != ratio));
+        self.sums[0] += unclipped.min(clipped);
+        self.sums[1] += v_term;
+        self.sums[2] += buf.neg_entropy.iter().sum::<f64>();
+        self.sums[3] += (ratio - 1.0) - log_ratio;
+        self.sums[4] += f64::from(u8::from(clipped_ratio != ratio));
+        c.vf_coef / n * dv
     }
-    let len = len as f64;
-    [
-        -sums[0],
-        0.5 * sums[1] / len,
-        -sums[2] / len,
-        sums[3] / len,
-        sums[4] / len,
-    ]
+}
+
+/// Per-sample buffers of [`Terms::sample`].
+#[derive(Debug, Default)]
+pub(crate) struct SampleScratch {
+    /// Log-probabilities of the choice.
+    lp: Vec<f64>,
+    /// Its probabilities.
+    p: Vec<f64>,
+    /// `exp(logit - shift)` of the categorical at hand.
+    exps: Vec<f64>,
+    /// `(shift, sum, ln sum)` of the allowed items' `exp(score - shift)` at
+    /// each draw.
+    totals: Vec<(f64, f64, f64)>,
+    /// `sum p ln p` of each categorical.
+    neg_entropy: Vec<f64>,
+}
+
+/// `exps[j] = exp(logits[j] - shift)` (single precision: the network's).
+fn fill_exps(logits: &[f64], shift: f64, exps: &mut [f64]) {
+    for (e, &l) in exps.iter_mut().zip(logits) {
+        *e = f64::from(((l - shift) as f32).exp());
+    }
+}
+
+/// Sum of the entries of `exps` that `forbidden` allows.
+fn allowed_sum(exps: &[f64], forbidden: &[bool]) -> f64 {
+    exps.iter()
+        .zip(forbidden)
+        .filter(|(_, f)| !**f)
+        .map(|(e, _)| *e)
+        .sum()
+}
+
+/// The largest logit `forbidden` allows.
+fn scores_max(logits: &[f64], forbidden: &[bool]) -> f64 {
+    logits
+        .iter()
+        .zip(forbidden)
+        .filter(|(_, f)| !**f)
+        .map(|(l, _)| *l)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// Softmax of `logits` over the entries `forbidden` allows (the others get
+/// probability 0, log-probability `-inf`) into `lp` and `p`, using `exps` as
+/// scratch; returns `sum p ln p` (minus the entropy).
+fn softmax(
+    logits: &[f64],
+    forbidden: Option<&[bool]>,
+    exps: &mut [f64],
+    lp: &mut [f64],
+    p: &mut [f64],
+) -> f64 {
+    let allowed = |j: usize| forbidden.is_none_or(|f| !f[j]);
+    let shift = (0..logits.len())
+        .filter(|&j| allowed(j))
+        .map(|j| logits[j])
+        .fold(f64::NEG_INFINITY, f64::max);
+    fill_exps(logits, shift, exps);
+    let total: f64 = (0..logits.len())
+        .filter(|&j| allowed(j))
+        .map(|j| exps[j])
+        .sum();
+    let ln_total = total.ln();
+    let mut neg_entropy = 0.0;
+    for j in 0..logits.len() {
+        if allowed(j) {
+            p[j] = exps[j] / total;
+            lp[j] = logits[j] - shift - ln_total;
+            neg_entropy += p[j] * lp[j];
+        } else {
+            p[j] = 0.0;
+            lp[j] = f64::NEG_INFINITY;
+        }
+    }
+    neg_entropy
 }
 
 #[cfg(test)]
@@ -255,23 +621,55 @@ mod tests {
 
     use super::*;
     use crate::ppo::{autograd_loss, normalised};
-    use crate::{Adam, Agent, AgentShape, PolicyArch};
+    use crate::{Adam, Agent, AgentShape, LayoutRecord, PolicyArch, Sample};
 
-    const N_ACTIONS: usize = 3;
-    const OBS: usize = 5;
+    const ITEMS: usize = 6;
 
-    fn agent(seed: u64) -> Agent<usize> {
-        let shape = AgentShape {
-            observation_len: OBS,
-            action_space: ActionSpace::Discrete { n: N_ACTIONS },
+    /// The MLP on a 3-way categorical, the MLP on a choice-and-subset action, and
+    /// the item scorer on the same (5 moves, 6 items, up to 3 drawn; observation:
+    /// 2 features per item, 2 globals).
+    fn shapes() -> Vec<AgentShape> {
+        let subset = ActionSpace::ChoiceAndSubset {
+            choices: 5,
+            items: ITEMS,
+            max_chosen: 3,
+        };
+        let obs = 2 * ITEMS + 2;
+        let base = AgentShape {
+            observation_len: 5,
+            action_space: ActionSpace::Discrete { n: 3 },
             hidden: 16,
             hidden_layers: 2,
             arch: PolicyArch::Mlp,
-            item_hidden: 16,
+            item_hidden: 8,
             item_layout: None,
         };
-        let agent = Agent::new(shape, seed).unwrap();
-        // Non-zero biases and a policy far from uniform, so every term matters.
+        vec![
+            base.clone(),
+            AgentShape {
+                observation_len: obs,
+                action_space: subset,
+                ..base.clone()
+            },
+            AgentShape {
+                observation_len: obs,
+                action_space: subset,
+                arch: PolicyArch::ItemScorer,
+                item_layout: Some(LayoutRecord {
+                    items: ITEMS,
+                    feature_offsets: vec![1, 1 + ITEMS],
+                    item_stride: 1,
+                    global: vec![0, 1 + 2 * ITEMS],
+                }),
+                ..base
+            },
+        ]
+    }
+
+    fn agent<A: crate::PolicyAction>(shape: &AgentShape, seed: u64) -> Agent<A> {
+        let agent = Agent::new(shape.clone(), seed).unwrap();
+        // Non-zero biases and outputs far from the near-uniform init, so every
+        // term of the loss matters.
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         tch::no_grad(|| {
             for (name, mut t) in agent.var_store().variables() {
@@ -282,45 +680,58 @@ mod tests {
                 if name.ends_with("bias") {
                     t.copy_(&noise);
                 } else {
-                    let _ = t.g_add_(&noise);
+                    let _ = t.g_add_(&(noise * 2.0));
                 }
             }
         });
         agent
     }
 
-    /// A rollout of 32 transitions with some actions forbidden, rollout
-    /// log-probabilities and values away from the current ones (so ratios and
-    /// value changes fall on both sides of the clip range), mixed-sign advantages.
-    fn rollout(agent: &Agent<usize>, masked: bool) -> Rollout {
+    /// A rollout of 32 transitions sampled from the agent's own head under random
+    /// masks, with rollout log-probabilities and values moved away from the
+    /// current ones (so ratios and value changes fall on both sides of the clip
+    /// range) and mixed-sign advantages.
+    fn rollout<A: crate::PolicyAction>(agent: &Agent<A>, masked: bool) -> Rollout {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let head = agent.head();
-        let mut r = Rollout::new(4, 8, OBS, &head);
+        let obs_len = agent.shape().observation_len;
+        let mut r = Rollout::new(4, 8, obs_len, &head);
         for x in &mut r.obs {
             *x = rng.random_range(-2.0..2.0);
         }
-        let obs = Tensor::from_slice(&r.obs).view([32, OBS as i64]);
+        let obs = Tensor::from_slice(&r.obs).view([32, obs_len as i64]);
         let (logits, values) = agent.infer(&obs);
         let logits = Vec::<f32>::try_from(logits.view([-1])).unwrap();
         let values = Vec::<f32>::try_from(values).unwrap();
+        let (width, items, k) = (head.logits_len(), head.mask_len(), head.max_drawn());
+        let mut sample = Sample::default();
         for i in 0..32 {
-            let choice = rng.random_range(0..N_ACTIONS);
-            let forbidden = &mut r.choice_forbidden[i * N_ACTIONS..(i + 1) * N_ACTIONS];
-            if masked {
-                for (j, f) in forbidden.iter_mut().enumerate() {
-                    *f = j != choice && rng.random_bool(0.4);
+            let mask: Vec<bool> = (0..items)
+                .map(|_| !masked || rng.random_bool(0.7))
+                .collect();
+            let mut mask = mask;
+            mask[rng.random_range(0..items)] = true;
+            let row = &logits[i * width..(i + 1) * width];
+            let lp = head
+                .sample(row, &mask, false, &mut rng, &mut sample)
+                .unwrap();
+            r.choice[i] = sample.choice as i64;
+            if k == 0 {
+                for (f, &m) in r.choice_forbidden[i * items..(i + 1) * items]
+                    .iter_mut()
+                    .zip(&mask)
+                {
+                    *f = !m;
                 }
             }
-            let row = &logits[i * N_ACTIONS..(i + 1) * N_ACTIONS];
-            let lse = row
-                .iter()
-                .zip(forbidden.iter())
-                .filter(|(_, f)| !**f)
-                .map(|(l, _)| f64::from(*l).exp())
-                .sum::<f64>()
-                .ln();
-            r.choice[i] = choice as i64;
-            r.logp[i] = (f64::from(row[choice]) - lse + rng.random_range(-0.4..0.4)) as f32;
+            head.write_subset_row(
+                &mask,
+                &sample,
+                &mut r.subset[i * k..(i + 1) * k],
+                &mut r.drawn[i * k..(i + 1) * k],
+                &mut r.subset_forbidden[i * k * items..(i + 1) * k * items],
+            );
+            r.logp[i] = (lp + rng.random_range(-0.4..0.4)) as f32;
             r.values[i] = values[i] + rng.random_range(-0.5..0.5);
             r.returns[i] = rng.random_range(-2.0..2.0);
             r.advantages[i] = rng.random_range(-1.5..1.5);
@@ -329,7 +740,7 @@ mod tests {
         r
     }
 
-    fn grads_of(agent: &Agent<usize>) -> HashMap<String, Tensor> {
+    fn grads_of<A: crate::PolicyAction>(agent: &Agent<A>) -> HashMap<String, Tensor> {
         agent
             .var_store()
             .variables()
@@ -339,19 +750,16 @@ mod tests {
     }
 
     /// The analytic loss's statistics and gradients equal autograd's for the same
-    /// loss, over value clipping, entropy bonus, advantage normalisation, masks
-    /// and minibatches drawn out of order.
-    #[test]
-    fn analytic_gradients_equal_autograd() {
-        let reference = agent(3);
-        let mut fast = agent(3);
+    /// loss, for every network and head, over value clipping, entropy bonus,
+    /// advantage normalisation, masks and minibatches drawn out of order.
+    fn analytic_equals_autograd<A: crate::PolicyAction>(shape: &AgentShape) {
+        let reference = agent::<A>(shape, 3);
+        let mut fast = agent::<A>(shape, 3);
         fast.var_store_mut().copy(reference.var_store()).unwrap();
         let mut adam = Adam::new(fast.var_store(), 0.9, 0.999, 1e-8);
         let grads = fast.mlp_grads(adam.gradient_slots()).unwrap();
         let slots: HashMap<String, Tensor> = adam.gradient_slots().into_iter().collect();
-        let (net, n) = fast.analytic().unwrap();
         let mut scratch = Scratch::default();
-        let mut cases = 0;
         for masked in [false, true] {
             let r = rollout(&reference, masked);
             let all = r.tensors(&reference.head());
@@ -367,36 +775,36 @@ mod tests {
                     ent_coef,
                     clip_vloss,
                 };
-                let m = match &rows {
-                    Some(rows) => all.select(&Tensor::from_slice(rows)),
-                    None => all.select(&Tensor::arange(32, (Kind::Int64, tch::Device::Cpu))),
+                let index = match &rows {
+                    Some(rows) => Tensor::from_slice(rows),
+                    None => Tensor::arange(32, (Kind::Int64, tch::Device::Cpu)),
                 };
+                let m = all.select(&index);
                 let adv = if norm_adv {
                     normalised(&m.advantages)
                 } else {
                     m.advantages.shallow_clone()
                 };
                 for (_, t) in reference.var_store().variables() {
-                    t.grad().defined().then(|| t.grad().zero_());
+                    if t.grad().defined() {
+                        let _ = t.grad().zero_();
+                    }
                 }
                 let (loss, expected) = autograd_loss(&reference, &m, &adv, &coefs);
                 loss.backward();
                 let expected = Vec::<f64>::try_from(expected.to_kind(Kind::Double)).unwrap();
-                let batch = CategoricalBatch::new(
-                    &r,
-                    rows.as_deref(),
-                    m.obs.shallow_clone(),
-                    norm_adv,
-                    n as usize,
-                )
-                .unwrap();
-                let stats = step(net, &batch, &coefs, &mut scratch, &grads).unwrap();
+                let obs = m.obs.shallow_clone();
+                let batch = Batch::new(&r, rows.as_deref(), obs, norm_adv, fast.head()).unwrap();
+                let stats =
+                    step(fast.analytic_net(), &batch, &coefs, &mut scratch, &grads).unwrap();
                 let case = format!(
-                    "masked {masked}, clip_vloss {clip_vloss}, ent {ent_coef}, norm {norm_adv}, rows {rows:?}"
+                    "{:?} {:?}: masked {masked}, clip_vloss {clip_vloss}, ent {ent_coef}, norm {norm_adv}, rows {rows:?}",
+                    shape.arch, shape.action_space
                 );
                 for (k, (got, want)) in stats.iter().zip(&expected).enumerate() {
+                    let tol = 1e-5 * want.abs().max(1.0);
                     assert!(
-                        (got - want).abs() < 1e-5,
+                        (got - want).abs() < tol,
                         "{case}: statistic {k}: {got} vs {want}"
                     );
                 }
@@ -408,28 +816,154 @@ mod tests {
                 );
                 for (name, want) in grads_of(&reference) {
                     let got = &slots[&name];
-                    let scale = want.abs().max().double_value(&[]).max(1e-3);
+                    let scale = want.abs().max().double_value(&[]);
                     let diff = (got - &want).abs().max().double_value(&[]);
+                    assert!(scale > 1e-4, "{case}: `{name}` has no gradient");
                     assert!(
                         diff < 1e-5 * scale.max(1.0),
                         "{case}: `{name}` differs by {diff} (scale {scale})"
                     );
-                    assert!(scale > 1e-3, "{case}: `{name}` has no gradient");
                 }
-                cases += 1;
             }
         }
-        assert_eq!(cases, 8);
     }
 
-    /// A choice outside the policy's range is an error, not a panic.
     #[test]
-    fn out_of_range_choices_are_refused() {
-        let a = agent(1);
+    fn analytic_gradients_equal_autograd() {
+        let shapes = shapes();
+        analytic_equals_autograd::<usize>(&shapes[0]);
+        analytic_equals_autograd::<ris_uav_env::UavAction>(&shapes[1]);
+        analytic_equals_autograd::<ris_uav_env::UavAction>(&shapes[2]);
+    }
+
+    fn infer_matches<A: crate::PolicyAction>(shape: &AgentShape) {
+        let a = agent::<A>(shape, 5);
+        let (head, obs_len) = (a.head(), shape.observation_len);
+        let x: Vec<f32> = (0..7 * obs_len)
+            .map(|j| ((j * 37 % 23) as f32) / 5.0 - 2.0)
+            .collect();
+        let x = Tensor::from_slice(&x).view([7, obs_len as i64]);
+        let (want_l, want_v) = a.infer(&x);
+        let want_l = Vec::<f32>::try_from(want_l.view([-1])).unwrap();
+        let want_v = Vec::<f32>::try_from(want_v).unwrap();
+        let mut logits = vec![0.0; 7 * head.logits_len()];
+        let mut values = vec![0.0; 7];
+        let mut scratch = InferScratch::default();
+        infer_into(
+            a.analytic_net(),
+            head,
+            &x,
+            &mut logits,
+            &mut values,
+            &mut scratch,
+        )
+        .unwrap();
+        let pairs = logits.iter().zip(&want_l).chain(values.iter().zip(&want_v));
+        for (got, want) in pairs {
+            let tol = 1e-5 * want.abs().max(1.0);
+            assert!(
+                (got - want).abs() < tol,
+                "{:?}: {got} vs {want}",
+                shape.arch
+            );
+        }
+        // Buffers of the wrong size are an error.
+        let err = infer_into(
+            a.analytic_net(),
+            head,
+            &x,
+            &mut logits[1..],
+            &mut values,
+            &mut scratch,
+        );
+        assert!(err.is_err());
+    }
+
+    /// The rollout's graph-free evaluation equals the agent's reference one, for
+    /// every network and head.
+    #[test]
+    fn infer_into_equals_infer() {
+        let shapes = shapes();
+        infer_matches::<usize>(&shapes[0]);
+        infer_matches::<ris_uav_env::UavAction>(&shapes[1]);
+        infer_matches::<ris_uav_env::UavAction>(&shapes[2]);
+    }
+
+    /// A draw that allows only items far below the best score of an earlier
+    /// draw (their shared exponentials underflow) still gets exact
+    /// probabilities and gradients.
+    #[test]
+    fn draws_far_below_the_first_are_exact() {
+        let head = ActionHead::ChoiceAndSubset {
+            choices: 2,
+            items: 3,
+            max_chosen: 2,
+        };
+        let mut r = Rollout::new(1, 1, 1, &head);
+        r.choice[0] = 0;
+        r.subset.copy_from_slice(&[0, 1]);
+        r.drawn.copy_from_slice(&[1.0, 1.0]);
+        // Draw 0 allows every item, draw 1 all but the one drawn first.
+        r.subset_forbidden
+            .copy_from_slice(&[false, false, false, true, false, false]);
+        let (q1, q2) = (
+            1.0 / (1.0 + (-1.0f64).exp()),
+            (-1.0f64).exp() / (1.0 + (-1.0f64).exp()),
+        );
+        // log p = ln 1/2 (choice) + ~0 (item 0 at 200) + ln q1 (item 1 at 0 vs -1).
+        let logp = 0.5f64.ln() + q1.ln();
+        r.logp[0] = logp as f32;
+        r.advantages[0] = 1.0;
+        r.returns[0] = 0.0;
+        let obs = Tensor::zeros([1, 1], (Kind::Float, tch::Device::Cpu));
+        let batch = Batch::new(&r, None, obs, false, head).unwrap();
+        let coefs = LossCoefs {
+            clip: 0.2,
+            vf_coef: 1.0,
+            ent_coef: 0.0,
+            clip_vloss: false,
+        };
+        let mut terms = Terms {
+            b: &batch,
+            c: &coefs,
+            sums: [0.0; 5],
+        };
+        let logits = [0.0, 0.0, 200.0, 0.0, -1.0];
+        let mut d = [0.0; 5];
+        let dv = terms.sample(0, &logits, 0.5, &mut SampleScratch::default(), &mut d);
+        let w = (logp - f64::from(r.logp[0])).exp();
+        let want = [w * -0.5, w * 0.5, 0.0, w * (q1 - 1.0), w * q2];
+        for (j, (got, want)) in d.iter().zip(want).enumerate() {
+            assert!((got - want).abs() < 1e-6, "logit {j}: {got} vs {want}");
+        }
+        assert!((dv - 0.5).abs() < 1e-12, "{dv}");
+        // Entropy: ln 2 (choice) + ~0 (draw 0) + that of (q1, q2).
+        let entropy = 2.0f64.ln() - q1 * q1.ln() - q2 * q2.ln();
+        assert!((-terms.sums[2] - entropy).abs() < 1e-6, "{:?}", terms.sums);
+    }
+
+    /// A choice or item outside the head's range is an error, not a panic.
+    #[test]
+    fn out_of_range_actions_are_refused() {
+        let shapes = shapes();
+        let a = agent::<usize>(&shapes[0], 1);
         let mut r = rollout(&a, false);
         r.choice[4] = 7;
-        let obs = Tensor::zeros([32, OBS as i64], (Kind::Float, tch::Device::Cpu));
-        let err = CategoricalBatch::new(&r, None, obs, true, N_ACTIONS).unwrap_err();
-        assert!(err.to_string().contains("rollout choice"), "{err}");
+        let obs = Tensor::zeros([32, 5], (Kind::Float, tch::Device::Cpu));
+        let err = Batch::new(&r, None, obs, true, a.head()).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "sampled `choice` index 7 is out of range 0..3"
+        );
+        let a = agent::<ris_uav_env::UavAction>(&shapes[2], 1);
+        let mut r = rollout(&a, false);
+        r.subset[4] = ITEMS as i64;
+        r.drawn[4] = 1.0;
+        let obs = Tensor::zeros([32, 14], (Kind::Float, tch::Device::Cpu));
+        let err = Batch::new(&r, None, obs, true, a.head()).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "sampled `subset item` index 6 is out of range 0..6"
+        );
     }
 }

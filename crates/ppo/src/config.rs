@@ -20,6 +20,21 @@ pub enum PolicyArch {
     ItemScorer,
 }
 
+/// How an update computes the gradient of the PPO loss.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Gradients {
+    /// The hand-derived backward pass of `analytic.rs` (docs/ppo.md,
+    /// "Performance"): the same loss and gradient as autograd (tested), in a
+    /// fraction of the time for networks this small.
+    #[default]
+    Analytic,
+    /// libtorch's autograd on the loss written with tensor operations: the
+    /// reference. Float rounding differs from `Analytic`'s, so a seeded run follows
+    /// another trajectory.
+    Autograd,
+}
+
 /// All hyperparameters of a PPO run, named as in CleanRL's `ppo.py`.
 ///
 /// Three presets: [`Default`] (CleanRL's standard values, with the paper's learning
@@ -81,13 +96,16 @@ pub struct PpoConfig {
     pub hidden: i64,
     /// Hidden layers of both networks; 2 gives the paper's 3 linear layers.
     pub hidden_layers: usize,
-    /// The policy network: the paper's MLP (default) or the item scorer. The value
-    /// network is the MLP either way.
+    /// The policy network: the paper's MLP with its separate value MLP (default),
+    /// or the item scorer, which computes the value too.
     #[serde(default)]
     pub policy_arch: PolicyArch,
     /// Width of the item scorer's shared encoder (unused by the MLP).
     #[serde(default = "default_item_hidden")]
     pub item_hidden: i64,
+    /// How updates compute the loss's gradient (default: analytic).
+    #[serde(default)]
+    pub gradients: Gradients,
     /// libtorch intra-op threads (`tch::set_num_threads`); fixed for determinism.
     pub torch_threads: i32,
     /// Threads stepping the environments (results do not depend on it).
@@ -125,6 +143,7 @@ impl Default for PpoConfig {
             hidden_layers: 2,
             policy_arch: PolicyArch::Mlp,
             item_hidden: default_item_hidden(),
+            gradients: Gradients::Analytic,
             torch_threads: 1,
             env_threads: 1,
         }

@@ -32,6 +32,7 @@ use ris_uav_env::ItemLayout;
 use serde::{Deserialize, Serialize};
 use tch::{Kind, Tensor, nn};
 
+use crate::network::Trace;
 use crate::{Mlp, MlpConfig, PpoError};
 
 /// [`ItemLayout`] in serialisable form (stored in checkpoints).
@@ -153,9 +154,9 @@ impl ItemScorer {
         })
     }
 
-    /// Logits `[B, choices + I]` (moves, then items) and values `[B]` of
-    /// observations `[B, L]`.
-    pub fn forward(&self, obs: &Tensor) -> (Tensor, Tensor) {
+    /// The shared network's input `[B, I, F + G]`: each item's features, then the
+    /// global ones, gathered from observations `[B, L]`.
+    fn inputs(&self, obs: &Tensor) -> Tensor {
         let b = obs.size()[0];
         let items = obs
             .index_select(1, &self.item_index)
@@ -163,7 +164,39 @@ impl ItemScorer {
         let global = obs.index_select(1, &self.global_index);
         let g = global.size()[1];
         let global = global.unsqueeze(1).expand([b, self.items, g], false);
-        let input = Tensor::cat(&[items, global], 2);
+        Tensor::cat(&[items, global], 2)
+    }
+
+    /// The shared network on every item of observations `[B, L]`, without
+    /// autograd: its outputs transposed, `[1, 3 + choices, B * I]` (rows: schedule
+    /// score, attention logit, value share, move votes; columns item-major within
+    /// each observation), and the trace for [`Mlp::backward_into`] (see
+    /// [`crate::analytic`], which does the pooling).
+    pub(crate) fn forward_traced(&self, obs: &Tensor) -> (Tensor, Trace) {
+        let input = tch::no_grad(|| self.inputs(obs));
+        let width = input.size()[2];
+        self.net.forward_traced(&input.view([-1, width]))
+    }
+
+    /// The shared network.
+    pub(crate) fn mlp(&self) -> &Mlp {
+        &self.net
+    }
+
+    /// Number of choices (moves).
+    pub(crate) fn choices(&self) -> usize {
+        self.choices as usize
+    }
+
+    /// Number of items.
+    pub(crate) fn items(&self) -> usize {
+        self.items as usize
+    }
+
+    /// Logits `[B, choices + I]` (moves, then items) and values `[B]` of
+    /// observations `[B, L]`.
+    pub fn forward(&self, obs: &Tensor) -> (Tensor, Tensor) {
+        let input = self.inputs(obs);
         let out = self.net.forward(&input);
         let scores = out.select(2, 0);
         let attention = out.select(2, 1).softmax(1, Kind::Float).unsqueeze(1);

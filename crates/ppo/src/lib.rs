@@ -29,7 +29,9 @@
 //! - [`Ppo`]: rollouts from a `VecEnv`, GAE ([`gae`]), clipped surrogate, value
 //!   loss (optionally clipped), entropy bonus, global grad-norm clipping, shuffled
 //!   minibatch epochs, lr/clip annealing, target-KL stop; [`Ppo::save`] and
-//!   [`Ppo::resume`] (atomic checkpoints, see [`Checkpoint`]).
+//!   [`Ppo::resume`] (atomic checkpoints, see [`Checkpoint`]). The loss's gradient
+//!   is derived by hand ([`Gradients::Analytic`], tested against autograd, 1.6-2x
+//!   faster) or taken from libtorch's autograd ([`Gradients::Autograd`]).
 //! - [`ActionHead`]: masked categorical, and the RIS-UAV head: categorical over
 //!   moves plus a Plackett-Luce schedule of devices (exact log-probabilities).
 //! - [`PolicyAction`]: maps samples onto `usize` or [`ris_uav_env::UavAction`].
@@ -64,7 +66,7 @@ pub use action::PolicyAction;
 pub use adam::Adam;
 pub use agent::{Agent, AgentShape};
 pub use checkpoint::{Checkpoint, CheckpointMeta, RngRecord, SIDECAR};
-pub use config::{PolicyArch, PpoConfig};
+pub use config::{Gradients, PolicyArch, PpoConfig};
 pub use error::PpoError;
 pub use gae::{Gae, gae};
 pub use head::{ActionBatch, ActionHead, MASKED_LOGIT, Sample};

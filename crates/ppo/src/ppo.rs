@@ -11,11 +11,12 @@ use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{EnvStep, Environment, EpisodeSummary, VecEnv};
 use tch::{Kind, Tensor};
 
-use crate::analytic::{self, CategoricalBatch, LossCoefs};
+use crate::analytic::{self, Batch, LossCoefs};
 use crate::network::MlpGrads;
 use crate::rollout::{Rollout, RolloutTensors};
 use crate::{
-    ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PolicyArch, PpoConfig, PpoError, Sample,
+    ActionHead, Adam, Agent, AgentShape, Gae, Gradients, PolicyAction, PolicyArch, PpoConfig,
+    PpoError, Sample,
 };
 
 /// Episodes in the rolling mean of [`Ppo::rolling_return`] (SB3's and the 20).
@@ -104,13 +105,46 @@ where
     analytic: Option<AnalyticState>,
 }
 
-/// What the hand-differentiated update of an MLP-and-categorical agent keeps
-/// between minibatches (see [`analytic`]).
+/// What the hand-differentiated update keeps between minibatches (see
+/// [`analytic`]).
 struct AnalyticState {
     /// The networks' gradient slots in the optimiser's flat buffer.
     grads: MlpGrads,
     /// Buffers reused between minibatches.
     scratch: analytic::Scratch,
+    /// Buffers reused between rollout steps.
+    infer: analytic::InferScratch,
+}
+
+/// Policy logits and values of the observations `obs` (`[B, obs_len]`, flat)
+/// into `logits` and `values`: through the analytic pass when the run
+/// differentiates it (so the rollout acts with the function the update
+/// differentiates), else through [`Agent::infer`].
+fn evaluate<A: PolicyAction>(
+    agent: &Agent<A>,
+    analytic: Option<&mut AnalyticState>,
+    obs: &[f32],
+    logits: &mut [f32],
+    values: &mut [f32],
+) -> Result<(), PpoError> {
+    let rows = values.len() as i64;
+    let x = Tensor::from_slice(obs).view([rows, -1]);
+    match analytic {
+        Some(state) => analytic::infer_into(
+            agent.analytic_net(),
+            agent.head(),
+            &x,
+            logits,
+            values,
+            &mut state.infer,
+        ),
+        None => {
+            let (l, v) = agent.infer(&x);
+            l.f_copy_data(logits, logits.len())?;
+            v.f_copy_data(values, values.len())?;
+            Ok(())
+        }
+    }
 }
 
 /// The rollout-sampling RNG of a run: its own ChaCha stream of the run's seed.
@@ -205,12 +239,13 @@ where
         );
         let rollout = Rollout::new(config.n_steps, n, shape.observation_len, &head);
         let mut adam = adam;
-        let analytic = match agent.analytic() {
-            Some(_) => Some(AnalyticState {
+        let analytic = match config.gradients {
+            Gradients::Analytic => Some(AnalyticState {
                 grads: agent.mlp_grads(adam.gradient_slots())?,
                 scratch: analytic::Scratch::default(),
+                infer: analytic::InferScratch::default(),
             }),
-            None => None,
+            Gradients::Autograd => None,
         };
         Ok(Ppo {
             analytic,
@@ -356,14 +391,9 @@ where
         for t in 0..self.config.n_steps {
             self.envs.action_masks(&mut self.masks)?;
             let row0 = t * n;
+            self.rollout.obs[row0 * obs_len..(row0 + n) * obs_len].copy_from_slice(&self.obs);
+            self.evaluate_current()?;
             let buf = &mut self.rollout;
-            buf.obs[row0 * obs_len..(row0 + n) * obs_len].copy_from_slice(&self.obs);
-            tch::no_grad(|| {
-                let x = Tensor::from_slice(&self.obs).view([n as i64, obs_len as i64]);
-                let (logits, values) = self.agent.infer(&x);
-                logits.copy_data(&mut self.logits, n * width);
-                values.copy_data(&mut self.values, n);
-            });
             for i in 0..n {
                 let row = row0 + i;
                 let mask = &self.masks[i * items..(i + 1) * items];
@@ -430,16 +460,26 @@ where
                 }
             }
         }
-        tch::no_grad(|| {
-            let x = Tensor::from_slice(&self.obs).view([n as i64, obs_len as i64]);
-            self.agent.infer(&x).1.copy_data(&mut self.values, n);
-        });
+        self.evaluate_current()?;
         let params = Gae {
             gamma: self.config.gamma,
             lambda: self.config.gae_lambda,
         };
         self.rollout.compute_advantages(params, &self.values)?;
         Ok((episodes, ret_sum, len_sum))
+    }
+
+    /// Logits and values of the environments' current observations, into
+    /// `self.logits` and `self.values`.
+    fn evaluate_current(&mut self) -> Result<(), PpoError> {
+        let state = self.analytic.as_mut();
+        evaluate(
+            &self.agent,
+            state,
+            &self.obs,
+            &mut self.logits,
+            &mut self.values,
+        )
     }
 
     /// Adds `gamma * V(final observation)` to the reward of every episode cut by a
@@ -463,12 +503,15 @@ where
             return Ok(());
         }
         let m = self.truncated.len();
-        let obs_len = self.agent.shape().observation_len as i64;
+        let width = self.agent.head().logits_len();
         let mut v = vec![0.0f32; m];
-        tch::no_grad(|| {
-            let x = Tensor::from_slice(&self.final_obs).view([m as i64, obs_len]);
-            self.agent.infer(&x).1.copy_data(&mut v, m);
-        });
+        evaluate(
+            &self.agent,
+            self.analytic.as_mut(),
+            &self.final_obs,
+            &mut self.logits[..m * width],
+            &mut v,
+        )?;
         let gamma = self.config.gamma as f32;
         for (&i, v) in self.truncated.iter().zip(v) {
             self.rollout.rewards[row0 + i] += gamma * v;
@@ -494,19 +537,20 @@ where
         let mut sums = [0.0; 5];
         let mut minibatches = 0;
         let mut epochs = 0;
-        // The hand-differentiated loss where the agent allows it, else autograd.
-        let mut analytic = self.agent.analytic().zip(self.analytic.as_mut());
+        // The hand-differentiated loss, unless the config asks for autograd.
+        let net = self.agent.analytic_net();
+        let mut analytic = self.analytic.as_mut();
         // With one minibatch per epoch, every epoch sees the same (normalised)
         // advantages, and the analytic loss the same layout of the batch.
         let whole_batch_adv =
             (analytic.is_none() && c.norm_adv && mb == batch).then(|| normalised(&all.advantages));
         let whole_batch = match &analytic {
-            Some(((_, n), _)) if mb == batch => Some(CategoricalBatch::new(
+            Some(_) if mb == batch => Some(Batch::new(
                 &self.rollout,
                 None,
                 all.obs.shallow_clone(),
                 c.norm_adv,
-                *n as usize,
+                head,
             )?),
             _ => None,
         };
@@ -518,20 +562,14 @@ where
             for start in (0..batch).step_by(mb) {
                 let rows = &perm[start..start + mb];
                 let stats = match (&mut analytic, &whole_batch) {
-                    (Some(((net, _), state)), Some(whole)) => {
+                    (Some(state), Some(whole)) => {
                         analytic::step(net, whole, &coefs, &mut state.scratch, &state.grads)?
                     }
-                    (Some(((net, n), state)), None) => {
-                        let obs = all
-                            .obs
-                            .index_select(0, &perm_t.narrow(0, start as i64, mb as i64));
-                        let prepared = CategoricalBatch::new(
-                            &self.rollout,
-                            Some(rows),
-                            obs,
-                            c.norm_adv,
-                            *n as usize,
-                        )?;
+                    (Some(state), None) => {
+                        let index = perm_t.narrow(0, start as i64, mb as i64);
+                        let obs = all.obs.index_select(0, &index);
+                        let prepared =
+                            Batch::new(&self.rollout, Some(rows), obs, c.norm_adv, head)?;
                         analytic::step(net, &prepared, &coefs, &mut state.scratch, &state.grads)?
                     }
                     (None, _) => {
@@ -553,7 +591,7 @@ where
                         self.adam.zero_grad();
                         loss.backward();
                         let stats = Vec::<f64>::try_from(stats.to_kind(Kind::Double))?;
-                        std::array::from_fn(|k| stats[k])
+                        std::array::from_fn(|k| stats.get(k).copied().unwrap_or(f64::NAN))
                     }
                 };
                 if let Some(max) = c.max_grad_norm {
