@@ -198,3 +198,50 @@ fn subset_head_learns_the_valuable_items() {
         "return only rose from {start} to {end} (random {random})"
     );
 }
+
+/// One iteration on the RIS-UAV paper preset (the item scorer, Plackett-Luce
+/// schedules under real masks, two minibatches per epoch) with analytic
+/// gradients and with autograd, from the same seed: the same rollout and, after
+/// eight Adam steps, the same networks up to float rounding.
+#[test]
+fn analytic_and_autograd_iterations_agree_on_the_paper_preset() {
+    use ris_uav_env::{EnvConfig, RisUavEnv};
+    use ris_uav_ppo::Gradients;
+    let run = |gradients| {
+        let config = PpoConfig {
+            gradients,
+            ..PpoConfig::ris_uav()
+        };
+        let scenario = ris_uav_scenario::ScenarioConfig::preset("paper").unwrap();
+        let envs = (0..config.num_envs)
+            .map(|_| RisUavEnv::new(scenario.clone(), EnvConfig::default()).unwrap())
+            .collect();
+        let mut ppo = Ppo::new(config, envs).unwrap();
+        let stats = ppo.train_iteration().unwrap();
+        let mut vars = ppo
+            .agent()
+            .var_store()
+            .variables()
+            .into_iter()
+            .collect::<Vec<_>>();
+        vars.sort_by(|a, b| a.0.cmp(&b.0));
+        (stats, vars)
+    };
+    let (fast, fast_vars) = run(Gradients::Analytic);
+    let (reference, reference_vars) = run(Gradients::Autograd);
+    assert_eq!(fast.mean_return, reference.mean_return);
+    for (a, b) in [
+        (fast.policy_loss, reference.policy_loss),
+        (fast.value_loss, reference.value_loss),
+        (fast.entropy, reference.entropy),
+    ] {
+        assert!((a - b).abs() < 1e-4 * b.abs().max(1.0), "{a} vs {b}");
+    }
+    for ((name, a), (_, b)) in fast_vars.iter().zip(&reference_vars) {
+        let diff = (a - b).abs().max().double_value(&[]);
+        assert!(
+            diff < 1e-5,
+            "`{name}` differs by {diff} after one iteration"
+        );
+    }
+}
