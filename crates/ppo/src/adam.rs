@@ -82,6 +82,16 @@ impl Adam {
         }
     }
 
+    /// Each variable's name and its slice of the flat buffer `flat` (one of
+    /// the parameter, gradient or moment buffers), shaped like the variable.
+    fn views<'a>(&'a self, flat: &'a Tensor) -> impl Iterator<Item = (&'a String, Tensor)> + 'a {
+        self.names.iter().zip(&self.params).zip(&self.spans).map(
+            move |((name, p), &(offset, n))| {
+                (name, flat.narrow(0, offset, n).view(p.size().as_slice()))
+            },
+        )
+    }
+
     /// Number of updates taken so far.
     pub fn steps(&self) -> u64 {
         self.step
@@ -95,14 +105,13 @@ impl Adam {
             return;
         }
         tch::no_grad(|| {
-            for (p, &(offset, n)) in self.params.iter().zip(&self.spans) {
+            for (p, (_, mut slot)) in self.params.iter().zip(self.views(&self.flat_grads)) {
                 let mut g = p.grad();
-                let slot = self.flat_grads.narrow(0, offset, n);
                 if g.defined() {
-                    slot.shallow_clone().copy_(&g.view([-1]));
-                    g.set_data(&slot.view(p.size().as_slice()));
+                    slot.copy_(&g);
+                    g.set_data(&slot);
                 } else {
-                    let _ = slot.shallow_clone().zero_();
+                    let _ = slot.zero_();
                 }
             }
         });
@@ -116,14 +125,8 @@ impl Adam {
     /// every slot must be written before each step.
     pub(crate) fn gradient_slots(&mut self) -> Vec<(String, Tensor)> {
         self.grads_bound = true;
-        self.names
-            .iter()
-            .zip(&self.params)
-            .zip(&self.spans)
-            .map(|((name, p), &(offset, n))| {
-                let slot = self.flat_grads.narrow(0, offset, n);
-                (name.clone(), slot.view(p.size().as_slice()))
-            })
+        self.views(&self.flat_grads)
+            .map(|(name, slot)| (name.clone(), slot))
             .collect()
     }
 
@@ -177,14 +180,12 @@ impl Adam {
 
     /// The moments as named tensors (`adam.m/<var>`, `adam.v/<var>`), for checkpoints.
     pub fn state(&self) -> Vec<(String, Tensor)> {
-        let mut out = Vec::with_capacity(2 * self.names.len());
-        for ((name, p), &(offset, n)) in self.names.iter().zip(&self.params).zip(&self.spans) {
-            for (prefix, flat) in [("adam.m", &self.m), ("adam.v", &self.v)] {
-                let slice = flat.narrow(0, offset, n).view(p.size().as_slice());
-                out.push((format!("{prefix}/{name}"), slice));
-            }
-        }
-        out
+        let moments = self.views(&self.m).zip(self.views(&self.v));
+        moments
+            .flat_map(|((name, m), (_, v))| {
+                [(format!("adam.m/{name}"), m), (format!("adam.v/{name}"), v)]
+            })
+            .collect()
     }
 
     /// Restores the moments from `tensors` (as written by [`state`](Self::state))
@@ -195,23 +196,20 @@ impl Adam {
         step: u64,
         path: &str,
     ) -> Result<(), PpoError> {
-        for ((name, p), &(offset, n)) in self.names.iter().zip(&self.params).zip(&self.spans) {
-            for (prefix, flat) in [("adam.m", &self.m), ("adam.v", &self.v)] {
-                let mut dst = flat.narrow(0, offset, n).view(p.size().as_slice());
-                let key = format!("{prefix}/{name}");
-                let src = tensors.get(&key).ok_or_else(|| PpoError::Checkpoint {
-                    path: path.to_string(),
-                    reason: format!("tensor `{key}` is missing"),
-                })?;
-                if src.size() != dst.size() {
-                    return Err(PpoError::CheckpointMismatch {
-                        what: format!("shape of `{key}`"),
-                        checkpoint: format!("{:?}", src.size()),
-                        current: format!("{:?}", dst.size()),
-                    });
-                }
-                tch::no_grad(|| dst.f_copy_(&src.to_kind(Kind::Float)))?;
+        // `state` gives every moment's key and a view of its slice, in order.
+        for (key, mut dst) in self.state() {
+            let src = tensors.get(&key).ok_or_else(|| PpoError::Checkpoint {
+                path: path.to_string(),
+                reason: format!("tensor `{key}` is missing"),
+            })?;
+            if src.size() != dst.size() {
+                return Err(PpoError::CheckpointMismatch {
+                    what: format!("shape of `{key}`"),
+                    checkpoint: format!("{:?}", src.size()),
+                    current: format!("{:?}", dst.size()),
+                });
             }
+            tch::no_grad(|| dst.f_copy_(&src.to_kind(Kind::Float)))?;
         }
         self.step = step;
         Ok(())

@@ -61,7 +61,12 @@ pub(crate) enum Net<'a> {
 #[derive(Debug)]
 pub(crate) struct Batch {
     obs: Tensor,
-    head: ActionHead,
+    /// Options of the choice (`n` of a categorical head).
+    choices: usize,
+    /// Items of the schedule (0 for a categorical head).
+    items: usize,
+    /// Most items drawn per action `K` (0 for a categorical head).
+    k: usize,
     choice: Vec<usize>,
     /// `[N, n]`, `true` = forbidden (categorical head; `None`: nothing was).
     choice_forbidden: Option<Vec<bool>>,
@@ -149,7 +154,9 @@ impl Batch {
         };
         Ok(Batch {
             obs,
-            head,
+            choices,
+            items,
+            k,
             choice,
             choice_forbidden,
             subset,
@@ -171,7 +178,7 @@ impl Batch {
     }
 }
 
-/// Buffers [`step`] reuses between minibatches.
+/// Buffers [`step`] and [`infer_into`] reuse between calls.
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
     out: Vec<f32>,
@@ -181,6 +188,58 @@ pub(crate) struct Scratch {
     alpha: Vec<f64>,
     d_alpha: Vec<f64>,
     sample: SampleScratch,
+}
+
+/// The network's pass on `obs` without autograd: its transposed outputs copied
+/// into `out`, their shape, and the trace for backpropagation.
+fn forward_into(
+    net: Net<'_>,
+    obs: &Tensor,
+    out: &mut Vec<f32>,
+) -> Result<(Vec<i64>, Trace), PpoError> {
+    let (out_t, trace) = match net {
+        Net::Stacked(mlp) => mlp.forward_traced(obs),
+        Net::Items(scorer) => scorer.forward_traced(obs),
+    };
+    let shape = out_t.size();
+    let numel = shape.iter().product::<i64>() as usize;
+    out.resize(numel, 0.0);
+    out_t.f_copy_data(out, numel)?;
+    Ok((shape, trace))
+}
+
+/// Observation `b`'s head logits (into `s.logits`, `width` of them) and value
+/// (returned) from the outputs `s.out` of a batch of `len`, each member having
+/// `rows` output rows; the item scorer's pooling leaves its attention weights
+/// in `s.alpha`.
+fn read_outputs(
+    net: Net<'_>,
+    s: &mut Scratch,
+    width: usize,
+    rows: usize,
+    len: usize,
+    b: usize,
+) -> f64 {
+    s.logits.resize(width, 0.0);
+    match net {
+        Net::Stacked(_) => {
+            for (j, l) in s.logits.iter_mut().enumerate() {
+                *l = f64::from(s.out[j * len + b]);
+            }
+            f64::from(s.out[rows * len + b])
+        }
+        Net::Items(scorer) => {
+            s.alpha.resize(scorer.items(), 0.0);
+            pool_items(
+                &s.out,
+                len,
+                b,
+                scorer.choices(),
+                &mut s.alpha,
+                &mut s.logits,
+            )
+        }
+    }
 }
 
 /// One minibatch of the loss and its gradient: writes the gradient of
@@ -194,54 +253,30 @@ pub(crate) fn step(
     scratch: &mut Scratch,
     grads: &MlpGrads,
 ) -> Result<[f64; 5], PpoError> {
-    let (out_t, trace): (Tensor, Trace) = match net {
-        Net::Stacked(mlp) => mlp.forward_traced(&batch.obs),
-        Net::Items(scorer) => scorer.forward_traced(&batch.obs),
-    };
-    let shape = out_t.size();
-    let numel = shape.iter().product::<i64>() as usize;
-    scratch.out.resize(numel, 0.0);
-    out_t.f_copy_data(&mut scratch.out, numel)?;
-    if scratch.d_out.len() != numel {
+    let (shape, trace) = forward_into(net, &batch.obs, &mut scratch.out)?;
+    if scratch.d_out.len() != scratch.out.len() {
         // Entries outside the logits and the value stay zero.
-        scratch.d_out = vec![0.0; numel];
+        scratch.d_out = vec![0.0; scratch.out.len()];
     }
     let mut terms = Terms {
         b: batch,
         c,
         sums: [0.0; 5],
     };
-    let width = batch.head.logits_len();
-    scratch.logits.resize(width, 0.0);
+    let (width, rows, len) = (batch.choices + batch.items, shape[1] as usize, batch.len());
     scratch.d_logits.resize(width, 0.0);
-    let len = batch.len();
-    match net {
-        Net::Stacked(_) => {
-            // out: [2, P, N]; logits at member 0, the value at member 1, row 0.
-            let value_row = (shape[1] as usize) * len;
-            for i in 0..len {
-                for (j, l) in scratch.logits.iter_mut().enumerate() {
-                    *l = f64::from(scratch.out[j * len + i]);
+    for i in 0..len {
+        let v = read_outputs(net, scratch, width, rows, len, i);
+        let s = &mut *scratch;
+        let dv = terms.sample(i, &s.logits, v, &mut s.sample, &mut s.d_logits);
+        match net {
+            Net::Stacked(_) => {
+                for (j, d) in s.d_logits.iter().enumerate() {
+                    s.d_out[j * len + i] = *d as f32;
                 }
-                let v = f64::from(scratch.out[value_row + i]);
-                let dv = terms.sample(
-                    i,
-                    &scratch.logits,
-                    v,
-                    &mut scratch.sample,
-                    &mut scratch.d_logits,
-                );
-                for (j, d) in scratch.d_logits.iter().enumerate() {
-                    scratch.d_out[j * len + i] = *d as f32;
-                }
-                scratch.d_out[value_row + i] = dv as f32;
+                s.d_out[rows * len + i] = dv as f32;
             }
-        }
-        Net::Items(scorer) => {
-            let (choices, items) = (scorer.choices(), scorer.items());
-            scratch.alpha.resize(items, 0.0);
-            scratch.d_alpha.resize(items, 0.0);
-            items_loss(&mut terms, scratch, len, choices, items);
+            Net::Items(scorer) => items_gradient(s, len, i, scorer.choices(), dv),
         }
     }
     let d_out_t = Tensor::from_slice(&scratch.d_out).view(shape.as_slice());
@@ -254,33 +289,33 @@ pub(crate) fn step(
     Ok([-s[0], 0.5 * s[1] / n, -s[2] / n, s[3] / n, s[4] / n])
 }
 
-/// The item scorer's outputs `[1, 3 + choices, N * I]` (rows: schedule score,
-/// attention logit, value share, move votes) through its attention pooling to
-/// the head's logits and the value, and the gradient back.
-fn items_loss(terms: &mut Terms<'_>, s: &mut Scratch, len: usize, choices: usize, items: usize) {
+/// The gradient of observation `b`'s head logits (`s.d_logits`) and value
+/// (`dv`) back through the item scorer's pooling to its outputs
+/// `[1, 3 + choices, N * I]` (rows: schedule score, attention logit, value
+/// share, move votes) in `s.d_out`, with the attention weights `s.alpha` of the
+/// forward pass.
+fn items_gradient(s: &mut Scratch, len: usize, b: usize, choices: usize, dv: f64) {
+    let items = s.alpha.len();
     let m = len * items;
-    let at = |row: usize, b: usize, i: usize| row * m + b * items + i;
-    for b in 0..len {
-        let value = pool_items(&s.out, len, b, choices, &mut s.alpha, &mut s.logits);
-        let dv = terms.sample(b, &s.logits, value, &mut s.sample, &mut s.d_logits);
-        let dm = &s.d_logits[..choices];
-        // d alpha_i = v_i . dm; d a_i = alpha_i (d alpha_i - sum_j alpha_j d alpha_j).
-        let mut mean = 0.0;
-        for (i, (a, d_alpha)) in s.alpha.iter().zip(s.d_alpha.iter_mut()).enumerate() {
-            *d_alpha = dm
-                .iter()
-                .enumerate()
-                .map(|(c, d)| d * f64::from(s.out[at(3 + c, b, i)]))
-                .sum();
-            mean += a * *d_alpha;
-        }
-        for (i, (a, d_alpha)) in s.alpha.iter().zip(&s.d_alpha).enumerate() {
-            s.d_out[at(1, b, i)] = (a * (d_alpha - mean)) as f32;
-            s.d_out[at(0, b, i)] = s.d_logits[choices + i] as f32;
-            s.d_out[at(2, b, i)] = dv as f32;
-            for (c, d) in dm.iter().enumerate() {
-                s.d_out[at(3 + c, b, i)] = (a * d) as f32;
-            }
+    let at = |row: usize, i: usize| row * m + b * items + i;
+    s.d_alpha.resize(items, 0.0);
+    let dm = &s.d_logits[..choices];
+    // d alpha_i = v_i . dm; d a_i = alpha_i (d alpha_i - sum_j alpha_j d alpha_j).
+    let mut mean = 0.0;
+    for (i, (a, d_alpha)) in s.alpha.iter().zip(s.d_alpha.iter_mut()).enumerate() {
+        *d_alpha = dm
+            .iter()
+            .enumerate()
+            .map(|(c, d)| d * f64::from(s.out[at(3 + c, i)]))
+            .sum();
+        mean += a * *d_alpha;
+    }
+    for (i, (a, d_alpha)) in s.alpha.iter().zip(&s.d_alpha).enumerate() {
+        s.d_out[at(1, i)] = (a * (d_alpha - mean)) as f32;
+        s.d_out[at(0, i)] = s.d_logits[choices + i] as f32;
+        s.d_out[at(2, i)] = dv as f32;
+        for (c, d) in dm.iter().enumerate() {
+            s.d_out[at(3 + c, i)] = (a * d) as f32;
         }
     }
 }
@@ -321,14 +356,6 @@ fn pool_items(
     row(2).iter().map(|&u| f64::from(u)).sum()
 }
 
-/// Buffers [`infer_into`] reuses.
-#[derive(Debug, Default)]
-pub(crate) struct InferScratch {
-    out: Vec<f32>,
-    logits: Vec<f64>,
-    alpha: Vec<f64>,
-}
-
 /// Logits `[B, logits_len]` and values `[B]` of observations `[B, obs_len]`
 /// into `logits` and `values`, through the same graph-free pass [`step`]
 /// differentiates: what a run with [`Gradients::Analytic`](crate::Gradients)
@@ -339,18 +366,9 @@ pub(crate) fn infer_into(
     obs: &Tensor,
     logits: &mut [f32],
     values: &mut [f32],
-    scratch: &mut InferScratch,
+    scratch: &mut Scratch,
 ) -> Result<(), PpoError> {
-    let (out_t, _) = match net {
-        Net::Stacked(mlp) => mlp.forward_traced(obs),
-        Net::Items(scorer) => scorer.forward_traced(obs),
-    };
-    let shape = out_t.size();
-    let numel = shape.iter().product::<i64>() as usize;
-    scratch.out.resize(numel, 0.0);
-    out_t.f_copy_data(&mut scratch.out, numel)?;
-    let width = head.logits_len();
-    let len = values.len();
+    let (width, len) = (head.logits_len(), values.len());
     if logits.len() != len * width {
         return Err(PpoError::LengthMismatch {
             field: "logits",
@@ -358,36 +376,12 @@ pub(crate) fn infer_into(
             expected: len * width,
         });
     }
-    match net {
-        Net::Stacked(_) => {
-            let value_row = shape[1] as usize * len;
-            for (b, v) in values.iter_mut().enumerate() {
-                for (j, l) in logits[b * width..(b + 1) * width].iter_mut().enumerate() {
-                    *l = scratch.out[j * len + b];
-                }
-                *v = scratch.out[value_row + b];
-            }
-        }
-        Net::Items(scorer) => {
-            scratch.alpha.resize(scorer.items(), 0.0);
-            scratch.logits.resize(width, 0.0);
-            for (b, v) in values.iter_mut().enumerate() {
-                let value = pool_items(
-                    &scratch.out,
-                    len,
-                    b,
-                    scorer.choices(),
-                    &mut scratch.alpha,
-                    &mut scratch.logits,
-                );
-                for (l, &x) in logits[b * width..(b + 1) * width]
-                    .iter_mut()
-                    .zip(&scratch.logits)
-                {
-                    *l = x as f32;
-                }
-                *v = value as f32;
-            }
+    let (shape, _) = forward_into(net, obs, &mut scratch.out)?;
+    for (b, v) in values.iter_mut().enumerate() {
+        *v = read_outputs(net, scratch, width, shape[1] as usize, len, b) as f32;
+        let row = &mut logits[b * width..(b + 1) * width];
+        for (l, &x) in row.iter_mut().zip(&scratch.logits) {
+            *l = x as f32;
         }
     }
     Ok(())
@@ -415,12 +409,7 @@ impl Terms<'_> {
     ) -> f64 {
         let (b, c) = (self.b, self.c);
         let n = b.len() as f64;
-        let (choices, items, k) = match b.head {
-            ActionHead::Categorical { n } => (n, 0, 0),
-            ActionHead::ChoiceAndSubset { choices, items, .. } => {
-                (choices, items, b.head.max_drawn())
-            }
-        };
+        let (choices, items, k) = (b.choices, b.items, b.k);
         buf.lp.resize(choices, 0.0);
         buf.p.resize(choices, 0.0);
         buf.exps.resize(choices.max(items), 0.0);
@@ -848,7 +837,7 @@ mod tests {
         let want_v = Vec::<f32>::try_from(want_v).unwrap();
         let mut logits = vec![0.0; 7 * head.logits_len()];
         let mut values = vec![0.0; 7];
-        let mut scratch = InferScratch::default();
+        let mut scratch = Scratch::default();
         infer_into(
             a.analytic_net(),
             head,

@@ -195,11 +195,15 @@ impl Mlp {
     /// Applies every member to the same batch `[N, inputs]`, giving
     /// `[S, N, outputs]` (member `s`'s own outputs are the first columns of row `s`).
     pub fn forward_stacked(&self, input: &Tensor) -> Tensor {
+        self.forward_batched(&self.expanded(input), self.members)
+    }
+
+    /// The batch `[N, inputs]` seen by every member: `[S, N, inputs]` (a view).
+    fn expanded(&self, input: &Tensor) -> Tensor {
         let n = input.size()[0];
-        let x = input
+        input
             .unsqueeze(0)
-            .expand([self.members, n, self.inputs], false);
-        self.forward_batched(&x, self.members)
+            .expand([self.members, n, self.inputs], false)
     }
 
     /// Applies the first member to `[..., inputs]` (any leading dimensions),
@@ -282,10 +286,7 @@ impl Mlp {
     /// skinny left one here.
     pub(crate) fn forward_traced(&self, input: &Tensor) -> (Tensor, Trace) {
         let _guard = tch::no_grad_guard();
-        let n = input.size()[0];
-        let x = input
-            .unsqueeze(0)
-            .expand([self.members, n, self.inputs], false);
+        let x = self.expanded(input);
         let last = self.weights.len() - 1;
         let mut hidden = Vec::with_capacity(last);
         let mut h = x.shallow_clone();

@@ -110,10 +110,8 @@ where
 struct AnalyticState {
     /// The networks' gradient slots in the optimiser's flat buffer.
     grads: MlpGrads,
-    /// Buffers reused between minibatches.
+    /// Buffers reused between rollout steps and minibatches.
     scratch: analytic::Scratch,
-    /// Buffers reused between rollout steps.
-    infer: analytic::InferScratch,
 }
 
 /// Policy logits and values of the observations `obs` (`[B, obs_len]`, flat)
@@ -136,7 +134,7 @@ fn evaluate<A: PolicyAction>(
             &x,
             logits,
             values,
-            &mut state.infer,
+            &mut state.scratch,
         ),
         None => {
             let (l, v) = agent.infer(&x);
@@ -231,19 +229,17 @@ where
         let mut obs = vec![0.0; n * shape.observation_len];
         envs.reset(&mut obs)?;
         let action = E::Action::initial(&shape.action_space)?;
-        let adam = Adam::new(
+        let mut adam = Adam::new(
             agent.var_store(),
             config.adam_beta1,
             config.adam_beta2,
             config.adam_eps,
         );
         let rollout = Rollout::new(config.n_steps, n, shape.observation_len, &head);
-        let mut adam = adam;
         let analytic = match config.gradients {
             Gradients::Analytic => Some(AnalyticState {
                 grads: agent.mlp_grads(adam.gradient_slots())?,
                 scratch: analytic::Scratch::default(),
-                infer: analytic::InferScratch::default(),
             }),
             Gradients::Autograd => None,
         };
