@@ -1,8 +1,9 @@
-//! `ris-uav simulate`: episodes of a baseline policy and their metrics.
+//! `ris-uav simulate`: episodes of a baseline policy or the planner and their
+//! metrics, optionally against the planner and the upper bound.
 
 use ris_uav::env::{
-    EnvConfig, EpisodeMetrics, GreedyDeadline, PhaseMethod, Policy, RandomWalk, RisUavEnv,
-    SlotRecord, Stationary, run_episode,
+    EnvConfig, EpisodeMetrics, GreedyDeadline, PhaseMethod, Planner, PlannerConfig, Policy,
+    RandomWalk, RisUavEnv, SlotRecord, Stationary, run_episode, upper_bound,
 };
 use serde::Serialize;
 
@@ -19,6 +20,26 @@ pub enum PolicyName {
     Stationary,
     /// Earliest deadline first with travel (ours).
     Greedy,
+    /// The full-information beam-search planner (ours; `--planner-budget`).
+    Planner,
+}
+
+/// The planner's search budget by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum PlannerBudget {
+    /// Beam of 10 states: about 0.1 s per paper-preset episode.
+    Fast,
+    /// Beam of 150 states: about 1 s per paper-preset episode.
+    Strong,
+}
+
+impl PlannerBudget {
+    fn config(self) -> PlannerConfig {
+        match self {
+            PlannerBudget::Fast => PlannerConfig::fast(),
+            PlannerBudget::Strong => PlannerConfig::strong(),
+        }
+    }
 }
 
 /// A phase method by name.
@@ -75,6 +96,13 @@ pub struct Args {
     /// Scenario seeds: N, A..B (B excluded) or A,B,C.
     #[arg(long, value_parser = parse_seeds, default_value = "0..10")]
     seeds: Seeds,
+    /// Search budget of the planner (`--policy planner` and `--reference`).
+    #[arg(long, value_enum, default_value = "strong")]
+    planner_budget: PlannerBudget,
+    /// Also play the planner and compute the upper bound on each scenario, and
+    /// report the policy's served devices as a fraction of both.
+    #[arg(long)]
+    reference: bool,
     /// Include each episode's per-slot trace (JSON output only).
     #[arg(long)]
     trace: bool,
@@ -95,9 +123,25 @@ pub struct Row {
     /// The episode's metrics.
     #[serde(flatten)]
     pub metrics: EpisodeMetrics,
+    /// The planner and the bound on the same scenario, with `--reference`.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub reference: Option<Reference>,
     /// Per-slot trace, with `--trace`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trace: Option<Vec<SlotRecord>>,
+}
+
+/// Reference levels of one scenario (`--reference`).
+#[derive(Serialize)]
+pub struct Reference {
+    /// Devices the planner serves.
+    pub planner_served: u32,
+    /// No policy serves more devices than this ([`upper_bound`]).
+    pub bound_served: u32,
+    /// The policy's served devices over the planner's (empty if the planner serves none).
+    pub of_planner: Option<f64>,
+    /// The policy's served devices over the bound (empty if the bound is 0).
+    pub of_bound: Option<f64>,
 }
 
 /// Plays the episodes and prints one row per seed.
@@ -117,16 +161,39 @@ pub fn run(args: &Args) -> Result<(), Error> {
         PolicyName::RandomWalk => Box::new(RandomWalk::new(m)?),
         PolicyName::Stationary => Box::new(Stationary::new(m)?),
         PolicyName::Greedy => Box::new(GreedyDeadline::new(m)?),
+        PolicyName::Planner => Box::new(Planner::new(args.planner_budget.config())?),
     };
+    let mut planner = Planner::new(args.planner_budget.config())?;
+    let mut reference_env = RisUavEnv::new(
+        env.scenario().config.clone(),
+        EnvConfig {
+            record_trace: false,
+            ..env_config
+        },
+    )?;
     let seeds = &args.seeds.0;
     let mut rows = Vec::with_capacity(seeds.len());
     for &seed in seeds {
         let metrics = run_episode(&mut env, policy.as_mut(), seed)?;
+        let reference = if args.reference {
+            let planner_served = run_episode(&mut reference_env, &mut planner, seed)?.served;
+            let bound_served = upper_bound(&env)?.served;
+            let of = |level: u32| (level > 0).then(|| f64::from(metrics.served) / f64::from(level));
+            Some(Reference {
+                planner_served,
+                bound_served,
+                of_planner: of(planner_served),
+                of_bound: of(bound_served),
+            })
+        } else {
+            None
+        };
         rows.push(Row {
             seed,
             policy: policy.name().to_string(),
             phases: args.phases,
             metrics,
+            reference,
             trace: args.trace.then(|| env.trace().to_vec()),
         });
     }

@@ -211,6 +211,7 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
             policy: ris_uav::env::Policy::name(&policy).to_string(),
             phases: name,
             metrics,
+            reference: None,
             trace: None,
         });
     }

@@ -192,6 +192,51 @@ fn simulate_matches_the_library() {
 }
 
 #[test]
+fn simulate_reports_the_planner_and_the_bound() {
+    let out = ok_json(&[
+        "simulate",
+        "--preset",
+        "fig4",
+        "--seeds",
+        "0..2",
+        "--reference",
+        "--planner-budget",
+        "fast",
+        "--format",
+        "json",
+    ]);
+    let mut env = RisUavEnv::new(ScenarioConfig::fig4(), EnvConfig::default()).unwrap();
+    let mut planner = Planner::new(PlannerConfig::fast()).unwrap();
+    for (seed, row) in out.as_array().unwrap().iter().enumerate() {
+        let planned = run_episode(&mut env, &mut planner, seed as u64)
+            .unwrap()
+            .served;
+        let bound = upper_bound(&env).unwrap().served;
+        assert_eq!(row["policy"], "greedy-deadline");
+        assert_eq!(row["planner_served"], planned);
+        assert_eq!(row["bound_served"], bound);
+        let served = row["served"].as_f64().unwrap();
+        assert_eq!(row["of_bound"].as_f64().unwrap(), served / f64::from(bound));
+        assert!(planned <= bound);
+    }
+    let planned = ok_json(&[
+        "simulate",
+        "--preset",
+        "fig4",
+        "--seeds",
+        "0",
+        "--policy",
+        "planner",
+        "--planner-budget",
+        "fast",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(planned[0]["policy"], "planner");
+    assert_eq!(planned[0]["served"], out[0]["planner_served"]);
+}
+
+#[test]
 fn train_then_evaluate_matches_the_library() {
     // A refused run writes nothing.
     let refused = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-train-refused");

@@ -79,4 +79,12 @@ pub enum EnvError {
         /// Channels `C`.
         channels: usize,
     },
+    /// A snapshot restored into an environment playing another scenario.
+    #[error("snapshot of {snapshot} cannot be restored into an environment playing {env}")]
+    SnapshotMismatch {
+        /// The snapshot's scenario.
+        snapshot: String,
+        /// The environment's scenario.
+        env: String,
+    },
 }

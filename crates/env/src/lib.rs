@@ -44,21 +44,25 @@
 //!   [`Environment`] are generic.
 
 mod action;
+mod bound;
 pub mod cartpole;
 mod config;
 mod environment;
 mod error;
 mod metrics;
+pub mod planner;
 pub mod policy;
 mod ris_uav;
 mod vec_env;
 
 pub use action::{Move, UavAction};
+pub use bound::{UpperBound, upper_bound};
 pub use cartpole::CartPole;
 pub use config::{EnvConfig, PhaseMethod, Shaping};
 pub use environment::{ActionSpace, Environment, ItemLayout, Transition};
 pub use error::EnvError;
 pub use metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
+pub use planner::{Planner, PlannerConfig};
 pub use policy::{GreedyDeadline, Policy, RandomWalk, RateScheduler, Stationary, run_episode};
-pub use ris_uav::{RisUavEnv, ScenarioSource};
+pub use ris_uav::{EnvSnapshot, RisUavEnv, ScenarioSource};
 pub use vec_env::{EnvStep, EpisodeSummary, VecEnv, episode_seed};

@@ -260,7 +260,9 @@ impl GreedyDeadline {
         })
     }
 
-    fn refresh_rates(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
+    /// Computes each device's best-case rate with the UAV above it, once per
+    /// episode.
+    pub(crate) fn refresh_rates(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
         if self.overhead_rate.len() == env.scenario().devices.len() {
             return Ok(());
         }
@@ -273,42 +275,40 @@ impl GreedyDeadline {
         }
         Ok(())
     }
-}
 
-impl Policy for GreedyDeadline {
-    fn name(&self) -> &str {
-        "greedy-deadline"
-    }
-
-    fn reset(&mut self, _seed: u64) {
-        self.overhead_rate.clear();
-    }
-
-    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
-        self.refresh_rates(env)?;
+    /// Whether unfinished device `i` could still finish if the UAV flew straight
+    /// above it now: travel `⌈distance / V⌉` slots, then `⌈remaining / r_i⌉`
+    /// slots at its best-case rate there, all by its deadline (step 1 above).
+    /// Needs [`refresh_rates`](Self::refresh_rates) for this episode first.
+    pub(crate) fn can_still_finish(&self, env: &RisUavEnv, i: usize) -> bool {
         let n = env.slot();
-        let v = env.move_distance_m();
-        let devices = &env.scenario().devices;
+        let d = &env.scenario().devices[i];
+        if env.completed_at()[i].is_some() || d.deadline <= n {
+            return false;
+        }
+        let rate = self.overhead_rate[i];
+        if rate <= 0.0 {
+            return false;
+        }
+        let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
+        let dist = horizontal_distance(env.position(), d.position);
+        // In f64: a tiny rate makes `need` huge, which must not overflow.
+        let travel = (dist / env.move_distance_m()).ceil();
+        let need = (remaining / rate).ceil();
+        let first = (f64::from(n) + travel).max(f64::from(d.window_start));
+        first + need <= f64::from(d.deadline)
+    }
 
-        // 1-2: the most urgent device that can still finish.
+    /// The feasible device with the earliest deadline (ties: the nearer one),
+    /// steps 1-2 above.
+    pub(crate) fn most_urgent(&self, env: &RisUavEnv) -> Option<usize> {
+        let devices = &env.scenario().devices;
         let mut goal: Option<(u32, f64, usize)> = None;
         for (i, d) in devices.iter().enumerate() {
-            if env.completed_at()[i].is_some() || d.deadline <= n {
-                continue;
-            }
-            let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
-            let rate = self.overhead_rate[i];
-            if rate <= 0.0 {
+            if !self.can_still_finish(env, i) {
                 continue;
             }
             let dist = horizontal_distance(env.position(), d.position);
-            // In f64: a tiny rate makes `need` huge, which must not overflow.
-            let travel = (dist / v).ceil();
-            let need = (remaining / rate).ceil();
-            let first = (f64::from(n) + travel).max(f64::from(d.window_start));
-            if first + need > f64::from(d.deadline) {
-                continue;
-            }
             let better = match goal {
                 None => true,
                 Some((f, gd, _)) => d.deadline < f || (d.deadline == f && dist < gd),
@@ -317,13 +317,16 @@ impl Policy for GreedyDeadline {
                 goal = Some((d.deadline, dist, i));
             }
         }
-        let movement = match goal {
-            Some((_, _, i)) => toward(env, devices[i].position),
-            None => Move::Hover,
-        };
-        let at = landing(env, movement);
+        goal.map(|(_, _, i)| i)
+    }
 
-        // 3: EDF among the senders that can still finish from here.
+    /// The schedule of step 3 for the UAV landing at `at`: earliest deadline
+    /// first among the devices that can send in the next slot and still finish
+    /// at their best-case rate from `at`, spare channels by rate. Lets other
+    /// policies (lookaheads, planners) move differently but schedule the same way.
+    pub fn schedule_at(&mut self, env: &RisUavEnv, at: Point3) -> Result<Vec<usize>, EnvError> {
+        let n = env.slot();
+        let devices = &env.scenario().devices;
         let by_rate = self.scheduler.schedule(env, at)?;
         self.urgent.clear();
         for &(rate, i) in self.scheduler.ranked() {
@@ -345,6 +348,37 @@ impl Policy for GreedyDeadline {
                 schedule.push(i);
             }
         }
+        Ok(schedule)
+    }
+
+    /// The action that flies toward device `goal` (hovering above it once
+    /// there, or when `goal` is `None`) with the schedule of step 3.
+    pub(crate) fn act_toward(
+        &mut self,
+        env: &RisUavEnv,
+        goal: Option<usize>,
+    ) -> Result<UavAction, EnvError> {
+        let movement = match goal {
+            Some(i) => toward(env, env.scenario().devices[i].position),
+            None => Move::Hover,
+        };
+        let schedule = self.schedule_at(env, landing(env, movement))?;
         Ok(UavAction::new(movement, schedule))
+    }
+}
+
+impl Policy for GreedyDeadline {
+    fn name(&self) -> &str {
+        "greedy-deadline"
+    }
+
+    fn reset(&mut self, _seed: u64) {
+        self.overhead_rate.clear();
+    }
+
+    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
+        self.refresh_rates(env)?;
+        let goal = self.most_urgent(env);
+        self.act_toward(env, goal)
     }
 }

@@ -56,6 +56,13 @@ const PHASE_STREAM: u64 = 0x5068_6173_6573_2121;
 /// unknown devices are errors and leave the state unchanged. The
 /// [action mask](Environment::action_mask) marks devices that can send in the
 /// next slot.
+///
+/// **Copies for search**: `Clone` copies everything (the scenario, the cached
+/// RIS channels, the solvers' workspaces); [`snapshot`](Self::snapshot) and
+/// [`restore`](Self::restore) copy only the episode state, so a planner can
+/// rewind a copy of the environment many times per slot for the price of a few
+/// small vectors.
+#[derive(Debug, Clone)]
 pub struct RisUavEnv {
     source: ScenarioSource,
     config: EnvConfig,
@@ -247,6 +254,62 @@ impl RisUavEnv {
             .then_some(Point3::new(x, y, self.position.z))
     }
 
+    /// The episode state: slot, UAV position, bits received, completions,
+    /// energy meter, accumulated reward and the random streams (LoS states,
+    /// random phases), so that [`restore`](Self::restore) replays the episode
+    /// from here exactly. The scenario itself is not copied.
+    pub fn snapshot(&self) -> EnvSnapshot {
+        EnvSnapshot {
+            scenario_seed: self.scenario.seed,
+            devices: self.scenario.devices.len(),
+            slot: self.slot,
+            position: self.position,
+            fetched: self.fetched.clone(),
+            completed_at: self.completed_at.clone(),
+            meter: self.meter.clone(),
+            total_reward: self.total_reward,
+            running: self.running,
+            los_rng: self.los_rng.clone(),
+            phase_rng: self.random.rng().clone(),
+            trace: self.trace.clone(),
+        }
+    }
+
+    /// Puts the episode state of `snapshot` back: the next [`step`](Environment::step)
+    /// continues exactly as it would have from the moment the snapshot was taken.
+    ///
+    /// The snapshot must come from this environment or a copy of it playing the
+    /// same scenario: a snapshot of another scenario (a different seed or device
+    /// count) is [`EnvError::SnapshotMismatch`] and changes nothing. Reuses this
+    /// environment's buffers: no allocation.
+    pub fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
+        if snapshot.scenario_seed != self.scenario.seed
+            || snapshot.devices != self.scenario.devices.len()
+        {
+            return Err(EnvError::SnapshotMismatch {
+                snapshot: describe_scenario(snapshot.scenario_seed, snapshot.devices),
+                env: describe_scenario(self.scenario.seed, self.scenario.devices.len()),
+            });
+        }
+        self.slot = snapshot.slot;
+        self.position = snapshot.position;
+        self.fetched.copy_from_slice(&snapshot.fetched);
+        self.completed_at.copy_from_slice(&snapshot.completed_at);
+        self.meter.clone_from(&snapshot.meter);
+        self.total_reward = snapshot.total_reward;
+        self.running = snapshot.running;
+        self.los_rng.clone_from(&snapshot.los_rng);
+        self.random.rng_mut().clone_from(&snapshot.phase_rng);
+        self.trace.clone_from(&snapshot.trace);
+        Ok(())
+    }
+
+    /// Turns the per-slot trace off (search copies do not need it).
+    pub(crate) fn stop_recording(&mut self) {
+        self.config.record_trace = false;
+        self.trace.clear();
+    }
+
     /// Metrics of the episode so far.
     pub fn metrics(&self) -> EpisodeMetrics {
         let devices = &self.scenario.devices;
@@ -371,6 +434,55 @@ impl RisUavEnv {
             blocks[5 * count + i] = ((d.data_bits - u).max(0.0) / z_max) as f32;
         }
         obs[2 + 6 * count] = (n / horizon) as f32;
+    }
+}
+
+/// The episode state of a [`RisUavEnv`] ([`RisUavEnv::snapshot`]), to be put
+/// back with [`RisUavEnv::restore`].
+#[derive(Debug, Clone)]
+pub struct EnvSnapshot {
+    scenario_seed: Option<u64>,
+    devices: usize,
+    slot: u32,
+    position: Point3,
+    fetched: Vec<f64>,
+    completed_at: Vec<Option<u32>>,
+    meter: EnergyMeter<Propulsion>,
+    total_reward: f64,
+    running: bool,
+    los_rng: ChaCha8Rng,
+    phase_rng: ChaCha8Rng,
+    trace: Vec<SlotRecord>,
+}
+
+impl EnvSnapshot {
+    /// The last slot played when the snapshot was taken.
+    pub fn slot(&self) -> u32 {
+        self.slot
+    }
+
+    /// Whether `other` holds the same episode state (the trace aside): the
+    /// same scenario, slot, position, bits, completions, energy and random
+    /// streams.
+    pub fn same_state(&self, other: &EnvSnapshot) -> bool {
+        self.scenario_seed == other.scenario_seed
+            && self.devices == other.devices
+            && self.slot == other.slot
+            && self.position == other.position
+            && self.fetched == other.fetched
+            && self.completed_at == other.completed_at
+            && self.meter == other.meter
+            && self.total_reward == other.total_reward
+            && self.running == other.running
+            && self.los_rng == other.los_rng
+            && self.phase_rng == other.phase_rng
+    }
+}
+
+fn describe_scenario(seed: Option<u64>, devices: usize) -> String {
+    match seed {
+        Some(s) => format!("seed {s}, {devices} devices"),
+        None => format!("explicit layout, {devices} devices"),
     }
 }
 

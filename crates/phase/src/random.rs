@@ -19,6 +19,11 @@ impl<R: Rng> RandomPhases<R> {
         Self { rng }
     }
 
+    /// The RNG, e.g. to copy its state.
+    pub fn rng(&self) -> &R {
+        &self.rng
+    }
+
     /// The RNG, e.g. to reseed it.
     pub fn rng_mut(&mut self) -> &mut R {
         &mut self.rng

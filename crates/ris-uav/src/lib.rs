@@ -105,8 +105,9 @@ pub mod prelude {
     };
     pub use ris_uav_energy::{PropulsionConfig, PropulsionModel};
     pub use ris_uav_env::{
-        EnvConfig, Environment, EpisodeMetrics, GreedyDeadline, Move, PhaseMethod, Policy,
-        RandomWalk, RisUavEnv, Stationary, UavAction, VecEnv, run_episode,
+        EnvConfig, Environment, EpisodeMetrics, GreedyDeadline, Move, PhaseMethod, Planner,
+        PlannerConfig, Policy, RandomWalk, RisUavEnv, Stationary, UavAction, VecEnv, run_episode,
+        upper_bound,
     };
     pub use ris_uav_phase::{Bcd, Codebook, ExactSingleUser, ProblemRef, Solver};
     pub use ris_uav_scenario::{Scenario, ScenarioConfig};

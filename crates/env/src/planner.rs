@@ -1,0 +1,375 @@
+//! [`Planner`]: a full-information, receding-horizon planner for [`RisUavEnv`].
+//!
+//! The planner knows the whole scenario in advance (every device's position,
+//! window and data size) and uses the environment's own step as its model: it
+//! searches on a copy of the environment, rewound with
+//! [`RisUavEnv::snapshot`] / [`RisUavEnv::restore`] for every simulated slot,
+//! so what it predicts is exactly what happens (the copy also carries the
+//! random streams, so sampled LoS states replay identically).
+//!
+//! **Search: a beam over UAV moves.** From the current state, every state of the
+//! beam is expanded by the 5 moves (a move out of the area is skipped: it
+//! equals hovering), each with the schedule below, and stepped on the model.
+//! Of the children, only the best per UAV position survives (positions lie on
+//! the lattice the moves span), and of those the best
+//! [`PlannerConfig::beam_width`]. A child's score is
+//!
+//! `served so far + 0.5 · Σ (share of data collected from devices that can
+//! still finish) + value to go`,
+//!
+//! where the value to go is the relaxed value of the rest of the episode from
+//! the child's position: the dynamic programme of [`upper_bound`]'s
+//! Lagrangian relaxation, run backwards with the multipliers that
+//! [`PlannerConfig::dual_iterations`] subgradient steps found. It tells the
+//! beam which positions lead toward devices that are about to wake. The
+//! search runs to the end of the episode and the plan is the best final
+//! state's path.
+//!
+//! **Schedule** of a simulated slot: [`GreedyDeadline`]'s rule on the
+//! relaxation's best-case rates at the landing cell (earliest deadline first
+//! among the devices that can send and still finish at that rate, spare
+//! channels by rate).
+//!
+//! **Receding horizon.** The planner plays its plan's next action while the
+//! environment is in the state the plan predicted; it plans anew when the
+//! state differs (another policy acted, or the environment is not the one it
+//! planned on), and every [`PlannerConfig::replan_every_slots`] slots, when it
+//! keeps the new plan only if it serves more than what is left of the old
+//! one.
+//!
+//! Deterministic: the same scenario gives the same trajectory (the search
+//! draws no random numbers; ties go to the lower lattice cell).
+//!
+//! [`GreedyDeadline`]: crate::GreedyDeadline
+//! [`upper_bound`]: crate::upper_bound
+
+use serde::{Deserialize, Serialize};
+
+use crate::bound::Relaxation;
+use crate::{EnvError, EnvSnapshot, Environment, Move, Policy, RisUavEnv, UavAction};
+
+/// Weight of the data share collected from unfinished devices in a state's score.
+const PROGRESS_WEIGHT: f64 = 0.5;
+
+/// The planner's search budget.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// States kept per slot of the beam search (at least 1).
+    pub beam_width: u32,
+    /// Plan anew every this many slots even when the plan still holds
+    /// (`0`: only when the state differs from the plan's prediction).
+    pub replan_every_slots: u32,
+    /// Subgradient steps on the relaxation's multipliers before planning
+    /// (`0` leaves the value to go at zero: a myopic beam).
+    pub dual_iterations: u32,
+}
+
+impl PlannerConfig {
+    /// A quick planner: about 0.1 s per paper-preset episode on one core.
+    pub fn fast() -> Self {
+        PlannerConfig {
+            beam_width: 10,
+            replan_every_slots: 0,
+            dual_iterations: 5,
+        }
+    }
+
+    /// A thorough planner: about 1-2 s per paper-preset episode on one core.
+    pub fn strong() -> Self {
+        PlannerConfig {
+            beam_width: 150,
+            replan_every_slots: 0,
+            dual_iterations: 10,
+        }
+    }
+
+    /// The preset of `name` (`"fast"` or `"strong"`).
+    pub fn preset(name: &str) -> Result<Self, EnvError> {
+        match name {
+            "fast" => Ok(Self::fast()),
+            "strong" => Ok(Self::strong()),
+            _ => Err(EnvError::InvalidConfig {
+                field: "planner budget",
+                value: name.to_string(),
+                expected: "\"fast\" or \"strong\"",
+            }),
+        }
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), EnvError> {
+        if self.beam_width == 0 {
+            return Err(EnvError::InvalidConfig {
+                field: "beam_width",
+                value: "0".into(),
+                expected: "at least 1",
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for PlannerConfig {
+    /// [`PlannerConfig::strong`].
+    fn default() -> Self {
+        Self::strong()
+    }
+}
+
+/// One state of the beam.
+#[derive(Debug, Clone)]
+struct Node {
+    snapshot: EnvSnapshot,
+    score: f64,
+    /// Index of the parent in the previous layer.
+    parent: usize,
+    action: UavAction,
+    cell: usize,
+}
+
+/// What the planner knows about the scenario it plans on.
+#[derive(Debug, Clone)]
+struct World {
+    /// A copy of the environment to simulate on.
+    model: RisUavEnv,
+    relaxation: Relaxation,
+    /// `to_go[n * cells + c]`: relaxed value of slots `n + 1..=N` from cell `c`.
+    to_go: Vec<f64>,
+    /// Each device's best-case bits per slot anywhere on the lattice.
+    best_bits: Vec<f64>,
+}
+
+/// The full-information planner (module docs): beam search over moves on a copy
+/// of the environment, guided by the upper bound's relaxation.
+///
+/// ```
+/// use ris_uav_env::{EnvConfig, GreedyDeadline, Planner, PlannerConfig, RisUavEnv, run_episode};
+/// use ris_uav_scenario::ScenarioConfig;
+///
+/// let mut config = ScenarioConfig::preset("paper")?;
+/// config.devices.count = 12; // a small world keeps the doctest quick
+/// config.ris.elements = 16;
+/// let mut env = RisUavEnv::new(config, EnvConfig::default())?;
+/// let mut planner = Planner::new(PlannerConfig::fast())?;
+/// let mut greedy = GreedyDeadline::new(16)?;
+/// let planned = run_episode(&mut env, &mut planner, 3)?;
+/// let heuristic = run_episode(&mut env, &mut greedy, 3)?;
+/// println!("planner {} vs greedy {} served", planned.served, heuristic.served);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Planner {
+    config: PlannerConfig,
+    world: Option<World>,
+    observation: Vec<f32>,
+    /// The plan still to play, next action last, with the state each action
+    /// is expected to start from.
+    plan: Vec<(UavAction, EnvSnapshot)>,
+    /// Devices the current plan serves by the end of the episode.
+    planned_served: u32,
+    /// Slot at which the current plan was made.
+    planned_at: u32,
+}
+
+impl Planner {
+    /// A planner with `config`'s budget.
+    pub fn new(config: PlannerConfig) -> Result<Self, EnvError> {
+        config.validate()?;
+        Ok(Planner {
+            config,
+            world: None,
+            observation: Vec::new(),
+            plan: Vec::new(),
+            planned_served: 0,
+            planned_at: 0,
+        })
+    }
+
+    /// The search budget.
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+
+    /// Devices the current plan serves by the end of the episode (0 before
+    /// the first plan).
+    pub fn planned_served(&self) -> u32 {
+        self.planned_served
+    }
+
+    /// Builds the model and the relaxation when the scenario or settings change.
+    fn prepare(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
+        let current = self.world.as_ref().is_some_and(|w| {
+            w.model.scenario() == env.scenario() && w.model.config() == env.config()
+        });
+        if current {
+            return Ok(());
+        }
+        let mut model = env.clone();
+        model.stop_recording();
+        let mut relaxation = Relaxation::new(env)?;
+        relaxation.solve(self.config.dual_iterations as usize);
+        let to_go = relaxation.value_to_go();
+        let cells = relaxation.cells();
+        let best_bits = (0..env.scenario().devices.len())
+            .map(|i| {
+                (0..cells)
+                    .map(|c| relaxation.bits(i, c))
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        self.observation = vec![0.0; model.observation_len()];
+        self.world = Some(World {
+            model,
+            relaxation,
+            to_go,
+            best_bits,
+        });
+        self.plan.clear();
+        Ok(())
+    }
+
+    /// Beam search from `start` to the end of the episode: the plan (next
+    /// action last, each with the state it starts from) and the devices it
+    /// serves.
+    fn search(
+        &mut self,
+        start: EnvSnapshot,
+    ) -> Result<(Vec<(UavAction, EnvSnapshot)>, u32), EnvError> {
+        let width = self.config.beam_width as usize;
+        let world = self.world.as_mut().expect("prepare runs before search");
+        let cells = world.relaxation.cells();
+        let mut layers: Vec<Vec<Node>> = Vec::new();
+        let mut beam = vec![Node {
+            cell: world.relaxation.cell_of(world.model.position()),
+            snapshot: start,
+            score: 0.0,
+            parent: 0,
+            action: UavAction::new(Move::Hover, Vec::new()),
+        }];
+        let mut children: Vec<Node> = Vec::new();
+        loop {
+            children.clear();
+            for (b, node) in beam.iter().enumerate() {
+                for m in Move::ALL {
+                    let model = &mut world.model;
+                    model.restore(&node.snapshot)?;
+                    if !model.is_running() {
+                        break;
+                    }
+                    let Some(at) = model.target_of(m) else {
+                        continue;
+                    };
+                    let cell = world.relaxation.cell_of(at);
+                    let schedule = schedule_at(model, &world.relaxation, cell);
+                    let action = UavAction::new(m, schedule);
+                    model.step(&action, &mut self.observation)?;
+                    let n = model.slot();
+                    let mut partial = 0.0;
+                    for (i, d) in model.scenario().devices.iter().enumerate() {
+                        let remaining = d.data_bits - model.fetched()[i];
+                        if model.completed_at()[i].is_none()
+                            && d.deadline > n
+                            && world.best_bits[i] * f64::from(d.deadline - n) >= remaining
+                        {
+                            partial += model.fetched()[i] / d.data_bits;
+                        }
+                    }
+                    children.push(Node {
+                        score: f64::from(model.metrics().served)
+                            + PROGRESS_WEIGHT * partial
+                            + world.to_go[n as usize * cells + cell],
+                        snapshot: model.snapshot(),
+                        parent: b,
+                        action,
+                        cell,
+                    });
+                }
+            }
+            if children.is_empty() {
+                break;
+            }
+            // The best state per cell, then the best `width` of those.
+            children.sort_by(|a, b| a.cell.cmp(&b.cell).then(b.score.total_cmp(&a.score)));
+            children.dedup_by(|a, b| a.cell == b.cell);
+            children.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.cell.cmp(&b.cell)));
+            children.truncate(width);
+            let next = std::mem::take(&mut children);
+            layers.push(std::mem::replace(&mut beam, next));
+        }
+        // `beam` is the last layer, best first; walk back to the start.
+        let served = {
+            world.model.restore(&beam[0].snapshot)?;
+            world.model.metrics().served
+        };
+        let mut plan = Vec::with_capacity(layers.len());
+        let mut node = &beam[0];
+        for layer in layers.iter().rev() {
+            let parent = &layer[node.parent];
+            plan.push((node.action.clone(), parent.snapshot.clone()));
+            node = parent;
+        }
+        Ok((plan, served))
+    }
+}
+
+/// [`GreedyDeadline`](crate::GreedyDeadline)'s schedule for the UAV landing in
+/// `cell`, on the relaxation's best-case rates: earliest deadline first among
+/// the devices that can send in the next slot and still finish at their rate,
+/// spare channels by rate (ties: earlier deadline, lower index).
+fn schedule_at(env: &RisUavEnv, relaxation: &Relaxation, cell: usize) -> Vec<usize> {
+    let n = env.slot();
+    let devices = &env.scenario().devices;
+    let c = env.scenario().config.radio.channels as usize;
+    // (can finish, deadline or -rate, index): urgent ones first by deadline, then by rate.
+    let mut ranked: Vec<(bool, f64, u32, usize)> = Vec::new();
+    for (i, d) in devices.iter().enumerate() {
+        if !env.can_send(i, n + 1) {
+            continue;
+        }
+        let rate = relaxation.bits(i, cell);
+        let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
+        let urgent = rate * f64::from(d.deadline - n) >= remaining;
+        ranked.push((urgent, rate, d.deadline, i));
+    }
+    ranked.sort_by(|a, b| {
+        b.0.cmp(&a.0).then(if a.0 {
+            a.2.cmp(&b.2).then(a.3.cmp(&b.3))
+        } else {
+            b.1.total_cmp(&a.1).then(a.2.cmp(&b.2)).then(a.3.cmp(&b.3))
+        })
+    });
+    ranked.iter().take(c).map(|r| r.3).collect()
+}
+
+impl Policy for Planner {
+    fn name(&self) -> &str {
+        "planner"
+    }
+
+    fn reset(&mut self, _seed: u64) {
+        self.plan.clear();
+        self.planned_served = 0;
+    }
+
+    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
+        self.prepare(env)?;
+        let now = env.snapshot();
+        let on_plan = self.plan.last().is_some_and(|(_, s)| s.same_state(&now));
+        let due = self.config.replan_every_slots > 0
+            && env.slot() >= self.planned_at + self.config.replan_every_slots;
+        if !on_plan || due {
+            let (plan, served) = self.search(now)?;
+            if !on_plan || served > self.planned_served {
+                self.plan = plan;
+                self.planned_served = served;
+            }
+            self.planned_at = env.slot();
+        }
+        match self.plan.pop() {
+            Some((action, _)) => Ok(action),
+            // The episode is over: nothing left to plan (stepping will refuse).
+            None => Ok(UavAction::new(Move::Hover, Vec::new())),
+        }
+    }
+}
