@@ -1,9 +1,16 @@
-//! `ris-uav train` and `ris-uav evaluate`: PPO on the RIS-UAV MDP.
+//! `ris-uav train` and `ris-uav evaluate`: the learned controller (ours: the
+//! trajectory formulation, started from the planner) or PPO on the paper's
+//! formulation.
 
 use std::path::{Path, PathBuf};
 
-use ris_uav::env::{EnvConfig, Environment, RisUavEnv, Shaping, run_episode};
-use ris_uav::ppo::{Agent, AgentPolicy, Ppo, PpoConfig, TrainLog};
+use ris_uav::env::{
+    EnvConfig, Environment, Policy, RisUavEnv, Shaping, TrajectoryEnv, TrajectoryView, run_episode,
+};
+use ris_uav::ppo::{
+    Agent, AgentPolicy, ControllerConfig, ControllerPolicy, PolicyAction, Ppo, PpoConfig, TrainLog,
+    controller_envs, imitate_planner,
+};
 use ris_uav::scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
@@ -11,13 +18,31 @@ use crate::args::{ConfigSource, Error, Format, Seeds, parse_seeds, read_file};
 use crate::output::print_rows;
 use crate::simulate::{PhasesName, Row};
 
-/// What a training directory records besides the PPO checkpoint: the world and
-/// the environment settings the agent was trained in.
+/// Which MDP formulation an agent learns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Formulation {
+    /// Ours: the network flies the UAV (5 moves), the earliest-deadline rule
+    /// schedules; trained by imitating the planner, then PPO.
+    Ours,
+    /// The paper's: a joint move + schedule action and the paper's MLP, PPO
+    /// from scratch (run files written before the formulations existed).
+    #[default]
+    Paper,
+}
+
+/// What a training directory records besides the PPO checkpoint: the world,
+/// the environment settings and the formulation the agent was trained in.
 #[derive(Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RunFile {
     scenario: ScenarioConfig,
     env: EnvConfig,
+    #[serde(default)]
+    formulation: Formulation,
+    /// The trajectory formulation's observation (`ours` only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    controller: Option<ControllerConfig>,
 }
 
 const RUN_FILE: &str = "run.json";
@@ -27,11 +52,18 @@ const RUN_FILE: &str = "run.json";
 pub struct TrainArgs {
     #[command(flatten)]
     source: ConfigSource,
+    /// The formulation: `ours` (the learned controller: trajectory by the
+    /// network, schedule by rule, started by imitating the planner) or `paper`
+    /// (the joint action and the paper's MLP, PPO from scratch).
+    #[arg(long, value_enum, default_value = "ours", conflicts_with = "resume")]
+    formulation: Formulation,
     /// PPO hyperparameters as TOML or JSON (all fields of `PpoConfig`; default:
-    /// the library's defaults).
+    /// `ControllerConfig::ours().ppo` for `ours`, the library's defaults for
+    /// `paper`).
     #[arg(long, value_name = "FILE", conflicts_with = "resume")]
     ppo_config: Option<PathBuf>,
-    /// Total environment steps (overrides the PPO config's `total_timesteps`).
+    /// PPO environment steps (overrides the PPO config's `total_timesteps`;
+    /// for `ours`, the steps after imitation).
     #[arg(long)]
     steps: Option<u64>,
     /// Run seed (overrides the PPO config's `seed`).
@@ -56,6 +88,10 @@ pub struct TrainArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+fn trajectory_envs(run: &RunFile, config: &ControllerConfig) -> Result<Vec<TrajectoryEnv>, Error> {
+    Ok(controller_envs(&run.scenario, run.env, config)?)
 }
 
 fn envs(run: &RunFile, n: usize) -> Result<Vec<RisUavEnv>, Error> {
@@ -89,7 +125,7 @@ fn ppo_config(path: &Path) -> Result<PpoConfig, Error> {
 /// Trains (or resumes) and checkpoints into `--out`.
 pub fn train(args: &TrainArgs) -> Result<(), Error> {
     let run_path = args.out.join(RUN_FILE);
-    let (mut ppo, csv) = if args.resume {
+    if args.resume {
         let run: RunFile = read_json(&run_path)?;
         let meta: serde_json::Value = read_json(&args.out.join(ris_uav::ppo::SIDECAR))?;
         let mut config: PpoConfig = serde_json::from_value(meta["config"].clone())
@@ -97,55 +133,107 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         if let Some(steps) = args.steps {
             config.total_timesteps = steps;
         }
-        let envs = envs(&run, config.num_envs)?;
-        let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
-        let csv = args.out.join(format!("train-from-{}.csv", ppo.iteration()));
-        (ppo, csv)
-    } else {
-        let mut config = match &args.ppo_config {
-            Some(path) => ppo_config(path)?,
-            None => PpoConfig::default(),
-        };
-        if let Some(steps) = args.steps {
-            config.total_timesteps = steps;
-        }
-        if let Some(seed) = args.seed {
-            config.seed = seed;
-        }
-        let env = EnvConfig {
-            phases: args.phases.method(),
-            shaping: Shaping {
-                progress_weight: args.shaping,
-            },
-            ..Default::default()
-        };
-        env.validate()?;
-        let run = RunFile {
-            scenario: args.source.load()?,
-            env,
-        };
-        if run_path.exists() {
-            return Err(format!(
-                "`{}` holds a run already: use --resume or another --out",
-                args.out.display()
+        return match (run.formulation, &run.controller) {
+            (Formulation::Ours, Some(controller)) => {
+                let envs = trajectory_envs(&run, controller)?;
+                let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
+                let csv = args.out.join(format!("train-from-{}.csv", ppo.iteration()));
+                run_ppo(ppo, args, &csv)
+            }
+            (Formulation::Ours, None) => Err(format!(
+                "`{}` names the formulation `ours` but holds no controller settings",
+                run_path.display()
             )
-            .into());
-        }
-        // Everything is checked before anything is written, so a refused run
-        // leaves no directory behind that looks like a run.
-        let ppo = Ppo::new(config.clone(), envs(&run, config.num_envs)?)?;
+            .into()),
+            (Formulation::Paper, _) => {
+                let envs = envs(&run, config.num_envs)?;
+                let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
+                let csv = args.out.join(format!("train-from-{}.csv", ppo.iteration()));
+                run_ppo(ppo, args, &csv)
+            }
+        };
+    }
+    let mut config = match (&args.ppo_config, args.formulation) {
+        (Some(path), _) => ppo_config(path)?,
+        (None, Formulation::Ours) => ControllerConfig::ours().ppo,
+        (None, Formulation::Paper) => PpoConfig::default(),
+    };
+    if let Some(steps) = args.steps {
+        config.total_timesteps = steps;
+    }
+    if let Some(seed) = args.seed {
+        config.seed = seed;
+    }
+    let env = EnvConfig {
+        phases: args.phases.method(),
+        shaping: Shaping {
+            progress_weight: args.shaping,
+        },
+        ..Default::default()
+    };
+    env.validate()?;
+    let controller = (args.formulation == Formulation::Ours).then(|| ControllerConfig {
+        ppo: config.clone(),
+        ..ControllerConfig::ours()
+    });
+    let run = RunFile {
+        scenario: args.source.load()?,
+        env,
+        formulation: args.formulation,
+        controller,
+    };
+    if run_path.exists() {
+        return Err(format!(
+            "`{}` holds a run already: use --resume or another --out",
+            args.out.display()
+        )
+        .into());
+    }
+    let csv = args.out.join("train.csv");
+    // Everything is checked before anything is written, so a refused run
+    // leaves no directory behind that looks like a run.
+    let write_run = |run: &RunFile| -> Result<(), Error> {
         std::fs::create_dir_all(&args.out)
             .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
-        std::fs::write(&run_path, serde_json::to_string_pretty(&run)?)
+        std::fs::write(&run_path, serde_json::to_string_pretty(run)?)
             .map_err(|e| format!("cannot write `{}`: {e}", run_path.display()))?;
-        (ppo, args.out.join("train.csv"))
+        Ok(())
     };
-    let mut log = TrainLog::new(Some(&csv), args.quiet, ppo.config().total_timesteps)?;
+    match &run.controller {
+        Some(controller) => {
+            controller.validate()?;
+            let mut ppo = Ppo::new(config, trajectory_envs(&run, controller)?)?;
+            write_run(&run)?;
+            let stats = imitate_planner(&mut ppo, &run.scenario, run.env, controller)?;
+            eprintln!(
+                "imitated the planner on {} scenarios in {:.1} s: agreement {:.3}, loss {:.3}",
+                controller.teacher_episodes,
+                ppo.wall_seconds(),
+                stats.agreement,
+                stats.imitation_loss
+            );
+            run_ppo(ppo, args, &csv)
+        }
+        None => {
+            let ppo = Ppo::new(config.clone(), envs(&run, config.num_envs)?)?;
+            write_run(&run)?;
+            run_ppo(ppo, args, &csv)
+        }
+    }
+}
+
+/// The PPO iterations of a run, with checkpoints and the CSV curve.
+fn run_ppo<E>(mut ppo: Ppo<E>, args: &TrainArgs, csv: &Path) -> Result<(), Error>
+where
+    E: Environment + Send,
+    E::Action: PolicyAction,
+{
+    let mut log = TrainLog::new(Some(csv), args.quiet, ppo.config().total_timesteps)?;
     let every = args.checkpoint_every;
     while !ppo.is_done() {
         let stats = ppo.train_iteration()?;
         log.record(&stats)?;
-        if ppo.iteration() % every == 0 {
+        if ppo.iteration().is_multiple_of(every) {
             ppo.save(&args.out)?;
         }
     }
@@ -200,15 +288,30 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
         ..Default::default()
     };
     let mut env = RisUavEnv::new(scenario, env_config)?;
-    let agent = Agent::load(&args.checkpoint, env.observation_len(), env.action_space())?;
-    let mut policy = AgentPolicy::new(agent, !args.sample);
+    let mut policy: Box<dyn Policy> = match (run.formulation, run.controller) {
+        (Formulation::Ours, Some(controller)) => {
+            let view = TrajectoryView::new(controller.trajectory, env.ris_channels().elements())?;
+            let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
+            let agent = Agent::load(&args.checkpoint, view.observation_len(), space)?;
+            Box::new(ControllerPolicy::new(agent, view, !args.sample)?)
+        }
+        (Formulation::Ours, None) => {
+            return Err(
+                "the run names the formulation `ours` but holds no controller settings".into(),
+            );
+        }
+        (Formulation::Paper, _) => {
+            let agent = Agent::load(&args.checkpoint, env.observation_len(), env.action_space())?;
+            Box::new(AgentPolicy::new(agent, !args.sample))
+        }
+    };
     let name = PhasesName::from_method(phases);
     let mut rows = Vec::with_capacity(args.seeds.0.len());
     for &seed in &args.seeds.0 {
-        let metrics = run_episode(&mut env, &mut policy, seed)?;
+        let metrics = run_episode(&mut env, policy.as_mut(), seed)?;
         rows.push(Row {
             seed,
-            policy: ris_uav::env::Policy::name(&policy).to_string(),
+            policy: policy.name().to_string(),
             phases: name,
             metrics,
             reference: None,

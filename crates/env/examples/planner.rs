@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use ris_uav_env::{
     EnvConfig, EnvError, Environment, GreedyDeadline, Move, Planner, PlannerConfig, Policy,
-    RisUavEnv, UavAction, run_episode, upper_bound,
+    RandomWalk, RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
 };
 use ris_uav_scenario::ScenarioConfig;
 
@@ -79,7 +79,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let config = ScenarioConfig::preset(&preset)?;
     let m = config.ris.elements as usize;
     let mut env = RisUavEnv::new(config, EnvConfig::default())?;
-    let mut policies: Vec<Box<dyn Policy>> = vec![Box::new(GreedyDeadline::new(m)?)];
+    let mut policies: Vec<Box<dyn Policy>> = vec![
+        Box::new(GreedyDeadline::new(m)?),
+        Box::new(RandomWalk::new(m)?),
+        Box::new(Stationary::new(m)?),
+    ];
     if lookahead {
         policies.push(Box::new(Lookahead {
             greedy: GreedyDeadline::new(m)?,

@@ -53,6 +53,7 @@ mod metrics;
 pub mod planner;
 pub mod policy;
 mod ris_uav;
+mod trajectory_env;
 mod vec_env;
 
 pub use action::{Move, UavAction};
@@ -65,4 +66,5 @@ pub use metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
 pub use planner::{Planner, PlannerConfig};
 pub use policy::{GreedyDeadline, Policy, RandomWalk, RateScheduler, Stationary, run_episode};
 pub use ris_uav::{EnvSnapshot, RisUavEnv, ScenarioSource};
+pub use trajectory_env::{DEVICE_FEATURES, TrajectoryConfig, TrajectoryEnv, TrajectoryView};
 pub use vec_env::{EnvStep, EpisodeSummary, VecEnv, episode_seed};

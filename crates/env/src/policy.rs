@@ -276,6 +276,12 @@ impl GreedyDeadline {
         Ok(())
     }
 
+    /// Device `i`'s best-case bits per slot with the UAV above it (0 before
+    /// [`refresh_rates`](Self::refresh_rates)).
+    pub(crate) fn overhead_rate(&self, i: usize) -> f64 {
+        self.overhead_rate.get(i).copied().unwrap_or(0.0)
+    }
+
     /// Whether unfinished device `i` could still finish if the UAV flew straight
     /// above it now: travel `⌈distance / V⌉` slots, then `⌈remaining / r_i⌉`
     /// slots at its best-case rate there, all by its deadline (step 1 above).

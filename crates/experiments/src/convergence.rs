@@ -226,6 +226,7 @@ impl ConvergenceResult {
             ),
             points: curve.iter().map(|c| (c.0 as f64, c.3)).collect(),
             spread: curve.iter().map(|c| c.4).collect(),
+            dashed: false,
         };
         let y = if self.experiment.training.shaping > 0.0 {
             "cumulative training reward per episode (served + shaping)"

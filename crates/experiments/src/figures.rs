@@ -106,6 +106,9 @@ pub fn summarise(result: &SweepResult, figure: SweepFigure) -> Vec<PointSummary>
     let e = &result.experiment;
     let mut out = Vec::new();
     for &method in &e.methods {
+        if figure == SweepFigure::Fig8 && !method.has_every_metric() {
+            continue;
+        }
         for &value in &e.sweep.values {
             let values: Vec<f64> = result
                 .records
@@ -164,7 +167,9 @@ pub fn write_sweep_figure(
                 .map(|r| (r.value, r.mean))
                 .collect(),
             spread: Vec::new(),
+            dashed: m.is_reference(),
         })
+        .filter(|s| !s.points.is_empty())
         .collect();
     let plots = line_chart(&dir.join(figure.name()), figure.axes(), &series)?;
     Ok([vec![csv_path], plots].concat())

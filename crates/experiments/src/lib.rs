@@ -14,6 +14,7 @@
 //!     methods: vec![Method::GreedyDeadlineBcd, Method::StationaryBcd],
 //!     test_seeds: SeedRange { first: 1_000_000, count: 2 },
 //!     training: TrainingConfig::quick(),
+//!     planner: ris_uav_env::PlannerConfig::fast(),
 //! };
 //! let runner = Runner { threads: 2, quiet: true };
 //! let result = experiment.run(None, &runner)?;

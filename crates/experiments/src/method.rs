@@ -28,6 +28,11 @@ pub enum Method {
     /// Ours: PPO trajectory, the exact phase optimum when one device sends (BCD
     /// when several do).
     DrlExactSingleUser,
+    /// Ours, a reference level: the full-information planner with BCD phases.
+    PlannerBcd,
+    /// Ours, a reference level: the upper bound on served devices that no
+    /// policy exceeds (only for served-device figures).
+    UpperBound,
 }
 
 impl Method {
@@ -40,8 +45,9 @@ impl Method {
         Method::DrlNoRis,
     ];
 
-    /// All seven methods: the paper's five, then ours.
-    pub const ALL: [Method; 7] = [
+    /// All nine methods: the paper's five, then ours, then the two reference
+    /// levels.
+    pub const ALL: [Method; 9] = [
         Method::DrlBcd,
         Method::RandomWalkBcd,
         Method::StationaryBcd,
@@ -49,6 +55,8 @@ impl Method {
         Method::DrlNoRis,
         Method::GreedyDeadlineBcd,
         Method::DrlExactSingleUser,
+        Method::PlannerBcd,
+        Method::UpperBound,
     ];
 
     /// The short name used in files and on the command line (`drl-bcd`, ...).
@@ -61,6 +69,8 @@ impl Method {
             Method::DrlNoRis => "drl-no-ris",
             Method::GreedyDeadlineBcd => "greedy-deadline-bcd",
             Method::DrlExactSingleUser => "drl-exact-single-user",
+            Method::PlannerBcd => "planner-bcd",
+            Method::UpperBound => "upper-bound",
         }
     }
 
@@ -74,7 +84,21 @@ impl Method {
             Method::DrlNoRis => "DRL without RIS",
             Method::GreedyDeadlineBcd => "GreedyDeadline + BCD (ours)",
             Method::DrlExactSingleUser => "DRL + exact single-user (ours)",
+            Method::PlannerBcd => "Planner + BCD (ours, full information)",
+            Method::UpperBound => "Upper bound (ours)",
         }
+    }
+
+    /// Whether the method is a reference level (planner, bound) rather than a
+    /// controller: plots draw it dashed.
+    pub fn is_reference(self) -> bool {
+        matches!(self, Method::PlannerBcd | Method::UpperBound)
+    }
+
+    /// Whether the method has a value for every metric (the bound has only
+    /// served devices).
+    pub fn has_every_metric(self) -> bool {
+        self != Method::UpperBound
     }
 
     /// The method named `name` (see [`Method::name`]).
@@ -85,7 +109,7 @@ impl Method {
             .ok_or_else(|| ExperimentError::Invalid {
                 field: "method",
                 value: name.to_string(),
-                expected: "one of drl-bcd, random-walk-bcd, stationary-bcd, drl-random-phases, drl-no-ris, greedy-deadline-bcd, drl-exact-single-user",
+                expected: "one of drl-bcd, random-walk-bcd, stationary-bcd, drl-random-phases, drl-no-ris, greedy-deadline-bcd, drl-exact-single-user, planner-bcd, upper-bound",
             })
     }
 

@@ -22,6 +22,8 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Half-width of the band around each point (same length as `points`), or empty.
     pub spread: Vec<f64>,
+    /// Drawn dashed: a reference level rather than a method.
+    pub dashed: bool,
 }
 
 /// Axis titles (with units) and the chart title.
@@ -176,15 +178,20 @@ fn draw_lines<DB: DrawingBackend>(
                 color.mix(0.2).filled(),
             )))?;
         }
-        chart
-            .draw_series(LineSeries::new(
-                s.points.iter().copied(),
-                color.stroke_width(2),
-            ))?
-            .label(s.label.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
-            });
+        let style = color.stroke_width(2);
+        let drawn = if s.dashed {
+            chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 6, style))?
+        } else {
+            chart.draw_series(LineSeries::new(s.points.iter().copied(), style))?
+        };
+        let dashed = s.dashed;
+        drawn.label(s.label.as_str()).legend(move |(x, y)| {
+            // A dashed legend entry is two short strokes.
+            let gap = if dashed { 4 } else { 0 };
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (8, 0)], style)
+                + PathElement::new(vec![(8 + gap, 0), (20, 0)], style)
+        });
         if s.points.len() <= 30 {
             chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
         }

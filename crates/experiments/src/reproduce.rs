@@ -7,6 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
+use ris_uav_env::PlannerConfig;
 use ris_uav_scenario::{ScenarioConfig, SweepSpec};
 use serde::{Deserialize, Serialize};
 
@@ -86,6 +87,9 @@ pub struct Profile {
     pub methods: Vec<Method>,
     /// Seed of Fig. 4's scenario.
     pub trajectory_seed: u64,
+    /// The planner's budget for the reference line of Figs. 5-8.
+    #[serde(default)]
+    pub planner: PlannerConfig,
 }
 
 impl Profile {
@@ -101,6 +105,7 @@ impl Profile {
             training_seeds: vec![1, 2, 3],
             methods: Method::ALL.to_vec(),
             trajectory_seed: TEST_SEED_BASE,
+            planner: PlannerConfig::fast(),
         }
     }
 
@@ -114,6 +119,7 @@ impl Profile {
             },
             training: TrainingConfig::full(),
             training_seeds: vec![1, 2, 3, 4, 5],
+            planner: PlannerConfig::strong(),
             ..Profile::quick()
         }
     }
@@ -137,6 +143,7 @@ impl Profile {
             methods: self.methods.clone(),
             test_seeds: self.test_seeds,
             training: self.training.clone(),
+            planner: self.planner,
         })
     }
 

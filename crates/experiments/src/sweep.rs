@@ -7,8 +7,8 @@ use std::path::Path;
 
 use rayon::prelude::*;
 use ris_uav_env::{
-    EnvConfig, EpisodeMetrics, GreedyDeadline, PhaseMethod, Policy, RandomWalk, RisUavEnv,
-    Stationary, UavAction, run_episode,
+    EnvConfig, Environment, EpisodeMetrics, GreedyDeadline, PhaseMethod, Planner, PlannerConfig,
+    Policy, RandomWalk, RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
 };
 use ris_uav_ppo::{Agent, AgentPolicy};
 use ris_uav_scenario::{ScenarioConfig, SweepSpec};
@@ -49,6 +49,9 @@ pub struct SweepExperiment {
     pub test_seeds: SeedRange,
     /// How the DRL agents are trained (one per point, see [`TrainingConfig`]).
     pub training: TrainingConfig,
+    /// The planner's budget for [`Method::PlannerBcd`].
+    #[serde(default)]
+    pub planner: PlannerConfig,
 }
 
 /// One cell of the grid: a method at a sweep point on one test scenario.
@@ -247,7 +250,7 @@ impl SweepExperiment {
                 .into_par_iter()
                 .map(|(method, point, seeds, agent)| {
                     let (value, config) = &points[point];
-                    let out = play(method, config, &seeds, agent, &bar)?;
+                    let out = play(method, config, &seeds, agent, self.planner, &bar)?;
                     Ok(out
                         .into_iter()
                         .zip(seeds)
@@ -279,6 +282,7 @@ fn play(
     config: &ScenarioConfig,
     seeds: &[u64],
     agent: Option<Agent<UavAction>>,
+    planner: PlannerConfig,
     bar: &indicatif::ProgressBar,
 ) -> Result<Vec<EpisodeMetrics>, ExperimentError> {
     let env_config = EnvConfig {
@@ -287,10 +291,36 @@ fn play(
     };
     let mut env = RisUavEnv::new(config.clone(), env_config)?;
     let m = config.ris.elements as usize;
+    if method == Method::UpperBound {
+        // Only the served devices have a bound; the other metrics stay 0.
+        let mut obs = vec![0.0; env.observation_len()];
+        return seeds
+            .iter()
+            .map(|&s| {
+                env.reset(s, &mut obs)?;
+                let served = upper_bound(&env)?.served;
+                bar.inc(1);
+                let devices = env.scenario().devices.len() as u32;
+                Ok(EpisodeMetrics {
+                    slots: env.scenario().config.time.horizon_slots,
+                    devices,
+                    served,
+                    served_share: f64::from(served) / f64::from(devices.max(1)),
+                    bits_received: 0.0,
+                    bits_served: 0.0,
+                    energy_j: 0.0,
+                    distance_m: 0.0,
+                    energy_efficiency_bits_per_kj: 0.0,
+                    total_reward: f64::from(served),
+                })
+            })
+            .collect();
+    }
     let mut policy: Box<dyn Policy> = match (method, agent) {
         (Method::RandomWalkBcd, _) => Box::new(RandomWalk::new(m)?),
         (Method::StationaryBcd, _) => Box::new(Stationary::new(m)?),
         (Method::GreedyDeadlineBcd, _) => Box::new(GreedyDeadline::new(m)?),
+        (Method::PlannerBcd, _) => Box::new(Planner::new(planner)?),
         (_, Some(agent)) => Box::new(AgentPolicy::new(agent, true)),
         (_, None) => {
             return Err(ExperimentError::Runtime(format!(

@@ -24,6 +24,9 @@
 //! - entropy bonus `-c mean H`, value loss `vf 0.5 mean (v - R)^2`:
 //!   `d/d v_i = vf (v_i - R_i) / N`; clipped (`max` with the loss of
 //!   `V + clip(v - V)`), the same where the unclipped term is the larger one, else 0;
+//! - imitation `c_im mean(-log p(t_i))` of a teacher's choice `t_i` (samples
+//!   without a teacher contribute 0): `d/d l_j = c_im (p_j - [j = t_i]) / N`
+//!   on the choice's logits;
 //! - the item scorer's move logits `m = sum_i softmax(a)_i v_i` and value
 //!   `V = sum_i u_i`: `d v_i = alpha_i dm`, `d a_i = alpha_i (v_i . dm - sum_j alpha_j v_j . dm)`,
 //!   `d u_i = dV`.
@@ -44,6 +47,8 @@ pub(crate) struct LossCoefs {
     pub ent_coef: f64,
     /// Whether the value loss is clipped.
     pub clip_vloss: bool,
+    /// Weight of the imitation (cross-entropy) term on the teacher's choices.
+    pub imitation_coef: f64,
 }
 
 /// The agent's network, as the analytic loss sees it.
@@ -79,6 +84,8 @@ pub(crate) struct Batch {
     logp: Vec<f32>,
     values: Vec<f32>,
     returns: Vec<f32>,
+    /// The teacher's choice per sample, if there is one.
+    teacher: Vec<Option<usize>>,
     /// Advantages (normalised if asked) divided by `N`: the mean folded in.
     adv_over_n: Vec<f64>,
 }
@@ -165,6 +172,14 @@ impl Batch {
             logp: pick(&rollout.logp),
             values: pick(&rollout.values),
             returns: pick(&rollout.returns),
+            teacher: rows
+                .iter()
+                .map(|&i| {
+                    usize::try_from(rollout.teacher[i])
+                        .ok()
+                        .filter(|&t| t < choices)
+                })
+                .collect(),
             adv_over_n: adv
                 .iter()
                 .map(|&a| (f64::from(a) - shift) * scale / len)
@@ -245,14 +260,14 @@ fn read_outputs(
 /// One minibatch of the loss and its gradient: writes the gradient of
 /// `policy loss + vf_coef value loss - ent_coef entropy` into `grads` and
 /// returns the minibatch's [policy loss, value loss, entropy, approximate KL,
-/// clip fraction].
+/// clip fraction, imitation loss].
 pub(crate) fn step(
     net: Net<'_>,
     batch: &Batch,
     c: &LossCoefs,
     scratch: &mut Scratch,
     grads: &MlpGrads,
-) -> Result<[f64; 5], PpoError> {
+) -> Result<[f64; 6], PpoError> {
     let (shape, trace) = forward_into(net, &batch.obs, &mut scratch.out)?;
     if scratch.d_out.len() != scratch.out.len() {
         // Entries outside the logits and the value stay zero.
@@ -261,7 +276,7 @@ pub(crate) fn step(
     let mut terms = Terms {
         b: batch,
         c,
-        sums: [0.0; 5],
+        sums: [0.0; 6],
     };
     let (width, rows, len) = (batch.choices + batch.items, shape[1] as usize, batch.len());
     scratch.d_logits.resize(width, 0.0);
@@ -286,7 +301,14 @@ pub(crate) fn step(
     }
     let n = len as f64;
     let s = terms.sums;
-    Ok([-s[0], 0.5 * s[1] / n, -s[2] / n, s[3] / n, s[4] / n])
+    Ok([
+        -s[0],
+        0.5 * s[1] / n,
+        -s[2] / n,
+        s[3] / n,
+        s[4] / n,
+        s[5] / n,
+    ])
 }
 
 /// The gradient of observation `b`'s head logits (`s.d_logits`) and value
@@ -392,8 +414,8 @@ struct Terms<'a> {
     b: &'a Batch,
     c: &'a LossCoefs,
     /// Sums of [min(A r, A clip r) / N, value term, -entropy, (r - 1) - ln r,
-    /// clipped or not].
-    sums: [f64; 5],
+    /// clipped or not, -log p(teacher's choice)].
+    sums: [f64; 6],
 }
 
 impl Terms<'_> {
@@ -471,6 +493,16 @@ impl Terms<'_> {
             *d = w * (p - f64::from(u8::from(j == b.choice[i])));
             if c.ent_coef != 0.0 && p > 0.0 {
                 *d += ent_scale * p * (lp - buf.neg_entropy[0]);
+            }
+        }
+        if let Some(t) = b.teacher[i].filter(|_| c.imitation_coef != 0.0) {
+            // Cross-entropy of the teacher's choice (skipped if the mask forbids it).
+            if buf.p[t] > 0.0 {
+                let scale = c.imitation_coef / n;
+                for (j, (d, &p)) in d_logits[..choices].iter_mut().zip(&buf.p).enumerate() {
+                    *d += scale * (p - f64::from(u8::from(j == t)));
+                }
+                self.sums[5] -= buf.lp[t];
             }
         }
         let d_items = &mut d_logits[choices..];
@@ -724,6 +756,17 @@ mod tests {
             r.values[i] = values[i] + rng.random_range(-0.5..0.5);
             r.returns[i] = rng.random_range(-2.0..2.0);
             r.advantages[i] = rng.random_range(-1.5..1.5);
+            // A teacher's choice (allowed by the mask) on most samples.
+            let choices = match head {
+                ActionHead::Categorical { n } => n,
+                ActionHead::ChoiceAndSubset { choices, .. } => choices,
+            };
+            r.teacher[i] = if rng.random_bool(0.8) {
+                let allowed: Vec<usize> = (0..choices).filter(|&j| k > 0 || mask[j]).collect();
+                allowed[rng.random_range(0..allowed.len())] as i64
+            } else {
+                -1
+            };
         }
         r.any_forbidden = masked;
         r
@@ -752,17 +795,30 @@ mod tests {
         for masked in [false, true] {
             let r = rollout(&reference, masked);
             let all = r.tensors(&reference.head());
-            for (clip_vloss, ent_coef, norm_adv, rows) in [
-                (false, 0.0, false, None),
-                (true, 0.0, true, None),
-                (false, 0.05, true, Some(vec![5i64, 0, 31, 7, 12, 3, 30, 21])),
-                (true, 0.01, false, Some(vec![9i64, 2, 17, 25, 1, 28, 14, 6])),
+            for (clip_vloss, ent_coef, norm_adv, imitation_coef, rows) in [
+                (false, 0.0, false, 0.0, None),
+                (true, 0.0, true, 0.8, None),
+                (
+                    false,
+                    0.05,
+                    true,
+                    0.3,
+                    Some(vec![5i64, 0, 31, 7, 12, 3, 30, 21]),
+                ),
+                (
+                    true,
+                    0.01,
+                    false,
+                    0.0,
+                    Some(vec![9i64, 2, 17, 25, 1, 28, 14, 6]),
+                ),
             ] {
                 let coefs = LossCoefs {
                     clip: 0.2,
                     vf_coef: 0.7,
                     ent_coef,
                     clip_vloss,
+                    imitation_coef,
                 };
                 let index = match &rows {
                     Some(rows) => Tensor::from_slice(rows),
@@ -787,7 +843,7 @@ mod tests {
                 let stats =
                     step(fast.analytic_net(), &batch, &coefs, &mut scratch, &grads).unwrap();
                 let case = format!(
-                    "{:?} {:?}: masked {masked}, clip_vloss {clip_vloss}, ent {ent_coef}, norm {norm_adv}, rows {rows:?}",
+                    "{:?} {:?}: masked {masked}, clip_vloss {clip_vloss}, ent {ent_coef}, norm {norm_adv}, imitation {imitation_coef}, rows {rows:?}",
                     shape.arch, shape.action_space
                 );
                 for (k, (got, want)) in stats.iter().zip(&expected).enumerate() {
@@ -911,11 +967,12 @@ mod tests {
             vf_coef: 1.0,
             ent_coef: 0.0,
             clip_vloss: false,
+            imitation_coef: 0.0,
         };
         let mut terms = Terms {
             b: &batch,
             c: &coefs,
-            sums: [0.0; 5],
+            sums: [0.0; 6],
         };
         let logits = [0.0, 0.0, 200.0, 0.0, -1.0];
         let mut d = [0.0; 5];

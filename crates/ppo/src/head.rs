@@ -390,6 +390,25 @@ impl ActionHead {
     }
 }
 
+impl ActionHead {
+    /// Log-probabilities `[B, choices]` of every option of the choice part under
+    /// `logits` (masked by `forbidden` for a categorical head; the move of the
+    /// RIS-UAV head is never masked), differentiable: the imitation term's
+    /// reference.
+    pub fn choice_log_probs(&self, logits: &Tensor, forbidden: Option<&Tensor>) -> Tensor {
+        match *self {
+            ActionHead::Categorical { .. } => match forbidden {
+                Some(f) => logits.masked_fill(f, MASKED_LOGIT),
+                None => logits.shallow_clone(),
+            }
+            .log_softmax(-1, Kind::Float),
+            ActionHead::ChoiceAndSubset { choices, .. } => logits
+                .narrow(1, 0, choices as i64)
+                .log_softmax(-1, Kind::Float),
+        }
+    }
+}
+
 /// Exact log-probability and entropy of a (masked) categorical.
 fn categorical(logits: &Tensor, choice: &Tensor, forbidden: Option<&Tensor>) -> (Tensor, Tensor) {
     let lsm = match forbidden {

@@ -9,13 +9,13 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::{IterationStats, PpoError};
 
 /// Header of the CSV training curve, one row per iteration.
-pub const CSV_HEADER: &str = "iteration,env_steps,episodes,mean_return,mean_length,rolling_return,policy_loss,value_loss,entropy,approx_kl,clip_fraction,learning_rate,epochs,wall_seconds";
+pub const CSV_HEADER: &str = "iteration,env_steps,episodes,mean_return,mean_length,rolling_return,policy_loss,value_loss,entropy,approx_kl,clip_fraction,explained_variance,imitation_loss,learning_rate,epochs,wall_seconds";
 
 /// One CSV row (empty fields where no episode ended), without newline.
 pub fn csv_row(s: &IterationStats) -> String {
     let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
     format!(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3}",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.3}",
         s.iteration,
         s.env_steps,
         s.episodes,
@@ -27,6 +27,8 @@ pub fn csv_row(s: &IterationStats) -> String {
         s.entropy,
         s.approx_kl,
         s.clip_fraction,
+        s.explained_variance,
+        s.imitation_loss,
         s.learning_rate,
         s.epochs,
         s.wall_seconds

@@ -45,6 +45,13 @@ pub struct IterationStats {
     pub entropy: f64,
     /// Mean approximate KL `E[(r - 1) - ln r]` between rollout and updated policy.
     pub approx_kl: f64,
+    /// Explained variance of the rollout's returns by its values,
+    /// `1 - Var(R - V) / Var(R)` (1: a perfect critic; 0 or below: no better
+    /// than a constant). `NaN` when the returns do not vary.
+    pub explained_variance: f64,
+    /// Mean imitation loss `-log p(teacher's choice)` over the minibatches (0
+    /// without a teacher).
+    pub imitation_loss: f64,
     /// Fraction of samples whose ratio left the clip range.
     pub clip_fraction: f64,
     /// Learning rate used.
@@ -349,6 +356,7 @@ where
         let t0 = Instant::now();
         let (episodes, ret_sum, len_sum) = self.collect()?;
         let t1 = Instant::now();
+        let explained_variance = explained_variance(&self.rollout.values, &self.rollout.returns);
         let stats = self.update(lr, clip)?;
         self.phase_seconds[0] += (t1 - t0).as_secs_f64();
         self.phase_seconds[1] += t1.elapsed().as_secs_f64();
@@ -366,10 +374,99 @@ where
             value_loss: stats[1],
             entropy: stats[2],
             approx_kl: stats[3],
+            explained_variance,
+            imitation_loss: stats[5],
             clip_fraction: stats[4],
             learning_rate: lr,
-            epochs: stats[5] as usize,
+            epochs: stats[6] as usize,
             wall_seconds: self.progress.wall_seconds,
+        })
+    }
+
+    /// Fits the agent to a teacher's `demos` (behaviour cloning, or one DAgger
+    /// round on aggregated data): `epochs` shuffled passes of `minibatch`
+    /// states through the same gradient step as the PPO update, with the loss
+    /// `-log p(teacher's choice) + vf_coef 0.5 (V - return)^2` (no surrogate,
+    /// no entropy bonus), global grad-norm clipping and Adam at `learning_rate`
+    /// (the run's Adam state carries on into PPO). The states are taken in a multiple of `minibatch` (the
+    /// remainder, at random, sits out each call). Only for categorical heads
+    /// (a `Discrete` action space).
+    pub fn imitate(
+        &mut self,
+        demos: &crate::Demonstrations,
+        epochs: usize,
+        minibatch: usize,
+        learning_rate: f64,
+    ) -> Result<crate::ImitationStats, PpoError> {
+        let head = self.agent.head();
+        let ActionHead::Categorical { n } = head else {
+            return Err(PpoError::UnsupportedActionSpace {
+                action: "imitation (a categorical head)",
+                space: format!("{:?}", self.agent.shape().action_space),
+            });
+        };
+        let obs_len = self.agent.shape().observation_len;
+        if demos.obs_len != obs_len || demos.choices != n {
+            return Err(PpoError::LengthMismatch {
+                field: "demonstrations' observation length",
+                got: demos.obs_len,
+                expected: obs_len,
+            });
+        }
+        if minibatch == 0 || epochs == 0 {
+            return Err(PpoError::InvalidCount {
+                field: "imitation minibatch and epochs",
+                value: minibatch.min(epochs) as u64,
+                expected: "at least 1".into(),
+            });
+        }
+        let mut rows: Vec<usize> = (0..demos.len()).collect();
+        rows.shuffle(&mut self.rng);
+        rows.truncate(demos.len() - demos.len() % minibatch);
+        if rows.is_empty() {
+            return Err(PpoError::InvalidCount {
+                field: "demonstrations",
+                value: demos.len() as u64,
+                expected: "at least one minibatch".into(),
+            });
+        }
+        let mut data = Rollout::new(rows.len(), 1, obs_len, &head);
+        for (r, &i) in rows.iter().enumerate() {
+            data.obs[r * obs_len..(r + 1) * obs_len]
+                .copy_from_slice(&demos.obs[i * obs_len..(i + 1) * obs_len]);
+            data.choice_forbidden[r * n..(r + 1) * n]
+                .copy_from_slice(&demos.forbidden[i * n..(i + 1) * n]);
+            data.choice[r] = demos.teacher[i] as i64;
+            data.teacher[r] = demos.teacher[i] as i64;
+            data.returns[r] = demos.returns[i];
+        }
+        data.any_forbidden = data.choice_forbidden.iter().any(|&f| f);
+        let c = &self.config;
+        let coefs = LossCoefs {
+            clip: c.clip_coef,
+            vf_coef: c.vf_coef,
+            ent_coef: 0.0,
+            clip_vloss: false,
+            imitation_coef: 1.0,
+        };
+        let schedule = Schedule {
+            epochs,
+            minibatch,
+            norm_adv: false,
+            target_kl: None,
+            lr: learning_rate,
+        };
+        let seam = Seam {
+            agent: &self.agent,
+            adam: &mut self.adam,
+            analytic: self.analytic.as_mut(),
+            max_grad_norm: c.max_grad_norm,
+        };
+        let stats = epochs_of_minibatches(seam, &data, &mut self.rng, schedule, &coefs)?;
+        Ok(crate::ImitationStats {
+            imitation_loss: stats[5],
+            value_loss: stats[1],
+            agreement: self.agent.agreement(demos)?,
         })
     }
 
@@ -516,107 +613,181 @@ where
     }
 
     /// The PPO update; returns the mean [policy loss, value loss, entropy, approx
-    /// KL, clip fraction] and the epochs run.
-    fn update(&mut self, lr: f64, clip: f64) -> Result<[f64; 6], PpoError> {
+    /// KL, clip fraction, imitation loss] and the epochs run.
+    fn update(&mut self, lr: f64, clip: f64) -> Result<[f64; 7], PpoError> {
         let c = &self.config;
-        let head = self.agent.head();
-        let all = self.rollout.tensors(&head);
-        let batch = self.rollout.len();
-        let mb = c.minibatch_size;
         let coefs = LossCoefs {
             clip,
             vf_coef: c.vf_coef,
             ent_coef: c.ent_coef,
             clip_vloss: c.clip_vloss,
+            imitation_coef: 0.0,
         };
-        let mut perm: Vec<i64> = (0..batch as i64).collect();
-        let mut sums = [0.0; 5];
-        let mut minibatches = 0;
-        let mut epochs = 0;
-        // The hand-differentiated loss, unless the config asks for autograd.
-        let net = self.agent.analytic_net();
-        let mut analytic = self.analytic.as_mut();
-        // With one minibatch per epoch, every epoch sees the same (normalised)
-        // advantages, and the analytic loss the same layout of the batch.
-        let whole_batch_adv =
-            (analytic.is_none() && c.norm_adv && mb == batch).then(|| normalised(&all.advantages));
-        let whole_batch = match &analytic {
-            Some(_) if mb == batch => Some(Batch::new(
-                &self.rollout,
-                None,
-                all.obs.shallow_clone(),
-                c.norm_adv,
-                head,
-            )?),
-            _ => None,
+        let (epochs, mb, norm_adv, target_kl) =
+            (c.update_epochs, c.minibatch_size, c.norm_adv, c.target_kl);
+        let seam = Seam {
+            agent: &self.agent,
+            adam: &mut self.adam,
+            analytic: self.analytic.as_mut(),
+            max_grad_norm: c.max_grad_norm,
         };
-        for _ in 0..c.update_epochs {
-            epochs += 1;
-            perm.shuffle(&mut self.rng);
-            let perm_t = Tensor::from_slice(&perm);
-            let mut last_kl = None;
-            for start in (0..batch).step_by(mb) {
-                let rows = &perm[start..start + mb];
-                let stats = match (&mut analytic, &whole_batch) {
-                    (Some(state), Some(whole)) => {
-                        analytic::step(net, whole, &coefs, &mut state.scratch, &state.grads)?
-                    }
-                    (Some(state), None) => {
-                        let index = perm_t.narrow(0, start as i64, mb as i64);
-                        let obs = all.obs.index_select(0, &index);
-                        let prepared =
-                            Batch::new(&self.rollout, Some(rows), obs, c.norm_adv, head)?;
-                        analytic::step(net, &prepared, &coefs, &mut state.scratch, &state.grads)?
-                    }
-                    (None, _) => {
-                        // One minibatch covering the batch needs no gather: the
-                        // losses are means, invariant to the order.
-                        let selected;
-                        let m: &RolloutTensors = if mb == batch {
-                            &all
-                        } else {
-                            selected = all.select(&perm_t.narrow(0, start as i64, mb as i64));
-                            &selected
-                        };
-                        let adv = match &whole_batch_adv {
-                            Some(adv) => adv.shallow_clone(),
-                            None if c.norm_adv => normalised(&m.advantages),
-                            None => m.advantages.shallow_clone(),
-                        };
-                        let (loss, stats) = autograd_loss(&self.agent, m, &adv, &coefs);
-                        self.adam.zero_grad();
-                        loss.backward();
-                        let stats = Vec::<f64>::try_from(stats.to_kind(Kind::Double))?;
-                        std::array::from_fn(|k| stats.get(k).copied().unwrap_or(f64::NAN))
-                    }
-                };
-                if let Some(max) = c.max_grad_norm {
-                    self.adam.clip_grad_norm(max);
+        epochs_of_minibatches(
+            seam,
+            &self.rollout,
+            &mut self.rng,
+            Schedule {
+                epochs,
+                minibatch: mb,
+                norm_adv,
+                target_kl,
+                lr,
+            },
+            &coefs,
+        )
+    }
+}
+
+/// The pieces of a run that one gradient step touches.
+struct Seam<'a, A: PolicyAction> {
+    agent: &'a Agent<A>,
+    adam: &'a mut Adam,
+    analytic: Option<&'a mut AnalyticState>,
+    max_grad_norm: Option<f64>,
+}
+
+/// How the epochs of an update go.
+#[derive(Debug, Clone, Copy)]
+struct Schedule {
+    epochs: usize,
+    minibatch: usize,
+    norm_adv: bool,
+    target_kl: Option<f64>,
+    lr: f64,
+}
+
+/// `schedule.epochs` shuffled passes of minibatch steps over `rollout` with the
+/// loss `coefs` (clipped surrogate, value loss, entropy bonus and imitation
+/// term), each: the loss's gradient by the run's path, global grad-norm clip,
+/// Adam step; stops early after an epoch whose last minibatch's approximate KL
+/// exceeds the target. Returns the mean [policy loss, value loss, entropy,
+/// approx KL, clip fraction, imitation loss] and the epochs run.
+fn epochs_of_minibatches<A: PolicyAction>(
+    mut seam: Seam<'_, A>,
+    rollout: &Rollout,
+    rng: &mut ChaCha8Rng,
+    schedule: Schedule,
+    coefs: &LossCoefs,
+) -> Result<[f64; 7], PpoError> {
+    let head = seam.agent.head();
+    let all = rollout.tensors(&head);
+    let batch = rollout.len();
+    let mb = schedule.minibatch;
+    let norm_adv = schedule.norm_adv;
+    let mut perm: Vec<i64> = (0..batch as i64).collect();
+    let mut sums = [0.0; 6];
+    let mut minibatches = 0;
+    let mut epochs = 0;
+    let net = seam.agent.analytic_net();
+    // With one minibatch per epoch, every epoch sees the same (normalised)
+    // advantages, and the analytic loss the same layout of the batch.
+    let whole_batch_adv =
+        (seam.analytic.is_none() && norm_adv && mb == batch).then(|| normalised(&all.advantages));
+    let whole_batch = match &seam.analytic {
+        Some(_) if mb == batch => Some(Batch::new(
+            rollout,
+            None,
+            all.obs.shallow_clone(),
+            norm_adv,
+            head,
+        )?),
+        _ => None,
+    };
+    for _ in 0..schedule.epochs {
+        epochs += 1;
+        perm.shuffle(rng);
+        let perm_t = Tensor::from_slice(&perm);
+        let mut last_kl = None;
+        for start in (0..batch).step_by(mb) {
+            let rows = &perm[start..start + mb];
+            let stats = match (&mut seam.analytic, &whole_batch) {
+                (Some(state), Some(whole)) => {
+                    analytic::step(net, whole, coefs, &mut state.scratch, &state.grads)?
                 }
-                self.adam.step(lr);
-                last_kl = Some(stats[3]);
-                for (sum, x) in sums.iter_mut().zip(stats) {
-                    *sum += x;
+                (Some(state), None) => {
+                    let index = perm_t.narrow(0, start as i64, mb as i64);
+                    let obs = all.obs.index_select(0, &index);
+                    let prepared = Batch::new(rollout, Some(rows), obs, norm_adv, head)?;
+                    analytic::step(net, &prepared, coefs, &mut state.scratch, &state.grads)?
                 }
-                minibatches += 1;
+                (None, _) => {
+                    // One minibatch covering the batch needs no gather: the
+                    // losses are means, invariant to the order.
+                    let selected;
+                    let m: &RolloutTensors = if mb == batch {
+                        &all
+                    } else {
+                        selected = all.select(&perm_t.narrow(0, start as i64, mb as i64));
+                        &selected
+                    };
+                    let adv = match &whole_batch_adv {
+                        Some(adv) => adv.shallow_clone(),
+                        None if norm_adv => normalised(&m.advantages),
+                        None => m.advantages.shallow_clone(),
+                    };
+                    let (loss, stats) = autograd_loss(seam.agent, m, &adv, coefs);
+                    seam.adam.zero_grad();
+                    loss.backward();
+                    let stats = Vec::<f64>::try_from(stats.to_kind(Kind::Double))?;
+                    std::array::from_fn(|k| stats.get(k).copied().unwrap_or(f64::NAN))
+                }
+            };
+            if let Some(max) = seam.max_grad_norm {
+                seam.adam.clip_grad_norm(max);
             }
-            if let (Some(target), Some(kl)) = (c.target_kl, last_kl)
-                && kl > target
-            {
-                break;
+            seam.adam.step(schedule.lr);
+            last_kl = Some(stats[3]);
+            for (sum, x) in sums.iter_mut().zip(stats) {
+                *sum += x;
             }
+            minibatches += 1;
         }
-        let mut out = [0.0; 6];
-        for (o, sum) in out.iter_mut().zip(sums) {
-            *o = sum / f64::from(minibatches.max(1));
+        if let (Some(target), Some(kl)) = (schedule.target_kl, last_kl)
+            && kl > target
+        {
+            break;
         }
-        out[5] = epochs as f64;
-        Ok(out)
+    }
+    let mut out = [0.0; 7];
+    for (o, sum) in out.iter_mut().zip(sums) {
+        *o = sum / f64::from(minibatches.max(1));
+    }
+    out[6] = epochs as f64;
+    Ok(out)
+}
+
+/// `1 - Var(R - V) / Var(R)` over a rollout (`NaN` if the returns are constant).
+pub(crate) fn explained_variance(values: &[f32], returns: &[f32]) -> f64 {
+    fn variance(x: impl Iterator<Item = f64> + Clone) -> f64 {
+        let n = x.clone().count().max(1) as f64;
+        let mean = x.clone().sum::<f64>() / n;
+        x.map(|v| (v - mean).powi(2)).sum::<f64>() / n
+    }
+    let r = returns.iter().map(|&r| f64::from(r));
+    let d = returns
+        .iter()
+        .zip(values)
+        .map(|(&r, &v)| f64::from(r) - f64::from(v));
+    let var_r = variance(r);
+    if var_r > 0.0 {
+        1.0 - variance(d) / var_r
+    } else {
+        f64::NAN
     }
 }
 
 /// The PPO loss of minibatch `m` with advantages `adv` through autograd, and its
-/// [policy loss, value loss, entropy, approx KL, clip fraction] (detached).
+/// [policy loss, value loss, entropy, approx KL, clip fraction, imitation loss]
+/// (detached).
 pub(crate) fn autograd_loss<A: PolicyAction>(
     agent: &Agent<A>,
     m: &RolloutTensors,
@@ -653,6 +824,18 @@ pub(crate) fn autograd_loss<A: PolicyAction>(
     if c.ent_coef != 0.0 {
         loss -= &ent * c.ent_coef;
     }
+    // Imitation: -log p(teacher's choice), averaged over all samples (0 where none).
+    let lsm = agent
+        .head()
+        .choice_log_probs(&logits, m.actions.choice_forbidden.as_ref());
+    let has = m.teacher.ge(0).to_kind(Kind::Float);
+    let lp_t = lsm
+        .gather(1, &m.teacher.clamp_min(0).unsqueeze(1), false)
+        .squeeze_dim(1);
+    let imitation = -(lp_t * has).mean(Kind::Float);
+    if c.imitation_coef != 0.0 {
+        loss += &imitation * c.imitation_coef;
+    }
     let stats = Tensor::stack(
         &[
             pg_loss.detach(),
@@ -660,6 +843,7 @@ pub(crate) fn autograd_loss<A: PolicyAction>(
             ent.detach(),
             approx_kl,
             clip_frac,
+            imitation.detach(),
         ],
         0,
     );

@@ -40,6 +40,8 @@ pub struct Rollout {
     pub advantages: Vec<f32>,
     /// `[T, N]` returns (advantages + values).
     pub returns: Vec<f32>,
+    /// `[T, N]` a teacher's choice in the state, `-1` for none (imitation).
+    pub teacher: Vec<i64>,
     column: [Vec<f32>; 5],
     column_done: Vec<bool>,
 }
@@ -70,6 +72,7 @@ impl Rollout {
             subset_forbidden: vec![false; b * k * items],
             advantages: vec![0.0; b],
             returns: vec![0.0; b],
+            teacher: vec![-1; b],
             column: std::array::from_fn(|_| vec![0.0; n_steps]),
             column_done: vec![false; n_steps],
         }
@@ -139,6 +142,7 @@ impl Rollout {
             values: Tensor::from_slice(&self.values),
             advantages: Tensor::from_slice(&self.advantages),
             returns: Tensor::from_slice(&self.returns),
+            teacher: Tensor::from_slice(&self.teacher),
         }
     }
 }
@@ -158,6 +162,8 @@ pub struct RolloutTensors {
     pub advantages: Tensor,
     /// `[B]` returns.
     pub returns: Tensor,
+    /// `[B]` int64 teacher's choices, `-1` for none.
+    pub teacher: Tensor,
 }
 
 impl RolloutTensors {
@@ -178,6 +184,7 @@ impl RolloutTensors {
             values: pick(&self.values),
             advantages: pick(&self.advantages),
             returns: pick(&self.returns),
+            teacher: pick(&self.teacher),
         }
     }
 }

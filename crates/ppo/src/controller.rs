@@ -1,0 +1,240 @@
+//! The learned UAV controller (ours): PPO's agent on the trajectory
+//! formulation ([`TrajectoryEnv`]: the network flies the UAV, the
+//! earliest-deadline rule schedules, BCD sets the phases), started by
+//! imitating the full-information [`Planner`] and then, optionally, improved by
+//! PPO on the paper's reward.
+//!
+//! Why (docs/ppo.md gives the measurements): on the paper's joint
+//! move + schedule action, PPO from scratch serves about as many devices as
+//! the naive baselines; on the trajectory formulation it learns quickly but
+//! stays below GreedyDeadline; imitating the planner, which serves about 1.7x
+//! GreedyDeadline, is what puts a learned controller above the heuristic.
+//!
+//! ```no_run
+//! use ris_uav_env::EnvConfig;
+//! use ris_uav_ppo::{ControllerConfig, train_controller};
+//! use ris_uav_scenario::ScenarioConfig;
+//!
+//! let world = ScenarioConfig::preset("paper")?;
+//! let config = ControllerConfig::ours();
+//! let (ppo, imitation) = train_controller(&world, EnvConfig::default(), &config, |_| Ok(()))?;
+//! println!("agreement with the planner {:.2}", imitation.agreement);
+//! let agent = ppo.into_agent(); // acts in a TrajectoryEnv
+//! # Ok::<(), ris_uav_ppo::PpoError>(())
+//! ```
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use ris_uav_env::{
+    EnvConfig, Planner, PlannerConfig, TrajectoryConfig, TrajectoryEnv, episode_seed,
+};
+use ris_uav_scenario::ScenarioConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    Actor, Demonstrations, ImitationStats, IterationStats, Ppo, PpoConfig, PpoError,
+    collect_demonstrations,
+};
+
+/// Stream of the teacher's training scenarios, apart from the PPO environments'.
+const TEACHER_STREAM: usize = usize::MAX - 1;
+
+/// How the learned controller is trained.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerConfig {
+    /// The network, the optimiser and PPO's settings; `total_timesteps` are
+    /// the PPO steps after imitation (at least one iteration's worth).
+    pub ppo: PpoConfig,
+    /// The observation of the trajectory formulation.
+    pub trajectory: TrajectoryConfig,
+    /// The teacher's search budget.
+    pub teacher: PlannerConfig,
+    /// Teacher episodes (training scenarios) to imitate.
+    pub teacher_episodes: u64,
+    /// Passes over the demonstrations.
+    pub imitation_epochs: usize,
+    /// States per imitation minibatch.
+    pub imitation_minibatch: usize,
+    /// Adam's learning rate during imitation (PPO's is `ppo.learning_rate`).
+    pub imitation_learning_rate: f64,
+    /// Threads that play the teacher's episodes (`0`: every core). The
+    /// demonstrations do not depend on it: each episode is a function of its
+    /// seed, and the episodes are put together in seed order.
+    pub teacher_threads: usize,
+}
+
+impl ControllerConfig {
+    /// The setup docs/ppo.md reports: 300 fast-planner episodes, 150 epochs of
+    /// imitation, a 128-unit MLP, then a short PPO phase with a small learning
+    /// rate.
+    pub fn ours() -> Self {
+        ControllerConfig {
+            ppo: PpoConfig {
+                num_envs: 8,
+                n_steps: 100,
+                minibatch_size: 200,
+                total_timesteps: 800,
+                learning_rate: 1e-3,
+                gamma: 0.95,
+                gae_lambda: 0.9,
+                hidden: 128,
+                ..PpoConfig::default()
+            },
+            trajectory: TrajectoryConfig::default(),
+            teacher: PlannerConfig::fast(),
+            teacher_episodes: 300,
+            imitation_epochs: 150,
+            imitation_minibatch: 256,
+            imitation_learning_rate: 1e-3,
+            teacher_threads: 0,
+        }
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), PpoError> {
+        self.ppo.validate()?;
+        self.trajectory.validate()?;
+        self.teacher.validate()?;
+        for (field, value) in [
+            ("teacher_episodes", self.teacher_episodes),
+            ("imitation_epochs", self.imitation_epochs as u64),
+            ("imitation_minibatch", self.imitation_minibatch as u64),
+        ] {
+            if value == 0 {
+                return Err(PpoError::InvalidCount {
+                    field,
+                    value,
+                    expected: "at least 1".into(),
+                });
+            }
+        }
+        let lr = self.imitation_learning_rate;
+        if !(lr.is_finite() && lr > 0.0) {
+            return Err(PpoError::OutOfRange {
+                field: "imitation_learning_rate",
+                value: lr,
+                range: "(0, inf)",
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for ControllerConfig {
+    /// [`ControllerConfig::ours`].
+    fn default() -> Self {
+        Self::ours()
+    }
+}
+
+/// The PPO environments of a controller run: `num_envs` trajectory
+/// environments over `world`.
+pub fn controller_envs(
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &ControllerConfig,
+) -> Result<Vec<TrajectoryEnv>, PpoError> {
+    (0..config.ppo.num_envs)
+        .map(|_| TrajectoryEnv::generate(world.clone(), env_config, config.trajectory))
+        .collect::<Result<_, _>>()
+        .map_err(PpoError::from)
+}
+
+/// Trains the controller on random worlds of `world`: imitation of the planner
+/// on `teacher_episodes` training scenarios (seeded from the run seed, never
+/// the held-out test seeds), then PPO for `ppo.total_timesteps` steps,
+/// reporting each PPO iteration to `on_iteration`. Returns the run (to save,
+/// resume or take the agent from) and the imitation's statistics.
+pub fn train_controller(
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &ControllerConfig,
+    mut on_iteration: impl FnMut(&IterationStats) -> Result<(), PpoError>,
+) -> Result<(Ppo<TrajectoryEnv>, ImitationStats), PpoError> {
+    config.validate()?;
+    let mut ppo = Ppo::new(
+        config.ppo.clone(),
+        controller_envs(world, env_config, config)?,
+    )?;
+    let imitation = imitate_planner(&mut ppo, world, env_config, config)?;
+    while !ppo.is_done() {
+        let stats = ppo.train_iteration()?;
+        on_iteration(&stats)?;
+    }
+    Ok((ppo, imitation))
+}
+
+/// The imitation phase of [`train_controller`] on an existing run.
+pub fn imitate_planner(
+    ppo: &mut Ppo<TrajectoryEnv>,
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &ControllerConfig,
+) -> Result<ImitationStats, PpoError> {
+    let demos = planner_demonstrations(world, env_config, config)?;
+    ppo.imitate(
+        &demos,
+        config.imitation_epochs,
+        config.imitation_minibatch,
+        config.imitation_learning_rate,
+    )
+}
+
+/// The planner's episodes on the `teacher_episodes` training scenarios of the
+/// run seed, as demonstrations, played on `teacher_threads` threads.
+pub fn planner_demonstrations(
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &ControllerConfig,
+) -> Result<Demonstrations, PpoError> {
+    let seed = config.ppo.seed;
+    let seeds: Vec<u64> = (0..config.teacher_episodes)
+        .map(|k| episode_seed(seed, TEACHER_STREAM, k))
+        .collect();
+    let threads = match config.teacher_threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        t => t,
+    };
+    let chunk = seeds.len().div_ceil(threads.max(1)).max(1);
+    let parts: Vec<Result<Demonstrations, PpoError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = seeds
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    let mut env =
+                        TrajectoryEnv::generate(world.clone(), env_config, config.trajectory)?;
+                    let mut planner = Planner::new(config.teacher)?;
+                    // The teacher acts: nothing is drawn from this generator.
+                    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                    collect_demonstrations(
+                        &mut env,
+                        part.iter().copied(),
+                        Actor::Teacher,
+                        |e: &TrajectoryEnv| e.planner_choice(&mut planner),
+                        config.ppo.gamma,
+                        &mut rng,
+                    )
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err(PpoError::Env("a teacher thread panicked".into())))
+            })
+            .collect()
+    });
+    let mut parts = parts.into_iter();
+    let mut demos = parts.next().unwrap_or_else(|| {
+        Ok(Demonstrations::new(
+            3 + ris_uav_env::DEVICE_FEATURES * config.trajectory.observed_devices,
+            5,
+        ))
+    })?;
+    for part in parts {
+        demos.extend(&part?)?;
+    }
+    Ok(demos)
+}

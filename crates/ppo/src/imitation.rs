@@ -1,0 +1,199 @@
+//! Learning from a teacher: [`Demonstrations`] (states with the teacher's
+//! choice), collected by [`collect_demonstrations`] from the teacher's own
+//! episodes or, DAgger-style (Ross, Gordon, Bagnell 2011), from the learner's
+//! episodes labelled by the teacher; and [`Ppo::imitate`](crate::Ppo::imitate),
+//! which fits the agent to them with the imitation term of the one PPO loss
+//! (`-log p(teacher's choice)`, plus the value loss on the demonstrations'
+//! discounted returns so the critic starts warm).
+//!
+//! For environments with a [`Discrete`](ris_uav_env::ActionSpace::Discrete)
+//! action space (one choice per step): CartPole, or the RIS-UAV
+//! [`TrajectoryEnv`](ris_uav_env::TrajectoryEnv), whose teacher can be the
+//! planner.
+
+use rand::{Rng, RngCore};
+use ris_uav_env::{ActionSpace, EnvError, Environment};
+
+use crate::{Agent, PpoError};
+
+/// States with a teacher's choice and a value target, for imitation.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Demonstrations {
+    pub(crate) obs_len: usize,
+    pub(crate) choices: usize,
+    /// `[B, obs_len]`.
+    pub(crate) obs: Vec<f32>,
+    /// `[B, choices]`, `true` = forbidden by the mask.
+    pub(crate) forbidden: Vec<bool>,
+    pub(crate) teacher: Vec<usize>,
+    pub(crate) returns: Vec<f32>,
+}
+
+impl Demonstrations {
+    /// An empty set for observations of `obs_len` and `choices` options.
+    pub fn new(obs_len: usize, choices: usize) -> Self {
+        Demonstrations {
+            obs_len,
+            choices,
+            ..Default::default()
+        }
+    }
+
+    /// States held.
+    pub fn len(&self) -> usize {
+        self.teacher.len()
+    }
+
+    /// Whether no state is held.
+    pub fn is_empty(&self) -> bool {
+        self.teacher.is_empty()
+    }
+
+    /// The teacher's choices, in order.
+    pub fn choices(&self) -> &[usize] {
+        &self.teacher
+    }
+
+    /// Adds one state: its observation, action mask (`true` = allowed), the
+    /// teacher's choice (which the mask must allow) and a value target.
+    pub fn push(
+        &mut self,
+        obs: &[f32],
+        mask: &[bool],
+        teacher: usize,
+        value_target: f32,
+    ) -> Result<(), PpoError> {
+        if obs.len() != self.obs_len {
+            return Err(PpoError::LengthMismatch {
+                field: "observation",
+                got: obs.len(),
+                expected: self.obs_len,
+            });
+        }
+        if mask.len() != self.choices {
+            return Err(PpoError::LengthMismatch {
+                field: "mask",
+                got: mask.len(),
+                expected: self.choices,
+            });
+        }
+        if !mask.get(teacher).copied().unwrap_or(false) {
+            return Err(PpoError::BadSample {
+                part: "teacher's choice (not allowed by the mask)",
+                index: teacher,
+                n: self.choices,
+            });
+        }
+        self.obs.extend_from_slice(obs);
+        self.forbidden.extend(mask.iter().map(|m| !m));
+        self.teacher.push(teacher);
+        self.returns.push(value_target);
+        Ok(())
+    }
+
+    /// Appends every state of `other` (same shapes).
+    pub fn extend(&mut self, other: &Demonstrations) -> Result<(), PpoError> {
+        if (other.obs_len, other.choices) != (self.obs_len, self.choices) {
+            return Err(PpoError::LengthMismatch {
+                field: "demonstrations' observation length",
+                got: other.obs_len,
+                expected: self.obs_len,
+            });
+        }
+        self.obs.extend_from_slice(&other.obs);
+        self.forbidden.extend_from_slice(&other.forbidden);
+        self.teacher.extend_from_slice(&other.teacher);
+        self.returns.extend_from_slice(&other.returns);
+        Ok(())
+    }
+}
+
+/// Who acts while demonstrations are collected.
+#[derive(Clone, Copy)]
+pub enum Actor<'a> {
+    /// The teacher acts (behaviour cloning's data).
+    Teacher,
+    /// The learner acts greedily, the teacher only labels (DAgger); with
+    /// probability `teacher_share` per step the teacher acts instead.
+    Learner {
+        /// The learner.
+        agent: &'a Agent<usize>,
+        /// Probability that the teacher acts in a step.
+        teacher_share: f64,
+    },
+}
+
+/// Plays one episode per seed of `seeds` on `env`, asking `teacher` for its
+/// choice in every state, and records each state with that choice and, as the
+/// value target, the discounted return (`gamma`) that followed it. `actor`
+/// says who acts; `rng` draws the mixing of [`Actor::Learner`].
+pub fn collect_demonstrations<E, T>(
+    env: &mut E,
+    seeds: impl IntoIterator<Item = u64>,
+    actor: Actor<'_>,
+    mut teacher: T,
+    gamma: f64,
+    rng: &mut dyn RngCore,
+) -> Result<Demonstrations, PpoError>
+where
+    E: Environment<Action = usize>,
+    T: FnMut(&E) -> Result<usize, EnvError>,
+{
+    let ActionSpace::Discrete { n } = env.action_space() else {
+        return Err(PpoError::UnsupportedActionSpace {
+            action: "usize (imitation)",
+            space: format!("{:?}", env.action_space()),
+        });
+    };
+    let obs_len = env.observation_len();
+    let mut demos = Demonstrations::new(obs_len, n);
+    let mut obs = vec![0.0; obs_len];
+    let mut mask = vec![true; n];
+    for seed in seeds {
+        env.reset(seed, &mut obs)?;
+        let mut rewards = Vec::new();
+        let mut episode = Demonstrations::new(obs_len, n);
+        loop {
+            env.action_mask(&mut mask)?;
+            let label = teacher(env)?;
+            let action = match actor {
+                Actor::Teacher => label,
+                Actor::Learner {
+                    agent,
+                    teacher_share,
+                } => {
+                    if rng.random::<f64>() < teacher_share {
+                        label
+                    } else {
+                        agent.act(&obs, &mask, true, rng)?
+                    }
+                }
+            };
+            episode.push(&obs, &mask, label, 0.0)?;
+            let t = env.step(&action, &mut obs)?;
+            rewards.push(t.reward);
+            if t.done() {
+                break;
+            }
+        }
+        let mut ret = 0.0;
+        for (target, r) in episode.returns.iter_mut().zip(&rewards).rev() {
+            ret = r + gamma * ret;
+            *target = ret as f32;
+        }
+        demos.extend(&episode)?;
+    }
+    Ok(demos)
+}
+
+/// What [`Ppo::imitate`](crate::Ppo::imitate) reports.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImitationStats {
+    /// Mean `-log p(teacher's choice)` over the last epoch's minibatches.
+    pub imitation_loss: f64,
+    /// Mean value loss (`0.5 (V - target)^2`) over the last epoch.
+    pub value_loss: f64,
+    /// Share of the demonstrations where the agent's greedy choice is the
+    /// teacher's, after fitting.
+    pub agreement: f64,
+}
