@@ -62,6 +62,11 @@ pub struct TrainArgs {
     /// `paper`).
     #[arg(long, value_name = "FILE", conflicts_with = "resume")]
     ppo_config: Option<PathBuf>,
+    /// The learned controller's settings as TOML or JSON (all fields of
+    /// `ControllerConfig`: teacher episodes, imitation, PPO; default:
+    /// `ControllerConfig::ours()`). Only with `--formulation ours`.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["resume", "ppo_config"])]
+    controller_config: Option<PathBuf>,
     /// PPO environment steps (overrides the PPO config's `total_timesteps`;
     /// for `ours`, the steps after imitation).
     #[arg(long)]
@@ -106,19 +111,29 @@ fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
 }
 
 fn ppo_config(path: &Path) -> Result<PpoConfig, Error> {
+    let config: PpoConfig = config_file(path)?;
+    config.validate()?;
+    Ok(config)
+}
+
+fn controller_config(path: &Path) -> Result<ControllerConfig, Error> {
+    let config: ControllerConfig = config_file(path)?;
+    config.validate()?;
+    Ok(config)
+}
+
+/// A TOML or JSON config file, by its extension.
+fn config_file<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
     let text = read_file(path)?;
-    let config: PpoConfig = match path.extension().and_then(|e| e.to_str()) {
+    let config: T = match path.extension().and_then(|e| e.to_str()) {
         Some("json") => {
             serde_json::from_str(&text).map_err(|e| format!("`{}`: {e}", path.display()))?
         }
         Some("toml") => toml::from_str(&text).map_err(|e| format!("`{}`: {e}", path.display()))?,
         _ => {
-            return Err(
-                format!("`{}`: expected a .toml or .json PPO config", path.display()).into(),
-            );
+            return Err(format!("`{}`: expected a .toml or .json config", path.display()).into());
         }
     };
-    config.validate()?;
     Ok(config)
 }
 
@@ -153,9 +168,16 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
             }
         };
     }
+    if args.controller_config.is_some() && args.formulation == Formulation::Paper {
+        return Err("--controller-config is for --formulation ours".into());
+    }
+    let base = match &args.controller_config {
+        Some(path) => controller_config(path)?,
+        None => ControllerConfig::ours(),
+    };
     let mut config = match (&args.ppo_config, args.formulation) {
         (Some(path), _) => ppo_config(path)?,
-        (None, Formulation::Ours) => ControllerConfig::ours().ppo,
+        (None, Formulation::Ours) => base.ppo.clone(),
         (None, Formulation::Paper) => PpoConfig::default(),
     };
     if let Some(steps) = args.steps {
@@ -174,7 +196,7 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
     env.validate()?;
     let controller = (args.formulation == Formulation::Ours).then(|| ControllerConfig {
         ppo: config.clone(),
-        ..ControllerConfig::ours()
+        ..base
     });
     let run = RunFile {
         scenario: args.source.load()?,

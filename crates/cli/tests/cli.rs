@@ -243,6 +243,8 @@ fn train_then_evaluate_matches_the_library() {
     let _ = std::fs::remove_dir_all(&refused);
     let out = ris_uav(&[
         "train",
+        "--formulation",
+        "paper",
         "--steps",
         "0",
         "--out",
@@ -261,7 +263,18 @@ fn train_then_evaluate_matches_the_library() {
     let _ = std::fs::remove_dir_all(&dir);
     let out = dir.to_str().unwrap();
     let trained = ris_uav(&[
-        "train", "--preset", "fig4", "--steps", "1024", "--seed", "3", "--out", out, "--quiet",
+        "train",
+        "--formulation",
+        "paper",
+        "--preset",
+        "fig4",
+        "--steps",
+        "1024",
+        "--seed",
+        "3",
+        "--out",
+        out,
+        "--quiet",
     ]);
     assert!(
         trained.status.success(),
@@ -290,7 +303,16 @@ fn train_then_evaluate_matches_the_library() {
 
     // A second run into the same directory is refused; another world does not fit.
     let again = ris_uav(&[
-        "train", "--preset", "fig4", "--steps", "1024", "--out", out, "--quiet",
+        "train",
+        "--formulation",
+        "paper",
+        "--preset",
+        "fig4",
+        "--steps",
+        "1024",
+        "--out",
+        out,
+        "--quiet",
     ]);
     assert_eq!(again.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&again.stderr).contains("--resume"));
@@ -313,6 +335,87 @@ fn train_then_evaluate_matches_the_library() {
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
+}
+
+/// The default formulation (ours) with a small controller config: the run file
+/// records it, `evaluate` plays the controller as the library does, and a
+/// resume continues its PPO phase.
+#[test]
+fn train_ours_then_evaluate_matches_the_library() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-train-ours");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut config = ris_uav::ppo::ControllerConfig::ours();
+    config.teacher_episodes = 6;
+    config.imitation_epochs = 3;
+    config.imitation_minibatch = 100;
+    let file = scratch("controller.json", &serde_json::to_string(&config).unwrap());
+    let out = dir.to_str().unwrap();
+    let file = file.to_str().unwrap();
+    let trained = ris_uav(&[
+        "train",
+        "--preset",
+        "fig4",
+        "--controller-config",
+        file,
+        "--steps",
+        "800",
+        "--seed",
+        "2",
+        "--out",
+        out,
+        "--quiet",
+    ]);
+    assert!(
+        trained.status.success(),
+        "{}",
+        String::from_utf8_lossy(&trained.stderr)
+    );
+    assert!(
+        String::from_utf8_lossy(&trained.stderr).contains("imitated the planner on 6 scenarios")
+    );
+    let run: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["formulation"], "ours");
+    assert_eq!(run["controller"]["teacher_episodes"], 6);
+    let rows = ok_json(&[
+        "evaluate",
+        "--checkpoint",
+        out,
+        "--seeds",
+        "0..2",
+        "--format",
+        "json",
+    ]);
+    let view = ris_uav::env::TrajectoryView::new(config.trajectory, 50).unwrap();
+    let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
+    let agent = ris_uav::ppo::Agent::load(&dir, view.observation_len(), space).unwrap();
+    let mut policy = ris_uav::ppo::ControllerPolicy::new(agent, view, true).unwrap();
+    let mut env = RisUavEnv::new(ScenarioConfig::fig4(), EnvConfig::default()).unwrap();
+    for (seed, row) in rows.as_array().unwrap().iter().enumerate() {
+        let m = run_episode(&mut env, &mut policy, seed as u64).unwrap();
+        assert_eq!(row["policy"], "drl-ours");
+        assert_eq!(row["served"], m.served);
+        assert_eq!(row["bits_received"].as_f64().unwrap(), m.bits_received);
+    }
+    let resumed = ris_uav(&[
+        "train", "--preset", "fig4", "--steps", "1600", "--out", out, "--resume", "--quiet",
+    ]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    // The paper's formulation takes no controller config.
+    let refused = ris_uav(&[
+        "train",
+        "--formulation",
+        "paper",
+        "--controller-config",
+        file,
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(refused.status.code(), Some(1));
 }
 
 /// (arguments, expected exit code, text the message must contain).

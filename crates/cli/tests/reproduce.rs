@@ -89,7 +89,8 @@ fn sharded_reproduce_then_merge_equals_the_unsharded_run() {
         assert!(a == b, "{f} differs after merge");
     }
     let rows = std::fs::read_to_string(whole.join("elements/fig5.csv")).unwrap();
-    assert_eq!(rows.lines().count(), 1 + 7 * 5);
+    // Nine methods (the planner and the bound included) at five points.
+    assert_eq!(rows.lines().count(), 1 + 9 * 5);
 }
 
 #[test]

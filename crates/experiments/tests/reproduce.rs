@@ -92,14 +92,27 @@ fn every_figure_has_its_data_and_plot() {
     for f in FILES {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
-    // Episodes: 7 methods x 5 points x 2 seeds, the documented header, numbers that
-    // hold together.
+    // Episodes: 9 methods (with the planner and the bound) x 5 points x 2 seeds,
+    // the documented header, numbers that hold together.
     for sweep in ["elements", "devices", "data-size"] {
         let csv = read(&dir.join(sweep).join("episodes.csv"));
         let mut lines = csv.lines();
         assert_eq!(lines.next(), Some(EPISODES_CSV_HEADER));
         let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-        assert_eq!(rows.len(), 70, "{sweep}");
+        assert_eq!(rows.len(), 90, "{sweep}");
+        // No method serves more than the bound on the same scenario.
+        for r in &rows {
+            let bound = rows
+                .iter()
+                .find(|b| b[0] == "upper-bound" && b[1] == r[1] && b[2] == r[2])
+                .unwrap();
+            let (served, most): (u32, u32) = (r[5].parse().unwrap(), bound[5].parse().unwrap());
+            assert!(
+                served <= most,
+                "{sweep}: {} serves {served} > bound {most}",
+                r[0]
+            );
+        }
         for r in &rows {
             assert_eq!(r.len(), 13);
             Method::from_name(r[0]).unwrap();
@@ -112,7 +125,7 @@ fn every_figure_has_its_data_and_plot() {
             serde_json::from_str(&read(&dir.join(sweep).join("episodes.json"))).unwrap();
         assert_eq!(json.shard, None);
         assert_eq!(json.experiment.test_seeds.count, 2);
-        assert_eq!(json.records.len(), 70);
+        assert_eq!(json.records.len(), 90);
     }
     // Summaries: one row per (method, point).
     for (path, x) in [
@@ -127,7 +140,9 @@ fn every_figure_has_its_data_and_plot() {
         let rows: Vec<Vec<String>> = lines
             .map(|l| l.split(',').map(String::from).collect())
             .collect();
-        assert_eq!(rows.len(), 35, "{path}");
+        // The bound has no energy efficiency: it is left out of Fig. 8.
+        let methods = if path.contains("fig8") { 8 } else { 9 };
+        assert_eq!(rows.len(), 5 * methods, "{path}");
         for (k, r) in rows.iter().enumerate() {
             assert_eq!(r[1], x[k % 5], "{path}");
             assert_eq!(r[2], "2");
@@ -205,7 +220,7 @@ fn shards_merge_into_exactly_the_unsharded_run() {
     // A shard alone holds part of the grid and no figures.
     let part: SweepResult =
         serde_json::from_str(&read(&inputs[1].join("elements/episodes.json"))).unwrap();
-    assert!(!part.records.is_empty() && part.records.len() < 70);
+    assert!(!part.records.is_empty() && part.records.len() < 90);
     assert!(!inputs[1].join("elements/fig5.svg").exists());
     let merged = scratch("merged");
     merge_dirs(&inputs, &merged).unwrap();

@@ -65,26 +65,27 @@ pub struct ControllerConfig {
 }
 
 impl ControllerConfig {
-    /// The setup docs/ppo.md reports: 300 fast-planner episodes, 150 epochs of
-    /// imitation, a 128-unit MLP, then a short PPO phase with a small learning
-    /// rate.
+    /// The setup docs/ppo.md reports: 2 000 fast-planner episodes, 40 epochs
+    /// of imitation, the paper's MLP shape with 128 units, then 2.5 M steps of
+    /// PPO with a small learning rate.
     pub fn ours() -> Self {
         ControllerConfig {
             ppo: PpoConfig {
                 num_envs: 8,
                 n_steps: 100,
                 minibatch_size: 200,
-                total_timesteps: 800,
-                learning_rate: 1e-3,
+                total_timesteps: 2_500_000,
+                learning_rate: 3e-4,
                 gamma: 0.95,
                 gae_lambda: 0.9,
+                ent_coef: 0.0,
                 hidden: 128,
                 ..PpoConfig::default()
             },
             trajectory: TrajectoryConfig::default(),
             teacher: PlannerConfig::fast(),
-            teacher_episodes: 300,
-            imitation_epochs: 150,
+            teacher_episodes: 2000,
+            imitation_epochs: 40,
             imitation_minibatch: 256,
             imitation_learning_rate: 1e-3,
             teacher_threads: 0,

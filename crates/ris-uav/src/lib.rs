@@ -83,6 +83,37 @@
 //! # }
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! # The learned controller (ours, feature `ppo`)
+//!
+//! "DRL + BCD (ours)": the network flies the UAV, the earliest-deadline rule
+//! schedules, BCD sets the phases; it starts by imitating the full-information
+//! [`Planner`](crate::env::Planner) and is then trained by PPO
+//! (docs/ppo.md says why). `ControllerConfig::ours()` is the full setup
+//! (about five minutes on two cores); here a tiny one:
+//!
+//! ```
+//! # #[cfg(feature = "ppo")] {
+//! use ris_uav::env::{TrajectoryView, upper_bound};
+//! use ris_uav::ppo::{ControllerConfig, ControllerPolicy, train_controller};
+//! use ris_uav::prelude::*;
+//!
+//! let world = ScenarioConfig::preset("fig4")?; // 10 devices, M = 50
+//! let mut config = ControllerConfig::ours();
+//! config.teacher_episodes = 4;
+//! config.imitation_epochs = 2;
+//! config.imitation_minibatch = 100;
+//! config.ppo.total_timesteps = 800; // one PPO iteration
+//! let (ppo, imitation) = train_controller(&world, EnvConfig::default(), &config, |_| Ok(()))?;
+//! assert!(imitation.agreement > 0.0);
+//! let view = TrajectoryView::new(config.trajectory, 50)?;
+//! let mut controller = ControllerPolicy::new(ppo.into_agent(), view, true)?;
+//! let mut env = RisUavEnv::new(world, EnvConfig::default())?;
+//! let metrics = run_episode(&mut env, &mut controller, 0)?;
+//! assert!(metrics.served <= upper_bound(&env)?.served);
+//! # }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 /// Channel physics (`ris-uav-channel`).
 pub use ris_uav_channel as channel;
