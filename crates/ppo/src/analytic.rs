@@ -495,14 +495,15 @@ impl Terms<'_> {
                 *d += ent_scale * p * (lp - buf.neg_entropy[0]);
             }
         }
-        if let Some(t) = b.teacher[i].filter(|_| c.imitation_coef != 0.0) {
-            // Cross-entropy of the teacher's choice (skipped if the mask forbids it).
-            if buf.p[t] > 0.0 {
+        // Cross-entropy of the teacher's choice (skipped if the mask forbids it);
+        // reported whenever there is a teacher, differentiated when weighted.
+        if let Some(t) = b.teacher[i].filter(|&t| buf.p[t] > 0.0) {
+            self.sums[5] -= buf.lp[t];
+            if c.imitation_coef != 0.0 {
                 let scale = c.imitation_coef / n;
                 for (j, (d, &p)) in d_logits[..choices].iter_mut().zip(&buf.p).enumerate() {
                     *d += scale * (p - f64::from(u8::from(j == t)));
                 }
-                self.sums[5] -= buf.lp[t];
             }
         }
         let d_items = &mut d_logits[choices..];

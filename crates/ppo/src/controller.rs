@@ -20,7 +20,7 @@
 //! let (ppo, imitation) = train_controller(&world, EnvConfig::default(), &config, |_| Ok(()))?;
 //! println!("agreement with the planner {:.2}", imitation.agreement);
 //! let agent = ppo.into_agent(); // acts in a TrajectoryEnv
-//! # Ok::<(), ris_uav_ppo::PpoError>(())
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 use rand::SeedableRng;
