@@ -29,7 +29,7 @@ pub enum PolicyName {
 pub enum PlannerBudget {
     /// Beam of 10 states: about 0.1 s per paper-preset episode.
     Fast,
-    /// Beam of 150 states: about 1 s per paper-preset episode.
+    /// Beam of 150 states: about 0.7 s per paper-preset episode.
     Strong,
 }
 

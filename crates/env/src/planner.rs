@@ -75,7 +75,8 @@ impl PlannerConfig {
         }
     }
 
-    /// A thorough planner: about 1-2 s per paper-preset episode on one core.
+    /// A thorough planner: about 0.7 s per paper-preset episode on one core
+    /// (1.2 s under `ris-regime`).
     pub fn strong() -> Self {
         PlannerConfig {
             beam_width: 150,

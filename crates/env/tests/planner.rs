@@ -297,3 +297,20 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn scheduled_replanning_only_ever_improves_the_plan() {
+    let mut env = RisUavEnv::new(small(20, 16, 60), EnvConfig::default()).unwrap();
+    let mut once = Planner::new(PlannerConfig::fast()).unwrap();
+    let mut often = Planner::new(PlannerConfig {
+        replan_every_slots: 5,
+        ..PlannerConfig::fast()
+    })
+    .unwrap();
+    for seed in 0..3 {
+        let first = run_episode(&mut env, &mut once, seed).unwrap().served;
+        let replanned = run_episode(&mut env, &mut often, seed).unwrap().served;
+        assert!(replanned >= first, "seed {seed}: {replanned} < {first}");
+        assert_eq!(replanned, often.planned_served());
+    }
+}

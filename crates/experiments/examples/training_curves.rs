@@ -64,7 +64,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (lo, hi) = series
         .iter()
         .flat_map(|s| s.points.iter().map(|p| p.0))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| (a.min(x), b.max(x)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x), b.max(x))
+        });
     for h in &hlines {
         let (label, value) = h.split_once('=').ok_or("--hline is LABEL=VALUE")?;
         let v: f64 = value.parse()?;

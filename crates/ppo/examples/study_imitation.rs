@@ -1,5 +1,17 @@
-//! Study: behaviour cloning of the planner, then PPO, on the trajectory formulation.
-//! `study_imitation PRESET EPISODES EPOCHS HIDDEN PPO_STEPS PPO_LR BUDGET SEED ENT`
+//! Study behind docs/ppo.md's "measured along the way": the learned
+//! controller's imitation of the planner, then PPO, with one setting changed at
+//! a time; prints the held-out served devices after imitation and every 200 k
+//! PPO steps, and GreedyDeadline's on the same 100 scenarios.
+//!
+//! ```text
+//! cargo run --release -p ris-uav-ppo --example study_imitation -- \
+//!     PRESET EPISODES EPOCHS HIDDEN PPO_STEPS PPO_LR BUDGET SEED ENT
+//! ```
+//!
+//! Positional, all optional: preset (`paper`), teacher episodes (600),
+//! imitation epochs (60), hidden units (128), PPO steps after imitation (0),
+//! PPO learning rate (3e-4), teacher budget (`fast` or `strong`), seed (1),
+//! entropy coefficient (0).
 use ris_uav_env::{
     EnvConfig, GreedyDeadline, PlannerConfig, RisUavEnv, TrajectoryView, run_episode,
 };
