@@ -41,6 +41,8 @@ use crate::{EnvError, PhaseMethod, RisUavEnv};
 const ITERATIONS: usize = 60;
 /// Largest lattice the bound builds (cells × slots), about 0.5 GB of work.
 const MAX_CELL_SLOTS: usize = 50_000_000;
+/// Largest rate table (cells × devices, two `f64` each: 320 MB).
+const MAX_CELL_DEVICES: usize = 20_000_000;
 
 /// What [`upper_bound`] found.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -70,7 +72,8 @@ fn axis(start: f64, v: f64, size: f64) -> (i64, usize) {
 /// argument). Takes a few tens of milliseconds on the paper preset.
 ///
 /// Errors if the move lattice times the horizon exceeds 5·10⁷ cell-slots (a
-/// very small move distance in a large area).
+/// very small move distance in a large area), or the lattice times the devices
+/// 2·10⁷ entries.
 ///
 /// ```
 /// use ris_uav_env::{EnvConfig, Environment, GreedyDeadline, RisUavEnv, run_episode, upper_bound};
@@ -139,6 +142,14 @@ impl Relaxation {
         }
         let devices = &scenario.devices;
         let count = devices.len();
+        if cells.saturating_mul(count) > MAX_CELL_DEVICES {
+            return Err(EnvError::InvalidConfig {
+                field: "devices.count",
+                value: count.to_string(),
+                expected: "a device count whose rate table over the move lattice has at \
+                           most 2e7 entries for the upper bound",
+            });
+        }
         let mut r = Relaxation {
             nx,
             ny,

@@ -238,7 +238,10 @@ impl Planner {
         start: EnvSnapshot,
     ) -> Result<(Vec<(UavAction, EnvSnapshot)>, u32), EnvError> {
         let width = self.config.beam_width as usize;
-        let world = self.world.as_mut().expect("prepare runs before search");
+        let world = self.world.as_mut().ok_or_else(|| EnvError::PolicyFailed {
+            policy: "planner".into(),
+            reason: "searched before its model was built".into(),
+        })?;
         let cells = world.relaxation.cells();
         let mut layers: Vec<Vec<Node>> = Vec::new();
         let mut beam = vec![Node {

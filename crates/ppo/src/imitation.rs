@@ -189,9 +189,9 @@ where
 /// What [`Ppo::imitate`](crate::Ppo::imitate) reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImitationStats {
-    /// Mean `-log p(teacher's choice)` over the last epoch's minibatches.
+    /// Mean `-log p(teacher's choice)` over the call's minibatches (all epochs).
     pub imitation_loss: f64,
-    /// Mean value loss (`0.5 (V - target)^2`) over the last epoch.
+    /// Mean value loss (`0.5 (V - target)^2`) over the same minibatches.
     pub value_loss: f64,
     /// Share of the demonstrations where the agent's greedy choice is the
     /// teacher's, after fitting.
