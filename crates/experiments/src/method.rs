@@ -77,7 +77,7 @@ impl Method {
     /// The legend label of the plots.
     pub fn label(self) -> &'static str {
         match self {
-            Method::DrlBcd => "DRL + BCD",
+            Method::DrlBcd => "DRL + BCD (paper's formulation)",
             Method::RandomWalkBcd => "Random walk UAV + BCD",
             Method::StationaryBcd => "Stationary UAV + BCD",
             Method::DrlRandomPhases => "DRL + random phases",
