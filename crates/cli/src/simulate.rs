@@ -163,20 +163,30 @@ pub fn run(args: &Args) -> Result<(), Error> {
         PolicyName::Greedy => Box::new(GreedyDeadline::new(m)?),
         PolicyName::Planner => Box::new(Planner::new(args.planner_budget.config())?),
     };
-    let mut planner = Planner::new(args.planner_budget.config())?;
-    let mut reference_env = RisUavEnv::new(
-        env.scenario().config.clone(),
-        EnvConfig {
-            record_trace: false,
-            ..env_config
-        },
-    )?;
+    // The planner of `--reference` on its own copy of the world (unless the
+    // policy is the planner itself, whose episode is then the reference).
+    let mut reference = match (args.reference, args.policy) {
+        (true, PolicyName::Planner) | (false, _) => None,
+        (true, _) => Some((
+            Planner::new(args.planner_budget.config())?,
+            RisUavEnv::new(
+                env.scenario().config.clone(),
+                EnvConfig {
+                    record_trace: false,
+                    ..env_config
+                },
+            )?,
+        )),
+    };
     let seeds = &args.seeds.0;
     let mut rows = Vec::with_capacity(seeds.len());
     for &seed in seeds {
         let metrics = run_episode(&mut env, policy.as_mut(), seed)?;
-        let reference = if args.reference {
-            let planner_served = run_episode(&mut reference_env, &mut planner, seed)?.served;
+        let levels = if args.reference {
+            let planner_served = match &mut reference {
+                Some((planner, world)) => run_episode(world, planner, seed)?.served,
+                None => metrics.served,
+            };
             let bound_served = upper_bound(&env)?.served;
             let of = |level: u32| (level > 0).then(|| f64::from(metrics.served) / f64::from(level));
             Some(Reference {
@@ -193,7 +203,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             policy: policy.name().to_string(),
             phases: args.phases,
             metrics,
-            reference,
+            reference: levels,
             trace: args.trace.then(|| env.trace().to_vec()),
         });
     }

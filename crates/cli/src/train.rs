@@ -150,22 +150,14 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         }
         return match (run.formulation, &run.controller) {
             (Formulation::Ours, Some(controller)) => {
-                let envs = trajectory_envs(&run, controller)?;
-                let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
-                let csv = args.out.join(format!("train-from-{}.csv", ppo.iteration()));
-                run_ppo(ppo, args, &csv)
+                resume(trajectory_envs(&run, controller)?, config, args)
             }
             (Formulation::Ours, None) => Err(format!(
                 "`{}` names the formulation `ours` but holds no controller settings",
                 run_path.display()
             )
             .into()),
-            (Formulation::Paper, _) => {
-                let envs = envs(&run, config.num_envs)?;
-                let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
-                let csv = args.out.join(format!("train-from-{}.csv", ppo.iteration()));
-                run_ppo(ppo, args, &csv)
-            }
+            (Formulation::Paper, _) => resume(envs(&run, config.num_envs)?, config, args),
         };
     }
     if args.controller_config.is_some() && args.formulation == Formulation::Paper {
@@ -242,6 +234,17 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
             run_ppo(ppo, args, &csv)
         }
     }
+}
+
+/// Continues the run checkpointed in `--out` on `envs`, its curve in a new CSV.
+fn resume<E>(envs: Vec<E>, config: PpoConfig, args: &TrainArgs) -> Result<(), Error>
+where
+    E: Environment + Send,
+    E::Action: PolicyAction,
+{
+    let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
+    let csv = args.out.join(format!("train-from-{}.csv", ppo.iteration()));
+    run_ppo(ppo, args, &csv)
 }
 
 /// The PPO iterations of a run, with checkpoints and the CSV curve.

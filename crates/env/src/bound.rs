@@ -30,8 +30,7 @@
 
 use rand::SeedableRng;
 use ris_uav_channel::{
-    ChannelBatch, Complex64, DirectGainModel, LinkState, Point3, aligned_amplitude,
-    direct_gain_in_state,
+    ChannelBatch, Complex64, DirectGainModel, LinkState, Point3, direct_gain_in_state,
 };
 use serde::Serialize;
 
@@ -253,13 +252,12 @@ impl Relaxation {
                         )?
                     }
                 };
-                let amplitude = if use_ris {
-                    aligned_amplitude(h, &cascaded[i * m..(i + 1) * m])
+                let row = if use_ris {
+                    &cascaded[i * m..(i + 1) * m]
                 } else {
-                    h
+                    &[]
                 };
-                let snr = channel.snr_scale() * amplitude * amplitude;
-                let bits = channel.bandwidth_slot_product() * snr.ln_1p() / std::f64::consts::LN_2;
+                let bits = channel.bits_per_slot(channel.aligned_snr(h, row))?;
                 self.bits[i * cells + c] = bits;
                 self.w[i * cells + c] = (bits * (1.0 + 1e-9) / d.data_bits).min(1.0);
             }
@@ -385,13 +383,15 @@ impl Relaxation {
         let cells = self.cells;
         let mut to_go = vec![0.0; (self.horizon + 1) * cells];
         let mut top = Vec::with_capacity(self.c_max + 1);
+        // Slot n + 1's reward plus what follows, per landing cell.
+        let mut landing = vec![0.0; cells];
         for n in (0..self.horizon).rev() {
+            for (p, l) in landing.iter_mut().enumerate() {
+                *l = self.top_sum(n, &self.lambda, p, &mut top) + to_go[(n + 1) * cells + p];
+            }
             for c in 0..cells {
                 let mut best = f64::NEG_INFINITY;
-                self.neighbours(c, |p| {
-                    let x = to_go[(n + 1) * cells + p] + self.top_sum(n, &self.lambda, p, &mut top);
-                    best = best.max(x);
-                });
+                self.neighbours(c, |p| best = best.max(landing[p]));
                 to_go[n * cells + c] = best;
             }
         }

@@ -46,6 +46,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::bound::Relaxation;
+use crate::policy::deadline_first;
 use crate::{EnvError, EnvSnapshot, Environment, Move, Policy, RisUavEnv, UavAction};
 
 /// Weight of the data share collected from unfinished devices in a state's score.
@@ -171,6 +172,9 @@ pub struct Planner {
     planned_served: u32,
     /// Slot at which the current plan was made.
     planned_at: u32,
+    /// Scratch of the schedule rule.
+    ranked: Vec<(f64, usize)>,
+    urgent: Vec<(u32, usize)>,
 }
 
 impl Planner {
@@ -184,6 +188,8 @@ impl Planner {
             plan: Vec::new(),
             planned_served: 0,
             planned_at: 0,
+            ranked: Vec::new(),
+            urgent: Vec::new(),
         })
     }
 
@@ -265,7 +271,13 @@ impl Planner {
                         continue;
                     };
                     let cell = world.relaxation.cell_of(at);
-                    let schedule = schedule_at(model, &world.relaxation, cell);
+                    let schedule = schedule_at(
+                        model,
+                        &world.relaxation,
+                        cell,
+                        &mut self.ranked,
+                        &mut self.urgent,
+                    );
                     let action = UavAction::new(m, schedule);
                     model.step(&action, &mut self.observation)?;
                     let n = model.slot();
@@ -279,8 +291,9 @@ impl Planner {
                             partial += model.fetched()[i] / d.data_bits;
                         }
                     }
+                    let served = model.completed_at().iter().flatten().count();
                     children.push(Node {
-                        score: f64::from(model.metrics().served)
+                        score: served as f64
                             + PROGRESS_WEIGHT * partial
                             + world.to_go[n as usize * cells + cell],
                         snapshot: model.snapshot(),
@@ -304,7 +317,7 @@ impl Planner {
         // `beam` is the last layer, best first; walk back to the start.
         let served = {
             world.model.restore(&beam[0].snapshot)?;
-            world.model.metrics().served
+            world.model.completed_at().iter().flatten().count() as u32
         };
         let mut plan = Vec::with_capacity(layers.len());
         let mut node = &beam[0];
@@ -317,33 +330,30 @@ impl Planner {
     }
 }
 
-/// [`GreedyDeadline`](crate::GreedyDeadline)'s schedule for the UAV landing in
-/// `cell`, on the relaxation's best-case rates: earliest deadline first among
-/// the devices that can send in the next slot and still finish at their rate,
-/// spare channels by rate (ties: earlier deadline, lower index).
-fn schedule_at(env: &RisUavEnv, relaxation: &Relaxation, cell: usize) -> Vec<usize> {
-    let n = env.slot();
+/// [`GreedyDeadline`](crate::GreedyDeadline)'s schedule rule for the UAV
+/// landing in `cell`, on the relaxation's best-case rates (`ranked` and
+/// `urgent` are scratch).
+fn schedule_at(
+    env: &RisUavEnv,
+    relaxation: &Relaxation,
+    cell: usize,
+    ranked: &mut Vec<(f64, usize)>,
+    urgent: &mut Vec<(u32, usize)>,
+) -> Vec<usize> {
+    let next = env.slot() + 1;
     let devices = &env.scenario().devices;
-    let c = env.scenario().config.radio.channels as usize;
-    // (can finish, deadline or -rate, index): urgent ones first by deadline, then by rate.
-    let mut ranked: Vec<(bool, f64, u32, usize)> = Vec::new();
-    for (i, d) in devices.iter().enumerate() {
-        if !env.can_send(i, n + 1) {
-            continue;
-        }
-        let rate = relaxation.bits(i, cell);
-        let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
-        let urgent = rate * f64::from(d.deadline - n) >= remaining;
-        ranked.push((urgent, rate, d.deadline, i));
-    }
+    ranked.clear();
+    ranked.extend(
+        (0..devices.len())
+            .filter(|&i| env.can_send(i, next))
+            .map(|i| (relaxation.bits(i, cell), i)),
+    );
     ranked.sort_by(|a, b| {
-        b.0.cmp(&a.0).then(if a.0 {
-            a.2.cmp(&b.2).then(a.3.cmp(&b.3))
-        } else {
-            b.1.total_cmp(&a.1).then(a.2.cmp(&b.2)).then(a.3.cmp(&b.3))
-        })
+        b.0.total_cmp(&a.0)
+            .then(devices[a.1].deadline.cmp(&devices[b.1].deadline))
+            .then(a.1.cmp(&b.1))
     });
-    ranked.iter().take(c).map(|r| r.3).collect()
+    deadline_first(env, ranked, urgent)
 }
 
 impl Policy for Planner {

@@ -53,8 +53,11 @@ pub fn run_episode(
 #[derive(Debug, Clone)]
 pub struct RateScheduler {
     batch: ChannelBatch,
-    gain: [f64; 1],
+    /// Scratch of the batch fill: direct gains (discarded) and cascaded rows.
+    gains: Vec<f64>,
     cascaded: Vec<ris_uav_channel::Complex64>,
+    /// Scratch: the devices that can send in the next slot.
+    senders: Vec<usize>,
     /// `(rate, device)` of the candidates of the last call, best first.
     ranked: Vec<(f64, usize)>,
 }
@@ -64,8 +67,9 @@ impl RateScheduler {
     pub fn new(elements: usize) -> Result<Self, EnvError> {
         Ok(RateScheduler {
             batch: ChannelBatch::new(elements)?,
-            gain: [0.0],
-            cascaded: vec![Default::default(); elements],
+            gains: Vec::new(),
+            cascaded: Vec::new(),
+            senders: Vec::new(),
             ranked: Vec::new(),
         })
     }
@@ -76,33 +80,54 @@ impl RateScheduler {
     /// the environment ignores the RIS ([`PhaseMethod::NoRis`]), the cascaded
     /// amplitude with ideally aligned phases.
     pub fn rate(&mut self, env: &RisUavEnv, at: Point3, i: usize) -> Result<f64, EnvError> {
-        let device = env
-            .scenario()
-            .devices
-            .get(i)
-            .ok_or(EnvError::UnknownDevice {
+        if i >= env.scenario().devices.len() {
+            return Err(EnvError::UnknownDevice {
                 index: i,
                 devices: env.scenario().devices.len(),
-            })?;
-        let gain = env.channel().expected_direct_gain(at, device.position)?;
-        let amplitude = if env.config().phases == PhaseMethod::NoRis {
-            gain
-        } else {
-            // The batch's direct gain is discarded: only the cascaded part is used,
-            // and it is deterministic, so any RNG will do.
+            });
+        }
+        self.rates_into(env, at, &[i])?;
+        Ok(self.gains[0])
+    }
+
+    /// The best-case rates of `devices` (known indices) from `at` into
+    /// `self.gains[..devices.len()]`, with one UAV-RIS channel for all of them.
+    fn rates_into(
+        &mut self,
+        env: &RisUavEnv,
+        at: Point3,
+        devices: &[usize],
+    ) -> Result<(), EnvError> {
+        let k = devices.len();
+        let m = self.batch.elements();
+        let use_ris = env.config().phases != PhaseMethod::NoRis;
+        self.gains.resize(k, 0.0);
+        if use_ris && k > 0 {
+            self.cascaded.resize(k * m, Default::default());
+            // The batch's direct gains are replaced below: only the cascaded part
+            // is used, and it is deterministic, so any RNG will do.
             let mut rng = ChaCha8Rng::seed_from_u64(0);
             self.batch.fill(
                 env.ris_channels(),
                 at,
-                &[i],
+                devices,
                 &mut rng,
-                &mut self.gain,
+                &mut self.gains,
                 &mut self.cascaded,
             )?;
-            aligned_amplitude(gain, &self.cascaded)
-        };
-        let snr = env.channel().snr_scale() * amplitude * amplitude;
-        Ok(env.channel().bandwidth_slot_product() * snr.ln_1p() / std::f64::consts::LN_2)
+        }
+        let channel = env.channel();
+        for (j, &i) in devices.iter().enumerate() {
+            let gain = channel.expected_direct_gain(at, env.scenario().devices[i].position)?;
+            let amplitude = if use_ris {
+                aligned_amplitude(gain, &self.cascaded[j * m..(j + 1) * m])
+            } else {
+                gain
+            };
+            let snr = channel.snr_scale() * amplitude * amplitude;
+            self.gains[j] = channel.bandwidth_slot_product() * snr.ln_1p() / std::f64::consts::LN_2;
+        }
+        Ok(())
     }
 
     /// Every device that could send in the next slot with its rate, best first,
@@ -116,13 +141,15 @@ impl RateScheduler {
     /// index.
     pub fn schedule(&mut self, env: &RisUavEnv, at: Point3) -> Result<Vec<usize>, EnvError> {
         let next = env.slot() + 1;
+        let mut senders = std::mem::take(&mut self.senders);
+        senders.clear();
+        senders.extend((0..env.scenario().devices.len()).filter(|&i| env.can_send(i, next)));
+        let filled = self.rates_into(env, at, &senders);
+        self.senders = senders;
+        filled?;
         self.ranked.clear();
-        for i in 0..env.scenario().devices.len() {
-            if env.can_send(i, next) {
-                let r = self.rate(env, at, i)?;
-                self.ranked.push((r, i));
-            }
-        }
+        self.ranked
+            .extend(self.gains.iter().copied().zip(self.senders.iter().copied()));
         let devices = &env.scenario().devices;
         self.ranked.sort_by(|a, b| {
             b.0.total_cmp(&a.0)
@@ -132,6 +159,42 @@ impl RateScheduler {
         let c = env.scenario().config.radio.channels as usize;
         Ok(self.ranked.iter().take(c).map(|&(_, i)| i).collect())
     }
+}
+
+/// GreedyDeadline's schedule rule (its step 3) on given rates. `ranked` holds
+/// `(bits per slot, device)` for the devices that can send in the next slot,
+/// best rate first (ties: earlier deadline, lower index), as
+/// [`RateScheduler::ranked`] leaves them: earliest deadline first (ties: lower
+/// index) among those that can still finish at their rate by their deadline,
+/// then the channels left over by rate. `urgent` is scratch.
+pub(crate) fn deadline_first(
+    env: &RisUavEnv,
+    ranked: &[(f64, usize)],
+    urgent: &mut Vec<(u32, usize)>,
+) -> Vec<usize> {
+    let n = env.slot();
+    let devices = &env.scenario().devices;
+    urgent.clear();
+    for &(rate, i) in ranked {
+        let d = &devices[i];
+        let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
+        let slots_left = d.deadline - n;
+        if rate * f64::from(slots_left) >= remaining {
+            urgent.push((d.deadline, i));
+        }
+    }
+    urgent.sort_unstable();
+    let c = env.scenario().config.radio.channels as usize;
+    let mut schedule: Vec<usize> = urgent.iter().take(c).map(|&(_, i)| i).collect();
+    for &(_, i) in ranked {
+        if schedule.len() == c {
+            break;
+        }
+        if !schedule.contains(&i) {
+            schedule.push(i);
+        }
+    }
+    schedule
 }
 
 /// Where `movement` takes the UAV: the move's target, or where it is when the move
@@ -331,30 +394,12 @@ impl GreedyDeadline {
     /// at their best-case rate from `at`, spare channels by rate. Lets other
     /// policies (lookaheads, planners) move differently but schedule the same way.
     pub fn schedule_at(&mut self, env: &RisUavEnv, at: Point3) -> Result<Vec<usize>, EnvError> {
-        let n = env.slot();
-        let devices = &env.scenario().devices;
-        let by_rate = self.scheduler.schedule(env, at)?;
-        self.urgent.clear();
-        for &(rate, i) in self.scheduler.ranked() {
-            let d = &devices[i];
-            let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
-            let slots_left = d.deadline - n;
-            if rate * f64::from(slots_left) >= remaining {
-                self.urgent.push((d.deadline, i));
-            }
-        }
-        self.urgent.sort_unstable();
-        let c = env.scenario().config.radio.channels as usize;
-        let mut schedule: Vec<usize> = self.urgent.iter().take(c).map(|&(_, i)| i).collect();
-        for i in by_rate {
-            if schedule.len() == c {
-                break;
-            }
-            if !schedule.contains(&i) {
-                schedule.push(i);
-            }
-        }
-        Ok(schedule)
+        self.scheduler.schedule(env, at)?;
+        Ok(deadline_first(
+            env,
+            self.scheduler.ranked(),
+            &mut self.urgent,
+        ))
     }
 
     /// The action that flies toward device `goal` (hovering above it once

@@ -41,8 +41,8 @@ use serde::{Deserialize, Serialize};
 use crate::environment::check_len;
 use crate::policy::GreedyDeadline;
 use crate::{
-    ActionSpace, EnvConfig, EnvError, Environment, Move, Planner, Policy, RisUavEnv, SlotInfo,
-    Transition, UavAction,
+    ActionSpace, EnvConfig, EnvError, Environment, Move, Policy, RisUavEnv, SlotInfo, Transition,
+    UavAction,
 };
 
 /// Features per observed device.
@@ -252,12 +252,6 @@ impl TrajectoryEnv {
     /// the teacher would schedule).
     pub fn teacher_choice(&self, teacher: &mut dyn Policy) -> Result<usize, EnvError> {
         Ok(teacher.act(&self.env)?.movement.index())
-    }
-
-    /// The planner's move now ([`TrajectoryEnv::teacher_choice`] with a
-    /// [`Planner`]).
-    pub fn planner_choice(&self, planner: &mut Planner) -> Result<usize, EnvError> {
-        self.teacher_choice(planner)
     }
 }
 

@@ -148,9 +148,5 @@ pub fn train_agent(
 /// An independent copy of `agent` (the networks are not shareable across
 /// threads, so each parallel task plays its own copy).
 pub fn copy_agent(agent: &Agent<UavAction>) -> Result<Agent<UavAction>, ExperimentError> {
-    let mut copy = Agent::new(agent.shape().clone(), 0)?;
-    copy.var_store_mut()
-        .copy(agent.var_store())
-        .map_err(|e| ExperimentError::Runtime(format!("copying an agent: {e}")))?;
-    Ok(copy)
+    Ok(agent.try_clone()?)
 }

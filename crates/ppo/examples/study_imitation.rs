@@ -28,8 +28,7 @@ fn eval(
     config: &ControllerConfig,
 ) -> Result<f64, Box<dyn std::error::Error>> {
     let mut env = RisUavEnv::new(scenario.clone(), EnvConfig::default())?;
-    let mut copy = Agent::new(agent.shape().clone(), 0)?;
-    copy.var_store_mut().copy(agent.var_store())?;
+    let copy = agent.try_clone()?;
     let view = TrajectoryView::new(config.trajectory, scenario.ris.elements as usize)?;
     let mut p = ControllerPolicy::new(copy, view, true)?;
     let mut a = 0.0;

@@ -82,9 +82,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (rollout_s, update_s) = ppo.phase_seconds();
     println!("time in rollouts {rollout_s:.1} s, in updates {update_s:.1} s");
     let agent = ppo.into_agent();
-    let mut copy = ris_uav_ppo::Agent::new(agent.shape().clone(), 0)?;
-    copy.var_store_mut().copy(agent.var_store())?;
-    let sampled = AgentPolicy::new(copy, false);
+    let sampled = AgentPolicy::new(agent.try_clone()?, false);
     let mut policies: Vec<Box<dyn Policy>> = vec![
         Box::new(AgentPolicy::new(agent, true)),
         Box::new(sampled),

@@ -286,6 +286,14 @@ impl<A: PolicyAction> Agent<A> {
         Ok(action)
     }
 
+    /// An independent copy with the same weights (libtorch's variables are not
+    /// shared between threads, so each parallel player gets its own copy).
+    pub fn try_clone(&self) -> Result<Self, PpoError> {
+        let mut copy = Agent::new(self.shape.clone(), 0)?;
+        copy.var_store_mut().copy(self.var_store())?;
+        Ok(copy)
+    }
+
     /// Share of `demos` where the greedy choice (the most likely allowed
     /// option) is the teacher's.
     pub fn agreement(&self, demos: &crate::Demonstrations) -> Result<f64, PpoError> {

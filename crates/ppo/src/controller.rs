@@ -212,7 +212,7 @@ pub fn planner_demonstrations(
                         &mut env,
                         part.iter().copied(),
                         Actor::Teacher,
-                        |e: &TrajectoryEnv| e.planner_choice(&mut planner),
+                        |e: &TrajectoryEnv| e.teacher_choice(&mut planner),
                         config.ppo.gamma,
                         &mut rng,
                     )
@@ -228,12 +228,12 @@ pub fn planner_demonstrations(
             .collect()
     });
     let mut parts = parts.into_iter();
-    let mut demos = parts.next().unwrap_or_else(|| {
-        Ok(Demonstrations::new(
-            3 + ris_uav_env::DEVICE_FEATURES * config.trajectory.observed_devices,
-            5,
-        ))
-    })?;
+    // `validate` asks for at least one teacher episode, so there is a first part.
+    let mut demos = parts.next().ok_or(PpoError::InvalidCount {
+        field: "teacher_episodes",
+        value: 0,
+        expected: "at least 1".into(),
+    })??;
     for part in parts {
         demos.extend(&part?)?;
     }

@@ -46,10 +46,7 @@ fn trajectory_envs(n: usize) -> Vec<TrajectoryEnv> {
 fn served(agent: &Agent<usize>, seeds: std::ops::Range<u64>) -> f64 {
     let mut env = RisUavEnv::new(small_world(), EnvConfig::default()).unwrap();
     let view = TrajectoryView::new(TrajectoryConfig::default(), 16).unwrap();
-    let copy = Agent::new(agent.shape().clone(), 0).unwrap();
-    let mut copy = copy;
-    copy.var_store_mut().copy(agent.var_store()).unwrap();
-    let mut policy = ControllerPolicy::new(copy, view, true).unwrap();
+    let mut policy = ControllerPolicy::new(agent.try_clone().unwrap(), view, true).unwrap();
     mean_served(&mut env, &mut policy, seeds)
 }
 
