@@ -51,38 +51,16 @@ enum Command {
     Merge(reproduce::MergeArgs),
 }
 
-/// glibc malloc settings that keep libtorch's per-minibatch buffers on the heap
-/// (docs/ppo.md, "Performance": 10-45 % faster training). glibc reads them only
-/// at start-up, so the first start re-executes itself with them; any of them
-/// already in the environment (yours) leaves the environment as it is.
-#[cfg(all(target_os = "linux", target_env = "gnu"))]
-fn tune_malloc() {
-    use std::os::unix::process::CommandExt;
-    const SETTINGS: [(&str, &str); 3] = [
-        ("MALLOC_MMAP_THRESHOLD_", "268435456"),
-        ("MALLOC_TRIM_THRESHOLD_", "1073741824"),
-        ("MALLOC_TOP_PAD_", "67108864"),
-    ];
-    if SETTINGS.iter().any(|(k, _)| std::env::var_os(k).is_some()) {
-        return;
-    }
-    if let Ok(exe) = std::env::current_exe() {
-        // `exec` only returns on failure; then run untuned.
-        let mut args = std::env::args_os();
-        let mut command = std::process::Command::new(exe);
-        if let Some(arg0) = args.next() {
-            command.arg0(arg0);
-        }
-        let _ = command.args(args).envs(SETTINGS).exec();
-    }
-}
-
-#[cfg(not(all(target_os = "linux", target_env = "gnu")))]
-fn tune_malloc() {}
-
 fn main() -> ExitCode {
-    tune_malloc();
     let cli = Cli::parse();
+    // Training and evaluation run libtorch, whose per-minibatch buffers glibc
+    // keeps on the heap only with the tuning, which it reads at start-up.
+    if matches!(
+        cli.command,
+        Command::Train(_) | Command::Evaluate(_) | Command::Reproduce(_)
+    ) {
+        ris_uav::ppo::reexec_with_malloc_tuning();
+    }
     let result = match cli.command {
         Command::Presets(a) => presets::list(&a),
         Command::Preset(a) => presets::show(&a),

@@ -12,6 +12,7 @@ use ris_uav::ppo::{
     controller_envs, imitate_planner,
 };
 use ris_uav::scenario::ScenarioConfig;
+use ris_uav_experiments::io::read_json;
 use serde::{Deserialize, Serialize};
 
 use crate::args::{ConfigSource, Error, Format, Seeds, parse_seeds, read_file};
@@ -103,11 +104,6 @@ fn envs(run: &RunFile, n: usize) -> Result<Vec<RisUavEnv>, Error> {
     (0..n)
         .map(|_| RisUavEnv::new(run.scenario.clone(), run.env).map_err(Error::from))
         .collect()
-}
-
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> {
-    let text = read_file(path)?;
-    serde_json::from_str(&text).map_err(|e| format!("`{}`: {e}", path.display()).into())
 }
 
 fn ppo_config(path: &Path) -> Result<PpoConfig, Error> {

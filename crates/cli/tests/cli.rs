@@ -584,3 +584,72 @@ fn bad_inputs_fail_with_a_readable_message() {
         }
     }
 }
+
+/// Training re-executes the binary with the malloc tuning when none of its
+/// variables is set (the re-executed process has them in its environment), and
+/// that is harmless: the run's curve is the one of a run started with the
+/// variables already set, which is not re-executed.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+#[test]
+fn training_restarts_with_the_malloc_tuning_harmlessly() {
+    use std::process::Stdio;
+    let (pad, pad_value) = ris_uav::ppo::MALLOC_TUNING[2];
+    let tuned = format!("{pad}={pad_value}");
+    let run = |name: &str, set_by_caller: bool| -> (bool, Vec<String>) {
+        let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut command = Command::new(env!("CARGO_BIN_EXE_ris-uav"));
+        command.args([
+            "train",
+            "--formulation",
+            "paper",
+            "--preset",
+            "fig4",
+            "--steps",
+            "2048",
+            "--seed",
+            "5",
+            "--out",
+            dir.to_str().unwrap(),
+            "--quiet",
+        ]);
+        for (key, value) in ris_uav::ppo::MALLOC_TUNING {
+            if set_by_caller {
+                command.env(key, value);
+            } else {
+                command.env_remove(key);
+            }
+        }
+        let mut child = command
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // The environment of the running process, as the kernel shows it,
+        // until it exits.
+        let environ = format!("/proc/{}/environ", child.id());
+        let mut seen = false;
+        let status = loop {
+            if let Ok(vars) = std::fs::read(&environ) {
+                seen |= vars.split(|&b| b == 0).any(|kv| kv == tuned.as_bytes());
+            }
+            if let Some(status) = child.try_wait().unwrap() {
+                break status;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        };
+        assert!(status.success(), "{name}: {status}");
+        // The curve without the wall-clock column.
+        let csv = std::fs::read_to_string(dir.join("train.csv")).unwrap();
+        let rows = csv
+            .lines()
+            .map(|row| row.rsplit_once(',').unwrap().0.to_string())
+            .collect();
+        (seen, rows)
+    };
+    let (restarted, curve) = run("cli-malloc-restarted", false);
+    assert!(restarted, "the training process never had `{tuned}`");
+    let (_, reference) = run("cli-malloc-set", true);
+    assert!(curve.len() > 2);
+    assert_eq!(curve, reference);
+}

@@ -3,8 +3,8 @@
 use approx::assert_relative_eq;
 use ris_uav_energy::{EnergyError, PropulsionModel, RotaryWing, RotaryWingParams, Speed};
 
-/// Zeng's eq. (12) written out directly from the formula (no
-/// cancellation-free rewrite), as an independent implementation.
+/// Zeng's eq. (12) written out directly as printed (no cancellation-free
+/// rewrite), as an independent implementation.
 fn zeng_direct(p: &RotaryWingParams, v: f64) -> f64 {
     let RotaryWingParams {
         weight_n: w,

@@ -31,7 +31,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! - [`RisUavEnv`]: state (`eq:state`), action ([`UavAction`]: one of 5
+//! - [`RisUavEnv`]: state (eq. 14), action ([`UavAction`]: one of 5
 //!   [`Move`]s and a schedule of at most `C` devices), reward (devices completed
 //!   in the slot), [`EpisodeMetrics`] (served devices, bits, propulsion energy,
 //!   energy efficiency P2) and an optional per-slot trace. docs/env.md walks one

@@ -40,12 +40,12 @@ const PHASE_STREAM: u64 = 0x5068_6173_6573_2121;
 /// send; the others waste their channel. For the senders the channel crate gives
 /// direct gains and cascaded coefficients at the new position, the configured
 /// [`PhaseMethod`] picks the RIS phases for `Σ log2(1 + Γ_i)`
-/// (`eq:max-sum-bcd`), each sender gets `l_i^n = B τ log2(1 + Γ_i^n)` bits
+/// (eq. 16), each sender gets `l_i^n = B τ log2(1 + Γ_i^n)` bits
 /// (eq. 10), and a device is served once `U_i >= Z_i`. The reward is the number
 /// of devices served in the slot (plus optional [`Shaping`](crate::Shaping)).
 /// The episode terminates after slot `N`.
 ///
-/// **Observation** (`eq:state`, length `6 I + 3`), in blocks:
+/// **Observation** (eq. 14, length `6 I + 3`), in blocks:
 /// `[x_U/X, y_U/Y, x_i/X.., y_i/Y.., (T_i − n)/N.., (F_i − n)/N.., min(U_i, Z_i)/Z_max..,
 /// (Z_i − U_i)^+/Z_max.., n/N]`, where `n` is the last slot played (0 after
 /// reset) and `Z_max` the largest data size of the scenario; window times are

@@ -49,6 +49,10 @@ struct Slot<E> {
     episode: u64,
     episode_return: f64,
     length: u32,
+    /// The last observation of the episode that ended in the latest step.
+    final_obs: Vec<f32>,
+    /// Whether an episode ended in the latest step.
+    ended: bool,
 }
 
 impl<E: Environment> Slot<E> {
@@ -84,7 +88,10 @@ pub fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
 /// same-step autoreset: when an episode ends, its summary is reported and the
 /// environment is reset at once (with the next seed of its own stream, see
 /// [`episode_seed`]), so the observation written for it is the new episode's
-/// first. Observations are one row-major `[n, observation_len]` buffer.
+/// first; the ended episode's last observation is kept, Gymnasium's
+/// `final_observation`, for [`VecEnv::final_observation`] (a learner
+/// bootstraps the value of a truncated episode from it). Observations are one
+/// row-major `[n, observation_len]` buffer.
 ///
 /// With `threads > 1` environments step on a private rayon pool; each
 /// environment's stream depends only on its index and the seed, so results are
@@ -151,6 +158,8 @@ impl<E: Environment + Send> VecEnv<E> {
                 episode: 0,
                 episode_return: 0.0,
                 length: 0,
+                final_obs: vec![0.0; obs_len],
+                ended: false,
             })
             .collect();
         Ok(VecEnv {
@@ -186,6 +195,30 @@ impl<E: Environment + Send> VecEnv<E> {
         self.slots.get(i).map(|s| &s.env)
     }
 
+    /// The last observation of environment `i`'s episode that ended in the
+    /// latest [`step`](Self::step) (terminated or truncated), into `out`
+    /// (`observation_len` entries): the observation the step wrote for it is
+    /// already the next episode's first. An error if `i` is out of range, if
+    /// `out` has the wrong length, or if no episode of environment `i` ended in
+    /// the latest step.
+    pub fn final_observation(&self, i: usize, out: &mut [f32]) -> Result<(), EnvError> {
+        check_len("final observation", out.len(), self.obs_len)?;
+        let slot = self.slots.get(i).ok_or(EnvError::InvalidConfig {
+            field: "env",
+            value: i.to_string(),
+            expected: "the index of one of the environments",
+        })?;
+        if !slot.ended {
+            return Err(EnvError::InvalidConfig {
+                field: "env",
+                value: i.to_string(),
+                expected: "an environment whose episode ended in the latest step",
+            });
+        }
+        out.copy_from_slice(&slot.final_obs);
+        Ok(())
+    }
+
     /// Resets every environment to the first episode of its stream and writes the
     /// observations into `observations` (`[n, observation_len]`).
     pub fn reset(&mut self, observations: &mut [f32]) -> Result<(), EnvError> {
@@ -196,6 +229,7 @@ impl<E: Environment + Send> VecEnv<E> {
         )?;
         let (seed, obs_len) = (self.seed, self.obs_len);
         let work = |(i, (slot, obs)): (usize, (&mut Slot<E>, &mut [f32]))| {
+            slot.ended = false;
             slot.start_episode(seed, i, 0, obs)
         };
         let slots = &mut self.slots;
@@ -259,12 +293,14 @@ impl<E: Environment + Send> VecEnv<E> {
             slot.episode_return += t.reward;
             slot.length += 1;
             result.finished = None;
+            slot.ended = t.done();
             if t.done() {
                 result.finished = Some(EpisodeSummary {
                     episode_return: slot.episode_return,
                     length: slot.length,
                     terminated: t.terminated,
                 });
+                slot.final_obs.copy_from_slice(obs);
                 slot.start_episode(seed, i, slot.episode + 1, obs)?;
             }
             result.reward = t.reward;

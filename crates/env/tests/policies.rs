@@ -2,7 +2,7 @@
 
 use ris_uav_env::{
     CartPole, EnvConfig, EnvStep, Environment, GreedyDeadline, Policy, RandomWalk, RateScheduler,
-    RisUavEnv, Stationary, VecEnv, run_episode,
+    RisUavEnv, Stationary, VecEnv, episode_seed, run_episode,
 };
 use ris_uav_scenario::ScenarioConfig;
 
@@ -208,4 +208,43 @@ fn in_the_ris_regime_the_ris_multiplies_served_devices() {
     );
     assert!(none < half && half < full, "{none} {half} {full}");
     assert!(full > 4.0 * none, "M = 100 gives {full}, no RIS {none}");
+}
+
+#[test]
+fn vec_env_keeps_the_final_observation_of_an_ended_episode() {
+    // Episodes of 3 steps (truncated), pushing left and right in turn so the
+    // pole stays up; a lone CartPole on the same seeds is the reference.
+    let seed = 7;
+    let mut venv = VecEnv::new(
+        vec![CartPole::with_max_steps(3), CartPole::with_max_steps(3)],
+        seed,
+        1,
+    )
+    .unwrap();
+    let mut obs = [0.0f32; 8];
+    let mut out = vec![EnvStep::default(); 2];
+    venv.reset(&mut obs).unwrap();
+    let mut lone = CartPole::with_max_steps(3);
+    let mut want = [0.0f32; 4];
+    lone.reset(episode_seed(seed, 1, 0), &mut want).unwrap();
+    let mut final_obs = [0.0f32; 4];
+    for (step, action) in [0usize, 1, 0].into_iter().enumerate() {
+        // Before an episode has ended there is no final observation.
+        assert!(venv.final_observation(1, &mut final_obs).is_err());
+        venv.step(&[action, action], &mut obs, &mut out).unwrap();
+        lone.step(&action, &mut want).unwrap();
+        assert_eq!(out[1].truncated, step == 2);
+    }
+    venv.final_observation(1, &mut final_obs).unwrap();
+    assert_eq!(final_obs, want);
+    // The step's own observation is already the next episode's first.
+    lone.reset(episode_seed(seed, 1, 1), &mut want).unwrap();
+    assert_eq!(&obs[4..], &want);
+    assert_ne!(final_obs, want);
+    // Wrong buffer length and index are errors, not panics.
+    assert!(venv.final_observation(1, &mut [0.0; 3]).is_err());
+    assert!(venv.final_observation(2, &mut final_obs).is_err());
+    // The next step starts a new episode: no final observation again.
+    venv.step(&[1, 1], &mut obs, &mut out).unwrap();
+    assert!(venv.final_observation(0, &mut final_obs).is_err());
 }

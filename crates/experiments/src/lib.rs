@@ -66,5 +66,5 @@ pub use sweep::{
     Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON, EpisodeRecord, MAX_CELLS, SeedRange,
     SweepExperiment, SweepResult, TEST_SEED_BASE,
 };
-pub use training::{TrainedAgent, TrainingConfig, copy_agent, train_agent};
+pub use training::{TrainedAgent, TrainingConfig, train_agent};
 pub use trajectory::{Panel, TrajectoryExperiment, TrajectoryResult};

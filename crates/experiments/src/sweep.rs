@@ -15,7 +15,7 @@ use ris_uav_scenario::{ScenarioConfig, SweepSpec};
 use serde::{Deserialize, Serialize};
 
 use crate::shard::selected;
-use crate::training::{copy_agent, train_agent};
+use crate::training::train_agent;
 use crate::{ExperimentError, Method, Runner, Shard, TrainingConfig, io};
 
 /// Largest grid (methods × points × seeds) an experiment may ask for.
@@ -238,7 +238,7 @@ impl SweepExperiment {
                 }
                 _ => {
                     let agent = match agent_of.get(&(c.method, c.point)) {
-                        Some(&j) => Some(copy_agent(&agents[j])?),
+                        Some(&j) => Some(agents[j].try_clone()?),
                         None => None,
                     };
                     units.push((c.method, c.point, vec![c.seed], agent));

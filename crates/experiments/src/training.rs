@@ -1,6 +1,6 @@
 //! [`TrainingConfig`] and [`train_agent`]: one PPO agent per world.
 //!
-//! **One network per sweep point.** The paper's observation (`eq:state`) has
+//! **One network per sweep point.** The paper's observation (eq. 14) has
 //! `6 I + 3` entries, so one MLP cannot span Fig. 6's `I = 10..50` without
 //! padding absent devices with fake ones, which changes the MDP the network
 //! sees; and a point's best policy depends on `M`, `I` and `Z` anyway. So every
@@ -8,7 +8,7 @@
 //! that point's config, as the paper's per-figure results imply.
 
 use ris_uav_env::{EnvConfig, PhaseMethod, RisUavEnv, Shaping, UavAction};
-use ris_uav_ppo::{Agent, Gradients, IterationStats, Ppo, PpoConfig};
+use ris_uav_ppo::{Agent, IterationStats, Ppo, PpoConfig};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
@@ -36,15 +36,12 @@ impl TrainingConfig {
     /// shaping 0.5, one agent per point shared by the DRL phase methods. Set
     /// `ppo.policy_arch` to [`PolicyArch::Mlp`](ris_uav_ppo::PolicyArch::Mlp) for the paper's network.
     ///
-    /// Both budgets train with [`Gradients::Autograd`]: the published results
-    /// (`docs/results/`) were made with it. [`Gradients::Analytic`] computes the
-    /// same loss about 1.6x faster, but float rounding sends a seeded run along
-    /// another trajectory, so switching means regenerating those results.
+    /// Both budgets train with the library's default gradient path
+    /// ([`Gradients::Analytic`](ris_uav_ppo::Gradients::Analytic)), as `ris-uav train` does.
     pub fn quick() -> Self {
         TrainingConfig {
             ppo: PpoConfig {
                 total_timesteps: 400_000,
-                gradients: Gradients::Autograd,
                 ..PpoConfig::ris_uav()
             },
             shaping: 0.5,
@@ -58,10 +55,7 @@ impl TrainingConfig {
     /// point and DRL phase method.
     pub fn full() -> Self {
         TrainingConfig {
-            ppo: PpoConfig {
-                gradients: Gradients::Autograd,
-                ..PpoConfig::ris_uav()
-            },
+            ppo: PpoConfig::ris_uav(),
             shaping: 0.5,
             per_phase_method: true,
         }
@@ -143,10 +137,4 @@ pub fn train_agent(
         agent: ppo.into_agent(),
         log,
     })
-}
-
-/// An independent copy of `agent` (the networks are not shareable across
-/// threads, so each parallel task plays its own copy).
-pub fn copy_agent(agent: &Agent<UavAction>) -> Result<Agent<UavAction>, ExperimentError> {
-    Ok(agent.try_clone()?)
 }

@@ -1,5 +1,5 @@
 //! Solve times of the phase optimisers on random complex-Gaussian instances
-//! (the sizes of issue 4: BCD M = 100, b = 2, K = 3; exact single-user
+//! (the paper-scale sizes: BCD M = 100, b = 2, K = 3; exact single-user
 //! M = 100, b = 2; exhaustive M = 10, b = 2, K = 3).
 
 use criterion::{Criterion, black_box, criterion_main};

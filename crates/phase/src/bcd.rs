@@ -1,6 +1,6 @@
 //! Block coordinate descent, Algorithm 2 of the paper ("Configure the RIS
 //! elements"): element by element, try every codebook level with the others
-//! fixed and keep the best for `eq:max-sum-bcd`; repeat sweeps until one
+//! fixed and keep the best for eq. 16; repeat sweeps until one
 //! changes nothing.
 
 use num_complex::Complex64;

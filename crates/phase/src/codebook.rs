@@ -1,5 +1,5 @@
 //! The discrete phase set `Omega = {0, 2 pi/Q, ..., 2 pi (Q-1)/Q}`, `Q = 2^b`
-//! (the constraint below eq. 7 of the paper and `eq:con2`).
+//! (the phase constraint of problem P1, eq. 11, and of eq. 16).
 
 use num_complex::Complex64;
 

@@ -53,7 +53,7 @@ impl Default for ExhaustiveConfig {
     }
 }
 
-/// The global optimum of `eq:max-sum-bcd` for any `K`, by enumeration. Ties
+/// The global optimum of eq. 16 for any `K`, by enumeration. Ties
 /// keep the configuration met first. Owns its scratch.
 #[derive(Debug, Clone, Default)]
 pub struct Exhaustive {

@@ -3,7 +3,7 @@
 //! For `K` scheduled devices with direct terms `h_d[k]`, cascaded
 //! coefficients `a[k][m]` (`K x M`, from any channel simulator) and SNR scales
 //! `s_k = P / sigma^2`, choose one codebook level `q_m` per RIS element to
-//! maximise the BCD objective of the paper (label `eq:max-sum-bcd`, built on
+//! maximise the BCD objective of the paper (eq. 16, built on
 //! the SNR of eq. 8):
 //!
 //! ```text

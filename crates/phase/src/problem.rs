@@ -1,5 +1,5 @@
 //! The coefficients of one phase-optimisation problem and its objective, the
-//! BCD objective of the paper (label `eq:max-sum-bcd`, built on the SNR of
+//! BCD objective of the paper (eq. 16, built on the SNR of
 //! eq. 8 and the per-slot bits of eq. 10):
 //!
 //! ```text
@@ -132,7 +132,7 @@ impl<'a> ProblemRef<'a> {
         }
     }
 
-    /// The objective `f(q)` of `eq:max-sum-bcd` in bit/s/Hz, computed from
+    /// The objective `f(q)` of eq. 16 in bit/s/Hz, computed from
     /// scratch.
     ///
     /// # Errors
@@ -231,12 +231,12 @@ impl<'a> ProblemRef<'a> {
 /// Devices whose combined sums are accumulated together.
 const COMBINED_BLOCK: usize = 4;
 
-/// `log2(1 + s |sum|^2)`: one device's term of `eq:max-sum-bcd`.
+/// `log2(1 + s |sum|^2)`: one device's term of eq. 16.
 fn rate(snr: f64, sum: Complex64) -> f64 {
     (snr * sum.norm_sqr()).ln_1p() / std::f64::consts::LN_2
 }
 
-/// `sum_k log2(1 + s_k |sums[k]|^2)`: `eq:max-sum-bcd` from the combined
+/// `sum_k log2(1 + s_k |sums[k]|^2)`: eq. 16 from the combined
 /// coefficients.
 pub(crate) fn objective_of_sums(snr: &[f64], sums: &[Complex64]) -> f64 {
     add_rates(0.0, snr, sums)

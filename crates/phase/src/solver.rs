@@ -5,7 +5,7 @@ use crate::{Codebook, PhaseError, ProblemRef};
 /// What a solve reports besides the indices.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveStats {
-    /// The objective `f(q)` of `eq:max-sum-bcd` at the returned indices, in
+    /// The objective `f(q)` of eq. 16 at the returned indices, in
     /// bit/s/Hz, recomputed from scratch (not the solver's running value).
     pub objective: f64,
     /// Full passes over the `M` elements (BCD: sweeps begun, the last being
@@ -30,7 +30,7 @@ pub struct Solution {
     pub stats: SolveStats,
 }
 
-/// A discrete phase optimiser for `eq:max-sum-bcd`.
+/// A discrete phase optimiser for eq. 16.
 ///
 /// Design: a solver value owns its configuration *and* its scratch buffers.
 /// Scratch grows to the largest problem seen and is then reused, so

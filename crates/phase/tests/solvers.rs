@@ -1,5 +1,5 @@
-//! Cross-checks between independent solvers and the invariants the issue
-//! demands (issue 4).
+//! Cross-checks between independent solvers, and the invariants every
+//! solver must keep.
 
 use approx::assert_relative_eq;
 use num_complex::Complex64;

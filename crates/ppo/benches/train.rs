@@ -7,9 +7,10 @@
 //!   8 envs x 100 steps = 800 env steps (one episode each, BCD phases), then
 //!   4 epochs of two 400-sample minibatches. Env steps/s = 800 / median.
 //!
-//! Run through `cargo bench`, so `.cargo/config.toml`'s malloc settings apply.
+//! The bench re-executes itself with [`ris_uav_ppo::MALLOC_TUNING`] unless
+//! any of its variables is set, as `ris-uav train` does.
 
-use criterion::{Criterion, criterion_main};
+use criterion::Criterion;
 use ris_uav_env::{CartPole, EnvConfig, RisUavEnv, Shaping};
 use ris_uav_ppo::{Ppo, PpoConfig};
 use ris_uav_scenario::ScenarioConfig;
@@ -54,5 +55,9 @@ fn ris_uav_iteration(c: &mut Criterion) {
 mod group {
     criterion::criterion_group!(benches, super::cartpole_iteration, super::ris_uav_iteration);
 }
-use group::benches;
-criterion_main!(benches);
+
+fn main() {
+    ris_uav_ppo::reexec_with_malloc_tuning();
+    group::benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -77,6 +77,8 @@ fn run() -> Result<bool, PpoError> {
 }
 
 fn main() -> ExitCode {
+    // glibc reads the malloc tuning only at start-up: start over with it.
+    ris_uav_ppo::reexec_with_malloc_tuning();
     match run() {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,

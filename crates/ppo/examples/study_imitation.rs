@@ -39,6 +39,8 @@ fn eval(
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // glibc reads the malloc tuning only at start-up: start over with it.
+    ris_uav_ppo::reexec_with_malloc_tuning();
     let args: Vec<String> = std::env::args().collect();
     let arg = |i: usize, d: &str| args.get(i).cloned().unwrap_or(d.to_string());
     let preset = arg(1, "paper");

@@ -18,6 +18,8 @@ use ris_uav_scenario::ScenarioConfig;
 const TEST_SEEDS: std::ops::Range<u64> = 1_000_000..1_000_100;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
+    // glibc reads the malloc tuning only at start-up: start over with it.
+    ris_uav_ppo::reexec_with_malloc_tuning();
     // The setup that beats the paper's baselines (docs/ppo.md).
     let mut config = PpoConfig::ris_uav();
     let mut shaping = 0.5;

@@ -8,9 +8,10 @@ use rand_chacha::ChaCha8Rng;
 use ris_uav_env::ActionSpace;
 use tch::{Device, Kind, Tensor, nn};
 
+use crate::grad::Net;
 use crate::{
     ActionHead, ItemScorer, LayoutRecord, Mlp, MlpConfig, PolicyAction, PolicyArch, PpoError,
-    Sample, analytic::Net, network::MlpGrads,
+    Sample,
 };
 
 /// Shape of an agent: what a checkpoint must agree with to be loaded into it.
@@ -61,9 +62,9 @@ pub struct Agent<A> {
 }
 
 /// Where the stacked MLP's variables live in the `VarStore`.
-const MLP_PATH: &str = "mlp";
+pub(crate) const MLP_PATH: &str = "mlp";
 /// Where the item scorer's variables live in the `VarStore`.
-const ITEMS_PATH: &str = "policy";
+pub(crate) const ITEMS_PATH: &str = "policy";
 
 fn network(inputs: usize, outputs: usize, shape: &AgentShape, gain: f64) -> MlpConfig {
     MlpConfig {
@@ -202,53 +203,12 @@ impl<A: PolicyAction> Agent<A> {
         })
     }
 
-    /// The network, as the hand-differentiated loss of [`crate::analytic`] sees it.
+    /// The network, as the hand-differentiated loss sees it.
     pub(crate) fn analytic_net(&self) -> Net<'_> {
         match &self.nets {
             Nets::Mlp { net, .. } => Net::Stacked(net),
             Nets::Items(scorer) => Net::Items(scorer),
         }
-    }
-
-    /// The network's gradient slots out of an optimiser's `slots` (by variable
-    /// name), layer by layer.
-    pub(crate) fn mlp_grads(&self, slots: Vec<(String, Tensor)>) -> Result<MlpGrads, PpoError> {
-        let (prefix, net) = match &self.nets {
-            Nets::Mlp { net, .. } => (MLP_PATH, net),
-            Nets::Items(scorer) => (ITEMS_PATH, scorer.mlp()),
-        };
-        let mut slots: std::collections::HashMap<String, Tensor> = slots.into_iter().collect();
-        let layers = net.layer_shapes();
-        let expected = 2 * layers.len();
-        let got = slots.len();
-        let mut take = |name: String, shape: &[i64]| {
-            slots
-                .remove(&name)
-                .filter(|t| t.size() == shape)
-                .ok_or(PpoError::LengthMismatch {
-                    field: "gradient slots",
-                    got,
-                    expected,
-                })
-        };
-        let mut grads = MlpGrads {
-            weights: Vec::with_capacity(layers.len()),
-            biases: Vec::with_capacity(layers.len()),
-        };
-        for (k, (w, b)) in layers.iter().enumerate() {
-            grads
-                .weights
-                .push(take(format!("{prefix}.l{k}.weight"), w)?);
-            grads.biases.push(take(format!("{prefix}.l{k}.bias"), b)?);
-        }
-        if !slots.is_empty() {
-            return Err(PpoError::LengthMismatch {
-                field: "gradient slots",
-                got,
-                expected,
-            });
-        }
-        Ok(grads)
     }
 
     /// Policy logits and value of one observation, as plain numbers.

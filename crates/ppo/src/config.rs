@@ -24,9 +24,9 @@ pub enum PolicyArch {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Gradients {
-    /// The hand-derived backward pass of `analytic.rs` (docs/ppo.md,
-    /// "Performance"): the same loss and gradient as autograd (tested), in a
-    /// fraction of the time for networks this small.
+    /// The hand-derived backward pass (docs/ppo.md, "Performance"): the same
+    /// loss and gradient as autograd (tested), in a fraction of the time for
+    /// networks this small. What `ris-uav train` and `reproduce` use.
     #[default]
     Analytic,
     /// libtorch's autograd on the loss written with tensor operations: the

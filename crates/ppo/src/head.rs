@@ -3,9 +3,10 @@
 //!
 //! Sampling runs in plain Rust on the logits of one observation (it happens once
 //! per environment step, where a libtorch call per row would cost more than the
-//! arithmetic); scoring a batch of stored actions runs in libtorch
-//! ([`ActionHead::evaluate`]) so the PPO loss can be differentiated. The tests
-//! check that both agree.
+//! arithmetic), and scores the sample with the scalar distribution math that the
+//! hand-differentiated loss uses too ([`crate::distribution`]). Scoring a batch
+//! of stored actions in libtorch ([`ActionHead::evaluate`]) is the autograd
+//! path's reference; the tests check that both agree.
 //!
 //! # The schedule distribution (Plackett-Luce)
 //!
@@ -31,6 +32,7 @@ use ris_uav_env::ActionSpace;
 use tch::{Kind, Tensor};
 
 use crate::PpoError;
+use crate::distribution::ActionScore;
 
 /// The logit given to forbidden options in libtorch: finite (so a fully masked row
 /// gives no NaN and no NaN gradient) yet `exp(-1e9)` is exactly `0` in `f32`, so a
@@ -59,13 +61,21 @@ pub enum ActionHead {
 }
 
 /// One sampled action: the choice and the items drawn, in draw order.
-#[derive(Debug, Clone, Default, PartialEq)]
+/// Two samples are equal when their choices and draws are.
+#[derive(Debug, Clone, Default)]
 pub struct Sample {
     /// Index of the choice.
     pub choice: usize,
     /// Items drawn, in draw order (empty for a categorical head).
     pub subset: Vec<usize>,
     keys: Vec<f64>,
+    score: ActionScore,
+}
+
+impl PartialEq for Sample {
+    fn eq(&self, other: &Self) -> bool {
+        self.choice == other.choice && self.subset == other.subset
+    }
 }
 
 impl Sample {
@@ -74,7 +84,7 @@ impl Sample {
         Sample {
             choice,
             subset,
-            keys: Vec::new(),
+            ..Sample::default()
         }
     }
 }
@@ -102,22 +112,6 @@ fn open_unit<R: RngCore + ?Sized>(rng: &mut R) -> f64 {
 
 fn gumbel<R: RngCore + ?Sized>(rng: &mut R) -> f64 {
     -(-open_unit(rng).ln()).ln()
-}
-
-/// `logsumexp` of `logits[i]` over the `i` that `allowed` accepts (`-inf` if none).
-fn logsumexp(logits: &[f32], allowed: impl Fn(usize) -> bool) -> f64 {
-    let max = (0..logits.len())
-        .filter(|&i| allowed(i))
-        .map(|i| logits[i] as f64)
-        .fold(f64::NEG_INFINITY, f64::max);
-    if max == f64::NEG_INFINITY {
-        return max;
-    }
-    let sum: f64 = (0..logits.len())
-        .filter(|&i| allowed(i))
-        .map(|i| (logits[i] as f64 - max).exp())
-        .sum();
-    max + sum.ln()
 }
 
 fn non_finite() -> PpoError {
@@ -257,42 +251,54 @@ impl ActionHead {
                 }
             }
         }
-        self.log_prob(logits, mask, out)
+        self.score(logits, mask, out.choice, &out.subset, &mut out.score)
     }
 
     /// Log-probability of `action` under the logits of one observation, in `f64`:
-    /// the reference implementation that [`evaluate`](Self::evaluate) must match.
-    /// Forbidden or repeated items, or the wrong number of items, give `-inf`.
+    /// the scalar distribution math the hand-differentiated loss uses too, which
+    /// the tensor form [`evaluate`](Self::evaluate) must match. Forbidden or
+    /// repeated items, or the wrong number of items, give `-inf`.
     pub fn log_prob(
         &self,
         logits: &[f32],
         mask: &[bool],
         action: &Sample,
     ) -> Result<f64, PpoError> {
+        let mut score = ActionScore::default();
+        self.score(logits, mask, action.choice, &action.subset, &mut score)
+    }
+
+    /// [`log_prob`](Self::log_prob) of the choice `choice` and the draws
+    /// `subset`, scored into `score`.
+    fn score(
+        &self,
+        logits: &[f32],
+        mask: &[bool],
+        choice: usize,
+        subset: &[usize],
+        score: &mut ActionScore,
+    ) -> Result<f64, PpoError> {
         self.check(logits, mask)?;
         match *self {
             ActionHead::Categorical { n } => {
-                if action.choice >= n {
+                if choice >= n {
                     return Err(PpoError::BadSample {
                         part: "choice",
-                        index: action.choice,
+                        index: choice,
                         n,
                     });
                 }
-                if !mask[action.choice] {
-                    return Ok(f64::NEG_INFINITY);
-                }
-                Ok(logits[action.choice] as f64 - logsumexp(logits, |i| mask[i]))
+                Ok(score.score_choice(logits, |j| !mask[j], choice))
             }
             ActionHead::ChoiceAndSubset { choices, items, .. } => {
-                if action.choice >= choices {
+                if choice >= choices {
                     return Err(PpoError::BadSample {
                         part: "choice",
-                        index: action.choice,
+                        index: choice,
                         n: choices,
                     });
                 }
-                if let Some(&bad) = action.subset.iter().find(|&&i| i >= items) {
+                if let Some(&bad) = subset.iter().find(|&&i| i >= items) {
                     return Err(PpoError::BadSample {
                         part: "subset",
                         index: bad,
@@ -300,21 +306,17 @@ impl ActionHead {
                     });
                 }
                 let (choice_logits, item_logits) = logits.split_at(choices);
-                let mut lp =
-                    choice_logits[action.choice] as f64 - logsumexp(choice_logits, |_| true);
+                let lp = score.score_choice(choice_logits, |_| false, choice);
                 let k = self.max_drawn().min(mask.iter().filter(|&&m| m).count());
-                if action.subset.len() != k {
+                let valid = subset.len() == k
+                    && subset
+                        .iter()
+                        .enumerate()
+                        .all(|(j, &s)| mask[s] && !subset[..j].contains(&s));
+                if !valid {
                     return Ok(f64::NEG_INFINITY);
                 }
-                for (j, &s) in action.subset.iter().enumerate() {
-                    let before = &action.subset[..j];
-                    if !mask[s] || before.contains(&s) {
-                        return Ok(f64::NEG_INFINITY);
-                    }
-                    lp += item_logits[s] as f64
-                        - logsumexp(item_logits, |i| mask[i] && !before.contains(&i));
-                }
-                Ok(lp)
+                Ok(score.score_schedule(item_logits, |i| !mask[i], subset, lp))
             }
         }
     }

@@ -11,10 +11,13 @@
 //! [`TrajectoryEnv`](ris_uav_env::TrajectoryEnv), whose teacher can be the
 //! planner.
 
+use rand::seq::SliceRandom;
 use rand::{Rng, RngCore};
 use ris_uav_env::{ActionSpace, EnvError, Environment};
 
-use crate::{Agent, PpoError};
+use crate::grad::LossCoefs;
+use crate::ppo::{Schedule, epochs_of_minibatches};
+use crate::{ActionHead, Agent, PolicyAction, Ppo, PpoError, Rollout};
 
 /// States with a teacher's choice and a value target, for imitation.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -196,4 +199,100 @@ pub struct ImitationStats {
     /// Share of the demonstrations where the agent's greedy choice is the
     /// teacher's, after fitting.
     pub agreement: f64,
+}
+
+impl<E> Ppo<E>
+where
+    E: Environment + Send,
+    E::Action: PolicyAction,
+{
+    /// Fits the agent to a teacher's `demos` (behaviour cloning, or one DAgger
+    /// round on aggregated data): `epochs` shuffled passes of `minibatch`
+    /// states through the same gradient step as the PPO update, with the loss
+    /// `-log p(teacher's choice) + vf_coef 0.5 (V - return)^2` (no surrogate,
+    /// no entropy bonus), global grad-norm clipping and Adam at `learning_rate`
+    /// (the run's Adam state carries on into PPO). The states are taken in a
+    /// multiple of `minibatch` (the remainder, at random, sits out each call).
+    /// Only for categorical heads (a `Discrete` action space).
+    pub fn imitate(
+        &mut self,
+        demos: &Demonstrations,
+        epochs: usize,
+        minibatch: usize,
+        learning_rate: f64,
+    ) -> Result<ImitationStats, PpoError> {
+        let head = self.agent.head();
+        let ActionHead::Categorical { n } = head else {
+            return Err(PpoError::UnsupportedActionSpace {
+                action: "imitation (a categorical head)",
+                space: format!("{:?}", self.agent.shape().action_space),
+            });
+        };
+        let obs_len = self.agent.shape().observation_len;
+        if demos.obs_len != obs_len || demos.choices != n {
+            return Err(PpoError::LengthMismatch {
+                field: "demonstrations' observation length",
+                got: demos.obs_len,
+                expected: obs_len,
+            });
+        }
+        if minibatch == 0 || epochs == 0 {
+            return Err(PpoError::InvalidCount {
+                field: "imitation minibatch and epochs",
+                value: minibatch.min(epochs) as u64,
+                expected: "at least 1".into(),
+            });
+        }
+        let mut rows: Vec<usize> = (0..demos.len()).collect();
+        rows.shuffle(&mut self.rng);
+        rows.truncate(demos.len() - demos.len() % minibatch);
+        if rows.is_empty() {
+            return Err(PpoError::InvalidCount {
+                field: "demonstrations",
+                value: demos.len() as u64,
+                expected: "at least one minibatch".into(),
+            });
+        }
+        let mut data = Rollout::new(rows.len(), 1, obs_len, &head);
+        for (r, &i) in rows.iter().enumerate() {
+            data.obs[r * obs_len..(r + 1) * obs_len]
+                .copy_from_slice(&demos.obs[i * obs_len..(i + 1) * obs_len]);
+            data.choice_forbidden[r * n..(r + 1) * n]
+                .copy_from_slice(&demos.forbidden[i * n..(i + 1) * n]);
+            data.choice[r] = demos.teacher[i] as i64;
+            data.teacher[r] = demos.teacher[i] as i64;
+            data.returns[r] = demos.returns[i];
+        }
+        data.any_forbidden = data.choice_forbidden.iter().any(|&f| f);
+        let c = &self.config;
+        let coefs = LossCoefs {
+            clip: c.clip_coef,
+            vf_coef: c.vf_coef,
+            ent_coef: 0.0,
+            clip_vloss: false,
+            imitation_coef: 1.0,
+        };
+        let schedule = Schedule {
+            epochs,
+            minibatch,
+            norm_adv: false,
+            target_kl: None,
+            max_grad_norm: c.max_grad_norm,
+            lr: learning_rate,
+        };
+        let update = epochs_of_minibatches(
+            self.grad.as_mut(),
+            &self.agent,
+            &mut self.adam,
+            &data,
+            &mut self.rng,
+            schedule,
+            &coefs,
+        )?;
+        Ok(ImitationStats {
+            imitation_loss: update.loss.imitation_loss,
+            value_loss: update.loss.value_loss,
+            agreement: self.agent.agreement(demos)?,
+        })
+    }
 }

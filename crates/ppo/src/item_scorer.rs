@@ -32,7 +32,6 @@ use ris_uav_env::ItemLayout;
 use serde::{Deserialize, Serialize};
 use tch::{Kind, Tensor, nn};
 
-use crate::network::Trace;
 use crate::{Mlp, MlpConfig, PpoError};
 
 /// [`ItemLayout`] in serialisable form (stored in checkpoints).
@@ -156,7 +155,7 @@ impl ItemScorer {
 
     /// The shared network's input `[B, I, F + G]`: each item's features, then the
     /// global ones, gathered from observations `[B, L]`.
-    fn inputs(&self, obs: &Tensor) -> Tensor {
+    pub(crate) fn inputs(&self, obs: &Tensor) -> Tensor {
         let b = obs.size()[0];
         let items = obs
             .index_select(1, &self.item_index)
@@ -165,17 +164,6 @@ impl ItemScorer {
         let g = global.size()[1];
         let global = global.unsqueeze(1).expand([b, self.items, g], false);
         Tensor::cat(&[items, global], 2)
-    }
-
-    /// The shared network on every item of observations `[B, L]`, without
-    /// autograd: its outputs transposed, `[1, 3 + choices, B * I]` (rows: schedule
-    /// score, attention logit, value share, move votes; columns item-major within
-    /// each observation), and the trace for [`Mlp::backward_into`] (see
-    /// [`crate::analytic`], which does the pooling).
-    pub(crate) fn forward_traced(&self, obs: &Tensor) -> (Tensor, Trace) {
-        let input = tch::no_grad(|| self.inputs(obs));
-        let width = input.size()[2];
-        self.net.forward_traced(&input.view([-1, width]))
     }
 
     /// The shared network.

@@ -29,9 +29,11 @@
 //! - [`Ppo`]: rollouts from a `VecEnv`, GAE ([`gae`]), clipped surrogate, value
 //!   loss (optionally clipped), entropy bonus, global grad-norm clipping, shuffled
 //!   minibatch epochs, lr/clip annealing, target-KL stop; [`Ppo::save`] and
-//!   [`Ppo::resume`] (atomic checkpoints, see [`Checkpoint`]). The loss's gradient
-//!   is derived by hand ([`Gradients::Analytic`], tested against autograd, 1.6-2x
-//!   faster) or taken from libtorch's autograd ([`Gradients::Autograd`]).
+//!   [`Ppo::resume`] (atomic checkpoints, see [`Checkpoint`]); [`Ppo::imitate`]
+//!   fits the agent to a teacher's [`Demonstrations`] with the same update. The
+//!   loss's gradient is derived by hand ([`Gradients::Analytic`], the default,
+//!   tested against autograd, 1.6-2x faster) or taken from libtorch's autograd
+//!   ([`Gradients::Autograd`], the reference), behind one seam.
 //! - [`ActionHead`]: masked categorical, and the RIS-UAV head: categorical over
 //!   moves plus a Plackett-Luce schedule of devices (exact log-probabilities).
 //! - [`PolicyAction`]: maps samples onto `usize` or [`ris_uav_env::UavAction`].
@@ -41,6 +43,8 @@
 //!   permutation-equivariant policy and value over the environment's
 //!   [`ItemLayout`](ris_uav_env::ItemLayout).
 //! - [`TrainLog`]: CSV training curve and progress bar.
+//! - [`reexec_with_malloc_tuning`]: restarts a training program with glibc's
+//!   malloc tuned for libtorch ([`MALLOC_TUNING`]).
 //!
 //! `docs/ppo.md` describes the algorithm, the hyperparameters and the formats.
 //! Building needs libtorch: run `scripts/libtorch.sh` once at the repository root
@@ -49,16 +53,18 @@
 mod action;
 mod adam;
 mod agent;
-mod analytic;
 mod checkpoint;
 mod config;
 mod controller;
+mod distribution;
 mod error;
 mod gae;
+mod grad;
 mod head;
 mod imitation;
 mod item_scorer;
 mod log;
+mod malloc;
 mod network;
 mod policy;
 mod ppo;
@@ -78,6 +84,7 @@ pub use head::{ActionBatch, ActionHead, MASKED_LOGIT, Sample};
 pub use imitation::{Actor, Demonstrations, ImitationStats, collect_demonstrations};
 pub use item_scorer::{ItemScorer, LayoutRecord};
 pub use log::{CSV_HEADER, TrainLog, csv_row};
+pub use malloc::{MALLOC_TUNING, reexec_with_malloc_tuning};
 pub use network::{Mlp, MlpConfig};
 pub use policy::{AgentPolicy, ControllerPolicy};
 pub use ppo::{GoalReached, IterationStats, Ppo, ROLLING_EPISODES};

@@ -199,7 +199,7 @@ impl Mlp {
     }
 
     /// The batch `[N, inputs]` seen by every member: `[S, N, inputs]` (a view).
-    fn expanded(&self, input: &Tensor) -> Tensor {
+    pub(crate) fn expanded(&self, input: &Tensor) -> Tensor {
         let n = input.size()[0];
         input
             .unsqueeze(0)
@@ -252,109 +252,16 @@ impl Mlp {
     }
 }
 
-/// The hidden activations of a [`Mlp::forward_traced`] pass, which
-/// [`Mlp::backward_into`] needs.
-#[derive(Debug)]
-pub(crate) struct Trace {
-    /// The input, `[S, N, inputs]` (one batch expanded over the members).
-    input: Tensor,
-    /// `h_k = tanh(z_k)` of every hidden layer, `[S, N, hidden]`.
-    hidden: Vec<Tensor>,
-}
-
-/// Where [`Mlp::backward_into`] writes the gradients: one tensor per layer with
-/// the shape of that layer's weight and bias (views into an optimiser's buffer).
-#[derive(Debug)]
-pub(crate) struct MlpGrads {
-    /// `[S, in, out]` per layer.
-    pub weights: Vec<Tensor>,
-    /// `[S, 1, out]` per layer.
-    pub biases: Vec<Tensor>,
-}
-
 impl Mlp {
-    /// Every member on the batch `[N, inputs]`, without autograd, giving the
-    /// outputs **transposed**, `[S, outputs, N]`, and the hidden activations for
-    /// [`backward_into`](Self::backward_into) (references to tensors the pass
-    /// makes anyway: dropping them is all inference needs).
-    ///
-    /// Same function as [`forward_stacked`](Self::forward_stacked) (equal to float
-    /// rounding, tested), computed for speed without a graph: `tanh(z)` as
-    /// `2 sigmoid(2z) - 1` with the factor 2 in the matrix product's `alpha` and
-    /// `beta`, and the output layer as `W^T h^T`, because libtorch's CPU matrix
-    /// product is about 5x slower for a skinny right factor (64 x 2) than for a
-    /// skinny left one here.
-    pub(crate) fn forward_traced(&self, input: &Tensor) -> (Tensor, Trace) {
-        let _guard = tch::no_grad_guard();
-        let x = self.expanded(input);
-        let last = self.weights.len() - 1;
-        let mut hidden = Vec::with_capacity(last);
-        let mut h = x.shallow_clone();
-        for (w, b) in self.weights.iter().zip(&self.biases).take(last) {
-            let mut s = b.baddbmm(&h, w, 2.0, 2.0);
-            let _ = s.sigmoid_().g_mul_scalar_(2.0).g_sub_scalar_(1.0);
-            hidden.push(s.shallow_clone());
-            h = s;
-        }
-        let out_t = self.biases[last].transpose(1, 2).baddbmm(
-            &self.weights[last].transpose(1, 2),
-            &h.transpose(1, 2),
-            1.0,
-            1.0,
-        );
-        (out_t, Trace { input: x, hidden })
+    /// The layers' `(weight, bias)`, input layer first: weights `[S, in, out]`,
+    /// biases `[S, 1, out]`.
+    pub(crate) fn layers(&self) -> impl Iterator<Item = (&Tensor, &Tensor)> {
+        self.weights.iter().zip(&self.biases)
     }
 
-    /// The gradient of a loss with respect to every weight and bias, given the
-    /// loss's gradient `d_out_t` with respect to the transposed outputs
-    /// `[S, outputs, N]` of the traced pass; written into `grads`.
-    ///
-    /// Backpropagation written out: for the output layer `dW = h^T dY`,
-    /// `db = sum_n dY`, `dh = dY W^T`; through a hidden layer `dz = dh (1 - h^2)`
-    /// (`tanh' = 1 - tanh^2`), then the same for its weights. Tested equal to
-    /// libtorch's autograd.
-    pub(crate) fn backward_into(&self, trace: &Trace, d_out_t: &Tensor, grads: &MlpGrads) {
-        let _guard = tch::no_grad_guard();
-        let last = self.weights.len() - 1;
-        let below = |k: usize| {
-            if k == 0 {
-                &trace.input
-            } else {
-                &trace.hidden[k - 1]
-            }
-        };
-        let (s, out) = (self.members, d_out_t.size()[1]);
-        // [S, 1, out] and [S, out, 1] share one memory layout.
-        let _ = d_out_t.sum_intlist_out(
-            &grads.biases[last].view([s, out, 1]),
-            [2i64].as_slice(),
-            true,
-            Kind::Float,
-        );
-        let d_w_t = d_out_t.bmm(below(last));
-        grads.weights[last]
-            .shallow_clone()
-            .copy_(&d_w_t.transpose(1, 2));
-        let mut dh = d_out_t
-            .transpose(1, 2)
-            .bmm(&self.weights[last].transpose(1, 2));
-        for k in (0..last).rev() {
-            let dz = Tensor::tanh_backward(&dh, &trace.hidden[k]);
-            let _ = dz.sum_intlist_out(&grads.biases[k], [1i64].as_slice(), true, Kind::Float);
-            let _ = below(k).transpose(1, 2).bmm_out(&grads.weights[k], &dz);
-            if k > 0 {
-                dh = dz.bmm(&self.weights[k].transpose(1, 2));
-            }
-        }
-    }
-
-    /// The layers' `(weight, bias)` shapes, input layer first.
-    pub(crate) fn layer_shapes(&self) -> Vec<(Vec<i64>, Vec<i64>)> {
-        self.weights
-            .iter()
-            .zip(&self.biases)
-            .map(|(w, b)| (w.size(), b.size()))
-            .collect()
+    /// Number of layers (hidden layers + 1).
+    pub(crate) fn depth(&self) -> usize {
+        self.weights.len()
     }
 }
 
@@ -464,64 +371,6 @@ mod tests {
             .max()
             .double_value(&[]);
         assert!(diff < 1e-5, "{diff}");
-    }
-
-    /// The traced (graph-free) pass equals the autograd pass, and its hand-written
-    /// backward pass equals autograd's gradients, for 1 to 3 hidden layers.
-    #[test]
-    fn traced_pass_and_backward_equal_autograd() {
-        use rand::SeedableRng;
-        for layers in 1..=3 {
-            let vs = nn::VarStore::new(tch::Device::Cpu);
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(layers as u64);
-            let configs = [
-                MlpConfig {
-                    hidden: 8,
-                    hidden_layers: layers,
-                    output_gain: 2.0,
-                    ..MlpConfig::policy(3, 4)
-                },
-                MlpConfig {
-                    hidden: 8,
-                    hidden_layers: layers,
-                    ..MlpConfig::value(3)
-                },
-            ];
-            let net = Mlp::stacked_seeded(&vs.root(), &configs, &mut rng).unwrap();
-            tch::no_grad(|| {
-                for b in &net.biases {
-                    b.shallow_clone().copy_(&(b.rand_like() - 0.5));
-                }
-            });
-            let x = Tensor::linspace(-2.0, 2.0, 30, (Kind::Float, tch::Device::Cpu)).view([10, 3]);
-            let out = net.forward_stacked(&x);
-            let (out_t, trace) = net.forward_traced(&x);
-            let diff = (out_t.transpose(1, 2) - &out).abs().max().double_value(&[]);
-            assert!(diff < 1e-5, "{layers} layers: outputs differ by {diff}");
-            // A loss sum(out * G) has gradient G with respect to the outputs.
-            let g =
-                Tensor::linspace(-1.0, 1.0, 80, (Kind::Float, tch::Device::Cpu)).view([2, 10, 4]);
-            (&out * &g).sum(Kind::Float).backward();
-            let grads = MlpGrads {
-                weights: net.weights.iter().map(Tensor::zeros_like).collect(),
-                biases: net.biases.iter().map(Tensor::zeros_like).collect(),
-            };
-            net.backward_into(&trace, &g.transpose(1, 2).contiguous(), &grads);
-            let pairs = net
-                .weights
-                .iter()
-                .zip(&grads.weights)
-                .chain(net.biases.iter().zip(&grads.biases));
-            for (k, (var, got)) in pairs.enumerate() {
-                let want = var.grad();
-                let diff = (got - &want).abs().max().double_value(&[]);
-                let scale = want.abs().max().double_value(&[]);
-                assert!(
-                    scale > 1e-3 && diff < 1e-5 * scale.max(1.0),
-                    "{layers} layers, tensor {k}: differs by {diff} (scale {scale})"
-                );
-            }
-        }
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! [`Ppo`]: the training loop (the paper's Algorithm 1, in the form of CleanRL's
 //! `ppo.py`): rollouts from a [`VecEnv`], GAE, and clipped-surrogate updates over
-//! shuffled minibatches.
+//! shuffled minibatches. [`Ppo::train_iteration`] is one iteration, top to
+//! bottom; how the loss's gradient is computed is behind one seam
+//! ([`crate::grad`]).
 
 use std::collections::VecDeque;
 use std::time::Instant;
@@ -9,17 +11,14 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{EnvStep, Environment, EpisodeSummary, VecEnv};
-use tch::{Kind, Tensor};
 
-use crate::analytic::{self, Batch, LossCoefs};
-use crate::network::MlpGrads;
-use crate::rollout::{Rollout, RolloutTensors};
+use crate::grad::{GradientPath, LossCoefs, LossStats, gradient_path};
+use crate::rollout::Rollout;
 use crate::{
-    ActionHead, Adam, Agent, AgentShape, Gae, Gradients, PolicyAction, PolicyArch, PpoConfig,
-    PpoError, Sample,
+    ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PolicyArch, PpoConfig, PpoError, Sample,
 };
 
-/// Episodes in the rolling mean of [`Ppo::rolling_return`] (SB3's and the 20).
+/// Episodes in the rolling mean of [`Ppo::rolling_return`] (SB3's 20).
 pub const ROLLING_EPISODES: usize = 20;
 
 /// What one [`Ppo::train_iteration`] did, one row of the training curve.
@@ -91,7 +90,9 @@ where
     pub(crate) config: PpoConfig,
     pub(crate) agent: Agent<E::Action>,
     pub(crate) adam: Adam,
-    envs: VecEnv<KeepsFinal<E>>,
+    /// How the loss's gradient is computed (and the policy evaluated).
+    pub(crate) grad: Box<dyn GradientPath<E::Action>>,
+    envs: VecEnv<E>,
     pub(crate) rng: ChaCha8Rng,
     pub(crate) progress: Progress,
     started: Instant,
@@ -109,47 +110,6 @@ where
     logits: Vec<f32>,
     values: Vec<f32>,
     rollout: Rollout,
-    analytic: Option<AnalyticState>,
-}
-
-/// What the hand-differentiated update keeps between minibatches (see
-/// [`analytic`]).
-struct AnalyticState {
-    /// The networks' gradient slots in the optimiser's flat buffer.
-    grads: MlpGrads,
-    /// Buffers reused between rollout steps and minibatches.
-    scratch: analytic::Scratch,
-}
-
-/// Policy logits and values of the observations `obs` (`[B, obs_len]`, flat)
-/// into `logits` and `values`: through the analytic pass when the run
-/// differentiates it (so the rollout acts with the function the update
-/// differentiates), else through [`Agent::infer`].
-fn evaluate<A: PolicyAction>(
-    agent: &Agent<A>,
-    analytic: Option<&mut AnalyticState>,
-    obs: &[f32],
-    logits: &mut [f32],
-    values: &mut [f32],
-) -> Result<(), PpoError> {
-    let rows = values.len() as i64;
-    let x = Tensor::from_slice(obs).view([rows, -1]);
-    match analytic {
-        Some(state) => analytic::infer_into(
-            agent.analytic_net(),
-            agent.head(),
-            &x,
-            logits,
-            values,
-            &mut state.scratch,
-        ),
-        None => {
-            let (l, v) = agent.infer(&x);
-            l.f_copy_data(logits, logits.len())?;
-            v.f_copy_data(values, values.len())?;
-            Ok(())
-        }
-    }
 }
 
 /// The rollout-sampling RNG of a run: its own ChaCha stream of the run's seed.
@@ -224,14 +184,7 @@ where
         tch::set_num_threads(config.torch_threads);
         let shape = agent.shape().clone();
         let head = agent.head();
-        let wrapped = envs
-            .into_iter()
-            .map(|env| KeepsFinal {
-                final_obs: vec![0.0; shape.observation_len],
-                env,
-            })
-            .collect();
-        let mut envs = VecEnv::new(wrapped, env_seed, config.env_threads)?;
+        let mut envs = VecEnv::new(envs, env_seed, config.env_threads)?;
         let n = envs.len();
         let mut obs = vec![0.0; n * shape.observation_len];
         envs.reset(&mut obs)?;
@@ -243,15 +196,9 @@ where
             config.adam_eps,
         );
         let rollout = Rollout::new(config.n_steps, n, shape.observation_len, &head);
-        let analytic = match config.gradients {
-            Gradients::Analytic => Some(AnalyticState {
-                grads: agent.mlp_grads(adam.gradient_slots())?,
-                scratch: analytic::Scratch::default(),
-            }),
-            Gradients::Autograd => None,
-        };
+        let grad = gradient_path(config.gradients, &agent, &mut adam)?;
         Ok(Ppo {
-            analytic,
+            grad,
             wall_offset: progress.wall_seconds,
             adam,
             envs,
@@ -266,7 +213,7 @@ where
             out: vec![EnvStep::default(); n],
             sample: Sample::default(),
             truncated: Vec::with_capacity(n),
-            final_obs: Vec::with_capacity(n * shape.observation_len),
+            final_obs: vec![0.0; n * shape.observation_len],
             logits: vec![0.0; n * head.logits_len()],
             values: vec![0.0; n],
             rollout,
@@ -347,131 +294,57 @@ where
         (1.0 - self.progress.iteration as f64 / total).max(0.0)
     }
 
-    /// One iteration: a rollout of `n_steps` in every environment, then
+    /// One iteration: a rollout of `n_steps` in every environment, GAE, then
     /// `update_epochs` passes of minibatch updates.
     pub fn train_iteration(&mut self) -> Result<IterationStats, PpoError> {
+        // 1. Annealing (CleanRL's `frac`).
         let frac = self.remaining();
         let lr = self.config.learning_rate * if self.config.anneal_lr { frac } else { 1.0 };
         let clip = self.config.clip_coef * if self.config.anneal_clip { frac } else { 1.0 };
+        // 2. Rollout.
         let t0 = Instant::now();
-        let (episodes, ret_sum, len_sum) = self.collect()?;
+        let episodes = self.collect()?;
+        // 3. GAE, bootstrapped with the values of the observations after the last step.
+        self.evaluate_current()?;
+        let params = Gae {
+            gamma: self.config.gamma,
+            lambda: self.config.gae_lambda,
+        };
+        self.rollout.compute_advantages(params, &self.values)?;
         let t1 = Instant::now();
         let explained_variance = explained_variance(&self.rollout.values, &self.rollout.returns);
-        let stats = self.update(lr, clip)?;
+        // 4. Update.
+        let update = self.update(lr, clip)?;
         self.phase_seconds[0] += (t1 - t0).as_secs_f64();
         self.phase_seconds[1] += t1.elapsed().as_secs_f64();
+        // 5. Statistics.
         self.progress.iteration += 1;
         self.progress.wall_seconds = self.wall_seconds();
-        let mean = |s: f64| (episodes > 0).then(|| s / episodes as f64);
+        let mean = |s: f64| (episodes.count > 0).then(|| s / episodes.count as f64);
+        let loss = update.loss;
         Ok(IterationStats {
             iteration: self.progress.iteration,
             env_steps: self.progress.env_steps,
-            episodes,
-            mean_return: mean(ret_sum),
-            mean_length: mean(len_sum),
+            episodes: episodes.count,
+            mean_return: mean(episodes.return_sum),
+            mean_length: mean(episodes.length_sum),
             rolling_return: self.rolling_return(),
-            policy_loss: stats[0],
-            value_loss: stats[1],
-            entropy: stats[2],
-            approx_kl: stats[3],
+            policy_loss: loss.policy_loss,
+            value_loss: loss.value_loss,
+            entropy: loss.entropy,
+            approx_kl: loss.approx_kl,
             explained_variance,
-            imitation_loss: stats[5],
-            clip_fraction: stats[4],
+            imitation_loss: loss.imitation_loss,
+            clip_fraction: loss.clip_fraction,
             learning_rate: lr,
-            epochs: stats[6] as usize,
+            epochs: update.epochs,
             wall_seconds: self.progress.wall_seconds,
         })
     }
 
-    /// Fits the agent to a teacher's `demos` (behaviour cloning, or one DAgger
-    /// round on aggregated data): `epochs` shuffled passes of `minibatch`
-    /// states through the same gradient step as the PPO update, with the loss
-    /// `-log p(teacher's choice) + vf_coef 0.5 (V - return)^2` (no surrogate,
-    /// no entropy bonus), global grad-norm clipping and Adam at `learning_rate`
-    /// (the run's Adam state carries on into PPO). The states are taken in a multiple of `minibatch` (the
-    /// remainder, at random, sits out each call). Only for categorical heads
-    /// (a `Discrete` action space).
-    pub fn imitate(
-        &mut self,
-        demos: &crate::Demonstrations,
-        epochs: usize,
-        minibatch: usize,
-        learning_rate: f64,
-    ) -> Result<crate::ImitationStats, PpoError> {
-        let head = self.agent.head();
-        let ActionHead::Categorical { n } = head else {
-            return Err(PpoError::UnsupportedActionSpace {
-                action: "imitation (a categorical head)",
-                space: format!("{:?}", self.agent.shape().action_space),
-            });
-        };
-        let obs_len = self.agent.shape().observation_len;
-        if demos.obs_len != obs_len || demos.choices != n {
-            return Err(PpoError::LengthMismatch {
-                field: "demonstrations' observation length",
-                got: demos.obs_len,
-                expected: obs_len,
-            });
-        }
-        if minibatch == 0 || epochs == 0 {
-            return Err(PpoError::InvalidCount {
-                field: "imitation minibatch and epochs",
-                value: minibatch.min(epochs) as u64,
-                expected: "at least 1".into(),
-            });
-        }
-        let mut rows: Vec<usize> = (0..demos.len()).collect();
-        rows.shuffle(&mut self.rng);
-        rows.truncate(demos.len() - demos.len() % minibatch);
-        if rows.is_empty() {
-            return Err(PpoError::InvalidCount {
-                field: "demonstrations",
-                value: demos.len() as u64,
-                expected: "at least one minibatch".into(),
-            });
-        }
-        let mut data = Rollout::new(rows.len(), 1, obs_len, &head);
-        for (r, &i) in rows.iter().enumerate() {
-            data.obs[r * obs_len..(r + 1) * obs_len]
-                .copy_from_slice(&demos.obs[i * obs_len..(i + 1) * obs_len]);
-            data.choice_forbidden[r * n..(r + 1) * n]
-                .copy_from_slice(&demos.forbidden[i * n..(i + 1) * n]);
-            data.choice[r] = demos.teacher[i] as i64;
-            data.teacher[r] = demos.teacher[i] as i64;
-            data.returns[r] = demos.returns[i];
-        }
-        data.any_forbidden = data.choice_forbidden.iter().any(|&f| f);
-        let c = &self.config;
-        let coefs = LossCoefs {
-            clip: c.clip_coef,
-            vf_coef: c.vf_coef,
-            ent_coef: 0.0,
-            clip_vloss: false,
-            imitation_coef: 1.0,
-        };
-        let schedule = Schedule {
-            epochs,
-            minibatch,
-            norm_adv: false,
-            target_kl: None,
-            lr: learning_rate,
-        };
-        let seam = Seam {
-            agent: &self.agent,
-            adam: &mut self.adam,
-            analytic: self.analytic.as_mut(),
-            max_grad_norm: c.max_grad_norm,
-        };
-        let stats = epochs_of_minibatches(seam, &data, &mut self.rng, schedule, &coefs)?;
-        Ok(crate::ImitationStats {
-            imitation_loss: stats[5],
-            value_loss: stats[1],
-            agreement: self.agent.agreement(demos)?,
-        })
-    }
-
-    /// Runs the rollout; returns (episodes finished, sum of their returns, lengths).
-    fn collect(&mut self) -> Result<(usize, f64, f64), PpoError> {
+    /// Runs the rollout: `n_steps` steps of every environment, each acting with
+    /// one sample of the policy; returns the episodes that ended.
+    fn collect(&mut self) -> Result<EpisodesEnded, PpoError> {
         let head = self.agent.head();
         let (n, obs_len) = (self.envs.len(), self.agent.shape().observation_len);
         let (width, k, items) = (head.logits_len(), head.max_drawn(), head.mask_len());
@@ -480,7 +353,7 @@ where
             ActionHead::ChoiceAndSubset { .. } => 0,
         };
         self.rollout.any_forbidden = false;
-        let (mut episodes, mut ret_sum, mut len_sum) = (0usize, 0.0, 0.0);
+        let mut ended = EpisodesEnded::default();
         for t in 0..self.config.n_steps {
             self.envs.action_masks(&mut self.masks)?;
             let row0 = t * n;
@@ -525,9 +398,9 @@ where
                     ..
                 }) = step.finished
                 {
-                    episodes += 1;
-                    ret_sum += episode_return;
-                    len_sum += length as f64;
+                    ended.count += 1;
+                    ended.return_sum += episode_return;
+                    ended.length_sum += length as f64;
                     self.progress.episodes += 1;
                     let recent = &mut self.progress.recent;
                     if recent.len() == ROLLING_EPISODES {
@@ -553,43 +426,28 @@ where
                 }
             }
         }
-        self.evaluate_current()?;
-        let params = Gae {
-            gamma: self.config.gamma,
-            lambda: self.config.gae_lambda,
-        };
-        self.rollout.compute_advantages(params, &self.values)?;
-        Ok((episodes, ret_sum, len_sum))
+        Ok(ended)
     }
 
     /// Logits and values of the environments' current observations, into
     /// `self.logits` and `self.values`.
     fn evaluate_current(&mut self) -> Result<(), PpoError> {
-        let state = self.analytic.as_mut();
-        evaluate(
-            &self.agent,
-            state,
-            &self.obs,
-            &mut self.logits,
-            &mut self.values,
-        )
+        self.grad
+            .infer(&self.agent, &self.obs, &mut self.logits, &mut self.values)
     }
 
     /// Adds `gamma * V(final observation)` to the reward of every episode cut by a
     /// time limit in the step starting at row `row0` (SB3's treatment of timeouts),
     /// so truncation is not mistaken for a terminal state of the MDP.
     fn bootstrap_truncated(&mut self, row0: usize) -> Result<(), PpoError> {
+        let obs_len = self.agent.shape().observation_len;
         self.truncated.clear();
-        self.final_obs.clear();
         for (i, step) in self.out.iter().enumerate() {
             if step.truncated && !step.terminated {
-                let env = self.envs.env(i).ok_or(PpoError::LengthMismatch {
-                    field: "envs",
-                    got: i,
-                    expected: self.envs.len(),
-                })?;
+                let m = self.truncated.len();
+                let row = &mut self.final_obs[m * obs_len..(m + 1) * obs_len];
+                self.envs.final_observation(i, row)?;
                 self.truncated.push(i);
-                self.final_obs.extend_from_slice(&env.final_obs);
             }
         }
         if self.truncated.is_empty() {
@@ -598,10 +456,9 @@ where
         let m = self.truncated.len();
         let width = self.agent.head().logits_len();
         let mut v = vec![0.0f32; m];
-        evaluate(
+        self.grad.infer(
             &self.agent,
-            self.analytic.as_mut(),
-            &self.final_obs,
+            &self.final_obs[..m * obs_len],
             &mut self.logits[..m * width],
             &mut v,
         )?;
@@ -612,9 +469,9 @@ where
         Ok(())
     }
 
-    /// The PPO update; returns the mean [policy loss, value loss, entropy, approx
-    /// KL, clip fraction, imitation loss] and the epochs run.
-    fn update(&mut self, lr: f64, clip: f64) -> Result<[f64; 7], PpoError> {
+    /// The PPO update: the clipped-surrogate loss with the run's coefficients
+    /// over `update_epochs` shuffled passes of minibatches.
+    fn update(&mut self, lr: f64, clip: f64) -> Result<Update, PpoError> {
         let c = &self.config;
         let coefs = LossCoefs {
             clip,
@@ -623,132 +480,88 @@ where
             clip_vloss: c.clip_vloss,
             imitation_coef: 0.0,
         };
-        let (epochs, mb, norm_adv, target_kl) =
-            (c.update_epochs, c.minibatch_size, c.norm_adv, c.target_kl);
-        let seam = Seam {
-            agent: &self.agent,
-            adam: &mut self.adam,
-            analytic: self.analytic.as_mut(),
+        let schedule = Schedule {
+            epochs: c.update_epochs,
+            minibatch: c.minibatch_size,
+            norm_adv: c.norm_adv,
+            target_kl: c.target_kl,
             max_grad_norm: c.max_grad_norm,
+            lr,
         };
         epochs_of_minibatches(
-            seam,
+            self.grad.as_mut(),
+            &self.agent,
+            &mut self.adam,
             &self.rollout,
             &mut self.rng,
-            Schedule {
-                epochs,
-                minibatch: mb,
-                norm_adv,
-                target_kl,
-                lr,
-            },
+            schedule,
             &coefs,
         )
     }
 }
 
-/// The pieces of a run that one gradient step touches.
-struct Seam<'a, A: PolicyAction> {
-    agent: &'a Agent<A>,
-    adam: &'a mut Adam,
-    analytic: Option<&'a mut AnalyticState>,
-    max_grad_norm: Option<f64>,
+/// The episodes that ended during a rollout.
+#[derive(Debug, Default)]
+struct EpisodesEnded {
+    count: usize,
+    return_sum: f64,
+    length_sum: f64,
 }
 
 /// How the epochs of an update go.
 #[derive(Debug, Clone, Copy)]
-struct Schedule {
-    epochs: usize,
-    minibatch: usize,
-    norm_adv: bool,
-    target_kl: Option<f64>,
-    lr: f64,
+pub(crate) struct Schedule {
+    /// Passes over the data.
+    pub epochs: usize,
+    /// Transitions per minibatch (must divide the data).
+    pub minibatch: usize,
+    /// Whether advantages are normalised per minibatch.
+    pub norm_adv: bool,
+    /// Stop after an epoch whose last minibatch's approximate KL exceeds it.
+    pub target_kl: Option<f64>,
+    /// Global L2 norm the gradient is clipped to.
+    pub max_grad_norm: Option<f64>,
+    /// Adam's learning rate.
+    pub lr: f64,
+}
+
+/// What an update did: the loss's terms averaged over its minibatches, and the
+/// epochs run (fewer than scheduled after a target-KL stop).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Update {
+    pub loss: LossStats,
+    pub epochs: usize,
 }
 
 /// `schedule.epochs` shuffled passes of minibatch steps over `rollout` with the
 /// loss `coefs` (clipped surrogate, value loss, entropy bonus and imitation
-/// term), each: the loss's gradient by the run's path, global grad-norm clip,
-/// Adam step; stops early after an epoch whose last minibatch's approximate KL
-/// exceeds the target. Returns the mean [policy loss, value loss, entropy,
-/// approx KL, clip fraction, imitation loss] and the epochs run.
-fn epochs_of_minibatches<A: PolicyAction>(
-    mut seam: Seam<'_, A>,
+/// term), each: the loss's gradient by `grad`, global grad-norm clip, Adam step;
+/// stops early after an epoch whose last minibatch's approximate KL exceeds the
+/// target.
+pub(crate) fn epochs_of_minibatches<A: PolicyAction>(
+    grad: &mut dyn GradientPath<A>,
+    agent: &Agent<A>,
+    adam: &mut Adam,
     rollout: &Rollout,
     rng: &mut ChaCha8Rng,
     schedule: Schedule,
     coefs: &LossCoefs,
-) -> Result<[f64; 7], PpoError> {
-    let head = seam.agent.head();
-    let all = rollout.tensors(&head);
-    let batch = rollout.len();
-    let mb = schedule.minibatch;
-    let norm_adv = schedule.norm_adv;
-    let mut perm: Vec<i64> = (0..batch as i64).collect();
-    let mut sums = [0.0; 6];
-    let mut minibatches = 0;
-    let mut epochs = 0;
-    let net = seam.agent.analytic_net();
-    // With one minibatch per epoch, every epoch sees the same (normalised)
-    // advantages, and the analytic loss the same layout of the batch.
-    let whole_batch_adv =
-        (seam.analytic.is_none() && norm_adv && mb == batch).then(|| normalised(&all.advantages));
-    let whole_batch = match &seam.analytic {
-        Some(_) if mb == batch => Some(Batch::new(
-            rollout,
-            None,
-            all.obs.shallow_clone(),
-            norm_adv,
-            head,
-        )?),
-        _ => None,
-    };
+) -> Result<Update, PpoError> {
+    grad.prepare(agent, rollout, schedule.minibatch, schedule.norm_adv)?;
+    let mut perm: Vec<i64> = (0..rollout.len() as i64).collect();
+    let (mut sums, mut minibatches, mut epochs) = (LossStats::default(), 0u32, 0);
     for _ in 0..schedule.epochs {
         epochs += 1;
         perm.shuffle(rng);
-        let perm_t = Tensor::from_slice(&perm);
         let mut last_kl = None;
-        for start in (0..batch).step_by(mb) {
-            let rows = &perm[start..start + mb];
-            let stats = match (&mut seam.analytic, &whole_batch) {
-                (Some(state), Some(whole)) => {
-                    analytic::step(net, whole, coefs, &mut state.scratch, &state.grads)?
-                }
-                (Some(state), None) => {
-                    let index = perm_t.narrow(0, start as i64, mb as i64);
-                    let obs = all.obs.index_select(0, &index);
-                    let prepared = Batch::new(rollout, Some(rows), obs, norm_adv, head)?;
-                    analytic::step(net, &prepared, coefs, &mut state.scratch, &state.grads)?
-                }
-                (None, _) => {
-                    // One minibatch covering the batch needs no gather: the
-                    // losses are means, invariant to the order.
-                    let selected;
-                    let m: &RolloutTensors = if mb == batch {
-                        &all
-                    } else {
-                        selected = all.select(&perm_t.narrow(0, start as i64, mb as i64));
-                        &selected
-                    };
-                    let adv = match &whole_batch_adv {
-                        Some(adv) => adv.shallow_clone(),
-                        None if norm_adv => normalised(&m.advantages),
-                        None => m.advantages.shallow_clone(),
-                    };
-                    let (loss, stats) = autograd_loss(seam.agent, m, &adv, coefs);
-                    seam.adam.zero_grad();
-                    loss.backward();
-                    let stats = Vec::<f64>::try_from(stats.to_kind(Kind::Double))?;
-                    std::array::from_fn(|k| stats.get(k).copied().unwrap_or(f64::NAN))
-                }
-            };
-            if let Some(max) = seam.max_grad_norm {
-                seam.adam.clip_grad_norm(max);
+        for rows in perm.chunks(schedule.minibatch) {
+            let stats = grad.minibatch(agent, adam, rollout, rows, coefs)?;
+            if let Some(max) = schedule.max_grad_norm {
+                adam.clip_grad_norm(max);
             }
-            seam.adam.step(schedule.lr);
-            last_kl = Some(stats[3]);
-            for (sum, x) in sums.iter_mut().zip(stats) {
-                *sum += x;
-            }
+            adam.step(schedule.lr);
+            last_kl = Some(stats.approx_kl);
+            sums.add(&stats);
             minibatches += 1;
         }
         if let (Some(target), Some(kl)) = (schedule.target_kl, last_kl)
@@ -757,12 +570,10 @@ fn epochs_of_minibatches<A: PolicyAction>(
             break;
         }
     }
-    let mut out = [0.0; 7];
-    for (o, sum) in out.iter_mut().zip(sums) {
-        *o = sum / f64::from(minibatches.max(1));
-    }
-    out[6] = epochs as f64;
-    Ok(out)
+    Ok(Update {
+        loss: sums.mean_of(minibatches),
+        epochs,
+    })
 }
 
 /// `1 - Var(R - V) / Var(R)` over a rollout (`NaN` if the returns are constant).
@@ -785,122 +596,11 @@ pub(crate) fn explained_variance(values: &[f32], returns: &[f32]) -> f64 {
     }
 }
 
-/// The PPO loss of minibatch `m` with advantages `adv` through autograd, and its
-/// [policy loss, value loss, entropy, approx KL, clip fraction, imitation loss]
-/// (detached).
-pub(crate) fn autograd_loss<A: PolicyAction>(
-    agent: &Agent<A>,
-    m: &RolloutTensors,
-    adv: &Tensor,
-    c: &LossCoefs,
-) -> (Tensor, Tensor) {
-    let clip = c.clip;
-    let (logits, new_values) = agent.logits_and_values(&m.obs);
-    let (new_logp, entropy) = agent.head().evaluate(&logits, &m.actions);
-    let log_ratio = &new_logp - &m.logp;
-    let ratio = log_ratio.exp();
-    let (approx_kl, clip_frac) = tch::no_grad(|| {
-        let kl = ((&ratio - 1.0) - &log_ratio).mean(Kind::Float);
-        let cf = (&ratio - 1.0)
-            .abs()
-            .gt(clip)
-            .to_kind(Kind::Float)
-            .mean(Kind::Float);
-        (kl, cf)
-    });
-    let pg1 = -adv * &ratio;
-    let pg2 = -adv * ratio.clamp(1.0 - clip, 1.0 + clip);
-    let pg_loss = pg1.maximum(&pg2).mean(Kind::Float);
-    let v_loss = if c.clip_vloss {
-        let unclipped = (&new_values - &m.returns).square();
-        let v_clipped = &m.values + (&new_values - &m.values).clamp(-clip, clip);
-        let clipped = (v_clipped - &m.returns).square();
-        unclipped.maximum(&clipped).mean(Kind::Float) * 0.5
-    } else {
-        (&new_values - &m.returns).square().mean(Kind::Float) * 0.5
-    };
-    let ent = entropy.mean(Kind::Float);
-    let mut loss = &pg_loss + &v_loss * c.vf_coef;
-    if c.ent_coef != 0.0 {
-        loss -= &ent * c.ent_coef;
-    }
-    // Imitation: -log p(teacher's choice), averaged over all samples (0 where none).
-    let lsm = agent
-        .head()
-        .choice_log_probs(&logits, m.actions.choice_forbidden.as_ref());
-    let has = m.teacher.ge(0).to_kind(Kind::Float);
-    let lp_t = lsm
-        .gather(1, &m.teacher.clamp_min(0).unsqueeze(1), false)
-        .squeeze_dim(1);
-    let imitation = -(lp_t * has).mean(Kind::Float);
-    if c.imitation_coef != 0.0 {
-        loss += &imitation * c.imitation_coef;
-    }
-    let stats = Tensor::stack(
-        &[
-            pg_loss.detach(),
-            v_loss.detach(),
-            ent.detach(),
-            approx_kl,
-            clip_frac,
-            imitation.detach(),
-        ],
-        0,
-    );
-    (loss, stats)
-}
-
-/// Advantages normalised to mean 0 and (sample) standard deviation 1, per minibatch
-/// as in CleanRL and SB3.
-pub(crate) fn normalised(adv: &Tensor) -> Tensor {
-    (adv - adv.mean(Kind::Float)) / (adv.std(true) + 1e-8)
-}
-
 /// The `VecEnv` seed of a run restarted at `iteration` (a fresh run: the run seed).
 pub(crate) fn config_seed_env(config: &PpoConfig, iteration: u64) -> u64 {
     if iteration == 0 {
         config.seed
     } else {
         ris_uav_env::episode_seed(config.seed, usize::MAX, iteration)
-    }
-}
-
-/// An environment that keeps the last observation of an episode cut by a time
-/// limit, which the `VecEnv`'s same-step autoreset would otherwise overwrite.
-pub(crate) struct KeepsFinal<E> {
-    env: E,
-    final_obs: Vec<f32>,
-}
-
-impl<E: Environment> Environment for KeepsFinal<E> {
-    type Action = E::Action;
-    type Info = E::Info;
-
-    fn observation_len(&self) -> usize {
-        self.env.observation_len()
-    }
-
-    fn action_space(&self) -> ris_uav_env::ActionSpace {
-        self.env.action_space()
-    }
-
-    fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), ris_uav_env::EnvError> {
-        self.env.reset(seed, observation)
-    }
-
-    fn step(
-        &mut self,
-        action: &E::Action,
-        observation: &mut [f32],
-    ) -> Result<ris_uav_env::Transition<E::Info>, ris_uav_env::EnvError> {
-        let t = self.env.step(action, observation)?;
-        if t.truncated && self.final_obs.len() == observation.len() {
-            self.final_obs.copy_from_slice(observation);
-        }
-        Ok(t)
-    }
-
-    fn action_mask(&self, mask: &mut [bool]) -> Result<(), ris_uav_env::EnvError> {
-        self.env.action_mask(mask)
     }
 }

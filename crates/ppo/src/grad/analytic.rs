@@ -1,16 +1,17 @@
 //! The PPO loss differentiated by hand: one forward pass of the agent's network
-//! that keeps the hidden activations ([`Mlp::forward_traced`]), the loss terms
-//! and their gradient with respect to the network's outputs, and
+//! that keeps the hidden activations ([`backprop::forward_traced`]), the loss
+//! terms and their gradient with respect to the network's outputs, and
 //! backpropagation written straight into the optimiser's gradient buffer
-//! ([`Mlp::backward_into`]). [`Gradients::Analytic`](crate::Gradients), the
-//! default; [`Gradients::Autograd`](crate::Gradients) is the reference.
+//! ([`backprop::backward_into`]). [`Gradients::Analytic`](crate::Gradients),
+//! the default; [`super::autograd`] is the reference.
 //!
 //! It computes the loss autograd computes (tested against it, for both
 //! networks, both heads, masks, value clipping and the entropy bonus) with a
 //! fraction of the libtorch calls and no graph: on networks this small an
 //! update's time is otherwise mostly per-call overhead. The network's passes are
 //! libtorch matrix products; the loss on its outputs is a plain loop over the
-//! samples (cheaper than the dozens of libtorch calls it replaces).
+//! samples (cheaper than the dozens of libtorch calls it replaces), through the
+//! scalar distribution math of [`crate::distribution`], which sampling uses too.
 //!
 //! The gradients, per sample `i` of a minibatch of `N`, with `r_i` the
 //! probability ratio, `A_i` the (normalised) advantage:
@@ -33,22 +34,103 @@
 
 use tch::Tensor;
 
-use crate::network::{MlpGrads, Trace};
-use crate::{ActionHead, ItemScorer, Mlp, PpoError, Rollout};
+use super::backprop::{self, MlpGrads, Trace};
+use super::{GradientPath, LossCoefs, LossStats};
+use crate::distribution::ActionScore;
+use crate::{ActionHead, Adam, Agent, ItemScorer, Mlp, PolicyAction, PpoError, Rollout};
 
-/// The loss's coefficients for one update.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct LossCoefs {
-    /// Clip range of the ratio (and of the value change, if `clip_vloss`).
-    pub clip: f64,
-    /// Weight of the value loss.
-    pub vf_coef: f64,
-    /// Weight of the entropy bonus.
-    pub ent_coef: f64,
-    /// Whether the value loss is clipped.
-    pub clip_vloss: bool,
-    /// Weight of the imitation (cross-entropy) term on the teacher's choices.
-    pub imitation_coef: f64,
+/// The analytic path: the network's gradient views into the optimiser's
+/// buffer, the rollout's layout and the buffers reused between minibatches.
+#[derive(Debug)]
+pub(crate) struct Analytic {
+    grads: MlpGrads,
+    scratch: Scratch,
+    /// `[B, obs_len]` observations of the prepared rollout.
+    obs: Option<Tensor>,
+    /// Whether advantages are normalised per minibatch.
+    norm_adv: bool,
+    /// The prepared rollout laid out whole, when one minibatch covers it.
+    whole: Option<Batch>,
+}
+
+impl Analytic {
+    /// The path for `agent`, whose variables `adam` optimises (from then on
+    /// Adam reads the gradients this path writes, see
+    /// [`Adam::gradient_slots`]).
+    pub fn new<A: PolicyAction>(agent: &Agent<A>, adam: &mut Adam) -> Result<Self, PpoError> {
+        let slots = adam.gradient_slots();
+        let grads = match agent.analytic_net() {
+            Net::Stacked(mlp) => backprop::gradient_views(mlp, false, slots)?,
+            Net::Items(scorer) => backprop::gradient_views(scorer.mlp(), true, slots)?,
+        };
+        Ok(Analytic {
+            grads,
+            scratch: Scratch::default(),
+            obs: None,
+            norm_adv: false,
+            whole: None,
+        })
+    }
+}
+
+impl<A: PolicyAction> GradientPath<A> for Analytic {
+    fn infer(
+        &mut self,
+        agent: &Agent<A>,
+        obs: &[f32],
+        logits: &mut [f32],
+        values: &mut [f32],
+    ) -> Result<(), PpoError> {
+        let x = Tensor::from_slice(obs).view([values.len() as i64, -1]);
+        infer_into(
+            agent.analytic_net(),
+            agent.head(),
+            &x,
+            logits,
+            values,
+            &mut self.scratch,
+        )
+    }
+
+    fn prepare(
+        &mut self,
+        agent: &Agent<A>,
+        rollout: &Rollout,
+        minibatch: usize,
+        norm_adv: bool,
+    ) -> Result<(), PpoError> {
+        let obs = Tensor::from_slice(&rollout.obs).view([rollout.len() as i64, -1]);
+        // With one minibatch per epoch, every epoch sees the same layout.
+        self.whole = if minibatch == rollout.len() {
+            let obs = obs.shallow_clone();
+            Some(Batch::new(rollout, None, obs, norm_adv, agent.head())?)
+        } else {
+            None
+        };
+        self.obs = Some(obs);
+        self.norm_adv = norm_adv;
+        Ok(())
+    }
+
+    fn minibatch(
+        &mut self,
+        agent: &Agent<A>,
+        _adam: &mut Adam,
+        rollout: &Rollout,
+        rows: &[i64],
+        coefs: &LossCoefs,
+    ) -> Result<LossStats, PpoError> {
+        let net = agent.analytic_net();
+        if let Some(whole) = self.whole.as_ref().filter(|_| rows.len() == rollout.len()) {
+            return step(net, whole, coefs, &mut self.scratch, &self.grads);
+        }
+        let all = self.obs.get_or_insert_with(|| {
+            Tensor::from_slice(&rollout.obs).view([rollout.len() as i64, -1])
+        });
+        let obs = all.index_select(0, &Tensor::from_slice(rows));
+        let batch = Batch::new(rollout, Some(rows), obs, self.norm_adv, agent.head())?;
+        step(net, &batch, coefs, &mut self.scratch, &self.grads)
+    }
 }
 
 /// The agent's network, as the analytic loss sees it.
@@ -70,17 +152,16 @@ pub(crate) struct Batch {
     choices: usize,
     /// Items of the schedule (0 for a categorical head).
     items: usize,
-    /// Most items drawn per action `K` (0 for a categorical head).
-    k: usize,
     choice: Vec<usize>,
     /// `[N, n]`, `true` = forbidden (categorical head; `None`: nothing was).
     choice_forbidden: Option<Vec<bool>>,
-    /// `[N, K]` items drawn (subset head).
-    subset: Vec<usize>,
-    /// `[N, K]` whether draw `k` happened.
-    drawn: Vec<bool>,
-    /// `[N, K, I]` items forbidden at each draw.
-    subset_forbidden: Vec<bool>,
+    /// The items drawn, in draw order, sample after sample (subset head).
+    draws: Vec<usize>,
+    /// Sample `i`'s draws are `draws[draw_start[i]..draw_start[i + 1]]`.
+    draw_start: Vec<usize>,
+    /// `[N, I]` items the first draw forbids (later draws also forbid the
+    /// items drawn before them).
+    first_forbidden: Vec<bool>,
     logp: Vec<f32>,
     values: Vec<f32>,
     returns: Vec<f32>,
@@ -121,20 +202,22 @@ impl Batch {
             }),
         };
         let mut choice = Vec::with_capacity(rows.len());
-        let (mut subset, mut drawn, mut subset_forbidden) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut draws, mut draw_start, mut first_forbidden) = (Vec::new(), vec![0], Vec::new());
         for &i in &rows {
             choice.push(in_range("choice", rollout.choice[i], choices)?);
             for j in i * k..(i + 1) * k {
-                let was_drawn = rollout.drawn[j] > 0.0;
-                drawn.push(was_drawn);
-                subset.push(if was_drawn {
-                    in_range("subset item", rollout.subset[j], items)?
-                } else {
-                    0
-                });
+                if rollout.drawn[j] > 0.0 {
+                    draws.push(in_range("subset item", rollout.subset[j], items)?);
+                }
             }
-            subset_forbidden
-                .extend_from_slice(&rollout.subset_forbidden[i * k * items..(i + 1) * k * items]);
+            draw_start.push(draws.len());
+            if k > 0 {
+                let at = i * k * items;
+                first_forbidden.extend_from_slice(&rollout.subset_forbidden[at..at + items]);
+            } else {
+                // No draws: the schedule is empty whatever it would allow.
+                first_forbidden.extend(std::iter::repeat_n(false, items));
+            }
         }
         let choice_forbidden = (items == 0 && rollout.any_forbidden).then(|| {
             rows.iter()
@@ -163,12 +246,11 @@ impl Batch {
             obs,
             choices,
             items,
-            k,
             choice,
             choice_forbidden,
-            subset,
-            drawn,
-            subset_forbidden,
+            draws,
+            draw_start,
+            first_forbidden,
             logp: pick(&rollout.logp),
             values: pick(&rollout.values),
             returns: pick(&rollout.returns),
@@ -202,7 +284,7 @@ pub(crate) struct Scratch {
     d_logits: Vec<f64>,
     alpha: Vec<f64>,
     d_alpha: Vec<f64>,
-    sample: SampleScratch,
+    score: ActionScore,
 }
 
 /// The network's pass on `obs` without autograd: its transposed outputs copied
@@ -213,8 +295,8 @@ fn forward_into(
     out: &mut Vec<f32>,
 ) -> Result<(Vec<i64>, Trace), PpoError> {
     let (out_t, trace) = match net {
-        Net::Stacked(mlp) => mlp.forward_traced(obs),
-        Net::Items(scorer) => scorer.forward_traced(obs),
+        Net::Stacked(mlp) => backprop::forward_traced(mlp, obs),
+        Net::Items(scorer) => backprop::items_forward_traced(scorer, obs),
     };
     let shape = out_t.size();
     let numel = shape.iter().product::<i64>() as usize;
@@ -258,16 +340,15 @@ fn read_outputs(
 }
 
 /// One minibatch of the loss and its gradient: writes the gradient of
-/// `policy loss + vf_coef value loss - ent_coef entropy` into `grads` and
-/// returns the minibatch's [policy loss, value loss, entropy, approximate KL,
-/// clip fraction, imitation loss].
-pub(crate) fn step(
+/// `policy loss + vf_coef value loss - ent_coef entropy + imitation_coef
+/// imitation loss` into `grads` and returns the minibatch's terms.
+fn step(
     net: Net<'_>,
     batch: &Batch,
     c: &LossCoefs,
     scratch: &mut Scratch,
     grads: &MlpGrads,
-) -> Result<[f64; 6], PpoError> {
+) -> Result<LossStats, PpoError> {
     let (shape, trace) = forward_into(net, &batch.obs, &mut scratch.out)?;
     if scratch.d_out.len() != scratch.out.len() {
         // Entries outside the logits and the value stay zero.
@@ -283,7 +364,7 @@ pub(crate) fn step(
     for i in 0..len {
         let v = read_outputs(net, scratch, width, rows, len, i);
         let s = &mut *scratch;
-        let dv = terms.sample(i, &s.logits, v, &mut s.sample, &mut s.d_logits);
+        let dv = terms.sample(i, &s.logits, v, &mut s.score, &mut s.d_logits);
         match net {
             Net::Stacked(_) => {
                 for (j, d) in s.d_logits.iter().enumerate() {
@@ -296,19 +377,19 @@ pub(crate) fn step(
     }
     let d_out_t = Tensor::from_slice(&scratch.d_out).view(shape.as_slice());
     match net {
-        Net::Stacked(mlp) => mlp.backward_into(&trace, &d_out_t, grads),
-        Net::Items(scorer) => scorer.mlp().backward_into(&trace, &d_out_t, grads),
+        Net::Stacked(mlp) => backprop::backward_into(mlp, &trace, &d_out_t, grads),
+        Net::Items(scorer) => backprop::backward_into(scorer.mlp(), &trace, &d_out_t, grads),
     }
     let n = len as f64;
     let s = terms.sums;
-    Ok([
-        -s[0],
-        0.5 * s[1] / n,
-        -s[2] / n,
-        s[3] / n,
-        s[4] / n,
-        s[5] / n,
-    ])
+    Ok(LossStats {
+        policy_loss: -s[0],
+        value_loss: 0.5 * s[1] / n,
+        entropy: -s[2] / n,
+        approx_kl: s[3] / n,
+        clip_fraction: s[4] / n,
+        imitation_loss: s[5] / n,
+    })
 }
 
 /// The gradient of observation `b`'s head logits (`s.d_logits`) and value
@@ -426,58 +507,26 @@ impl Terms<'_> {
         i: usize,
         logits: &[f64],
         v: f64,
-        buf: &mut SampleScratch,
+        score: &mut ActionScore,
         d_logits: &mut [f64],
     ) -> f64 {
         let (b, c) = (self.b, self.c);
         let n = b.len() as f64;
-        let (choices, items, k) = (b.choices, b.items, b.k);
-        buf.lp.resize(choices, 0.0);
-        buf.p.resize(choices, 0.0);
-        buf.exps.resize(choices.max(items), 0.0);
-        buf.neg_entropy.clear();
-        // The choice: one categorical over the allowed choices.
+        let choices = b.choices;
+        let (choice_logits, scores) = logits.split_at(choices);
         let forbidden = b
             .choice_forbidden
             .as_ref()
             .map(|f| &f[i * choices..(i + 1) * choices]);
-        let (lp_c, p_c) = (&mut buf.lp[..choices], &mut buf.p[..choices]);
-        let ne = softmax(&logits[..choices], forbidden, &mut buf.exps, lp_c, p_c);
-        buf.neg_entropy.push(ne);
-        let mut logp = lp_c[b.choice[i]];
-        // The schedule: a categorical per draw over the items still allowed, all
-        // from the same scores: their exponentials are computed once, shifted by
-        // the largest score the first draw allows (later draws allow fewer items).
-        let scores = &logits[choices..];
-        let drawn = |d: &usize| b.drawn[i * k + d];
-        let forbidden_at = |draw: usize| {
-            let at = (i * k + draw) * items;
-            &b.subset_forbidden[at..at + items]
-        };
-        let mut exps_shift = f64::NAN;
-        buf.totals.clear();
-        for draw in (0..k).filter(drawn) {
-            let forbidden = forbidden_at(draw);
-            let mut shift = if buf.totals.is_empty() {
-                scores_max(scores, forbidden)
-            } else {
-                exps_shift
-            };
-            if shift != exps_shift {
-                fill_exps(scores, shift, &mut buf.exps);
-                exps_shift = shift;
-            }
-            let mut total = allowed_sum(&buf.exps, forbidden);
-            if total.is_nan() || total <= 1e-300 {
-                // The shared shift underflowed this draw's items: use its own.
-                shift = scores_max(scores, forbidden);
-                fill_exps(scores, shift, &mut buf.exps);
-                exps_shift = shift;
-                total = allowed_sum(&buf.exps, forbidden);
-            }
-            let ln_total = total.ln();
-            buf.totals.push((shift, total, ln_total));
-            logp += scores[b.subset[i * k + draw]] - shift - ln_total;
+        let mut logp = score.score_choice(
+            choice_logits,
+            |j| forbidden.is_some_and(|f| f[j]),
+            b.choice[i],
+        );
+        let draws = &b.draws[b.draw_start[i]..b.draw_start[i + 1]];
+        if b.items > 0 {
+            let first = &b.first_forbidden[i * b.items..(i + 1) * b.items];
+            logp = score.score_schedule(scores, |j| first[j], draws, logp);
         }
         let log_ratio = logp - f64::from(b.logp[i]);
         let ratio = log_ratio.exp();
@@ -486,53 +535,19 @@ impl Terms<'_> {
         let clipped = b.adv_over_n[i] * clipped_ratio;
         // -d loss / d logp: through the unclipped term where it is the smaller.
         let w = if unclipped <= clipped { unclipped } else { 0.0 };
-        let ent_scale = c.ent_coef / n;
-        // d loss / d l_j = w (p_j - [j = a]) + ent_scale p_j (ln p_j + H), H = -ne.
-        let choice_terms = buf.lp.iter().zip(&buf.p);
-        for (j, (d, (&lp, &p))) in d_logits[..choices].iter_mut().zip(choice_terms).enumerate() {
-            *d = w * (p - f64::from(u8::from(j == b.choice[i])));
-            if c.ent_coef != 0.0 && p > 0.0 {
-                *d += ent_scale * p * (lp - buf.neg_entropy[0]);
-            }
-        }
+        // d loss / d l = -w d logp / d l - (ent_coef / N) dH / d l.
+        let w_entropy = -c.ent_coef / n;
+        let (d_choice, d_items) = d_logits.split_at_mut(choices);
+        score.choice_gradient(-w, w_entropy, d_choice);
         // Cross-entropy of the teacher's choice (skipped if the mask forbids it);
         // reported whenever there is a teacher, differentiated when weighted.
-        if let Some(t) = b.teacher[i].filter(|&t| buf.p[t] > 0.0) {
-            self.sums[5] -= buf.lp[t];
+        if let Some(t) = b.teacher[i].filter(|&t| score.choice_prob(t) > 0.0) {
+            self.sums[5] -= score.choice_log_prob(t);
             if c.imitation_coef != 0.0 {
-                let scale = c.imitation_coef / n;
-                for (j, (d, &p)) in d_logits[..choices].iter_mut().zip(&buf.p).enumerate() {
-                    *d += scale * (p - f64::from(u8::from(j == t)));
-                }
+                score.add_cross_entropy_gradient(t, c.imitation_coef / n, d_choice);
             }
         }
-        let d_items = &mut d_logits[choices..];
-        d_items.iter_mut().for_each(|d| *d = 0.0);
-        for (draw, &(shift, total, ln_total)) in (0..k).filter(drawn).zip(&buf.totals) {
-            let forbidden = forbidden_at(draw);
-            if shift != exps_shift {
-                fill_exps(scores, shift, &mut buf.exps);
-                exps_shift = shift;
-            }
-            let mut ne = 0.0;
-            for (j, d) in d_items.iter_mut().enumerate() {
-                if !forbidden[j] {
-                    let p = buf.exps[j] / total;
-                    ne += p * (scores[j] - shift - ln_total);
-                    *d += w * p;
-                }
-            }
-            d_items[b.subset[i * k + draw]] -= w;
-            if c.ent_coef != 0.0 {
-                for (j, d) in d_items.iter_mut().enumerate() {
-                    if !forbidden[j] {
-                        let p = buf.exps[j] / total;
-                        *d += ent_scale * p * (scores[j] - shift - ln_total - ne);
-                    }
-                }
-            }
-            buf.neg_entropy.push(ne);
-        }
+        score.schedule_gradient(scores, -w, w_entropy, d_items);
         let d = v - f64::from(b.returns[i]);
         let (v_term, dv) = if c.clip_vloss {
             let old = f64::from(b.values[i]);
@@ -548,88 +563,11 @@ impl Terms<'_> {
         };
         self.sums[0] += unclipped.min(clipped);
         self.sums[1] += v_term;
-        self.sums[2] += buf.neg_entropy.iter().sum::<f64>();
+        self.sums[2] -= score.entropy();
         self.sums[3] += (ratio - 1.0) - log_ratio;
         self.sums[4] += f64::from(u8::from(clipped_ratio != ratio));
         c.vf_coef / n * dv
     }
-}
-
-/// Per-sample buffers of [`Terms::sample`].
-#[derive(Debug, Default)]
-pub(crate) struct SampleScratch {
-    /// Log-probabilities of the choice.
-    lp: Vec<f64>,
-    /// Its probabilities.
-    p: Vec<f64>,
-    /// `exp(logit - shift)` of the categorical at hand.
-    exps: Vec<f64>,
-    /// `(shift, sum, ln sum)` of the allowed items' `exp(score - shift)` at
-    /// each draw.
-    totals: Vec<(f64, f64, f64)>,
-    /// `sum p ln p` of each categorical.
-    neg_entropy: Vec<f64>,
-}
-
-/// `exps[j] = exp(logits[j] - shift)` (single precision: the network's).
-fn fill_exps(logits: &[f64], shift: f64, exps: &mut [f64]) {
-    for (e, &l) in exps.iter_mut().zip(logits) {
-        *e = f64::from(((l - shift) as f32).exp());
-    }
-}
-
-/// Sum of the entries of `exps` that `forbidden` allows.
-fn allowed_sum(exps: &[f64], forbidden: &[bool]) -> f64 {
-    exps.iter()
-        .zip(forbidden)
-        .filter(|(_, f)| !**f)
-        .map(|(e, _)| *e)
-        .sum()
-}
-
-/// The largest logit `forbidden` allows.
-fn scores_max(logits: &[f64], forbidden: &[bool]) -> f64 {
-    logits
-        .iter()
-        .zip(forbidden)
-        .filter(|(_, f)| !**f)
-        .map(|(l, _)| *l)
-        .fold(f64::NEG_INFINITY, f64::max)
-}
-
-/// Softmax of `logits` over the entries `forbidden` allows (the others get
-/// probability 0, log-probability `-inf`) into `lp` and `p`, using `exps` as
-/// scratch; returns `sum p ln p` (minus the entropy).
-fn softmax(
-    logits: &[f64],
-    forbidden: Option<&[bool]>,
-    exps: &mut [f64],
-    lp: &mut [f64],
-    p: &mut [f64],
-) -> f64 {
-    let allowed = |j: usize| forbidden.is_none_or(|f| !f[j]);
-    let shift = (0..logits.len())
-        .filter(|&j| allowed(j))
-        .map(|j| logits[j])
-        .fold(f64::NEG_INFINITY, f64::max);
-    fill_exps(logits, shift, exps);
-    let total: f64 = (0..logits.len())
-        .filter(|&j| allowed(j))
-        .map(|j| exps[j])
-        .sum();
-    let ln_total = total.ln();
-    let mut neg_entropy = 0.0;
-    for j in 0..logits.len() {
-        if allowed(j) {
-            p[j] = exps[j] / total;
-            lp[j] = logits[j] - shift - ln_total;
-            neg_entropy += p[j] * lp[j];
-        } else {
-            p[j] = 0.0;
-            lp[j] = f64::NEG_INFINITY;
-        }
-    }
-    neg_entropy
 }
 
 #[cfg(test)]
@@ -642,8 +580,8 @@ mod tests {
     use tch::Kind;
 
     use super::*;
-    use crate::ppo::{autograd_loss, normalised};
-    use crate::{Adam, Agent, AgentShape, LayoutRecord, PolicyArch, Sample};
+    use crate::grad::{autograd_loss, normalised};
+    use crate::{AgentShape, LayoutRecord, PolicyArch, Sample};
 
     const ITEMS: usize = 6;
 
@@ -790,7 +728,7 @@ mod tests {
         let mut fast = agent::<A>(shape, 3);
         fast.var_store_mut().copy(reference.var_store()).unwrap();
         let mut adam = Adam::new(fast.var_store(), 0.9, 0.999, 1e-8);
-        let grads = fast.mlp_grads(adam.gradient_slots()).unwrap();
+        let grads = Analytic::new(&fast, &mut adam).unwrap().grads;
         let slots: HashMap<String, Tensor> = adam.gradient_slots().into_iter().collect();
         let mut scratch = Scratch::default();
         for masked in [false, true] {
@@ -847,6 +785,7 @@ mod tests {
                     "{:?} {:?}: masked {masked}, clip_vloss {clip_vloss}, ent {ent_coef}, norm {norm_adv}, imitation {imitation_coef}, rows {rows:?}",
                     shape.arch, shape.action_space
                 );
+                let stats = stats.to_array();
                 for (k, (got, want)) in stats.iter().zip(&expected).enumerate() {
                     let tol = 1e-5 * want.abs().max(1.0);
                     assert!(
@@ -936,8 +875,8 @@ mod tests {
     }
 
     /// A draw that allows only items far below the best score of an earlier
-    /// draw (their shared exponentials underflow) still gets exact
-    /// probabilities and gradients.
+    /// draw (their shared exponentials underflow, even in `f64`) still gets
+    /// exact probabilities and gradients.
     #[test]
     fn draws_far_below_the_first_are_exact() {
         let head = ActionHead::ChoiceAndSubset {
@@ -956,7 +895,7 @@ mod tests {
             1.0 / (1.0 + (-1.0f64).exp()),
             (-1.0f64).exp() / (1.0 + (-1.0f64).exp()),
         );
-        // log p = ln 1/2 (choice) + ~0 (item 0 at 200) + ln q1 (item 1 at 0 vs -1).
+        // log p = ln 1/2 (choice) + ~0 (item 0 at 800) + ln q1 (item 1 at 0 vs -1).
         let logp = 0.5f64.ln() + q1.ln();
         r.logp[0] = logp as f32;
         r.advantages[0] = 1.0;
@@ -975,9 +914,9 @@ mod tests {
             c: &coefs,
             sums: [0.0; 6],
         };
-        let logits = [0.0, 0.0, 200.0, 0.0, -1.0];
+        let logits = [0.0, 0.0, 800.0, 0.0, -1.0];
         let mut d = [0.0; 5];
-        let dv = terms.sample(0, &logits, 0.5, &mut SampleScratch::default(), &mut d);
+        let dv = terms.sample(0, &logits, 0.5, &mut ActionScore::default(), &mut d);
         let w = (logp - f64::from(r.logp[0])).exp();
         let want = [w * -0.5, w * 0.5, 0.0, w * (q1 - 1.0), w * q2];
         for (j, (got, want)) in d.iter().zip(want).enumerate() {

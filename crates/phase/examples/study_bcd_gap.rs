@@ -1,11 +1,11 @@
-//! BCD's optimality gap (issue 4 report, `docs/phase-optimisation.md`).
+//! Study behind `docs/phase-optimisation.md`'s table of BCD's optimality gap.
 //!
 //! Compares BCD from several starts against the global optimum: Exhaustive
 //! on `M = 8`, `b = 2`, `K` in {1, 3}, and ExactSingleUser for `K = 1` at
 //! `M = 100`, on seeded random instances. Run with
 //!
 //! ```text
-//! cargo run --release -p ris-uav-phase --example bcd_gap [instances]
+//! cargo run --release -p ris-uav-phase --example study_bcd_gap [instances]
 //! ```
 //!
 //! Instances: cascaded terms `a[k][m] ~ CN(0, 1)` (Rayleigh RIS links);
