@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use ris_uav::scenario::ScenarioConfig;
+use ris_uav_scenario::ScenarioConfig;
 
 /// The error type of every subcommand: printed as one line, exit code 1.
 pub type Error = Box<dyn std::error::Error>;

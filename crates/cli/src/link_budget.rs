@@ -1,6 +1,6 @@
 //! `ris-uav link-budget`: the link-budget table of a scenario config.
 
-use ris_uav::channel::{Channel, LinkBudgetSetup, Point3, link_budget};
+use ris_uav_channel::{Channel, LinkBudgetSetup, Point3, link_budget};
 
 use crate::args::{ConfigSource, Error, Format};
 use crate::output::print_rows;

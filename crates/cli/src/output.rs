@@ -28,14 +28,49 @@ pub fn print_rows<T: Serialize>(rows: &[T], format: Format) -> Result<(), Error>
     if format == Format::Json {
         return emit_json(&rows);
     }
-    let values: Vec<serde_json::Map<String, Value>> = rows
-        .iter()
+    print_maps(&to_maps(rows)?, format)
+}
+
+/// Prints per-seed `rows` in `format` with their summary (mean, sd and 95 %
+/// confidence interval of every numeric column, see [`crate::summary`]):
+/// always after a table; with `summary`, as four more rows of CSV (`seed` =
+/// `mean`, `sd`, `ci95_low`, `ci95_high`), and in JSON as
+/// `{"rows": [..], "summary": {column: {"n", "mean", "sd", "ci95"}}}` instead of
+/// the bare array.
+pub fn print_rows_and_summary<T: Serialize>(
+    rows: &[T],
+    format: Format,
+    summary: bool,
+) -> Result<(), Error> {
+    if !summary && format != Format::Table {
+        return print_rows(rows, format);
+    }
+    let maps = to_maps(rows)?;
+    if format == Format::Json {
+        let columns: serde_json::Map<String, Value> = crate::summary::summarise(&maps)
+            .into_iter()
+            .map(|(k, s)| Ok((k, serde_json::to_value(s)?)))
+            .collect::<Result<_, Error>>()?;
+        return emit_json(&serde_json::json!({ "rows": maps, "summary": columns }));
+    }
+    let mut all = maps.clone();
+    all.extend(crate::summary::summary_rows(&maps));
+    print_maps(&all, format)
+}
+
+/// Rows as JSON objects.
+fn to_maps<T: Serialize>(rows: &[T]) -> Result<Vec<serde_json::Map<String, Value>>, Error> {
+    rows.iter()
         .map(|r| match serde_json::to_value(r) {
             Ok(Value::Object(map)) => Ok(map),
             Ok(_) => Err("internal: a table row is not a struct".into()),
             Err(e) => Err(Error::from(e)),
         })
-        .collect::<Result<_, Error>>()?;
+        .collect()
+}
+
+/// Prints rows of the same columns as an aligned table or CSV.
+fn print_maps(values: &[serde_json::Map<String, Value>], format: Format) -> Result<(), Error> {
     let Some(first) = values.first() else {
         return Ok(());
     };
@@ -46,6 +81,7 @@ pub fn print_rows<T: Serialize>(rows: &[T], format: Format) -> Result<(), Error>
             _ => n.to_string(),
         },
         Value::String(s) => s.clone(),
+        Value::Null => String::new(),
         other => other.to_string(),
     };
     let table: Vec<Vec<String>> = values

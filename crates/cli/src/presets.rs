@@ -1,6 +1,6 @@
 //! `ris-uav presets` and `ris-uav preset show NAME`.
 
-use ris_uav::scenario::{SweepSpec, preset_toml, scenario_presets, sweep_presets};
+use ris_uav_scenario::{SweepSpec, preset_toml, scenario_presets, sweep_presets};
 use serde::Serialize;
 
 use crate::args::{Error, Format};
@@ -60,7 +60,7 @@ pub fn list(args: &ListArgs) -> Result<(), Error> {
 /// Prints one preset.
 pub fn show(args: &PresetArgs) -> Result<(), Error> {
     let PresetAction::Show { name } = &args.action;
-    match ris_uav::scenario::ScenarioConfig::preset(name) {
+    match ris_uav_scenario::ScenarioConfig::preset(name) {
         Ok(config) => emit(&config.to_toml_string()?),
         // Sweeps are short documents: print them as written.
         Err(_) => emit(preset_toml(name)?),

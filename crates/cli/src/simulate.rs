@@ -1,14 +1,14 @@
 //! `ris-uav simulate`: episodes of a baseline policy or the planner and their
 //! metrics, optionally against the planner and the upper bound.
 
-use ris_uav::env::{
+use ris_uav_env::{
     EnvConfig, EpisodeMetrics, GreedyDeadline, PhaseMethod, Planner, PlannerConfig, Policy,
     RandomWalk, RisUavEnv, SlotRecord, Stationary, run_episode, upper_bound,
 };
 use serde::Serialize;
 
 use crate::args::{ConfigSource, Error, Format, Seeds, parse_seeds};
-use crate::output::print_rows;
+use crate::output::print_rows_and_summary;
 
 /// A baseline policy by name.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -106,9 +106,13 @@ pub struct Args {
     /// Include each episode's per-slot trace (JSON output only).
     #[arg(long)]
     trace: bool,
-    /// Output format.
+    /// Output format. A table ends with the summary over the seeds.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
+    /// With `--format csv` or `json`: add the summary over the seeds (mean, sd,
+    /// 95 % confidence interval of every metric).
+    #[arg(long)]
+    summary: bool,
 }
 
 /// One episode's row.
@@ -207,5 +211,5 @@ pub fn run(args: &Args) -> Result<(), Error> {
             trace: args.trace.then(|| env.trace().to_vec()),
         });
     }
-    print_rows(&rows, args.format)
+    print_rows_and_summary(&rows, args.format, args.summary)
 }

@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use ris_uav_experiments::{Figure, Profile, Runner, SeedRange, Shard, merge_dirs, reproduce};
 
-use crate::args::Error;
+use ris_uav_cli::args::Error;
 
 /// Which figures `reproduce` makes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

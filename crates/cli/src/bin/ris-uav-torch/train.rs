@@ -15,9 +15,9 @@ use ris_uav::scenario::ScenarioConfig;
 use ris_uav_experiments::io::read_json;
 use serde::{Deserialize, Serialize};
 
-use crate::args::{ConfigSource, Error, Format, Seeds, parse_seeds, read_file};
-use crate::output::print_rows;
-use crate::simulate::{PhasesName, Row};
+use ris_uav_cli::args::{ConfigSource, Error, Format, Seeds, parse_seeds, read_file};
+use ris_uav_cli::output::print_rows_and_summary;
+use ris_uav_cli::simulate::{PhasesName, Row};
 
 /// Which MDP formulation an agent learns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, Serialize, Deserialize)]
@@ -289,9 +289,13 @@ pub struct EvaluateArgs {
     /// Sample actions instead of taking the most probable one.
     #[arg(long)]
     sample: bool,
-    /// Output format.
+    /// Output format. A table ends with the summary over the seeds.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
+    /// With `--format csv` or `json`: add the summary over the seeds (mean, sd,
+    /// 95 % confidence interval of every metric).
+    #[arg(long)]
+    summary: bool,
 }
 
 /// Plays the trained agent; same rows as `simulate`.
@@ -339,5 +343,5 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
             trace: None,
         });
     }
-    print_rows(&rows, args.format)
+    print_rows_and_summary(&rows, args.format, args.summary)
 }
