@@ -1,5 +1,5 @@
 //! `step` on the paper preset (I = 50, M = 100, C = 3, BCD each slot), and
-//! `VecEnv` throughput on one and two threads.
+//! `VecEnv` throughput of 8 and 16 environments on one and two threads.
 //!
 //! `cargo bench -p ris-uav-env --bench step`
 
@@ -45,24 +45,25 @@ fn bench_step(c: &mut Criterion) {
 }
 
 fn bench_vec_env(c: &mut Criterion) {
-    let n = 8;
     let mut group = c.benchmark_group("vec_env");
-    group.throughput(Throughput::Elements(n as u64));
-    for threads in [1, 2] {
-        let mut venv = VecEnv::new((0..n).map(|_| env()).collect(), 0, threads).unwrap();
-        let mut obs = vec![0.0; n * venv.observation_len()];
-        let mut masks = vec![false; n * 50];
-        let mut out = vec![EnvStep::default(); n];
-        let mut k = 0usize;
-        venv.reset(&mut obs).unwrap();
-        group.bench_function(format!("step_8_envs_{threads}_threads"), |b| {
-            b.iter(|| {
-                venv.action_masks(&mut masks).unwrap();
-                let actions: Vec<UavAction> = masks.chunks(50).map(|m| action(m, k)).collect();
-                k += 1;
-                venv.step(&actions, &mut obs, &mut out).unwrap();
-            })
-        });
+    for n in [8, 16] {
+        group.throughput(Throughput::Elements(n as u64));
+        for threads in [1, 2] {
+            let mut venv = VecEnv::new((0..n).map(|_| env()).collect(), 0, threads).unwrap();
+            let mut obs = vec![0.0; n * venv.observation_len()];
+            let mut masks = vec![false; n * 50];
+            let mut out = vec![EnvStep::default(); n];
+            let mut k = 0usize;
+            venv.reset(&mut obs).unwrap();
+            group.bench_function(format!("step_{n}_envs_{threads}_threads"), |b| {
+                b.iter(|| {
+                    venv.action_masks(&mut masks).unwrap();
+                    let actions: Vec<UavAction> = masks.chunks(50).map(|m| action(m, k)).collect();
+                    k += 1;
+                    venv.step(&actions, &mut obs, &mut out).unwrap();
+                })
+            });
+        }
     }
     group.finish();
 }

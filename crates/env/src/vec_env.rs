@@ -1,6 +1,9 @@
 //! [`VecEnv`]: many environments stepped together, with automatic reset.
 
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::Duration;
 
 use crate::environment::check_len;
 use crate::{EnvError, Environment};
@@ -43,6 +46,18 @@ impl<I> Default for EnvStep<I> {
     }
 }
 
+/// The seed of episode `episode` of environment `env` in a vector seeded `seed`:
+/// SplitMix64 of the three, so streams never overlap by accident and do not
+/// depend on the order environments finish in.
+pub fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
+    let mut z = seed
+        ^ (env as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        ^ episode.wrapping_mul(0xD1B5_4A32_D192_ED03);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 /// Per-environment bookkeeping of the running episode.
 struct Slot<E> {
     env: E,
@@ -56,6 +71,17 @@ struct Slot<E> {
 }
 
 impl<E: Environment> Slot<E> {
+    fn new(env: E, obs_len: usize) -> Self {
+        Slot {
+            env,
+            episode: 0,
+            episode_return: 0.0,
+            length: 0,
+            final_obs: vec![0.0; obs_len],
+            ended: false,
+        }
+    }
+
     /// Starts episode `episode` of environment `i` in a vector seeded `seed`:
     /// zeroed counters, the environment reset into `obs`.
     fn start_episode(
@@ -70,18 +96,244 @@ impl<E: Environment> Slot<E> {
         self.length = 0;
         self.env.reset(episode_seed(seed, i, episode), obs)
     }
+
+    /// Steps environment `i` with `action` into `obs` and `result`, starting
+    /// its next episode if this one ended.
+    fn step(
+        &mut self,
+        seed: u64,
+        i: usize,
+        action: &E::Action,
+        obs: &mut [f32],
+        result: &mut EnvStep<E::Info>,
+    ) -> Result<(), EnvError> {
+        let t = self.env.step(action, obs)?;
+        self.episode_return += t.reward;
+        self.length += 1;
+        result.finished = None;
+        self.ended = t.done();
+        if t.done() {
+            result.finished = Some(EpisodeSummary {
+                episode_return: self.episode_return,
+                length: self.length,
+                terminated: t.terminated,
+            });
+            self.final_obs.copy_from_slice(obs);
+            self.start_episode(seed, i, self.episode + 1, obs)?;
+        }
+        result.reward = t.reward;
+        result.terminated = t.terminated;
+        result.truncated = t.truncated;
+        result.info = Some(t.info);
+        Ok(())
+    }
 }
 
-/// The seed of episode `episode` of environment `env` in a vector seeded `seed`:
-/// SplitMix64 of the three, so streams never overlap by accident and do not
-/// depend on the order environments finish in.
-pub fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
-    let mut z = seed
-        ^ (env as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
-        ^ episode.wrapping_mul(0xD1B5_4A32_D192_ED03);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+/// What a share of the environments is asked to do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Job {
+    Reset,
+    Step,
+    /// The action masks, `width` entries each.
+    Masks {
+        width: usize,
+    },
+}
+
+/// A contiguous share of the environments, `first..first + slots.len()`, with
+/// the buffers a job reads and writes.
+struct Share<E: Environment> {
+    first: usize,
+    slots: Vec<Slot<E>>,
+    job: Job,
+    actions: Vec<E::Action>,
+    obs: Vec<f32>,
+    out: Vec<EnvStep<E::Info>>,
+    masks: Vec<bool>,
+    result: Result<(), EnvError>,
+}
+
+impl<E: Environment> Share<E> {
+    /// Runs the posted job on every environment of the share, into the share's
+    /// own buffers (a worker's).
+    fn run(&mut self, seed: u64, obs_len: usize) {
+        let actions = std::mem::take(&mut self.actions);
+        let (mut obs, mut out) = (std::mem::take(&mut self.obs), std::mem::take(&mut self.out));
+        self.result = self.run_into(seed, obs_len, &actions, &mut obs, &mut out);
+        (self.actions, self.obs, self.out) = (actions, obs, out);
+    }
+
+    /// Runs the posted job on every environment of the share with `actions`,
+    /// writing observations into `obs` and step results into `out`.
+    fn run_into(
+        &mut self,
+        seed: u64,
+        obs_len: usize,
+        actions: &[E::Action],
+        obs: &mut [f32],
+        out: &mut [EnvStep<E::Info>],
+    ) -> Result<(), EnvError> {
+        let first = self.first;
+        let obs = obs.chunks_mut(obs_len);
+        match self.job {
+            Job::Reset => {
+                self.slots
+                    .iter_mut()
+                    .zip(obs)
+                    .enumerate()
+                    .try_for_each(|(j, (slot, obs))| {
+                        slot.ended = false;
+                        slot.start_episode(seed, first + j, 0, obs)
+                    })
+            }
+            Job::Step => self
+                .slots
+                .iter_mut()
+                .zip(obs)
+                .zip(actions)
+                .zip(out)
+                .enumerate()
+                .try_for_each(|(j, (((slot, obs), action), result))| {
+                    slot.step(seed, first + j, action, obs, result)
+                }),
+            Job::Masks { width } => {
+                self.masks.resize(self.slots.len() * width, false);
+                self.slots
+                    .iter()
+                    .zip(self.masks.chunks_mut(width))
+                    .try_for_each(|(slot, mask)| slot.env.action_mask(mask))
+            }
+        }
+    }
+}
+
+/// A share stepped by a thread of its own, which waits for jobs spinning
+/// briefly, then asleep.
+struct Worker<E: Environment> {
+    sync: Arc<Hand<E>>,
+    thread: Option<JoinHandle<()>>,
+}
+
+/// The hand-over between the caller's thread and a worker.
+struct Hand<E: Environment> {
+    share: Mutex<Share<E>>,
+    /// Jobs posted so far.
+    posted: AtomicU64,
+    /// Jobs finished so far.
+    finished: AtomicU64,
+    /// Set by the worker before it sleeps.
+    asleep: AtomicBool,
+    stop: AtomicBool,
+    wake: Condvar,
+}
+
+/// Spin iterations a worker waits for the next job before it sleeps: long
+/// enough to bridge the caller's work between two steps (a policy's forward
+/// pass), short enough not to hold a core through a training update. Waking
+/// a sleeping thread costs tens of microseconds on a virtual machine, more
+/// than a step of several environments.
+const SPINS: u32 = 200_000;
+
+impl<E: Environment + Send + 'static> Worker<E> {
+    fn start(share: Share<E>, seed: u64, obs_len: usize) -> Result<Self, EnvError> {
+        let sync = Arc::new(Hand {
+            share: Mutex::new(share),
+            posted: AtomicU64::new(0),
+            finished: AtomicU64::new(0),
+            asleep: AtomicBool::new(false),
+            stop: AtomicBool::new(false),
+            wake: Condvar::new(),
+        });
+        let hand = Arc::clone(&sync);
+        let thread = std::thread::Builder::new()
+            .name("ris-uav-vec-env".into())
+            .spawn(move || hand.serve(seed, obs_len))
+            .map_err(|e| EnvError::InvalidConfig {
+                field: "threads",
+                value: format!("a worker thread ({e})"),
+                expected: "a thread count the system can start",
+            })?;
+        Ok(Worker {
+            sync,
+            thread: Some(thread),
+        })
+    }
+}
+
+impl<E: Environment> Hand<E> {
+    fn lock(&self) -> MutexGuard<'_, Share<E>> {
+        // A worker that panicked leaves the share as it was; the error it
+        // recorded (or the next job's) tells the caller.
+        self.share
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+    }
+
+    /// The worker's loop: run each posted job, until stopped.
+    fn serve(&self, seed: u64, obs_len: usize) {
+        let mut done = 0;
+        loop {
+            let mut spins = 0;
+            while self.posted.load(Ordering::SeqCst) == done {
+                if self.stop.load(Ordering::SeqCst) {
+                    return;
+                }
+                if spins < SPINS {
+                    spins += 1;
+                    std::hint::spin_loop();
+                } else {
+                    let share = self.lock();
+                    self.asleep.store(true, Ordering::SeqCst);
+                    if self.posted.load(Ordering::SeqCst) == done
+                        && !self.stop.load(Ordering::SeqCst)
+                    {
+                        let _ = self.wake.wait_timeout(share, Duration::from_millis(50));
+                    }
+                    self.asleep.store(false, Ordering::SeqCst);
+                }
+            }
+            done = self.posted.load(Ordering::SeqCst);
+            self.lock().run(seed, obs_len);
+            self.finished.store(done, Ordering::SeqCst);
+        }
+    }
+
+    /// Posts the job now in the share.
+    fn post(&self) {
+        self.posted.fetch_add(1, Ordering::SeqCst);
+        if self.asleep.load(Ordering::SeqCst) {
+            // Taking the lock waits until the worker is inside `wait`.
+            let _share = self.lock();
+            self.wake.notify_one();
+        }
+    }
+
+    /// Waits until the worker has finished every posted job.
+    fn wait(&self) {
+        let posted = self.posted.load(Ordering::SeqCst);
+        let mut spins = 0u32;
+        while self.finished.load(Ordering::SeqCst) != posted {
+            spins = spins.saturating_add(1);
+            if spins < SPINS {
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    }
+}
+
+impl<E: Environment> Drop for Worker<E> {
+    fn drop(&mut self) {
+        self.sync.stop.store(true, Ordering::SeqCst);
+        {
+            let _share = self.sync.lock();
+            self.sync.wake.notify_one();
+        }
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
 }
 
 /// `n` environments stepped in lockstep, as Gymnasium's vector environments with
@@ -93,19 +345,26 @@ pub fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
 /// bootstraps the value of a truncated episode from it). Observations are one
 /// row-major `[n, observation_len]` buffer.
 ///
-/// With `threads > 1` environments step on a private rayon pool; each
-/// environment's stream depends only on its index and the seed, so results are
-/// identical for any thread count.
+/// With `threads > 1` the environments are split into `threads` contiguous
+/// shares: the caller's thread steps the first, and each other share lives on
+/// a worker thread of its own for the vector's lifetime (it waits for the next
+/// step spinning for a moment, then asleep). Each environment's stream depends
+/// only on its index and the seed, so results are identical for any thread
+/// count.
 pub struct VecEnv<E: Environment> {
-    slots: Vec<Slot<E>>,
+    /// The first share, stepped on the caller's thread.
+    own: Share<E>,
+    /// The other shares, on their own threads.
+    workers: Vec<Worker<E>>,
+    len: usize,
     obs_len: usize,
     seed: u64,
-    pool: Option<rayon::ThreadPool>,
 }
 
-impl<E: Environment + Send> VecEnv<E> {
+impl<E: Environment + Send + 'static> VecEnv<E> {
     /// Wraps `envs` (at least one, all with the same observation length and
-    /// action space), seeded `seed`, stepping on `threads` threads (>= 1).
+    /// action space), seeded `seed`, stepping on `threads` threads (>= 1; at
+    /// most one per environment is used).
     pub fn new(envs: Vec<E>, seed: u64, threads: usize) -> Result<Self, EnvError> {
         let first = envs.first().ok_or(EnvError::InvalidConfig {
             field: "envs",
@@ -137,47 +396,56 @@ impl<E: Environment + Send> VecEnv<E> {
                 expected: "at least 1",
             });
         }
-        let pool = if threads > 1 {
-            Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .map_err(|e| EnvError::InvalidConfig {
-                        field: "threads",
-                        value: format!("{threads} ({e})"),
-                        expected: "a thread count the system can start",
-                    })?,
-            )
-        } else {
-            None
-        };
-        let slots = envs
-            .into_iter()
-            .map(|env| Slot {
-                env,
-                episode: 0,
-                episode_return: 0.0,
-                length: 0,
-                final_obs: vec![0.0; obs_len],
-                ended: false,
-            })
-            .collect();
+        let len = envs.len();
+        let per_share = len.div_ceil(threads.min(len));
+        let mut shares = Vec::new();
+        let mut envs = envs.into_iter();
+        let mut first = 0;
+        while first < len {
+            let slots: Vec<Slot<E>> = envs
+                .by_ref()
+                .take(per_share)
+                .map(|env| Slot::new(env, obs_len))
+                .collect();
+            let n = slots.len();
+            shares.push(Share {
+                first,
+                slots,
+                job: Job::Reset,
+                actions: Vec::with_capacity(n),
+                obs: vec![0.0; n * obs_len],
+                out: vec![EnvStep::default(); n],
+                masks: Vec::new(),
+                result: Ok(()),
+            });
+            first += n;
+        }
+        let mut shares = shares.into_iter();
+        let own = shares.next().ok_or(EnvError::InvalidConfig {
+            field: "envs",
+            value: "0 environments".into(),
+            expected: "at least one environment",
+        })?;
+        let workers = shares
+            .map(|share| Worker::start(share, seed, obs_len))
+            .collect::<Result<_, _>>()?;
         Ok(VecEnv {
-            slots,
+            own,
+            workers,
+            len,
             obs_len,
             seed,
-            pool,
         })
     }
 
     /// Number of environments.
     pub fn len(&self) -> usize {
-        self.slots.len()
+        self.len
     }
 
     /// Always `false`: a `VecEnv` holds at least one environment.
     pub fn is_empty(&self) -> bool {
-        self.slots.is_empty()
+        self.len == 0
     }
 
     /// Observation length of each environment.
@@ -187,12 +455,27 @@ impl<E: Environment + Send> VecEnv<E> {
 
     /// The shared action space.
     pub fn action_space(&self) -> crate::ActionSpace {
-        self.slots[0].env.action_space()
+        self.own.slots[0].env.action_space()
     }
 
-    /// Environment `i`, e.g. to read its state after a step.
-    pub fn env(&self, i: usize) -> Option<&E> {
-        self.slots.get(i).map(|s| &s.env)
+    /// `f` of environment `i` (e.g. to read its state after a step); `None` if
+    /// `i` is out of range.
+    pub fn with_env<R>(&self, i: usize, f: impl FnOnce(&E) -> R) -> Option<R> {
+        self.with_slot(i, |slot| f(&slot.env))
+    }
+
+    /// `f` of environment `i`'s slot, wherever its share lives.
+    fn with_slot<R>(&self, i: usize, f: impl FnOnce(&Slot<E>) -> R) -> Option<R> {
+        if i < self.own.slots.len() {
+            return Some(f(&self.own.slots[i]));
+        }
+        for worker in &self.workers {
+            let share = worker.sync.lock();
+            if let Some(slot) = i.checked_sub(share.first).and_then(|j| share.slots.get(j)) {
+                return Some(f(slot));
+            }
+        }
+        None
     }
 
     /// The last observation of environment `i`'s episode that ended in the
@@ -203,19 +486,25 @@ impl<E: Environment + Send> VecEnv<E> {
     /// the latest step.
     pub fn final_observation(&self, i: usize, out: &mut [f32]) -> Result<(), EnvError> {
         check_len("final observation", out.len(), self.obs_len)?;
-        let slot = self.slots.get(i).ok_or(EnvError::InvalidConfig {
-            field: "env",
-            value: i.to_string(),
-            expected: "the index of one of the environments",
-        })?;
-        if !slot.ended {
+        let ended = self
+            .with_slot(i, |slot| {
+                if slot.ended {
+                    out.copy_from_slice(&slot.final_obs);
+                }
+                slot.ended
+            })
+            .ok_or(EnvError::InvalidConfig {
+                field: "env",
+                value: i.to_string(),
+                expected: "the index of one of the environments",
+            })?;
+        if !ended {
             return Err(EnvError::InvalidConfig {
                 field: "env",
                 value: i.to_string(),
                 expected: "an environment whose episode ended in the latest step",
             });
         }
-        out.copy_from_slice(&slot.final_obs);
         Ok(())
     }
 
@@ -227,26 +516,7 @@ impl<E: Environment + Send> VecEnv<E> {
             observations.len(),
             self.len() * self.obs_len,
         )?;
-        let (seed, obs_len) = (self.seed, self.obs_len);
-        let work = |(i, (slot, obs)): (usize, (&mut Slot<E>, &mut [f32]))| {
-            slot.ended = false;
-            slot.start_episode(seed, i, 0, obs)
-        };
-        let slots = &mut self.slots;
-        match &self.pool {
-            Some(pool) => pool.install(|| {
-                slots
-                    .par_iter_mut()
-                    .zip(observations.par_chunks_mut(obs_len))
-                    .enumerate()
-                    .try_for_each(work)
-            }),
-            None => slots
-                .iter_mut()
-                .zip(observations.chunks_mut(obs_len))
-                .enumerate()
-                .try_for_each(work),
-        }
+        self.run(Job::Reset, &[], observations, &mut [])
     }
 
     /// Writes every environment's action mask into `masks`, row-major
@@ -262,10 +532,29 @@ impl<E: Environment + Send> VecEnv<E> {
         if width == 0 {
             return Ok(());
         }
-        for (slot, mask) in self.slots.iter().zip(masks.chunks_mut(width)) {
-            slot.env.action_mask(mask)?;
+        for worker in &self.workers {
+            worker.sync.lock().job = Job::Masks { width };
+            worker.sync.post();
         }
-        Ok(())
+        let own = self.own.slots.len();
+        let mut result = self
+            .own
+            .slots
+            .iter()
+            .zip(masks.chunks_mut(width))
+            .try_for_each(|(slot, mask)| slot.env.action_mask(mask));
+        for worker in &self.workers {
+            worker.sync.wait();
+            let mut share = worker.sync.lock();
+            let at = share.first * width;
+            masks[at..at + share.masks.len()].copy_from_slice(&share.masks);
+            let r = std::mem::replace(&mut share.result, Ok(()));
+            if result.is_ok() {
+                result = r;
+            }
+        }
+        debug_assert!(own <= self.len);
+        result
     }
 
     /// Steps environment `i` with `actions[i]` and writes its result to
@@ -280,53 +569,63 @@ impl<E: Environment + Send> VecEnv<E> {
         check_len("actions", actions.len(), n)?;
         check_len("observations", observations.len(), n * self.obs_len)?;
         check_len("out", out.len(), n)?;
+        self.run(Job::Step, actions, observations, out)
+    }
+
+    /// Runs `job` on every share: the workers' posted first, the caller's own
+    /// share meanwhile, then the workers' results copied out.
+    fn run(
+        &mut self,
+        job: Job,
+        actions: &[E::Action],
+        observations: &mut [f32],
+        out: &mut [EnvStep<E::Info>],
+    ) -> Result<(), EnvError> {
         let (seed, obs_len) = (self.seed, self.obs_len);
-        type Work<'a, E, A, I> = (
-            usize,
-            (
-                ((&'a mut Slot<E>, &'a mut [f32]), &'a A),
-                &'a mut EnvStep<I>,
-            ),
-        );
-        let work = |(i, (((slot, obs), action), result)): Work<'_, E, E::Action, E::Info>| {
-            let t = slot.env.step(action, obs)?;
-            slot.episode_return += t.reward;
-            slot.length += 1;
-            result.finished = None;
-            slot.ended = t.done();
-            if t.done() {
-                result.finished = Some(EpisodeSummary {
-                    episode_return: slot.episode_return,
-                    length: slot.length,
-                    terminated: t.terminated,
-                });
-                slot.final_obs.copy_from_slice(obs);
-                slot.start_episode(seed, i, slot.episode + 1, obs)?;
+        for worker in &self.workers {
+            {
+                let mut share = worker.sync.lock();
+                share.job = job;
+                if job == Job::Step {
+                    let range = share.first..share.first + share.slots.len();
+                    share.actions.clear();
+                    share.actions.extend_from_slice(&actions[range]);
+                }
             }
-            result.reward = t.reward;
-            result.terminated = t.terminated;
-            result.truncated = t.truncated;
-            result.info = Some(t.info);
-            Ok::<(), EnvError>(())
-        };
-        let slots = &mut self.slots;
-        match &self.pool {
-            Some(pool) => pool.install(|| {
-                slots
-                    .par_iter_mut()
-                    .zip(observations.par_chunks_mut(obs_len))
-                    .zip(actions.par_iter())
-                    .zip(out.par_iter_mut())
-                    .enumerate()
-                    .try_for_each(work)
-            }),
-            None => slots
-                .iter_mut()
-                .zip(observations.chunks_mut(obs_len))
-                .zip(actions.iter())
-                .zip(out.iter_mut())
-                .enumerate()
-                .try_for_each(work),
+            worker.sync.post();
         }
+        let own = self.own.slots.len();
+        self.own.job = job;
+        let own_out = if job == Job::Step {
+            &mut out[..own]
+        } else {
+            &mut []
+        };
+        let own_actions = if job == Job::Step {
+            &actions[..own]
+        } else {
+            &[]
+        };
+        let mut result = self.own.run_into(
+            seed,
+            obs_len,
+            own_actions,
+            &mut observations[..own * obs_len],
+            own_out,
+        );
+        for worker in &self.workers {
+            worker.sync.wait();
+            let mut share = worker.sync.lock();
+            let (first, count) = (share.first, share.slots.len());
+            observations[first * obs_len..(first + count) * obs_len].copy_from_slice(&share.obs);
+            if job == Job::Step {
+                out[first..first + count].clone_from_slice(&share.out);
+            }
+            let r = std::mem::replace(&mut share.result, Ok(()));
+            if result.is_ok() {
+                result = r;
+            }
+        }
+        result
     }
 }

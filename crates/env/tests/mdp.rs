@@ -315,6 +315,9 @@ fn vec_env_is_independent_of_threads() {
     };
     let one = run(1);
     assert_eq!(one, run(2));
+    // Shares of unequal sizes, and more threads than environments.
+    assert_eq!(one, run(3));
+    assert_eq!(one, run(9));
     // 100 steps over 40-slot episodes: every environment finished twice.
     let finished: usize = one
         .iter()

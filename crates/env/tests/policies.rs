@@ -212,13 +212,20 @@ fn in_the_ris_regime_the_ris_multiplies_served_devices() {
 
 #[test]
 fn vec_env_keeps_the_final_observation_of_an_ended_episode() {
+    // On one thread, and on two (environment 1 then lives on a worker).
+    for threads in [1, 2] {
+        final_observation_on(threads);
+    }
+}
+
+fn final_observation_on(threads: usize) {
     // Episodes of 3 steps (truncated), pushing left and right in turn so the
     // pole stays up; a lone CartPole on the same seeds is the reference.
     let seed = 7;
     let mut venv = VecEnv::new(
         vec![CartPole::with_max_steps(3), CartPole::with_max_steps(3)],
         seed,
-        1,
+        threads,
     )
     .unwrap();
     let mut obs = [0.0f32; 8];
@@ -247,4 +254,7 @@ fn vec_env_keeps_the_final_observation_of_an_ended_episode() {
     // The next step starts a new episode: no final observation again.
     venv.step(&[1, 1], &mut obs, &mut out).unwrap();
     assert!(venv.final_observation(0, &mut final_obs).is_err());
+    // Each environment is reachable wherever it lives.
+    assert_eq!(venv.with_env(1, |e| e.observation_len()), Some(4));
+    assert_eq!(venv.with_env(2, |e| e.observation_len()), None);
 }

@@ -238,7 +238,7 @@ impl<A: PolicyAction> Agent<A> {
 
 impl<E> Ppo<E>
 where
-    E: Environment + Send,
+    E: Environment + Send + 'static,
     E::Action: PolicyAction,
 {
     /// Writes a checkpoint of the run into `dir` (created if needed), atomically,

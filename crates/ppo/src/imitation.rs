@@ -203,7 +203,7 @@ pub struct ImitationStats {
 
 impl<E> Ppo<E>
 where
-    E: Environment + Send,
+    E: Environment + Send + 'static,
     E::Action: PolicyAction,
 {
     /// Fits the agent to a teacher's `demos` (behaviour cloning, or one DAgger

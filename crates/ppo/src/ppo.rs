@@ -121,7 +121,7 @@ pub(crate) fn sampling_rng(seed: u64) -> ChaCha8Rng {
 
 impl<E> Ppo<E>
 where
-    E: Environment + Send,
+    E: Environment + Send + 'static,
     E::Action: PolicyAction,
 {
     /// A fresh run: builds the networks from `config.seed` (and seeds libtorch's

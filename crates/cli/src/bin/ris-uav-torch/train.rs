@@ -235,7 +235,7 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
 /// Continues the run checkpointed in `--out` on `envs`, its curve in a new CSV.
 fn resume<E>(envs: Vec<E>, config: PpoConfig, args: &TrainArgs) -> Result<(), Error>
 where
-    E: Environment + Send,
+    E: Environment + Send + 'static,
     E::Action: PolicyAction,
 {
     let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
@@ -246,7 +246,7 @@ where
 /// The PPO iterations of a run, with checkpoints and the CSV curve.
 fn run_ppo<E>(mut ppo: Ppo<E>, args: &TrainArgs, csv: &Path) -> Result<(), Error>
 where
-    E: Environment + Send,
+    E: Environment + Send + 'static,
     E::Action: PolicyAction,
 {
     let mut log = TrainLog::new(Some(csv), args.quiet, ppo.config().total_timesteps)?;
