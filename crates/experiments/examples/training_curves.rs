@@ -9,11 +9,12 @@
 //!
 //! Each line is `LABEL=PATH`; every 10th row is drawn (the curves have
 //! thousands of iterations). `--hline LABEL=VALUE` adds a dashed horizontal
-//! reference line; labels containing "paper's formulation" are drawn dashed.
+//! reference line; labels containing "paper's formulation" are drawn solid,
+//! the others (ours) dotted.
 
 use std::path::PathBuf;
 
-use ris_uav_experiments::plot::{Axes, Series, line_chart};
+use ris_uav_experiments::plot::{Axes, LineStyle, Series, line_chart};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut out = None;
@@ -58,7 +59,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             label: label.to_string(),
             points,
             spread: Vec::new(),
-            dashed: label.contains("paper's formulation"),
+            // The paper's formulation solid, ours dotted, as in the figures.
+            style: if label.contains("paper's formulation") {
+                LineStyle::Solid
+            } else {
+                LineStyle::Dotted
+            },
+            color: series.len(),
         });
     }
     let (lo, hi) = series
@@ -74,13 +81,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             label: label.to_string(),
             points: vec![(lo, v), (hi, v)],
             spread: Vec::new(),
-            dashed: true,
+            style: LineStyle::Dashed,
+            color: series.len(),
         });
     }
     let axes = Axes {
         title: &title,
         x: "environment steps (PPO)",
         y: &y,
+        y_counts: false,
     };
     for p in line_chart(&out, axes, &series)? {
         println!("{}", p.display());

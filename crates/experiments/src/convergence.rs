@@ -10,10 +10,10 @@ use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::figures::mean_std;
-use crate::plot::{Axes, Series, line_chart};
+use crate::plot::{Axes, LineStyle, Series, line_chart};
 use crate::shard::selected;
 use crate::training::train_agent;
-use crate::{ExperimentError, Runner, Shard, TrainingConfig, io};
+use crate::{ExperimentError, Method, Runner, Shard, TrainingConfig, io};
 
 /// PPO runs on one world with BCD phases, one per training seed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -226,7 +226,8 @@ impl ConvergenceResult {
             ),
             points: curve.iter().map(|c| (c.0 as f64, c.3)).collect(),
             spread: curve.iter().map(|c| c.4).collect(),
-            dashed: false,
+            style: LineStyle::Solid,
+            color: Method::DrlBcd.color(),
         };
         let y = if self.experiment.training.shaping > 0.0 {
             "cumulative training reward per episode (served + shaping)"
@@ -239,6 +240,7 @@ impl ConvergenceResult {
                 title: "Fig. 3: DRL agent convergence",
                 x: "PPO iteration",
                 y,
+                y_counts: false,
             },
             &[series],
         )?;

@@ -51,21 +51,25 @@ impl SweepFigure {
                 title: "Fig. 5: served devices vs RIS elements",
                 x: "RIS elements M",
                 y: "served devices (of I)",
+                y_counts: true,
             },
             SweepFigure::Fig6 => Axes {
                 title: "Fig. 6: served share vs number of devices",
                 x: "devices I",
                 y: "served devices (%)",
+                y_counts: false,
             },
             SweepFigure::Fig7 => Axes {
                 title: "Fig. 7: served share vs data size",
                 x: "data size Z (bits)",
                 y: "served devices (%)",
+                y_counts: false,
             },
             SweepFigure::Fig8 => Axes {
                 title: "Fig. 8: energy efficiency vs RIS elements",
                 x: "RIS elements M",
                 y: "energy efficiency (bits/kJ)",
+                y_counts: false,
             },
         }
     }
@@ -167,7 +171,8 @@ pub fn write_sweep_figure(
                 .map(|r| (r.value, r.mean))
                 .collect(),
             spread: Vec::new(),
-            dashed: m.is_reference(),
+            style: m.line_style(),
+            color: m.color(),
         })
         .filter(|s| !s.points.is_empty())
         .collect();

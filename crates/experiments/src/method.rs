@@ -4,6 +4,7 @@ use ris_uav_env::PhaseMethod;
 use serde::{Deserialize, Serialize};
 
 use crate::ExperimentError;
+use crate::plot::LineStyle;
 
 /// A way of flying the UAV and setting the RIS phases.
 ///
@@ -95,6 +96,21 @@ impl Method {
         matches!(self, Method::PlannerBcd | Method::UpperBound)
     }
 
+    /// How plots draw the method: the paper's solid, ours dotted, reference
+    /// levels dashed.
+    pub fn line_style(self) -> LineStyle {
+        match self {
+            _ if self.is_reference() => LineStyle::Dashed,
+            Method::GreedyDeadlineBcd | Method::DrlExactSingleUser => LineStyle::Dotted,
+            _ => LineStyle::Solid,
+        }
+    }
+
+    /// The method's colour in every plot: its place in [`Method::ALL`].
+    pub fn color(self) -> usize {
+        Method::ALL.iter().position(|&m| m == self).unwrap_or(0)
+    }
+
     /// Whether the method has a value for every metric (the bound has only
     /// served devices).
     pub fn has_every_metric(self) -> bool {
@@ -149,6 +165,20 @@ mod tests {
             );
         }
         assert!(Method::from_name("drl").is_err());
+    }
+
+    /// Every method has a colour of its own; the paper's are solid, ours
+    /// dotted, the reference levels dashed.
+    #[test]
+    fn plots_tell_methods_apart() {
+        let colors: std::collections::HashSet<usize> =
+            Method::ALL.iter().map(|m| m.color()).collect();
+        assert_eq!(colors.len(), Method::ALL.len());
+        assert_eq!(Method::DrlBcd.line_style(), LineStyle::Solid);
+        assert_eq!(Method::RandomWalkBcd.line_style(), LineStyle::Solid);
+        assert_eq!(Method::GreedyDeadlineBcd.line_style(), LineStyle::Dotted);
+        assert_eq!(Method::PlannerBcd.line_style(), LineStyle::Dashed);
+        assert_eq!(Method::UpperBound.line_style(), LineStyle::Dashed);
     }
 
     #[test]

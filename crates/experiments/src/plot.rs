@@ -12,6 +12,18 @@ use plotters::style::{FontStyle, register_font};
 
 use crate::ExperimentError;
 
+/// How a line is drawn, so that kinds of lines read apart without colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LineStyle {
+    /// Solid: the paper's methods.
+    #[default]
+    Solid,
+    /// Dotted: our methods.
+    Dotted,
+    /// Dashed: reference levels (the planner, the bound, a target).
+    Dashed,
+}
+
 /// One line of a chart: a legend label and its points, with an optional
 /// spread (`±` half-width per point) drawn as a shaded band.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,8 +34,12 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Half-width of the band around each point (same length as `points`), or empty.
     pub spread: Vec<f64>,
-    /// Drawn dashed: a reference level rather than a method.
-    pub dashed: bool,
+    /// The line's style.
+    pub style: LineStyle,
+    /// Its colour, an index into the colour-blind-safe palette (Okabe and Ito
+    /// 2008, plus grey: nine colours, taken modulo): give a method the same
+    /// index in every figure.
+    pub color: usize,
 }
 
 /// Axis titles (with units) and the chart title.
@@ -35,17 +51,45 @@ pub struct Axes<'a> {
     pub x: &'a str,
     /// y-axis title with its unit.
     pub y: &'a str,
+    /// The y values are counts: ticks at whole numbers only. (The x axis gets
+    /// whole-number ticks whenever every x value is whole.)
+    pub y_counts: bool,
 }
 
-const PALETTE: [RGBColor; 7] = [
-    RGBColor(214, 39, 40),
-    RGBColor(31, 119, 180),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(23, 190, 207),
+/// Okabe and Ito's colour-blind-safe palette and grey, in the order the
+/// figures use them (blue, vermillion, bluish green, orange, reddish purple,
+/// sky blue, yellow, black, grey).
+const PALETTE: [RGBColor; 9] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(230, 159, 0),
+    RGBColor(204, 121, 167),
+    RGBColor(86, 180, 233),
+    RGBColor(240, 228, 66),
+    RGBColor(0, 0, 0),
+    RGBColor(153, 153, 153),
 ];
+
+/// At most this many tick labels per axis.
+const MAX_TICKS: usize = 10;
+
+/// Tick labels for an axis spanning `range` that should show only whole
+/// numbers: how many, so that their spacing is at least 1.
+fn whole_ticks(range: (f64, f64)) -> usize {
+    let span = (range.1 - range.0).floor().max(0.0) as usize;
+    (span + 1).clamp(2, MAX_TICKS)
+}
+
+/// A tick label: whole numbers without decimals, others as plotters writes them.
+fn tick_label(v: f64, whole: bool) -> String {
+    if whole {
+        format!("{v:.0}")
+    } else {
+        let text = format!("{v:.3}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
+}
 
 fn plot_err(path: &Path, e: impl std::fmt::Display) -> ExperimentError {
     ExperimentError::Plot {
@@ -157,14 +201,30 @@ fn draw_lines<DB: DrawingBackend>(
         .x_label_area_size(48)
         .y_label_area_size(64)
         .build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?;
+    let whole_x = series
+        .iter()
+        .flat_map(|s| s.points.iter())
+        .all(|p| p.0.fract() == 0.0);
+    let x_ticks = if whole_x { whole_ticks(xs) } else { MAX_TICKS };
+    let y_ticks = if axes.y_counts {
+        whole_ticks(ys)
+    } else {
+        MAX_TICKS
+    };
+    let x_label = move |v: &f64| tick_label(*v, whole_x);
+    let y_label = move |v: &f64| tick_label(*v, axes.y_counts);
     chart
         .configure_mesh()
         .x_desc(axes.x)
         .y_desc(axes.y)
+        .x_labels(x_ticks)
+        .y_labels(y_ticks)
+        .x_label_formatter(&x_label)
+        .y_label_formatter(&y_label)
         .axis_desc_style(("sans-serif", 16))
         .draw()?;
-    for (k, s) in series.iter().enumerate() {
-        let color = PALETTE[k % PALETTE.len()];
+    for s in series {
+        let color = PALETTE[s.color % PALETTE.len()];
         if s.spread.len() == s.points.len() && !s.points.is_empty() {
             let upper = s.points.iter().zip(&s.spread).map(|(p, w)| (p.0, p.1 + w));
             let lower = s
@@ -178,19 +238,27 @@ fn draw_lines<DB: DrawingBackend>(
                 color.mix(0.2).filled(),
             )))?;
         }
-        let style = color.stroke_width(2);
-        let drawn = if s.dashed {
-            chart.draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 6, style))?
-        } else {
-            chart.draw_series(LineSeries::new(s.points.iter().copied(), style))?
+        // Dotted lines a little wider, so they read as lines.
+        let width = if s.style == LineStyle::Dotted { 3 } else { 2 };
+        let style = color.stroke_width(width);
+        let points = s.points.iter().copied();
+        let drawn = match s.style {
+            LineStyle::Solid => chart.draw_series(LineSeries::new(points, style))?,
+            LineStyle::Dotted => chart.draw_series(DashedLineSeries::new(points, 3, 4, style))?,
+            LineStyle::Dashed => chart.draw_series(DashedLineSeries::new(points, 8, 6, style))?,
         };
-        let dashed = s.dashed;
+        let line = s.style;
         drawn.label(s.label.as_str()).legend(move |(x, y)| {
-            // A dashed legend entry is two short strokes.
-            let gap = if dashed { 4 } else { 0 };
-            EmptyElement::at((x, y))
-                + PathElement::new(vec![(0, 0), (8, 0)], style)
-                + PathElement::new(vec![(8 + gap, 0), (20, 0)], style)
+            // The legend entry shows the line's pattern over 20 pixels, as
+            // four strokes.
+            let strokes: [(i32, i32); 4] = match line {
+                LineStyle::Solid => [(0, 5), (5, 10), (10, 15), (15, 20)],
+                LineStyle::Dotted => [(0, 2), (6, 8), (12, 14), (18, 20)],
+                LineStyle::Dashed => [(0, 8), (12, 20), (20, 20), (20, 20)],
+            };
+            let stroke =
+                |k: usize| PathElement::new(vec![(strokes[k].0, 0), (strokes[k].1, 0)], style);
+            EmptyElement::at((x, y)) + stroke(0) + stroke(1) + stroke(2) + stroke(3)
         });
         if s.points.len() <= 30 {
             chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
@@ -209,4 +277,22 @@ pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a>(
         .border_style(BLACK)
         .position(SeriesLabelPosition::UpperRight)
         .draw()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whole-number axes get one label per unit up to ten, never a fraction;
+    /// other labels lose trailing zeros.
+    #[test]
+    fn ticks_of_counts_are_whole() {
+        assert_eq!(whole_ticks((-0.2, 3.4)), 4);
+        assert_eq!(whole_ticks((-2.5, 52.5)), MAX_TICKS);
+        assert_eq!(whole_ticks((0.1, 0.3)), 2);
+        assert_eq!(tick_label(50.0, true), "50");
+        assert_eq!(tick_label(2.5, false), "2.5");
+        assert_eq!(tick_label(0.125, false), "0.125");
+        assert_eq!(tick_label(3.0, false), "3");
+    }
 }

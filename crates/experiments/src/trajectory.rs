@@ -258,18 +258,22 @@ fn draw_panel<DB: DrawingBackend>(
         .x_label_area_size(44)
         .y_label_area_size(56)
         .build_cartesian_2d(-10.0..x_max + 10.0, -10.0..y_max + 10.0)?;
+    let metres = |v: &f64| format!("{v:.0}");
     chart
         .configure_mesh()
         .x_desc("x (m)")
         .y_desc("y (m)")
+        .x_label_formatter(&metres)
+        .y_label_formatter(&metres)
         .draw()?;
-    let uav = RGBColor(214, 39, 40);
+    // Okabe and Ito's vermillion, blue and bluish green (colour-blind safe).
+    let uav = RGBColor(213, 94, 0);
     let path: Vec<(f64, f64)> = std::iter::once((p.start[0], p.start[1]))
         .chain(p.path.iter().map(|s| (s.x, s.y)))
         .collect();
     chart
         .draw_series(LineSeries::new(path, uav.stroke_width(2)))?
-        .label("UAV path (red: slot numbers)")
+        .label("UAV path (slot numbers in its colour)")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], uav.stroke_width(2)));
     // Slot numbers where the UAV is at a new place, at most every 5th slot.
     let mut last: Option<(f64, f64)> = None;
@@ -284,7 +288,7 @@ fn draw_panel<DB: DrawingBackend>(
             ("sans-serif", 11).into_font().color(&uav),
         )))?;
     }
-    let blue = RGBColor(31, 119, 180);
+    let blue = RGBColor(0, 114, 178);
     chart
         .draw_series(
             p.devices
@@ -316,7 +320,7 @@ fn draw_panel<DB: DrawingBackend>(
         )))?;
     }
     if p.elements > 0 {
-        let green = RGBColor(44, 160, 44);
+        let green = RGBColor(0, 158, 115);
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(p.ris[0] - 8.0, p.ris[1]), (p.ris[0] + 8.0, p.ris[1] + 6.0)],
