@@ -1,5 +1,6 @@
 //! `ris-uav reproduce` and `ris-uav merge` on a tiny budget: shards merged by
-//! the CLI equal the unsharded run byte for byte, and bad flags are usage errors.
+//! the CLI equal the unsharded run byte for byte, for both regimes, and bad
+//! flags are usage errors.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -76,21 +77,46 @@ fn sharded_reproduce_then_merge_equals_the_unsharded_run() {
         shards[0].to_str().unwrap(),
         shards[1].to_str().unwrap(),
     ]);
-    for f in [
-        "elements/episodes.csv",
-        "elements/episodes.json",
-        "elements/fig5.csv",
-        "elements/fig8.svg",
-        "convergence/training.csv",
-        "convergence/fig3.svg",
-    ] {
-        let a = std::fs::read(whole.join(f)).unwrap();
-        let b = std::fs::read(merged.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
-        assert!(a == b, "{f} differs after merge");
+    for preset in ["paper", "ris-regime"] {
+        for f in [
+            "elements/episodes.csv",
+            "elements/episodes.json",
+            "elements/fig5.csv",
+            "elements/fig8.svg",
+            "convergence/training.csv",
+            "convergence/fig3.svg",
+        ] {
+            let f = format!("{preset}/{f}");
+            let a = std::fs::read(whole.join(&f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+            let b = std::fs::read(merged.join(&f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+            assert!(a == b, "{f} differs after merge");
+        }
+        let rows = std::fs::read_to_string(whole.join(preset).join("elements/fig5.csv")).unwrap();
+        // Nine methods (the planner and the bound included) at five points.
+        assert_eq!(rows.lines().count(), 1 + 9 * 5);
     }
-    let rows = std::fs::read_to_string(whole.join("elements/fig5.csv")).unwrap();
-    // Nine methods (the planner and the bound included) at five points.
-    assert_eq!(rows.lines().count(), 1 + 9 * 5);
+    // The regimes are different worlds: the same seeds give other episodes.
+    let episodes =
+        |preset: &str| std::fs::read(whole.join(preset).join("elements/episodes.csv")).unwrap();
+    assert_ne!(episodes("paper"), episodes("ris-regime"));
+    // One regime alone writes only its own directory.
+    let paper = scratch("paper-only");
+    let mut args = vec![
+        "reproduce",
+        "fig5",
+        "--preset",
+        "paper",
+        "--out",
+        paper.to_str().unwrap(),
+    ];
+    args.extend(TINY);
+    ok(&args);
+    assert!(paper.join("paper/elements/fig5.csv").exists());
+    assert!(!paper.join("ris-regime").exists());
+    assert_eq!(
+        std::fs::read(paper.join("paper/elements/episodes.csv")).unwrap(),
+        episodes("paper")
+    );
 }
 
 #[test]
@@ -116,5 +142,17 @@ fn bad_shards_and_missing_inputs_are_rejected() {
         empty.to_str().unwrap(),
     ]);
     assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no preset directory"));
+    // A preset directory without data is refused too.
+    std::fs::create_dir_all(empty.join("paper")).unwrap();
+    let out = ris_uav(&[
+        "merge",
+        "--out",
+        scratch("nothing").to_str().unwrap(),
+        empty.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no experiment data"));
+    let out = ris_uav(&["reproduce", "--preset", "fig4", "--out", "/nonexistent"]);
+    assert_eq!(out.status.code(), Some(2));
 }

@@ -59,7 +59,7 @@ pub use convergence::{ConvergenceExperiment, ConvergenceResult, TrainingRow};
 pub use error::ExperimentError;
 pub use figures::{PointSummary, SweepFigure, mean_std, summarise, write_sweep_figure};
 pub use method::Method;
-pub use reproduce::{Figure, Profile, merge_dirs, reproduce};
+pub use reproduce::{Figure, Profile, REGIMES, merge_dirs, reproduce};
 pub use runner::Runner;
 pub use shard::{Shard, selected};
 pub use sweep::{

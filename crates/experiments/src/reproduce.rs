@@ -4,6 +4,8 @@
 //! (JSON with the config, CSV) and the figures drawn from it:
 //! `convergence/` (Fig. 3), `trajectory/` (Fig. 4), `elements/` (Figs. 5
 //! and 8: one M sweep serves both), `devices/` (Fig. 6), `data-size/` (Fig. 7).
+//! A reproduction of several regimes ([`REGIMES`]) puts each in
+//! `out/<preset>/`.
 
 use std::path::{Path, PathBuf};
 
@@ -73,10 +75,20 @@ impl Figure {
     }
 }
 
-/// The settings of a reproduction: how many test scenarios, how much training.
+/// The scenario presets a reproduction covers: the paper's literal parameters,
+/// and the regime where the RIS decides the outcome (docs/reproduction.md).
+pub const REGIMES: [&str; 2] = ["paper", "ris-regime"];
+
+/// The settings of a reproduction: the regime, how many test scenarios, how
+/// much training.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Profile {
+    /// The scenario preset every experiment starts from (one of [`REGIMES`],
+    /// or any scenario preset): the sweeps' base, Fig. 3's world, and Fig. 4's
+    /// channel.
+    #[serde(default = "paper_preset")]
+    pub preset: String,
     /// Test scenarios of every (method, point) of Figs. 5-8.
     pub test_seeds: SeedRange,
     /// Training of every agent.
@@ -93,10 +105,11 @@ pub struct Profile {
 }
 
 impl Profile {
-    /// `--quick`: 20 test scenarios, 400 000 training steps per agent (one agent
-    /// per point), 3 training seeds for Fig. 3.
+    /// `--quick`: the paper preset, 20 test scenarios, 400 000 training steps
+    /// per agent (one agent per point), 3 training seeds for Fig. 3.
     pub fn quick() -> Profile {
         Profile {
+            preset: paper_preset(),
             test_seeds: SeedRange {
                 first: TEST_SEED_BASE,
                 count: 20,
@@ -138,8 +151,12 @@ impl Profile {
                 });
             }
         };
+        // The base must name a scenario preset; say so now, not at run time.
+        ScenarioConfig::preset(&self.preset)?;
+        let mut sweep = SweepSpec::preset(preset)?;
+        sweep.base.clone_from(&self.preset);
         Ok(SweepExperiment {
-            sweep: SweepSpec::preset(preset)?,
+            sweep,
             methods: self.methods.clone(),
             test_seeds: self.test_seeds,
             training: self.training.clone(),
@@ -147,23 +164,31 @@ impl Profile {
         })
     }
 
-    /// Fig. 3's experiment: the paper preset, DRL+BCD, the training seeds.
+    /// Fig. 3's experiment: the profile's preset, DRL+BCD, the training seeds.
     pub fn convergence(&self) -> Result<ConvergenceExperiment, ExperimentError> {
         Ok(ConvergenceExperiment {
-            scenario: ScenarioConfig::preset("paper")?,
+            scenario: ScenarioConfig::preset(&self.preset)?,
             training: self.training.clone(),
             seeds: self.training_seeds.clone(),
         })
     }
 
-    /// Fig. 4's experiment: the `fig4` preset (10 devices, 60 bits, M = 50).
+    /// Fig. 4's experiment: the `fig4` preset (10 devices, 60 bits, M = 50)
+    /// with the channel of the profile's preset.
     pub fn trajectory(&self) -> Result<TrajectoryExperiment, ExperimentError> {
+        let mut scenario = ScenarioConfig::preset("fig4")?;
+        scenario.channel = ScenarioConfig::preset(&self.preset)?.channel;
         Ok(TrajectoryExperiment {
-            scenario: ScenarioConfig::preset("fig4")?,
+            scenario,
             scenario_seed: self.trajectory_seed,
             training: self.training.clone(),
         })
     }
+}
+
+/// `paper`, the default preset of a [`Profile`].
+fn paper_preset() -> String {
+    REGIMES[0].to_string()
 }
 
 /// Draws the figures of one experiment directory from its data.
@@ -306,4 +331,46 @@ pub fn merge_dirs(inputs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, Experi
         });
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper profile's experiments are the presets as they are; the RIS
+    /// regime changes only the channel (Fig. 4) or the base (the sweeps).
+    #[test]
+    fn regimes_change_the_world_and_nothing_else() {
+        let paper = Profile::quick();
+        assert_eq!(paper.preset, "paper");
+        assert_eq!(
+            paper.trajectory().unwrap().scenario,
+            ScenarioConfig::preset("fig4").unwrap()
+        );
+        assert_eq!(
+            paper.sweep(Figure::Fig5).unwrap().sweep,
+            SweepSpec::preset("fig5").unwrap()
+        );
+        let ris = Profile {
+            preset: "ris-regime".into(),
+            ..Profile::quick()
+        };
+        let fig4 = ris.trajectory().unwrap().scenario;
+        let regime = ScenarioConfig::preset("ris-regime").unwrap();
+        assert_eq!(fig4.channel, regime.channel);
+        assert_eq!(
+            fig4.devices,
+            ScenarioConfig::preset("fig4").unwrap().devices
+        );
+        let sweep = ris.sweep(Figure::Fig6).unwrap().sweep;
+        assert_eq!(sweep.base, "ris-regime");
+        assert_eq!(sweep.values, SweepSpec::preset("fig6").unwrap().values);
+        assert_eq!(ris.convergence().unwrap().scenario, regime);
+        // An unknown preset is an error, not a silent default.
+        let bad = Profile {
+            preset: "nowhere".into(),
+            ..Profile::quick()
+        };
+        assert!(bad.convergence().is_err() && bad.sweep(Figure::Fig5).is_err());
+    }
 }

@@ -3,7 +3,9 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use ris_uav_experiments::{Figure, Profile, Runner, SeedRange, Shard, merge_dirs, reproduce};
+use ris_uav_experiments::{
+    Figure, Profile, REGIMES, Runner, SeedRange, Shard, merge_dirs, reproduce,
+};
 
 use ris_uav_cli::args::Error;
 
@@ -26,12 +28,38 @@ pub enum FigureName {
     All,
 }
 
+/// Which regimes `reproduce` covers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum RegimeName {
+    /// The paper's literal parameters (the `paper` preset).
+    Paper,
+    /// The regime where the RIS decides the outcome (the `ris-regime` preset).
+    RisRegime,
+    /// Both, each into its own directory.
+    All,
+}
+
+impl RegimeName {
+    /// The scenario presets it names.
+    fn presets(self) -> &'static [&'static str] {
+        match self {
+            RegimeName::Paper => &REGIMES[..1],
+            RegimeName::RisRegime => &REGIMES[1..],
+            RegimeName::All => &REGIMES,
+        }
+    }
+}
+
 /// Arguments of `reproduce`.
 #[derive(Debug, clap::Args)]
 pub struct ReproduceArgs {
     /// Figures to make (default: all).
     #[arg(value_enum, default_values_t = [FigureName::All])]
     figures: Vec<FigureName>,
+    /// The regimes: the paper's parameters, the RIS regime, or both (each
+    /// into `--out`/<preset>/).
+    #[arg(long, value_enum, default_value = "all")]
+    preset: RegimeName,
     /// Few test scenarios and short training (minutes on 2 cores) instead of the
     /// paper's 500 scenarios and full training.
     #[arg(long)]
@@ -55,7 +83,7 @@ pub struct ReproduceArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// Output directory (one subdirectory per experiment).
+    /// Output directory (one subdirectory per preset, in it one per experiment).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
 }
@@ -63,7 +91,8 @@ pub struct ReproduceArgs {
 /// Arguments of `merge`.
 #[derive(Debug, clap::Args)]
 pub struct MergeArgs {
-    /// Output directories of the shards of one `reproduce --shard` run.
+    /// Output directories of the shards of one `reproduce --shard` run (each
+    /// with one subdirectory per preset).
     #[arg(required = true, value_name = "DIR")]
     inputs: Vec<PathBuf>,
     /// Where the merged data and the figures go.
@@ -116,33 +145,52 @@ pub fn run(args: &ReproduceArgs) -> Result<(), Error> {
         }
     }
     let started = Instant::now();
-    let written = reproduce(
-        &figures,
-        &profile,
-        args.shard,
-        &runner(args.threads, args.quiet),
-        &args.out,
-    )?;
-    for path in &written {
-        println!("{}", path.display());
+    let presets = args.preset.presets();
+    for &preset in presets {
+        profile.preset = preset.to_string();
+        let written = reproduce(
+            &figures,
+            &profile,
+            args.shard,
+            &runner(args.threads, args.quiet),
+            &args.out.join(preset),
+        )?;
+        for path in &written {
+            println!("{}", path.display());
+        }
     }
     eprintln!(
-        "reproduced {} in {:.1} s into `{}`",
+        "reproduced {} for {} in {:.1} s into `{}`",
         figures
             .iter()
             .map(|f| f.name())
             .collect::<Vec<_>>()
             .join(", "),
+        presets.join(" and "),
         started.elapsed().as_secs_f64(),
         args.out.display()
     );
     Ok(())
 }
 
-/// Merges shard directories and draws the figures.
+/// Merges shard directories, preset by preset, and draws the figures.
 pub fn merge(args: &MergeArgs) -> Result<(), Error> {
-    for path in merge_dirs(&args.inputs, &args.out)? {
-        println!("{}", path.display());
+    let present: Vec<&str> = REGIMES
+        .into_iter()
+        .filter(|p| args.inputs.iter().any(|d| d.join(p).is_dir()))
+        .collect();
+    if present.is_empty() {
+        return Err(format!(
+            "no preset directory ({}) in the inputs: are they `reproduce --shard` outputs?",
+            REGIMES.join(", ")
+        )
+        .into());
+    }
+    for preset in present {
+        let inputs: Vec<PathBuf> = args.inputs.iter().map(|d| d.join(preset)).collect();
+        for path in merge_dirs(&inputs, &args.out.join(preset))? {
+            println!("{}", path.display());
+        }
     }
     Ok(())
 }
