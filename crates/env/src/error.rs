@@ -87,4 +87,11 @@ pub enum EnvError {
         /// The environment's scenario.
         env: String,
     },
+    /// The thread stepping some of a `VecEnv`'s environments panicked (an
+    /// environment's `step` or `reset` did); the vector cannot go on.
+    #[error("the thread stepping environments {first}.. of the vector panicked")]
+    WorkerPanicked {
+        /// The first environment of that thread's share.
+        first: usize,
+    },
 }

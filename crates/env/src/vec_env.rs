@@ -224,7 +224,18 @@ struct Hand<E: Environment> {
     /// Set by the worker before it sleeps.
     asleep: AtomicBool,
     stop: AtomicBool,
+    /// Set when the worker's thread ends, normally or by a panic.
+    gone: AtomicBool,
     wake: Condvar,
+}
+
+/// Marks the worker gone when its thread ends, unwinding included.
+struct Gone<'a>(&'a AtomicBool);
+
+impl Drop for Gone<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::SeqCst);
+    }
 }
 
 /// Spin iterations a worker waits for the next job before it sleeps: long
@@ -242,6 +253,7 @@ impl<E: Environment + Send + 'static> Worker<E> {
             finished: AtomicU64::new(0),
             asleep: AtomicBool::new(false),
             stop: AtomicBool::new(false),
+            gone: AtomicBool::new(false),
             wake: Condvar::new(),
         });
         let hand = Arc::clone(&sync);
@@ -271,6 +283,7 @@ impl<E: Environment> Hand<E> {
 
     /// The worker's loop: run each posted job, until stopped.
     fn serve(&self, seed: u64, obs_len: usize) {
+        let _gone = Gone(&self.gone);
         let mut done = 0;
         loop {
             let mut spins = 0;
@@ -308,11 +321,17 @@ impl<E: Environment> Hand<E> {
         }
     }
 
-    /// Waits until the worker has finished every posted job.
-    fn wait(&self) {
+    /// Waits until the worker has finished every posted job; an error if its
+    /// thread is gone (it panicked).
+    fn wait(&self) -> Result<(), EnvError> {
         let posted = self.posted.load(Ordering::SeqCst);
         let mut spins = 0u32;
         while self.finished.load(Ordering::SeqCst) != posted {
+            if self.gone.load(Ordering::SeqCst) {
+                return Err(EnvError::WorkerPanicked {
+                    first: self.lock().first,
+                });
+            }
             spins = spins.saturating_add(1);
             if spins < SPINS {
                 std::hint::spin_loop();
@@ -320,6 +339,7 @@ impl<E: Environment> Hand<E> {
                 std::thread::yield_now();
             }
         }
+        Ok(())
     }
 }
 
@@ -544,7 +564,10 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             .zip(masks.chunks_mut(width))
             .try_for_each(|(slot, mask)| slot.env.action_mask(mask));
         for worker in &self.workers {
-            worker.sync.wait();
+            if let Err(e) = worker.sync.wait() {
+                result = result.and(Err(e));
+                continue;
+            }
             let mut share = worker.sync.lock();
             let at = share.first * width;
             masks[at..at + share.masks.len()].copy_from_slice(&share.masks);
@@ -614,7 +637,10 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             own_out,
         );
         for worker in &self.workers {
-            worker.sync.wait();
+            if let Err(e) = worker.sync.wait() {
+                result = result.and(Err(e));
+                continue;
+            }
             let mut share = worker.sync.lock();
             let (first, count) = (share.first, share.slots.len());
             observations[first * obs_len..(first + count) * obs_len].copy_from_slice(&share.obs);

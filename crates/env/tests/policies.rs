@@ -258,3 +258,71 @@ fn final_observation_on(threads: usize) {
     assert_eq!(venv.with_env(1, |e| e.observation_len()), Some(4));
     assert_eq!(venv.with_env(2, |e| e.observation_len()), None);
 }
+
+/// An environment that panics on its third step when `faulty`.
+struct Fragile {
+    faulty: bool,
+    steps: u32,
+}
+
+impl Environment for Fragile {
+    type Action = usize;
+    type Info = ();
+
+    fn observation_len(&self) -> usize {
+        1
+    }
+
+    fn action_space(&self) -> ris_uav_env::ActionSpace {
+        ris_uav_env::ActionSpace::Discrete { n: 2 }
+    }
+
+    fn reset(&mut self, _seed: u64, observation: &mut [f32]) -> Result<(), ris_uav_env::EnvError> {
+        self.steps = 0;
+        observation[0] = 0.0;
+        Ok(())
+    }
+
+    fn step(
+        &mut self,
+        _action: &usize,
+        observation: &mut [f32],
+    ) -> Result<ris_uav_env::Transition<()>, ris_uav_env::EnvError> {
+        self.steps += 1;
+        assert!(!(self.faulty && self.steps == 3), "a faulty environment");
+        observation[0] = self.steps as f32;
+        Ok(ris_uav_env::Transition {
+            reward: 1.0,
+            terminated: false,
+            truncated: false,
+            info: (),
+        })
+    }
+}
+
+/// A panic on a worker thread is an error of the step, not a hang, and the
+/// vector can still be dropped.
+#[test]
+fn a_panicking_worker_is_an_error() {
+    let envs = (0..4)
+        .map(|i| Fragile {
+            faulty: i == 3,
+            steps: 0,
+        })
+        .collect();
+    let mut venv = VecEnv::new(envs, 0, 2).unwrap();
+    let mut obs = [0.0f32; 4];
+    let mut out = vec![EnvStep::default(); 4];
+    venv.reset(&mut obs).unwrap();
+    for _ in 0..2 {
+        venv.step(&[0; 4], &mut obs, &mut out).unwrap();
+    }
+    assert_eq!(obs, [2.0; 4]);
+    let err = venv.step(&[0; 4], &mut obs, &mut out).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "the thread stepping environments 2.. of the vector panicked"
+    );
+    assert!(venv.step(&[0; 4], &mut obs, &mut out).is_err());
+    drop(venv);
+}
