@@ -201,19 +201,19 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
     }
     let csv = args.out.join("train.csv");
     // Everything is checked before anything is written, so a refused run
-    // leaves no directory behind that looks like a run.
-    let write_run = |run: &RunFile| -> Result<(), Error> {
+    // leaves no directory behind that looks like a run; and `run.json`, which
+    // makes the directory a run, is written only once a checkpoint exists, so
+    // a run killed before its first checkpoint is started again, not stuck
+    // between "holds a run already" and nothing to resume.
+    let create_dir = || -> Result<(), Error> {
         std::fs::create_dir_all(&args.out)
-            .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
-        std::fs::write(&run_path, serde_json::to_string_pretty(run)?)
-            .map_err(|e| format!("cannot write `{}`: {e}", run_path.display()))?;
-        Ok(())
+            .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()).into())
     };
     match &run.controller {
         Some(controller) => {
             controller.validate()?;
             let mut ppo = Ppo::new(config, trajectory_envs(&run, controller)?)?;
-            write_run(&run)?;
+            create_dir()?;
             let stats = imitate_planner(&mut ppo, &run.scenario, run.env, controller)?;
             eprintln!(
                 "imitated the planner on {} scenarios in {:.1} s: agreement {:.3}, loss {:.3}",
@@ -222,14 +222,26 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
                 stats.agreement,
                 stats.imitation_loss
             );
-            run_ppo(ppo, args, &csv)
+            // The imitated agent is the run's first checkpoint: a resume
+            // continues after the imitation, never repeats or skips it.
+            ppo.save(&args.out)?;
+            write_run(&run_path, &run)?;
+            run_ppo(ppo, args, &csv, None)
         }
         None => {
             let ppo = Ppo::new(config.clone(), envs(&run, config.num_envs)?)?;
-            write_run(&run)?;
-            run_ppo(ppo, args, &csv)
+            create_dir()?;
+            run_ppo(ppo, args, &csv, Some((&run_path, &run)))
         }
     }
+}
+
+/// Writes `run.json` (atomically: a temporary file renamed over it).
+fn write_run(path: &Path, run: &RunFile) -> Result<(), Error> {
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(&tmp, serde_json::to_string_pretty(run)?)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| format!("cannot write `{}`: {e}", path.display()).into())
 }
 
 /// Continues the run checkpointed in `--out` on `envs`, its curve in a new CSV.
@@ -240,26 +252,39 @@ where
 {
     let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
     let csv = args.out.join(format!("train-from-{}.csv", ppo.iteration()));
-    run_ppo(ppo, args, &csv)
+    run_ppo(ppo, args, &csv, None)
 }
 
-/// The PPO iterations of a run, with checkpoints and the CSV curve.
-fn run_ppo<E>(mut ppo: Ppo<E>, args: &TrainArgs, csv: &Path) -> Result<(), Error>
+/// The PPO iterations of a run, with checkpoints and the CSV curve; `run`, if
+/// given, is written beside the first checkpoint.
+fn run_ppo<E>(
+    mut ppo: Ppo<E>,
+    args: &TrainArgs,
+    csv: &Path,
+    mut run: Option<(&Path, &RunFile)>,
+) -> Result<(), Error>
 where
     E: Environment + Send + 'static,
     E::Action: PolicyAction,
 {
     let mut log = TrainLog::new(Some(csv), args.quiet, ppo.config().total_timesteps)?;
     let every = args.checkpoint_every;
+    let mut save = |ppo: &Ppo<E>| -> Result<(), Error> {
+        ppo.save(&args.out)?;
+        if let Some((path, run)) = run.take() {
+            write_run(path, run)?;
+        }
+        Ok(())
+    };
     while !ppo.is_done() {
         let stats = ppo.train_iteration()?;
         log.record(&stats)?;
         if ppo.iteration().is_multiple_of(every) {
-            ppo.save(&args.out)?;
+            save(&ppo)?;
         }
     }
     log.finish();
-    ppo.save(&args.out)?;
+    save(&ppo)?;
     eprintln!(
         "trained {} env steps in {:.1} s; checkpoint in `{}`, curve in `{}`",
         ppo.env_steps(),
