@@ -155,3 +155,40 @@ fn mismatched_checkpoints_are_errors() {
     );
     fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A full disk (writes to `/dev/full` fail with ENOSPC) while the weights or
+/// the sidecar are written: `save` is an error naming the file, the previous
+/// checkpoint still loads, and once there is room again the next save works.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_full_disk_keeps_the_previous_checkpoint() {
+    use ris_uav_ppo::Checkpoint;
+    let dir = scratch("full-disk");
+    let mut ppo = trained(&dir);
+    // The weights' temporary file, then the sidecar's, on a full disk.
+    for temporary in [
+        |next: u64| format!(".weights-{next:08}.safetensors.tmp"),
+        |_: u64| format!(".{SIDECAR}.tmp"),
+    ] {
+        let saved = ppo.iteration();
+        ppo.train_iteration().unwrap();
+        let name = temporary(ppo.iteration());
+        let full = dir.join(&name);
+        std::os::unix::fs::symlink("/dev/full", &full).unwrap();
+        let err = ppo.save(&dir).unwrap_err().to_string();
+        assert!(err.contains(&name), "{name}: {err}");
+        assert_eq!(
+            Checkpoint::read(&dir).unwrap().meta.iteration,
+            saved,
+            "{name}"
+        );
+        Agent::<usize>::load(&dir, 4, ActionSpace::Discrete { n: 2 }).unwrap();
+        // Room again: the next save is the checkpoint.
+        fs::remove_file(&full).unwrap();
+        ppo.save(&dir).unwrap();
+        assert_eq!(
+            Checkpoint::read(&dir).unwrap().meta.iteration,
+            ppo.iteration()
+        );
+    }
+}
