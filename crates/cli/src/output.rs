@@ -53,8 +53,9 @@ pub fn print_rows_and_summary<T: Serialize>(
             .collect::<Result<_, Error>>()?;
         return emit_json(&serde_json::json!({ "rows": maps, "summary": columns }));
     }
-    let mut all = maps.clone();
-    all.extend(crate::summary::summary_rows(&maps));
+    let summary = crate::summary::summary_rows(&maps);
+    let mut all = maps;
+    all.extend(summary);
     print_maps(&all, format)
 }
 

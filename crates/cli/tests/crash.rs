@@ -85,7 +85,7 @@ fn training_killed_anywhere_resumes_or_restarts() {
     let (iterations, _) = final_state(&reference);
     assert_eq!(iterations, 16);
     let mut rng = ChaCha8Rng::seed_from_u64(2026);
-    let (mut resumed_mid_run, mut restarted) = (0, 0);
+    let mut resumed_mid_run = 0;
     for round in 0..20 {
         let dir = root.join(format!("killed-{round}"));
         let _ = std::fs::remove_dir_all(&dir);
@@ -105,7 +105,6 @@ fn training_killed_anywhere_resumes_or_restarts() {
             // again, whatever the killed process left behind.
             succeeds(train(&dir, false), "start again");
             assert_eq!(final_state(&dir).0, iterations);
-            restarted += 1;
             continue;
         }
         // A run: its checkpoint is complete (weights match the sidecar's
@@ -126,7 +125,6 @@ fn training_killed_anywhere_resumes_or_restarts() {
         assert_eq!(after, iterations, "round {round}");
         assert_eq!(final_state(&copy), (after, weights), "round {round}");
     }
-    // The kills landed before the first checkpoint and in the middle.
+    // Enough kills landed in the middle of the training.
     assert!(resumed_mid_run >= 3, "{resumed_mid_run} mid-run kills");
-    assert!(restarted + resumed_mid_run <= 20);
 }

@@ -135,22 +135,20 @@ fn bad_shards_and_missing_inputs_are_rejected() {
     assert_eq!(out.status.code(), Some(2));
     let empty = scratch("empty");
     std::fs::create_dir_all(&empty).unwrap();
-    let out = ris_uav(&[
-        "merge",
-        "--out",
-        scratch("nothing").to_str().unwrap(),
-        empty.to_str().unwrap(),
-    ]);
+    let merge_empty = || {
+        ris_uav(&[
+            "merge",
+            "--out",
+            scratch("nothing").to_str().unwrap(),
+            empty.to_str().unwrap(),
+        ])
+    };
+    let out = merge_empty();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no preset directory"));
     // A preset directory without data is refused too.
     std::fs::create_dir_all(empty.join("paper")).unwrap();
-    let out = ris_uav(&[
-        "merge",
-        "--out",
-        scratch("nothing").to_str().unwrap(),
-        empty.to_str().unwrap(),
-    ]);
+    let out = merge_empty();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no experiment data"));
     let out = ris_uav(&["reproduce", "--preset", "fig4", "--out", "/nonexistent"]);

@@ -556,7 +556,6 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             worker.sync.lock().job = Job::Masks { width };
             worker.sync.post();
         }
-        let own = self.own.slots.len();
         let mut result = self
             .own
             .slots
@@ -576,7 +575,6 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
                 result = r;
             }
         }
-        debug_assert!(own <= self.len);
         result
     }
 

@@ -99,7 +99,7 @@ impl<A: PolicyAction> GradientPath<A> for Analytic {
         minibatch: usize,
         norm_adv: bool,
     ) -> Result<(), PpoError> {
-        let obs = Tensor::from_slice(&rollout.obs).view([rollout.len() as i64, -1]);
+        let obs = observations(rollout);
         // With one minibatch per epoch, every epoch sees the same layout.
         self.whole = if minibatch == rollout.len() {
             let obs = obs.shallow_clone();
@@ -124,13 +124,16 @@ impl<A: PolicyAction> GradientPath<A> for Analytic {
         if let Some(whole) = self.whole.as_ref().filter(|_| rows.len() == rollout.len()) {
             return step(net, whole, coefs, &mut self.scratch, &self.grads);
         }
-        let all = self.obs.get_or_insert_with(|| {
-            Tensor::from_slice(&rollout.obs).view([rollout.len() as i64, -1])
-        });
+        let all = self.obs.get_or_insert_with(|| observations(rollout));
         let obs = all.index_select(0, &Tensor::from_slice(rows));
         let batch = Batch::new(rollout, Some(rows), obs, self.norm_adv, agent.head())?;
         step(net, &batch, coefs, &mut self.scratch, &self.grads)
     }
+}
+
+/// The rollout's observations as one `[B, obs_len]` tensor.
+fn observations(rollout: &Rollout) -> Tensor {
+    Tensor::from_slice(&rollout.obs).view([rollout.len() as i64, -1])
 }
 
 /// The agent's network, as the analytic loss sees it.

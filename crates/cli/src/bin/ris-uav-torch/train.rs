@@ -12,7 +12,7 @@ use ris_uav::ppo::{
     controller_envs, imitate_planner,
 };
 use ris_uav::scenario::ScenarioConfig;
-use ris_uav_experiments::io::read_json;
+use ris_uav_experiments::io::{read_json, write_json};
 use serde::{Deserialize, Serialize};
 
 use ris_uav_cli::args::{ConfigSource, Error, Format, Seeds, parse_seeds, read_file};
@@ -239,8 +239,8 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
 /// Writes `run.json` (atomically: a temporary file renamed over it).
 fn write_run(path: &Path, run: &RunFile) -> Result<(), Error> {
     let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(run)?)
-        .and_then(|()| std::fs::rename(&tmp, path))
+    write_json(&tmp, run)?;
+    std::fs::rename(&tmp, path)
         .map_err(|e| format!("cannot write `{}`: {e}", path.display()).into())
 }
 
