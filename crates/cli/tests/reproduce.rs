@@ -29,12 +29,16 @@ fn ok(args: &[&str]) {
     );
 }
 
-const TINY: [&str; 10] = [
+const TINY: [&str; 14] = [
     "--quick",
     "--seeds",
     "2",
     "--steps",
     "400",
+    "--teacher-episodes",
+    "3",
+    "--controller-steps",
+    "800",
     "--training-seeds",
     "2",
     "--threads",
@@ -83,8 +87,9 @@ fn sharded_reproduce_then_merge_equals_the_unsharded_run() {
             "elements/episodes.json",
             "elements/fig5.csv",
             "elements/fig8.svg",
-            "convergence/training.csv",
-            "convergence/fig3.svg",
+            "elements/fig5-seeds.csv",
+            "elements/training.csv",
+            "elements/fig3.svg",
         ] {
             let f = format!("{preset}/{f}");
             let a = std::fs::read(whole.join(&f)).unwrap_or_else(|e| panic!("{f}: {e}"));
@@ -95,6 +100,13 @@ fn sharded_reproduce_then_merge_equals_the_unsharded_run() {
         // Nine methods (the planner and the bound included) at five points.
         assert_eq!(rows.lines().count(), 1 + 9 * 5);
     }
+    // claims.md of both regimes, the same from the shards.
+    let claims = std::fs::read_to_string(whole.join("claims.md")).unwrap();
+    assert!(claims.contains("| paper |") && claims.contains("| ris-regime |"));
+    assert_eq!(
+        claims,
+        std::fs::read_to_string(merged.join("claims.md")).unwrap()
+    );
     // The regimes are different worlds: the same seeds give other episodes.
     let episodes =
         |preset: &str| std::fs::read(whole.join(preset).join("elements/episodes.csv")).unwrap();

@@ -40,6 +40,8 @@
 //!   and [`GreedyDeadline`] (ours).
 //! - [`VecEnv`]: many environments with same-step autoreset, on a thread pool,
 //!   with results independent of the thread count.
+//! - [`stats`]: means and 95 % confidence intervals over test scenarios and
+//!   training seeds.
 //! - [`CartPole`]: a task unrelated to RIS, proving learners written against
 //!   [`Environment`] are generic.
 
@@ -53,6 +55,7 @@ mod metrics;
 pub mod planner;
 pub mod policy;
 mod ris_uav;
+pub mod stats;
 mod trajectory_env;
 mod vec_env;
 

@@ -7,8 +7,9 @@
 //! cargo run -p ris-uav-experiments --example sensitivity
 //! ```
 
+use ris_uav_env::stats::Interval;
 use ris_uav_env::{EnvConfig, GreedyDeadline, Policy, RisUavEnv, Stationary, run_episode};
-use ris_uav_experiments::{TEST_SEED_BASE, mean_std};
+use ris_uav_experiments::TEST_SEED_BASE;
 use ris_uav_scenario::ScenarioConfig;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -33,7 +34,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                             run_episode(&mut env, policy.as_mut(), s).map(|r| f64::from(r.served))
                         })
                         .collect::<Result<_, _>>()?;
-                    row.push_str(&format!(" {:.2} |", mean_std(&served).0));
+                    row.push_str(&format!(
+                        " {:.2} |",
+                        Interval::of(&served).map_or(f64::NAN, |i| i.mean)
+                    ));
                 }
                 println!("{row}");
             }

@@ -59,6 +59,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             label: label.to_string(),
             points,
             spread: Vec::new(),
+            bars: false,
             // The paper's formulation solid, ours dotted, as in the figures.
             style: if label.contains("paper's formulation") {
                 LineStyle::Solid
@@ -81,6 +82,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             label: label.to_string(),
             points: vec![(lo, v), (hi, v)],
             spread: Vec::new(),
+            bars: false,
             style: LineStyle::Dashed,
             color: series.len(),
         });

@@ -1,38 +1,23 @@
-//! [`ConvergenceExperiment`] (Fig. 3): the training curve of the DRL+BCD agent,
-//! mean and spread over training seeds.
+//! Fig. 3: the training curves of a sweep's own DRL + BCD agents at the base
+//! point (the paper's formulation and ours), mean and 95 % interval over the
+//! training seeds.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use rayon::prelude::*;
-use ris_uav_env::PhaseMethod;
+use ris_uav_env::stats::Interval;
+use ris_uav_ppo::IterationStats;
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::figures::mean_std;
-use crate::plot::{Axes, LineStyle, Series, line_chart};
-use crate::shard::selected;
-use crate::training::train_agent;
-use crate::{ExperimentError, Method, Runner, Shard, TrainingConfig, io};
-
-/// PPO runs on one world with BCD phases, one per training seed.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ConvergenceExperiment {
-    /// The world (the paper preset for Fig. 3).
-    pub scenario: ScenarioConfig,
-    /// The training budget and hyperparameters (the `ppo.seed` is replaced).
-    pub training: TrainingConfig,
-    /// Training seeds (the grid that shards split).
-    pub seeds: Vec<u64>,
-}
+use crate::plot::{Axes, Series, line_chart};
+use crate::sweep::CURVE_METHODS;
+use crate::{ExperimentError, Method, SweepResult, io};
 
 /// One PPO iteration of one training run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrainingRow {
-    /// The run's seed.
-    pub seed: u64,
     /// Iteration, 1-based.
     pub iteration: u64,
     /// Environment steps so far.
@@ -44,206 +29,169 @@ pub struct TrainingRow {
     pub rolling_return: Option<f64>,
 }
 
-/// The rows of some (or all) training seeds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ConvergenceResult {
-    /// The experiment.
-    pub experiment: ConvergenceExperiment,
-    /// The shard computed (`None`: all seeds).
-    pub shard: Option<Shard>,
-    /// Rows in seed order, then iteration order.
-    pub rows: Vec<TrainingRow>,
-}
-
-/// File of the rows as JSON (with the experiment).
-pub const TRAINING_JSON: &str = "training.json";
-/// File of the rows as CSV.
-pub const TRAINING_CSV: &str = "training.csv";
-
-impl ConvergenceExperiment {
-    /// Trains the seeds of `shard` (all for `None`) in parallel.
-    pub fn run(
-        &self,
-        shard: Option<Shard>,
-        runner: &Runner,
-    ) -> Result<ConvergenceResult, ExperimentError> {
-        self.training.validate()?;
-        self.scenario.validate()?;
-        if self.seeds.is_empty() {
-            return Err(ExperimentError::Invalid {
-                field: "seeds",
-                value: "[]".into(),
-                expected: "at least one training seed",
-            });
+impl From<&IterationStats> for TrainingRow {
+    fn from(s: &IterationStats) -> Self {
+        TrainingRow {
+            iteration: s.iteration,
+            env_steps: s.env_steps,
+            mean_return: s.mean_return,
+            rolling_return: s.rolling_return,
         }
-        let seeds = &self.seeds[selected(shard, self.seeds.len())];
-        let bar = runner.progress(seeds.len() as u64, "fig3");
-        bar.set_message("training runs");
-        let rows: Vec<Vec<TrainingRow>> = runner.pool()?.install(|| {
-            seeds
-                .par_iter()
-                .map(|&seed| {
-                    let t = train_agent(&self.scenario, PhaseMethod::Bcd, &self.training, seed)?;
-                    bar.inc(1);
-                    Ok(t.log
-                        .iter()
-                        .map(|s| TrainingRow {
-                            seed,
-                            iteration: s.iteration,
-                            env_steps: s.env_steps,
-                            mean_return: s.mean_return,
-                            rolling_return: s.rolling_return,
-                        })
-                        .collect())
-                })
-                .collect::<Result<_, ExperimentError>>()
-        })?;
-        bar.finish_and_clear();
-        Ok(ConvergenceResult {
-            experiment: self.clone(),
-            shard,
-            rows: rows.into_iter().flatten().collect(),
-        })
     }
 }
 
-fn opt(v: Option<f64>) -> String {
-    v.map(|v| v.to_string()).unwrap_or_default()
+/// The training curve of one agent of a sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainingCurve {
+    /// The method the agent plays.
+    pub method: Method,
+    /// Its training seed.
+    pub training_seed: Option<u64>,
+    /// The swept parameter's value at its point.
+    pub value: f64,
+    /// One row per PPO iteration (for the learned controller: the iterations
+    /// after the imitation).
+    pub rows: Vec<TrainingRow>,
 }
 
-impl ConvergenceResult {
-    /// The rows as CSV: `seed,iteration,env_steps,mean_return,rolling_return`.
-    pub fn to_csv(&self) -> String {
-        let mut out = String::from("seed,iteration,env_steps,mean_return,rolling_return\n");
-        for r in &self.rows {
+/// File of every curve of a sweep as CSV.
+pub const TRAINING_CSV: &str = "training.csv";
+
+/// One line of Fig. 3: per iteration `(iteration, env_steps, interval of the
+/// seeds' mean returns)`.
+pub type Curve = Vec<(u64, u64, Interval)>;
+
+/// The swept value of the sweep's base point (the base preset itself), if the
+/// sweep passes through it.
+pub fn base_value(result: &SweepResult) -> Result<Option<f64>, ExperimentError> {
+    let base = ScenarioConfig::preset(&result.experiment.sweep.base)?;
+    Ok(result
+        .experiment
+        .sweep
+        .points()?
+        .into_iter()
+        .find(|(_, c)| *c == base)
+        .map(|(v, _)| v))
+}
+
+/// The mean training return of `method`'s agents at `value`, per iteration,
+/// over the seeds that finished an episode in it.
+pub fn curve(result: &SweepResult, method: Method, value: f64) -> Curve {
+    let runs: Vec<&TrainingCurve> = result
+        .curves
+        .iter()
+        .filter(|c| c.method == method && c.value == value)
+        .collect();
+    let last = runs
+        .iter()
+        .flat_map(|c| c.rows.iter().map(|r| r.iteration))
+        .max()
+        .unwrap_or(0);
+    (1..=last)
+        .filter_map(|it| {
+            let at: Vec<&TrainingRow> = runs
+                .iter()
+                .filter_map(|c| c.rows.iter().find(|r| r.iteration == it))
+                .collect();
+            let returns: Vec<f64> = at.iter().filter_map(|r| r.mean_return).collect();
+            let steps = at.first()?.env_steps;
+            Interval::of(&returns).map(|i| (it, steps, i))
+        })
+        .collect()
+}
+
+/// Writes `training.csv` (every curve of the sweep:
+/// `method,training_seed,value,iteration,env_steps,mean_return,rolling_return`)
+/// and, if the sweep passes through its base point, `fig3.csv`
+/// (`method,iteration,env_steps,runs,mean_return,ci95_low,ci95_high`) and
+/// `fig3.svg` / `fig3.png` (the mean over training seeds with its 95 % band)
+/// into `dir`; returns the paths.
+pub fn write_convergence_figure(
+    result: &SweepResult,
+    dir: &Path,
+) -> Result<Vec<PathBuf>, ExperimentError> {
+    io::create_dir(dir)?;
+    let opt = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+    let mut csv =
+        String::from("method,training_seed,value,iteration,env_steps,mean_return,rolling_return\n");
+    for c in &result.curves {
+        for r in &c.rows {
             let _ = writeln!(
-                out,
-                "{},{},{},{},{}",
-                r.seed,
+                csv,
+                "{},{},{},{},{},{},{}",
+                c.method.name(),
+                c.training_seed.map(|s| s.to_string()).unwrap_or_default(),
+                c.value,
                 r.iteration,
                 r.env_steps,
                 opt(r.mean_return),
                 opt(r.rolling_return)
             );
         }
-        out
     }
-
-    /// Writes `training.json` and `training.csv` into `dir`.
-    pub fn write(&self, dir: &Path) -> Result<(), ExperimentError> {
-        io::create_dir(dir)?;
-        io::write_json(&dir.join(TRAINING_JSON), self)?;
-        io::write_text(&dir.join(TRAINING_CSV), &self.to_csv())
-    }
-
-    /// Reads the `training.json` of `dir`.
-    pub fn read(dir: &Path) -> Result<ConvergenceResult, ExperimentError> {
-        io::read_json(&dir.join(TRAINING_JSON))
-    }
-
-    /// Combines shards (same experiment, every seed exactly once) into the
-    /// unsharded result.
-    pub fn merge(parts: Vec<ConvergenceResult>) -> Result<ConvergenceResult, ExperimentError> {
-        let first = parts.first().ok_or_else(|| ExperimentError::Merge {
-            reason: "no results given".into(),
-        })?;
-        let experiment = first.experiment.clone();
-        let mut per_seed: Vec<Option<Vec<TrainingRow>>> = vec![None; experiment.seeds.len()];
-        for part in parts {
-            if part.experiment != experiment {
-                return Err(ExperimentError::Merge {
-                    reason: "the shards come from different Fig. 3 configs".into(),
-                });
-            }
-            for r in part.rows {
-                let k = experiment
-                    .seeds
-                    .iter()
-                    .position(|&s| s == r.seed)
-                    .ok_or_else(|| ExperimentError::Merge {
-                        reason: format!("training seed {} is not in the experiment", r.seed),
-                    })?;
-                per_seed[k].get_or_insert_with(Vec::new).push(r);
-            }
+    let training = dir.join(TRAINING_CSV);
+    io::write_text(&training, &csv)?;
+    let Some(value) = base_value(result)? else {
+        return Ok(vec![training]);
+    };
+    let mut fig = String::from("method,iteration,env_steps,runs,mean_return,ci95_low,ci95_high\n");
+    let mut series = Vec::new();
+    let shaping = result.experiment.training.shaping;
+    for method in CURVE_METHODS {
+        let line = curve(result, method, value);
+        if line.is_empty() {
+            continue;
         }
-        let mut rows = Vec::new();
-        for (k, run) in per_seed.into_iter().enumerate() {
-            let mut run = run.ok_or_else(|| ExperimentError::Merge {
-                reason: format!("training seed {} is missing", experiment.seeds[k]),
-            })?;
-            run.sort_by_key(|r| r.iteration);
-            if run.windows(2).any(|w| w[0].iteration == w[1].iteration) {
-                return Err(ExperimentError::Merge {
-                    reason: format!(
-                        "training seed {} appears in two shards",
-                        experiment.seeds[k]
-                    ),
-                });
-            }
-            rows.extend(run);
+        for (it, steps, i) in &line {
+            let _ = writeln!(
+                fig,
+                "{},{it},{steps},{},{},{},{}",
+                method.name(),
+                i.n,
+                i.mean,
+                opt(Some(i.low).filter(|v| v.is_finite())),
+                opt(Some(i.high).filter(|v| v.is_finite()))
+            );
         }
-        Ok(ConvergenceResult {
-            experiment,
-            shard: None,
-            rows,
-        })
-    }
-
-    /// Per iteration: `(iteration, env_steps, runs, mean, std)` of the mean
-    /// training return over the seeds that finished an episode in it.
-    pub fn curve(&self) -> Vec<(u64, u64, usize, f64, f64)> {
-        let last = self.rows.iter().map(|r| r.iteration).max().unwrap_or(0);
-        (1..=last)
-            .filter_map(|it| {
-                let at: Vec<&TrainingRow> =
-                    self.rows.iter().filter(|r| r.iteration == it).collect();
-                let returns: Vec<f64> = at.iter().filter_map(|r| r.mean_return).collect();
-                let steps = at.first()?.env_steps;
-                (!returns.is_empty()).then(|| {
-                    let (m, s) = mean_std(&returns);
-                    (it, steps, returns.len(), m, s)
-                })
-            })
-            .collect()
-    }
-
-    /// Writes `fig3.csv` (`iteration,env_steps,runs,mean_return,std_return`) and
-    /// `fig3.svg` and `fig3.png` (mean with a ±1 std band) into `dir`.
-    pub fn write_figure(&self, dir: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
-        io::create_dir(dir)?;
-        let curve = self.curve();
-        let mut csv = String::from("iteration,env_steps,runs,mean_return,std_return\n");
-        for (it, steps, runs, m, s) in &curve {
-            let _ = writeln!(csv, "{it},{steps},{runs},{m},{s}");
-        }
-        let csv_path = dir.join("fig3.csv");
-        io::write_text(&csv_path, &csv)?;
-        let series = Series {
-            label: format!(
-                "DRL + BCD, mean ± std over {} training seeds",
-                self.experiment.seeds.len()
-            ),
-            points: curve.iter().map(|c| (c.0 as f64, c.3)).collect(),
-            spread: curve.iter().map(|c| c.4).collect(),
-            style: LineStyle::Solid,
-            color: Method::DrlBcd.color(),
-        };
-        let y = if self.experiment.training.shaping > 0.0 {
-            "cumulative training reward per episode (served + shaping)"
+        let seeds = line.iter().map(|c| c.2.n).max().unwrap_or(0);
+        let reward = if method == Method::DrlBcdOurs || shaping == 0.0 {
+            "served".to_string()
         } else {
-            "cumulative reward per episode (served devices)"
+            format!("served + {shaping} shaping")
         };
-        let plots = line_chart(
-            &dir.join("fig3"),
-            Axes {
-                title: "Fig. 3: DRL agent convergence",
-                x: "PPO iteration",
-                y,
-                y_counts: false,
+        let band = if seeds > 1 { ", 95 % band" } else { "" };
+        series.push(Series {
+            label: format!(
+                "{} [{reward}], mean of {seeds} seed{}{band}",
+                method.label(),
+                if seeds == 1 { "" } else { "s" }
+            ),
+            points: line.iter().map(|c| (c.0 as f64, c.2.mean)).collect(),
+            spread: if seeds > 1 {
+                line.iter()
+                    .map(|c| c.2.half_width())
+                    .map(|w| if w.is_finite() { w } else { 0.0 })
+                    .collect()
+            } else {
+                Vec::new()
             },
-            &[series],
-        )?;
-        Ok([vec![csv_path], plots].concat())
+            bars: false,
+            style: method.line_style(),
+            color: method.color(),
+        });
     }
+    let fig_csv = dir.join("fig3.csv");
+    io::write_text(&fig_csv, &fig)?;
+    let plots = line_chart(
+        &dir.join("fig3"),
+        Axes {
+            title: "Fig. 3: DRL agent convergence",
+            x: "PPO iteration",
+            y: "training return per episode",
+            y_counts: false,
+        },
+        &series,
+    )?;
+    Ok([vec![training, fig_csv], plots].concat())
 }

@@ -1,10 +1,11 @@
-//! The sweep figures (Figs. 5-8): per-(method, point) means over the test
-//! scenarios, as CSV and SVG.
+//! The sweep figures (Figs. 5-8): per-(method, point) means over training
+//! seeds × test scenarios with 95 % confidence intervals, as CSV, SVG and PNG.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use ris_uav_env::EpisodeMetrics;
+use ris_uav_env::stats::Interval;
 use serde::{Deserialize, Serialize};
 
 use crate::plot::{Axes, Series, line_chart};
@@ -75,69 +76,124 @@ impl SweepFigure {
     }
 }
 
-/// Mean and sample standard deviation of one (method, point).
+/// One (method, point) of a sweep figure: the mean over training seeds ×
+/// test scenarios and its 95 % confidence interval
+/// ([`Interval::crossed`]: both the training seed and the scenario count as
+/// chance; a method without training has only the scenarios).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PointSummary {
     /// The method.
     pub method: Method,
     /// The swept value.
     pub value: f64,
+    /// Training seeds averaged (1 for a method without training).
+    pub training_seeds: usize,
+    /// The mean, sd and interval of the figure's metric over the episodes.
+    pub interval: Interval,
+}
+
+/// The mean of one DRL (method, point, training seed) over the test scenarios.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SeedMean {
+    /// The method.
+    pub method: Method,
+    /// The swept value.
+    pub value: f64,
+    /// The agent's training seed.
+    pub training_seed: u64,
     /// Episodes averaged.
     pub episodes: usize,
     /// Mean of the figure's metric.
     pub mean: f64,
-    /// Sample standard deviation (0 for one episode).
-    pub std: f64,
 }
 
-/// Mean and sample standard deviation of `values`.
-pub fn mean_std(values: &[f64]) -> (f64, f64) {
-    let n = values.len();
-    if n == 0 {
-        return (f64::NAN, f64::NAN);
-    }
-    let mean = values.iter().sum::<f64>() / n as f64;
-    let var = if n > 1 {
-        values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64
-    } else {
-        0.0
-    };
-    (mean, var.sqrt())
+/// The figure's metric of `method` at `value`, grouped by arm (training seed,
+/// in the experiment's order), each group in test-seed order.
+fn groups(result: &SweepResult, figure: SweepFigure, method: Method, value: f64) -> Vec<Vec<f64>> {
+    result
+        .experiment
+        .arms()
+        .iter()
+        .filter(|a| a.method == method)
+        .map(|a| {
+            result
+                .records
+                .iter()
+                .filter(|r| {
+                    r.method == method && r.training_seed == a.training_seed && r.value == value
+                })
+                .map(|r| figure.metric(&r.metrics))
+                .collect::<Vec<f64>>()
+        })
+        .filter(|g| !g.is_empty())
+        .collect()
+}
+
+/// The methods a figure plots (Fig. 8 leaves out the bound, which has only
+/// served devices).
+fn plotted(result: &SweepResult, figure: SweepFigure) -> impl Iterator<Item = Method> + '_ {
+    result
+        .experiment
+        .methods
+        .iter()
+        .copied()
+        .filter(move |m| figure != SweepFigure::Fig8 || m.has_every_metric())
 }
 
 /// The figure's metric per (method, point), in method then point order.
 pub fn summarise(result: &SweepResult, figure: SweepFigure) -> Vec<PointSummary> {
-    let e = &result.experiment;
     let mut out = Vec::new();
-    for &method in &e.methods {
-        if figure == SweepFigure::Fig8 && !method.has_every_metric() {
-            continue;
-        }
-        for &value in &e.sweep.values {
-            let values: Vec<f64> = result
-                .records
-                .iter()
-                .filter(|r| r.method == method && r.value == value)
-                .map(|r| figure.metric(&r.metrics))
-                .collect();
-            if values.is_empty() {
-                continue;
+    for method in plotted(result, figure) {
+        for &value in &result.experiment.sweep.values {
+            let g = groups(result, figure, method, value);
+            if let Some(interval) = Interval::crossed(&g) {
+                out.push(PointSummary {
+                    method,
+                    value,
+                    training_seeds: if method.is_drl() { g.len() } else { 1 },
+                    interval,
+                });
             }
-            let (mean, std) = mean_std(&values);
-            out.push(PointSummary {
-                method,
-                value,
-                episodes: values.len(),
-                mean,
-                std,
-            });
         }
     }
     out
 }
 
-/// Writes `<fig>.csv` (`method,value,episodes,mean,std`), `<fig>.svg` and
-/// `<fig>.png` into `dir`; returns the three paths.
+/// The figure's metric per DRL (method, point, training seed).
+pub fn seed_means(result: &SweepResult, figure: SweepFigure) -> Vec<SeedMean> {
+    let mut out = Vec::new();
+    let arms = result.experiment.arms();
+    for method in plotted(result, figure).filter(|m| m.is_drl()) {
+        for &value in &result.experiment.sweep.values {
+            let seeds = arms.iter().filter(|a| a.method == method);
+            for (g, arm) in groups(result, figure, method, value).iter().zip(seeds) {
+                out.push(SeedMean {
+                    method,
+                    value,
+                    training_seed: arm.training_seed.unwrap_or_default(),
+                    episodes: g.len(),
+                    mean: g.iter().sum::<f64>() / g.len() as f64,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// A number for a CSV cell: empty when it is not finite (no sd or interval
+/// from one value).
+pub(crate) fn cell(v: f64) -> String {
+    if v.is_finite() {
+        v.to_string()
+    } else {
+        String::new()
+    }
+}
+
+/// Writes `<fig>.csv` (`method,value,training_seeds,episodes,mean,sd,ci95_low,ci95_high`),
+/// `<fig>-seeds.csv` (`method,value,training_seed,episodes,mean`: each DRL
+/// agent's mean), `<fig>.svg` and `<fig>.png` (means with 95 % error bars)
+/// into `dir`; returns the paths.
 pub fn write_sweep_figure(
     result: &SweepResult,
     figure: SweepFigure,
@@ -145,37 +201,56 @@ pub fn write_sweep_figure(
 ) -> Result<Vec<PathBuf>, ExperimentError> {
     io::create_dir(dir)?;
     let rows = summarise(result, figure);
-    let mut csv = String::from("method,value,episodes,mean,std\n");
+    let mut csv = String::from("method,value,training_seeds,episodes,mean,sd,ci95_low,ci95_high\n");
     for r in &rows {
+        let i = &r.interval;
         let _ = writeln!(
             csv,
-            "{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{}",
             r.method.name(),
             r.value,
-            r.episodes,
-            r.mean,
-            r.std
+            r.training_seeds,
+            i.n,
+            i.mean,
+            cell(i.sd),
+            cell(i.low),
+            cell(i.high)
         );
     }
     let csv_path = dir.join(format!("{}.csv", figure.name()));
     io::write_text(&csv_path, &csv)?;
-    let series: Vec<Series> = result
-        .experiment
-        .methods
-        .iter()
-        .map(|&m| Series {
-            label: m.label().to_string(),
-            points: rows
-                .iter()
-                .filter(|r| r.method == m)
-                .map(|r| (r.value, r.mean))
-                .collect(),
-            spread: Vec::new(),
-            style: m.line_style(),
-            color: m.color(),
+    let mut seeds = String::from("method,value,training_seed,episodes,mean\n");
+    for r in seed_means(result, figure) {
+        let _ = writeln!(
+            seeds,
+            "{},{},{},{},{}",
+            r.method.name(),
+            r.value,
+            r.training_seed,
+            r.episodes,
+            r.mean
+        );
+    }
+    let seeds_path = dir.join(format!("{}-seeds.csv", figure.name()));
+    io::write_text(&seeds_path, &seeds)?;
+    let series: Vec<Series> = plotted(result, figure)
+        .map(|m| {
+            let of: Vec<&PointSummary> = rows.iter().filter(|r| r.method == m).collect();
+            Series {
+                label: m.label().to_string(),
+                points: of.iter().map(|r| (r.value, r.interval.mean)).collect(),
+                spread: of
+                    .iter()
+                    .map(|r| r.interval.half_width())
+                    .map(|w| if w.is_finite() { w } else { 0.0 })
+                    .collect(),
+                bars: true,
+                style: m.line_style(),
+                color: m.color(),
+            }
         })
         .filter(|s| !s.points.is_empty())
         .collect();
     let plots = line_chart(&dir.join(figure.name()), figure.axes(), &series)?;
-    Ok([vec![csv_path], plots].concat())
+    Ok([vec![csv_path, seeds_path], plots].concat())
 }

@@ -33,15 +33,21 @@
 //! - [`SweepExperiment`] (Figs. 5-8): [`Method`]s × sweep points × test seeds
 //!   ([`SeedRange`]) → [`EpisodeRecord`]s; [`SweepResult::merge`] combines
 //!   [`Shard`]s into exactly the unsharded result.
-//! - [`ConvergenceExperiment`] (Fig. 3): training curves over training seeds.
+//! - Fig. 3: the training curves of the M sweep's agents at the base point
+//!   ([`TrainingCurve`], [`write_convergence_figure`]).
 //! - [`TrajectoryExperiment`] (Fig. 4): one scenario without RIS and with
 //!   `M = 50`, the UAV path and the served devices.
+//! - [`write_claims`]: `claims.md`, the paper's six claims beside our numbers
+//!   and their intervals, for every regime.
 //! - [`reproduce`] and [`merge_dirs`]: the `ris-uav reproduce` / `merge`
 //!   commands' library side, with the [`Profile`]s `quick` and `full`.
-//! - DRL agents: one PPO network per sweep point ([`TrainingConfig`] says why).
+//! - DRL agents: one PPO network per sweep point and training seed
+//!   ([`TrainingConfig`] says why); figures show the mean over training seeds ×
+//!   test scenarios with a 95 % confidence interval ([`PointSummary`]).
 //!
 //! docs/reproduction.md reports the results against the paper's claims.
 
+mod claims;
 mod convergence;
 mod error;
 mod figures;
@@ -55,16 +61,21 @@ mod sweep;
 mod training;
 mod trajectory;
 
-pub use convergence::{ConvergenceExperiment, ConvergenceResult, TrainingRow};
+pub use claims::{CLAIMS_MD, write_claims};
+pub use convergence::{
+    Curve, TRAINING_CSV, TrainingCurve, TrainingRow, base_value, curve, write_convergence_figure,
+};
 pub use error::ExperimentError;
-pub use figures::{PointSummary, SweepFigure, mean_std, summarise, write_sweep_figure};
+pub use figures::{PointSummary, SeedMean, SweepFigure, seed_means, summarise, write_sweep_figure};
 pub use method::Method;
 pub use reproduce::{Figure, Profile, REGIMES, merge_dirs, reproduce};
 pub use runner::Runner;
 pub use shard::{Shard, selected};
 pub use sweep::{
-    Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON, EpisodeRecord, MAX_CELLS, SeedRange,
-    SweepExperiment, SweepResult, TEST_SEED_BASE,
+    AgentCache, Arm, CURVE_METHODS, Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON,
+    EpisodeRecord, MAX_CELLS, SeedRange, SweepExperiment, SweepResult, TEST_SEED_BASE,
 };
-pub use training::{TrainedAgent, TrainingConfig, train_agent};
+pub use training::{
+    MAX_TRAINING_SEEDS, TrainedAgent, TrainingConfig, train_agent, train_controller_agent,
+};
 pub use trajectory::{Panel, TrajectoryExperiment, TrajectoryResult};

@@ -16,6 +16,9 @@ use crate::plot::LineStyle;
 pub enum Method {
     /// The paper's proposal: PPO trajectory and schedule, BCD phases.
     DrlBcd,
+    /// Ours: the learned controller (PPO trajectory taught by the planner,
+    /// earliest-deadline schedule, BCD phases; `ris_uav_ppo::train_controller`).
+    DrlBcdOurs,
     /// The paper's "Random Walk UAV": random moves, rate-based schedule, BCD.
     RandomWalkBcd,
     /// The paper's "Stationary UAV" at the centre, rate-based schedule, BCD.
@@ -46,16 +49,32 @@ impl Method {
         Method::DrlNoRis,
     ];
 
-    /// All nine methods: the paper's five, then ours, then the two reference
+    /// All ten methods: the paper's five, then ours, then the two reference
     /// levels.
-    pub const ALL: [Method; 9] = [
+    pub const ALL: [Method; 10] = [
         Method::DrlBcd,
         Method::RandomWalkBcd,
         Method::StationaryBcd,
         Method::DrlRandomPhases,
         Method::DrlNoRis,
+        Method::DrlBcdOurs,
         Method::GreedyDeadlineBcd,
         Method::DrlExactSingleUser,
+        Method::PlannerBcd,
+        Method::UpperBound,
+    ];
+
+    /// The methods of a reproduction: all but DRL + exact single-user (with
+    /// `C = 3` schedules it falls back to BCD in most slots, so it repeats
+    /// DRL + BCD with other training noise).
+    pub const REPRODUCTION: [Method; 9] = [
+        Method::DrlBcd,
+        Method::RandomWalkBcd,
+        Method::StationaryBcd,
+        Method::DrlRandomPhases,
+        Method::DrlNoRis,
+        Method::DrlBcdOurs,
+        Method::GreedyDeadlineBcd,
         Method::PlannerBcd,
         Method::UpperBound,
     ];
@@ -64,6 +83,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::DrlBcd => "drl-bcd",
+            Method::DrlBcdOurs => "drl-bcd-ours",
             Method::RandomWalkBcd => "random-walk-bcd",
             Method::StationaryBcd => "stationary-bcd",
             Method::DrlRandomPhases => "drl-random-phases",
@@ -79,6 +99,7 @@ impl Method {
     pub fn label(self) -> &'static str {
         match self {
             Method::DrlBcd => "DRL + BCD (paper's formulation)",
+            Method::DrlBcdOurs => "DRL + BCD (ours)",
             Method::RandomWalkBcd => "Random walk UAV + BCD",
             Method::StationaryBcd => "Stationary UAV + BCD",
             Method::DrlRandomPhases => "DRL + random phases",
@@ -101,14 +122,29 @@ impl Method {
     pub fn line_style(self) -> LineStyle {
         match self {
             _ if self.is_reference() => LineStyle::Dashed,
-            Method::GreedyDeadlineBcd | Method::DrlExactSingleUser => LineStyle::Dotted,
+            Method::DrlBcdOurs | Method::GreedyDeadlineBcd | Method::DrlExactSingleUser => {
+                LineStyle::Dotted
+            }
             _ => LineStyle::Solid,
         }
     }
 
-    /// The method's colour in every plot: its place in [`Method::ALL`].
+    /// The method's colour in every plot, an index into the palette of
+    /// [`plot`](crate::plot) (Okabe and Ito's eight and grey). The methods of
+    /// [`Method::REPRODUCTION`] have a colour each except ours and the bound,
+    /// which share black but not the line style.
     pub fn color(self) -> usize {
-        Method::ALL.iter().position(|&m| m == self).unwrap_or(0)
+        match self {
+            Method::DrlBcd => 0,
+            Method::RandomWalkBcd => 1,
+            Method::StationaryBcd => 2,
+            Method::DrlRandomPhases => 3,
+            Method::DrlNoRis => 4,
+            Method::GreedyDeadlineBcd => 5,
+            Method::DrlExactSingleUser => 6,
+            Method::DrlBcdOurs | Method::UpperBound => 7,
+            Method::PlannerBcd => 8,
+        }
     }
 
     /// Whether the method has a value for every metric (the bound has only
@@ -144,6 +180,7 @@ impl Method {
         matches!(
             self,
             Method::DrlBcd
+                | Method::DrlBcdOurs
                 | Method::DrlRandomPhases
                 | Method::DrlNoRis
                 | Method::DrlExactSingleUser
@@ -167,13 +204,16 @@ mod tests {
         assert!(Method::from_name("drl").is_err());
     }
 
-    /// Every method has a colour of its own; the paper's are solid, ours
-    /// dotted, the reference levels dashed.
+    /// Every method has a colour and line style of its own; the paper's are
+    /// solid, ours dotted, the reference levels dashed.
     #[test]
     fn plots_tell_methods_apart() {
-        let colors: std::collections::HashSet<usize> =
-            Method::ALL.iter().map(|m| m.color()).collect();
-        assert_eq!(colors.len(), Method::ALL.len());
+        let looks: std::collections::HashSet<(usize, LineStyle)> = Method::ALL
+            .iter()
+            .map(|m| (m.color(), m.line_style()))
+            .collect();
+        assert_eq!(looks.len(), Method::ALL.len());
+        assert!(Method::ALL.iter().all(|m| m.color() < 9));
         assert_eq!(Method::DrlBcd.line_style(), LineStyle::Solid);
         assert_eq!(Method::RandomWalkBcd.line_style(), LineStyle::Solid);
         assert_eq!(Method::GreedyDeadlineBcd.line_style(), LineStyle::Dotted);
@@ -186,6 +226,7 @@ mod tests {
         assert_eq!(Method::DrlNoRis.phases(), PhaseMethod::NoRis);
         assert_eq!(Method::DrlRandomPhases.phases(), PhaseMethod::Random);
         assert_eq!(Method::StationaryBcd.phases(), PhaseMethod::Bcd);
-        assert_eq!(Method::ALL.iter().filter(|m| m.is_drl()).count(), 4);
+        assert_eq!(Method::ALL.iter().filter(|m| m.is_drl()).count(), 5);
+        assert_eq!(Method::DrlBcdOurs.phases(), PhaseMethod::Bcd);
     }
 }

@@ -13,7 +13,7 @@ use plotters::style::{FontStyle, register_font};
 use crate::ExperimentError;
 
 /// How a line is drawn, so that kinds of lines read apart without colour.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum LineStyle {
     /// Solid: the paper's methods.
     #[default]
@@ -25,7 +25,7 @@ pub enum LineStyle {
 }
 
 /// One line of a chart: a legend label and its points, with an optional
-/// spread (`±` half-width per point) drawn as a shaded band.
+/// spread (`±` half-width per point) drawn as a shaded band or error bars.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
     /// Legend label.
@@ -34,6 +34,9 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// Half-width of the band around each point (same length as `points`), or empty.
     pub spread: Vec<f64>,
+    /// Draw the spread as error bars with caps (a few points) instead of a
+    /// shaded band (a curve).
+    pub bars: bool,
     /// The line's style.
     pub style: LineStyle,
     /// Its colour, an index into the colour-blind-safe palette (Okabe and Ito
@@ -225,7 +228,11 @@ fn draw_lines<DB: DrawingBackend>(
         .draw()?;
     for s in series {
         let color = PALETTE[s.color % PALETTE.len()];
-        if s.spread.len() == s.points.len() && !s.points.is_empty() {
+        if s.bars && s.spread.len() == s.points.len() {
+            chart.draw_series(s.points.iter().zip(&s.spread).map(|(&(x, y), &w)| {
+                ErrorBar::new_vertical(x, y - w, y, y + w, color.stroke_width(2), 10)
+            }))?;
+        } else if s.spread.len() == s.points.len() && !s.points.is_empty() {
             let upper = s.points.iter().zip(&s.spread).map(|(p, w)| (p.0, p.1 + w));
             let lower = s
                 .points

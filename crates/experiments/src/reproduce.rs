@@ -2,8 +2,9 @@
 //!
 //! Layout of `out/`: one directory per experiment, holding its data
 //! (JSON with the config, CSV) and the figures drawn from it:
-//! `convergence/` (Fig. 3), `trajectory/` (Fig. 4), `elements/` (Figs. 5
-//! and 8: one M sweep serves both), `devices/` (Fig. 6), `data-size/` (Fig. 7).
+//! `trajectory/` (Fig. 4), `elements/` (Figs. 5 and 8: one M sweep serves
+//! both, and Fig. 3: the training curves of its agents at the base point),
+//! `devices/` (Fig. 6), `data-size/` (Fig. 7).
 //! A reproduction of several regimes ([`REGIMES`]) puts each in
 //! `out/<preset>/`.
 
@@ -13,20 +14,20 @@ use ris_uav_env::PlannerConfig;
 use ris_uav_scenario::{ScenarioConfig, SweepSpec};
 use serde::{Deserialize, Serialize};
 
-use crate::convergence::TRAINING_JSON;
+use crate::convergence::write_convergence_figure;
 use crate::sweep::EPISODES_JSON;
 use crate::trajectory::TRAJECTORY_JSON;
 use crate::{
-    ConvergenceExperiment, ConvergenceResult, ExperimentError, Method, Runner, SeedRange, Shard,
-    SweepExperiment, SweepFigure, SweepResult, TEST_SEED_BASE, TrainingConfig,
-    TrajectoryExperiment, TrajectoryResult, write_sweep_figure,
+    AgentCache, ExperimentError, Method, Runner, SeedRange, Shard, SweepExperiment, SweepFigure,
+    SweepResult, TEST_SEED_BASE, TrainingConfig, TrajectoryExperiment, TrajectoryResult,
+    write_sweep_figure,
 };
 
 /// A figure of the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Figure {
-    /// Convergence of the DRL agent.
+    /// Convergence of the DRL agents (the M sweep's agents at the base point).
     Fig3,
     /// Trajectories without and with RIS.
     Fig4,
@@ -66,9 +67,8 @@ impl Figure {
     /// The experiment directory the figure's data and plot live in.
     pub fn dir(self) -> &'static str {
         match self {
-            Figure::Fig3 => "convergence",
             Figure::Fig4 => "trajectory",
-            Figure::Fig5 | Figure::Fig8 => "elements",
+            Figure::Fig3 | Figure::Fig5 | Figure::Fig8 => "elements",
             Figure::Fig6 => "devices",
             Figure::Fig7 => "data-size",
         }
@@ -91,10 +91,9 @@ pub struct Profile {
     pub preset: String,
     /// Test scenarios of every (method, point) of Figs. 5-8.
     pub test_seeds: SeedRange,
-    /// Training of every agent.
+    /// Training of every agent, with the training seeds of every DRL
+    /// (method, point).
     pub training: TrainingConfig,
-    /// Training seeds of Fig. 3.
-    pub training_seeds: Vec<u64>,
     /// Methods of Figs. 5-8.
     pub methods: Vec<Method>,
     /// Seed of Fig. 4's scenario.
@@ -105,8 +104,9 @@ pub struct Profile {
 }
 
 impl Profile {
-    /// `--quick`: the paper preset, 20 test scenarios, 400 000 training steps
-    /// per agent (one agent per point), 3 training seeds for Fig. 3.
+    /// `--quick`: the paper preset, 20 test scenarios, [`TrainingConfig::quick`]
+    /// (one training seed), the methods of [`Method::REPRODUCTION`], the
+    /// `fast` planner.
     pub fn quick() -> Profile {
         Profile {
             preset: paper_preset(),
@@ -115,15 +115,15 @@ impl Profile {
                 count: 20,
             },
             training: TrainingConfig::quick(),
-            training_seeds: vec![1, 2, 3],
-            methods: Method::ALL.to_vec(),
+            methods: Method::REPRODUCTION.to_vec(),
             trajectory_seed: TEST_SEED_BASE,
             planner: PlannerConfig::fast(),
         }
     }
 
-    /// The paper's 500 test scenarios, 1.5 M training steps per agent (one per
-    /// point and DRL phase method), 5 training seeds for Fig. 3.
+    /// The paper's 500 test scenarios, [`TrainingConfig::full`] (three
+    /// training seeds), the `fast` planner (the `strong` one costs about 1 s
+    /// per episode, 4 hours of a 2-core machine for the two regimes' sweeps).
     pub fn full() -> Profile {
         Profile {
             test_seeds: SeedRange {
@@ -131,23 +131,21 @@ impl Profile {
                 count: 500,
             },
             training: TrainingConfig::full(),
-            training_seeds: vec![1, 2, 3, 4, 5],
-            planner: PlannerConfig::strong(),
             ..Profile::quick()
         }
     }
 
-    /// The sweep experiment of Fig. 5 (also Fig. 8's), 6 or 7.
+    /// The sweep experiment of Fig. 5 (also Fig. 8's and Fig. 3's), 6 or 7.
     pub fn sweep(&self, figure: Figure) -> Result<SweepExperiment, ExperimentError> {
         let preset = match figure {
-            Figure::Fig5 | Figure::Fig8 => "fig5",
+            Figure::Fig3 | Figure::Fig5 | Figure::Fig8 => "fig5",
             Figure::Fig6 => "fig6",
             Figure::Fig7 => "fig7",
-            Figure::Fig3 | Figure::Fig4 => {
+            Figure::Fig4 => {
                 return Err(ExperimentError::Invalid {
                     field: "figure",
                     value: figure.name().into(),
-                    expected: "a sweep figure (fig5 .. fig8)",
+                    expected: "a sweep figure (fig3, fig5 .. fig8)",
                 });
             }
         };
@@ -161,15 +159,6 @@ impl Profile {
             test_seeds: self.test_seeds,
             training: self.training.clone(),
             planner: self.planner,
-        })
-    }
-
-    /// Fig. 3's experiment: the profile's preset, DRL+BCD, the training seeds.
-    pub fn convergence(&self) -> Result<ConvergenceExperiment, ExperimentError> {
-        Ok(ConvergenceExperiment {
-            scenario: ScenarioConfig::preset(&self.preset)?,
-            training: self.training.clone(),
-            seeds: self.training_seeds.clone(),
         })
     }
 
@@ -194,7 +183,6 @@ fn paper_preset() -> String {
 /// Draws the figures of one experiment directory from its data.
 fn render(dir: &Path, name: &str) -> Result<Vec<PathBuf>, ExperimentError> {
     match name {
-        "convergence" => ConvergenceResult::read(dir)?.write_figure(dir),
         "trajectory" => TrajectoryResult::read(dir)?.write(dir),
         _ => {
             let result = SweepResult::read(dir)?;
@@ -207,15 +195,17 @@ fn render(dir: &Path, name: &str) -> Result<Vec<PathBuf>, ExperimentError> {
             for &f in figures {
                 out.extend(write_sweep_figure(&result, f, dir)?);
             }
+            if name == "elements" {
+                out.extend(write_convergence_figure(&result, dir)?);
+            }
             Ok(out)
         }
     }
 }
 
 /// Runs the experiments behind `figures` with `profile` into `out` and, unless
-/// sharded, draws the figures. A shard computes its slice of every sweep and
-/// of Fig. 3's seeds; Fig. 4 (two episodes) belongs to shard 0. Returns the
-/// files written.
+/// sharded, draws the figures. A shard computes its slice of every sweep;
+/// Fig. 4 (two episodes) belongs to shard 0. Returns the files written.
 pub fn reproduce(
     figures: &[Figure],
     profile: &Profile,
@@ -230,14 +220,11 @@ pub fn reproduce(
         }
     }
     let mut written = Vec::new();
+    // The base point is in every sweep: its agents are trained once.
+    let cache = AgentCache::default();
     for (name, figure) in dirs {
         let dir = out.join(name);
         match figure {
-            Figure::Fig3 => {
-                let result = profile.convergence()?.run(shard, runner)?;
-                result.write(&dir)?;
-                written.push(dir.join(TRAINING_JSON));
-            }
             Figure::Fig4 => {
                 if shard.is_some_and(|s| s.index != 0) {
                     continue;
@@ -248,7 +235,7 @@ pub fn reproduce(
                 written.push(dir.join(TRAJECTORY_JSON));
             }
             _ => {
-                let result = profile.sweep(figure)?.run(shard, runner)?;
+                let result = profile.sweep(figure)?.run_with(shard, runner, &cache)?;
                 result.write(&dir)?;
                 written.push(dir.join(EPISODES_JSON));
             }
@@ -270,15 +257,8 @@ pub fn merge_dirs(inputs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, Experi
         });
     }
     let mut written = Vec::new();
-    for name in [
-        "convergence",
-        "trajectory",
-        "elements",
-        "devices",
-        "data-size",
-    ] {
+    for name in ["trajectory", "elements", "devices", "data-size"] {
         let file = match name {
-            "convergence" => TRAINING_JSON,
             "trajectory" => TRAJECTORY_JSON,
             _ => EPISODES_JSON,
         };
@@ -292,13 +272,6 @@ pub fn merge_dirs(inputs: &[PathBuf], out: &Path) -> Result<Vec<PathBuf>, Experi
         }
         let target = out.join(name);
         match name {
-            "convergence" => {
-                let parts = dirs
-                    .iter()
-                    .map(|d| ConvergenceResult::read(d))
-                    .collect::<Result<_, _>>()?;
-                ConvergenceResult::merge(parts)?.write(&target)?;
-            }
             "trajectory" => {
                 let mut parts = dirs.iter().map(|d| TrajectoryResult::read(d));
                 let first = parts.next().ok_or_else(|| ExperimentError::Merge {
@@ -365,12 +338,11 @@ mod tests {
         let sweep = ris.sweep(Figure::Fig6).unwrap().sweep;
         assert_eq!(sweep.base, "ris-regime");
         assert_eq!(sweep.values, SweepSpec::preset("fig6").unwrap().values);
-        assert_eq!(ris.convergence().unwrap().scenario, regime);
         // An unknown preset is an error, not a silent default.
         let bad = Profile {
             preset: "nowhere".into(),
             ..Profile::quick()
         };
-        assert!(bad.convergence().is_err() && bad.sweep(Figure::Fig5).is_err());
+        assert!(bad.trajectory().is_err() && bad.sweep(Figure::Fig5).is_err());
     }
 }

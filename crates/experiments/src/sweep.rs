@@ -8,14 +8,16 @@ use std::path::Path;
 use rayon::prelude::*;
 use ris_uav_env::{
     EnvConfig, Environment, EpisodeMetrics, GreedyDeadline, PhaseMethod, Planner, PlannerConfig,
-    Policy, RandomWalk, RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
+    Policy, RandomWalk, RisUavEnv, Stationary, TrajectoryConfig, TrajectoryView, UavAction,
+    run_episode, upper_bound,
 };
-use ris_uav_ppo::{Agent, AgentPolicy};
+use ris_uav_ppo::{Agent, AgentPolicy, ControllerPolicy};
 use ris_uav_scenario::{ScenarioConfig, SweepSpec};
 use serde::{Deserialize, Serialize};
 
+use crate::convergence::{TrainingCurve, TrainingRow};
 use crate::shard::selected;
-use crate::training::train_agent;
+use crate::training::{train_agent, train_controller_agent};
 use crate::{ExperimentError, Method, Runner, Shard, TrainingConfig, io};
 
 /// Largest grid (methods × points × seeds) an experiment may ask for.
@@ -47,18 +49,31 @@ pub struct SweepExperiment {
     pub methods: Vec<Method>,
     /// The test scenarios of every (method, point).
     pub test_seeds: SeedRange,
-    /// How the DRL agents are trained (one per point, see [`TrainingConfig`]).
+    /// How the DRL agents are trained (one per point and training seed, see
+    /// [`TrainingConfig`]).
     pub training: TrainingConfig,
     /// The planner's budget for [`Method::PlannerBcd`].
     #[serde(default)]
     pub planner: PlannerConfig,
 }
 
-/// One cell of the grid: a method at a sweep point on one test scenario.
+/// One line of the grid: a method and, for a DRL method, one of its training
+/// seeds (each trains its own agents).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Arm {
+    /// The method.
+    pub method: Method,
+    /// The agents' training seed (`None` for a method without training).
+    pub training_seed: Option<u64>,
+}
+
+/// One cell of the grid: an arm at a sweep point on one test scenario.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Cell {
     /// The method.
     pub method: Method,
+    /// The agent's training seed (DRL methods only).
+    pub training_seed: Option<u64>,
     /// Index of the sweep point.
     pub point: usize,
     /// The test scenario's seed.
@@ -71,6 +86,9 @@ pub struct Cell {
 pub struct EpisodeRecord {
     /// The method.
     pub method: Method,
+    /// The agent's training seed (DRL methods only).
+    #[serde(default)]
+    pub training_seed: Option<u64>,
     /// The swept parameter's value at this point.
     pub value: f64,
     /// The test scenario's seed.
@@ -80,7 +98,7 @@ pub struct EpisodeRecord {
 }
 
 /// Header of `episodes.csv`.
-pub const EPISODES_CSV_HEADER: &str = "method,value,seed,slots,devices,served,served_share,bits_received,bits_served,energy_j,distance_m,energy_efficiency_bits_per_kj,total_reward";
+pub const EPISODES_CSV_HEADER: &str = "method,training_seed,value,seed,slots,devices,served,served_share,bits_received,bits_served,energy_j,distance_m,energy_efficiency_bits_per_kj,total_reward";
 
 /// The records of a run (all of the grid, or one shard) and the experiment that
 /// produced them.
@@ -93,7 +111,14 @@ pub struct SweepResult {
     pub shard: Option<Shard>,
     /// One record per computed cell, in grid order.
     pub records: Vec<EpisodeRecord>,
+    /// The training curves of the DRL + BCD agents (the paper's formulation
+    /// and ours) this run trained, in arm then point order: Fig. 3's data.
+    #[serde(default)]
+    pub curves: Vec<TrainingCurve>,
 }
+
+/// The methods whose training curves a sweep keeps (Fig. 3's lines).
+pub const CURVE_METHODS: [Method; 2] = [Method::DrlBcd, Method::DrlBcdOurs];
 
 /// File names of a sweep's results inside its directory.
 pub const EPISODES_JSON: &str = "episodes.json";
@@ -133,41 +158,70 @@ impl SweepExperiment {
                 expected: "at least 1, and first + count must fit in u64",
             });
         }
+        self.training.validate()?;
         // The grid is enumerated: keep it to what a run could ever finish.
-        let cells = (self.methods.len() as u64)
+        let cells = (self.arms().len() as u64)
             .checked_mul(self.sweep.values.len() as u64)
             .and_then(|c| c.checked_mul(self.test_seeds.count));
         if cells.is_none_or(|c| c > MAX_CELLS) {
             return Err(ExperimentError::Invalid {
                 field: "test_seeds.count",
                 value: self.test_seeds.count.to_string(),
-                expected: "methods x points x seeds at most 100,000,000 cells",
+                expected: "arms x points x seeds at most 100,000,000 cells",
             });
         }
-        self.training.validate()?;
         Ok(self.sweep.points()?)
     }
 
-    /// Number of cells: methods × points × seeds (bounded by [`MAX_CELLS`] once
-    /// validated).
-    pub fn grid_len(&self) -> usize {
-        self.methods.len() * self.sweep.values.len() * self.test_seeds.count as usize
+    /// The grid's arms in order: the methods, a DRL method once per training
+    /// seed.
+    pub fn arms(&self) -> Vec<Arm> {
+        let mut arms = Vec::new();
+        for &method in &self.methods {
+            if method.is_drl() {
+                arms.extend(self.training.seeds.iter().map(|&s| Arm {
+                    method,
+                    training_seed: Some(s),
+                }));
+            } else {
+                arms.push(Arm {
+                    method,
+                    training_seed: None,
+                });
+            }
+        }
+        arms
     }
 
-    /// Cell `index` of the grid, ordered method-major, then point, then seed.
+    /// Number of cells: arms × points × seeds (bounded by [`MAX_CELLS`] once
+    /// validated).
+    pub fn grid_len(&self) -> usize {
+        self.arms().len() * self.sweep.values.len() * self.test_seeds.count as usize
+    }
+
+    /// Cell `index` of the grid, ordered arm-major, then point, then seed.
     pub fn cell(&self, index: usize) -> Cell {
+        self.cell_in(&self.arms(), index)
+    }
+
+    /// [`cell`](Self::cell) with the arms computed once.
+    fn cell_in(&self, arms: &[Arm], index: usize) -> Cell {
         let seeds = self.test_seeds.count as usize;
         let points = self.sweep.values.len();
+        let arm = arms[index / (points * seeds)];
         Cell {
-            method: self.methods[index / (points * seeds)],
+            method: arm.method,
+            training_seed: arm.training_seed,
             point: index / seeds % points,
             seed: self.test_seeds.first + (index % seeds) as u64,
         }
     }
 
     /// The grid index of a record, if it belongs to this experiment.
-    fn index_of(&self, r: &EpisodeRecord) -> Option<usize> {
-        let m = self.methods.iter().position(|&m| m == r.method)?;
+    fn index_of(&self, arms: &[Arm], r: &EpisodeRecord) -> Option<usize> {
+        let m = arms
+            .iter()
+            .position(|a| a.method == r.method && a.training_seed == r.training_seed)?;
         let p = self.sweep.values.iter().position(|&v| v == r.value)?;
         let s = r.seed.checked_sub(self.test_seeds.first)?;
         (s < self.test_seeds.count).then_some(())?;
@@ -183,79 +237,137 @@ impl SweepExperiment {
         shard: Option<Shard>,
         runner: &Runner,
     ) -> Result<SweepResult, ExperimentError> {
+        self.run_with(shard, runner, &AgentCache::default())
+    }
+
+    /// [`run`](Self::run), taking the agents `cache` already holds (the base
+    /// point appears in every sweep of a reproduction) and leaving the ones it
+    /// trains there. Training is deterministic, so the result is the same as
+    /// without a cache.
+    pub fn run_with(
+        &self,
+        shard: Option<Shard>,
+        runner: &Runner,
+        cache: &AgentCache,
+    ) -> Result<SweepResult, ExperimentError> {
         let points = self.validate()?;
+        let arms = self.arms();
         let cells: Vec<Cell> = selected(shard, self.grid_len())
-            .map(|i| self.cell(i))
+            .map(|i| self.cell_in(&arms, i))
             .collect();
 
-        // The agents this slice needs, keyed by their world, in first-use order.
+        // The agents this slice needs, keyed by what they are trained on, in
+        // first-use order.
         let mut keys: BTreeMap<String, usize> = BTreeMap::new();
-        let mut jobs: Vec<(ScenarioConfig, PhaseMethod)> = Vec::new();
-        let mut agent_of: BTreeMap<(Method, usize), usize> = BTreeMap::new();
+        let mut jobs: Vec<(String, AgentJob)> = Vec::new();
+        let mut agent_of: BTreeMap<(Method, Option<u64>, usize), usize> = BTreeMap::new();
         for c in cells.iter().filter(|c| c.method.is_drl()) {
-            if agent_of.contains_key(&(c.method, c.point)) {
+            let at = (c.method, c.training_seed, c.point);
+            if agent_of.contains_key(&at) {
                 continue;
             }
-            let world = self
-                .training
-                .agent_world(&points[c.point].1, c.method.phases());
-            let key = serde_json::to_string(&world)
+            let seed = c.training_seed.unwrap_or(self.training.ppo.seed);
+            let job = if c.method == Method::DrlBcdOurs {
+                AgentJob::Controller {
+                    world: points[c.point].1.clone(),
+                    seed,
+                }
+            } else {
+                let (world, phases) = self
+                    .training
+                    .agent_world(&points[c.point].1, c.method.phases());
+                AgentJob::Paper {
+                    world,
+                    phases,
+                    seed,
+                }
+            };
+            let key = serde_json::to_string(&(&job, &self.training))
                 .map_err(|e| ExperimentError::Runtime(e.to_string()))?;
             let next = jobs.len();
-            let job = *keys.entry(key).or_insert_with(|| {
-                jobs.push(world);
+            let index = *keys.entry(key.clone()).or_insert_with(|| {
+                jobs.push((key, job));
                 next
             });
-            agent_of.insert((c.method, c.point), job);
+            agent_of.insert(at, index);
         }
 
         let pool = runner.pool()?;
-        let bar = runner.progress((jobs.len() + cells.len()) as u64, "sweep");
+        let missing: Vec<&(String, AgentJob)> =
+            jobs.iter().filter(|(k, _)| !cache.contains(k)).collect();
+        let bar = runner.progress((missing.len() + cells.len()) as u64, "sweep");
         bar.set_message(format!(
             "{} agents to train, then {} episodes",
-            jobs.len(),
+            missing.len(),
             cells.len()
         ));
-        let seed = self.training.ppo.seed;
-        let agents: Vec<Agent<UavAction>> = pool.install(|| {
-            jobs.par_iter()
-                .map(|(world, phases)| {
-                    let a = train_agent(world, *phases, &self.training, seed).map(|t| t.agent);
+        let fresh: Vec<(Trained, Vec<TrainingRow>)> = pool.install(|| {
+            missing
+                .par_iter()
+                .map(|(_, job)| {
+                    let t = job.train(&self.training);
                     bar.inc(1);
-                    a
+                    t
                 })
                 .collect::<Result<_, _>>()
         })?;
+        for ((key, _), agent) in missing.into_iter().zip(fresh) {
+            cache.insert(key.clone(), agent);
+        }
+        let trained: Vec<(Trained, Vec<TrainingRow>)> = jobs
+            .iter()
+            .map(|(key, _)| cache.get(key))
+            .collect::<Result<_, _>>()?;
 
-        // Work units of at most UNIT consecutive seeds of one (method, point),
+        // Work units of at most UNIT consecutive seeds of one (arm, point),
         // each with its own agent copy.
         const UNIT: usize = 8;
         let mut units: Vec<WorkUnit> = Vec::new();
         for c in &cells {
             match units.last_mut() {
-                Some((m, p, seeds, _)) if *m == c.method && *p == c.point && seeds.len() < UNIT => {
-                    seeds.push(c.seed)
+                Some(u)
+                    if u.method == c.method
+                        && u.training_seed == c.training_seed
+                        && u.point == c.point
+                        && u.seeds.len() < UNIT =>
+                {
+                    u.seeds.push(c.seed)
                 }
                 _ => {
-                    let agent = match agent_of.get(&(c.method, c.point)) {
-                        Some(&j) => Some(agents[j].try_clone()?),
+                    let agent = match agent_of.get(&(c.method, c.training_seed, c.point)) {
+                        Some(&j) => Some(trained[j].0.try_clone()?),
                         None => None,
                     };
-                    units.push((c.method, c.point, vec![c.seed], agent));
+                    units.push(WorkUnit {
+                        method: c.method,
+                        training_seed: c.training_seed,
+                        point: c.point,
+                        seeds: vec![c.seed],
+                        agent,
+                    });
                 }
             }
         }
+        let trajectory = self.training.controller.trajectory;
         let records: Vec<Vec<EpisodeRecord>> = pool.install(|| {
             units
                 .into_par_iter()
-                .map(|(method, point, seeds, agent)| {
-                    let (value, config) = &points[point];
-                    let out = play(method, config, &seeds, agent, self.planner, &bar)?;
+                .map(|u| {
+                    let (value, config) = &points[u.point];
+                    let out = play(
+                        u.method,
+                        config,
+                        &u.seeds,
+                        u.agent,
+                        (self.planner, trajectory),
+                        &bar,
+                    )?;
                     Ok(out
                         .into_iter()
-                        .zip(seeds)
+                        .zip(u.seeds)
                         .map(|(metrics, seed)| EpisodeRecord {
-                            method,
+                            method: u.method,
+                            training_seed: u.training_seed,
                             value: *value,
                             seed,
                             metrics,
@@ -265,24 +377,145 @@ impl SweepExperiment {
                 .collect::<Result<_, ExperimentError>>()
         })?;
         bar.finish_and_clear();
+        // The curves of Fig. 3's methods, in arm then point order (the map's
+        // order is the arms' only through this sort).
+        let mut curves: Vec<(usize, TrainingCurve)> = agent_of
+            .iter()
+            .filter(|((m, _, _), _)| CURVE_METHODS.contains(m))
+            .map(|(&(method, training_seed, point), &j)| {
+                let curve = TrainingCurve {
+                    method,
+                    training_seed,
+                    value: points[point].0,
+                    rows: trained[j].1.clone(),
+                };
+                (self.curve_rank(&arms, &curve).unwrap_or(usize::MAX), curve)
+            })
+            .collect();
+        curves.sort_by_key(|c| c.0);
         Ok(SweepResult {
             experiment: self.clone(),
             shard,
             records: records.into_iter().flatten().collect(),
+            curves: curves.into_iter().map(|c| c.1).collect(),
+        })
+    }
+
+    /// Where curve `c` sits in the canonical order (arm, then point).
+    fn curve_rank(&self, arms: &[Arm], c: &TrainingCurve) -> Option<usize> {
+        let arm = arms
+            .iter()
+            .position(|a| a.method == c.method && a.training_seed == c.training_seed)?;
+        let point = self.sweep.values.iter().position(|&v| v == c.value)?;
+        Some(arm * self.sweep.values.len() + point)
+    }
+}
+
+/// What one agent is trained on.
+#[derive(Debug, Clone, Serialize)]
+enum AgentJob {
+    /// The paper's formulation ([`train_agent`]).
+    Paper {
+        world: ScenarioConfig,
+        phases: PhaseMethod,
+        seed: u64,
+    },
+    /// The learned controller ([`train_controller_agent`]).
+    Controller { world: ScenarioConfig, seed: u64 },
+}
+
+impl AgentJob {
+    fn train(
+        &self,
+        training: &TrainingConfig,
+    ) -> Result<(Trained, Vec<TrainingRow>), ExperimentError> {
+        let (agent, log) = match self {
+            AgentJob::Paper {
+                world,
+                phases,
+                seed,
+            } => {
+                let t = train_agent(world, *phases, training, *seed)?;
+                (Trained::Paper(t.agent), t.log)
+            }
+            AgentJob::Controller { world, seed } => {
+                let t = train_controller_agent(world, training, *seed)?;
+                (Trained::Controller(t.agent), t.log)
+            }
+        };
+        Ok((agent, log.iter().map(TrainingRow::from).collect()))
+    }
+}
+
+/// Agents trained by earlier sweeps of one process, keyed by what they were
+/// trained on (world, phase method, formulation, seed and the training
+/// config), with their training curves.
+#[derive(Debug, Default)]
+pub struct AgentCache {
+    agents: std::sync::Mutex<BTreeMap<String, (Trained, Vec<TrainingRow>)>>,
+}
+
+impl AgentCache {
+    fn lock(&self) -> std::sync::MutexGuard<'_, BTreeMap<String, (Trained, Vec<TrainingRow>)>> {
+        // A panic elsewhere cannot leave a half-written entry: insertions are
+        // single map operations.
+        self.agents
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    fn contains(&self, key: &str) -> bool {
+        self.lock().contains_key(key)
+    }
+
+    fn insert(&self, key: String, agent: (Trained, Vec<TrainingRow>)) {
+        self.lock().insert(key, agent);
+    }
+
+    /// A copy of the agent of `key` (present: inserted before).
+    fn get(&self, key: &str) -> Result<(Trained, Vec<TrainingRow>), ExperimentError> {
+        let map = self.lock();
+        let (agent, log) = map.get(key).ok_or_else(|| {
+            ExperimentError::Runtime("an agent went missing from the cache".into())
+        })?;
+        Ok((agent.try_clone()?, log.clone()))
+    }
+}
+
+/// A trained agent of either formulation.
+#[derive(Debug)]
+enum Trained {
+    /// Acts in the paper's MDP.
+    Paper(Agent<UavAction>),
+    /// Acts in the trajectory formulation (the learned controller).
+    Controller(Agent<usize>),
+}
+
+impl Trained {
+    fn try_clone(&self) -> Result<Trained, ExperimentError> {
+        Ok(match self {
+            Trained::Paper(a) => Trained::Paper(a.try_clone()?),
+            Trained::Controller(a) => Trained::Controller(a.try_clone()?),
         })
     }
 }
 
-/// Consecutive seeds of one (method, point), with the agent copy they play.
-type WorkUnit = (Method, usize, Vec<u64>, Option<Agent<UavAction>>);
+/// Consecutive seeds of one (arm, point), with the agent copy they play.
+struct WorkUnit {
+    method: Method,
+    training_seed: Option<u64>,
+    point: usize,
+    seeds: Vec<u64>,
+    agent: Option<Trained>,
+}
 
 /// Plays `method` on the test scenarios `seeds` of the world `config`.
 fn play(
     method: Method,
     config: &ScenarioConfig,
     seeds: &[u64],
-    agent: Option<Agent<UavAction>>,
-    planner: PlannerConfig,
+    agent: Option<Trained>,
+    (planner, trajectory): (PlannerConfig, TrajectoryConfig),
     bar: &indicatif::ProgressBar,
 ) -> Result<Vec<EpisodeMetrics>, ExperimentError> {
     let env_config = EnvConfig {
@@ -321,7 +554,12 @@ fn play(
         (Method::StationaryBcd, _) => Box::new(Stationary::new(m)?),
         (Method::GreedyDeadlineBcd, _) => Box::new(GreedyDeadline::new(m)?),
         (Method::PlannerBcd, _) => Box::new(Planner::new(planner)?),
-        (_, Some(agent)) => Box::new(AgentPolicy::new(agent, true)),
+        (_, Some(Trained::Paper(agent))) => Box::new(AgentPolicy::new(agent, true)),
+        (_, Some(Trained::Controller(agent))) => Box::new(ControllerPolicy::new(
+            agent,
+            TrajectoryView::new(trajectory, m)?,
+            true,
+        )?),
         (_, None) => {
             return Err(ExperimentError::Runtime(format!(
                 "no agent for {}",
@@ -348,8 +586,9 @@ impl SweepResult {
             let m = &r.metrics;
             let _ = writeln!(
                 out,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.method.name(),
+                r.training_seed.map(|s| s.to_string()).unwrap_or_default(),
                 r.value,
                 r.seed,
                 m.slots,
@@ -391,17 +630,42 @@ impl SweepResult {
         let experiment = first.experiment.clone();
         // Read back from files: check it before sizing anything by it.
         experiment.validate()?;
+        let arms = experiment.arms();
         let len = experiment.grid_len();
         let mut slots: Vec<Option<EpisodeRecord>> = vec![None; len];
+        let mut curves: BTreeMap<usize, TrainingCurve> = BTreeMap::new();
         for part in std::iter::once(first).chain(parts) {
             if part.experiment != experiment {
                 return Err(ExperimentError::Merge {
                     reason: "the shards come from different experiment configs".into(),
                 });
             }
+            for c in part.curves {
+                let rank =
+                    experiment
+                        .curve_rank(&arms, &c)
+                        .ok_or_else(|| ExperimentError::Merge {
+                            reason: format!(
+                                "a training curve ({}, {}) is outside the grid",
+                                c.method.name(),
+                                c.value
+                            ),
+                        })?;
+                // Two shards that needed one agent trained the same one.
+                if curves.get(&rank).is_some_and(|old| *old != c) {
+                    return Err(ExperimentError::Merge {
+                        reason: format!(
+                            "two shards hold different training curves for ({}, {})",
+                            c.method.name(),
+                            c.value
+                        ),
+                    });
+                }
+                curves.insert(rank, c);
+            }
             for r in part.records {
                 let i = experiment
-                    .index_of(&r)
+                    .index_of(&arms, &r)
                     .ok_or_else(|| ExperimentError::Merge {
                         reason: format!(
                             "record ({}, {}, seed {}) is outside the grid",
@@ -428,10 +692,21 @@ impl SweepResult {
                 reason: format!("{missing} of {len} cells are missing (is a shard absent?)"),
             });
         }
+        let expected = arms
+            .iter()
+            .filter(|a| CURVE_METHODS.contains(&a.method))
+            .count()
+            * experiment.sweep.values.len();
+        if curves.len() != expected {
+            return Err(ExperimentError::Merge {
+                reason: format!("{} of {expected} training curves are present", curves.len()),
+            });
+        }
         Ok(SweepResult {
             experiment,
             shard: None,
             records: slots.into_iter().flatten().collect(),
+            curves: curves.into_values().collect(),
         })
     }
 }

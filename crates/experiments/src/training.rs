@@ -6,9 +6,14 @@
 //! sees; and a point's best policy depends on `M`, `I` and `Z` anyway. So every
 //! sweep point gets its own agent, trained on freshly generated scenarios of
 //! that point's config, as the paper's per-figure results imply.
+//!
+//! **Several training seeds.** A trained agent is one draw from its training
+//! run's randomness; every DRL (method, point) is trained once per seed of
+//! [`TrainingConfig::seeds`], so that the figures can show the spread between
+//! runs beside the spread between test scenarios.
 
 use ris_uav_env::{EnvConfig, PhaseMethod, RisUavEnv, Shaping, UavAction};
-use ris_uav_ppo::{Agent, IterationStats, Ppo, PpoConfig};
+use ris_uav_ppo::{Agent, ControllerConfig, IterationStats, Ppo, PpoConfig, train_controller};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
@@ -27,13 +32,26 @@ pub struct TrainingConfig {
     /// exact single-user) instead of evaluating the BCD-trained agent of the
     /// point with the other phase methods.
     pub per_phase_method: bool,
+    /// The training seeds: each DRL (method, point) is trained once per seed
+    /// (the `ppo.seed` and `controller.ppo.seed` are replaced by it).
+    pub seeds: Vec<u64>,
+    /// How the learned controller of "DRL + BCD (ours)" is trained
+    /// ([`train_controller`]: imitation of the planner, then PPO on the paper's
+    /// reward; the profiles set its `teacher_threads` to 1, since agents
+    /// already train in parallel).
+    pub controller: ControllerConfig,
 }
+
+/// Most training seeds per (method, point).
+pub const MAX_TRAINING_SEEDS: usize = 1_000;
 
 impl TrainingConfig {
     /// A short budget for `reproduce --quick`: [`PpoConfig::ris_uav`] (the item
     /// scorer and the setup that beats the paper's baselines in docs/ppo.md) with
     /// 400 000 env steps (500 iterations of 8 x 100 steps) per agent, progress
-    /// shaping 0.5, one agent per point shared by the DRL phase methods. Set
+    /// shaping 0.5, one agent per point shared by the DRL phase methods, one
+    /// training seed; the controller imitates 150 planner episodes and then
+    /// trains 80 000 PPO steps ([`TrainingConfig::quick_controller`]). Set
     /// `ppo.policy_arch` to [`PolicyArch::Mlp`](ris_uav_ppo::PolicyArch::Mlp) for the paper's network.
     ///
     /// Both budgets train with the library's default gradient path
@@ -46,24 +64,74 @@ impl TrainingConfig {
             },
             shaping: 0.5,
             per_phase_method: false,
+            seeds: vec![1],
+            controller: Self::quick_controller(),
         }
     }
 
-    /// The full budget: [`PpoConfig::ris_uav`] with its 1.5 M env steps
-    /// (1 875 iterations of 8 x 100 steps; the paper's Fig. 3 converges after
-    /// about 500 iterations of its own size), progress shaping 0.5, one agent per
-    /// point and DRL phase method.
+    /// [`ControllerConfig::ours`] cut to a quick run's budget: 150 teacher
+    /// episodes, 20 imitation epochs, 80 000 PPO steps.
+    pub fn quick_controller() -> ControllerConfig {
+        let mut c = ControllerConfig::ours();
+        c.teacher_episodes = 150;
+        c.imitation_epochs = 20;
+        c.ppo.total_timesteps = 80_000;
+        c.teacher_threads = 1;
+        c
+    }
+
+    /// [`ControllerConfig::ours`] at the full profile's budget: 400 teacher
+    /// episodes, 40 imitation epochs, 300 000 PPO steps (`ours()` itself, 2 000
+    /// episodes and 2.5 M steps, takes about 5 minutes per agent).
+    pub fn full_controller() -> ControllerConfig {
+        let mut c = ControllerConfig::ours();
+        c.teacher_episodes = 400;
+        c.ppo.total_timesteps = 300_000;
+        c.teacher_threads = 1;
+        c
+    }
+
+    /// The full profile's budget, sized so that both regimes' reproduction
+    /// (three training seeds, 500 test scenarios) fits about 90 minutes of a
+    /// 2-core machine: [`PpoConfig::ris_uav`] with 500 000 env steps (625
+    /// iterations of 8 x 100 steps; the paper's Fig. 3 converges after about
+    /// 500 iterations of its own size; `PpoConfig::ris_uav`'s own 1.5 M steps
+    /// serve more, docs/ppo.md, at three times the cost), progress shaping 0.5,
+    /// one agent per point and seed shared by the DRL phase methods, three
+    /// training seeds; the controller at [`TrainingConfig::full_controller`].
     pub fn full() -> Self {
         TrainingConfig {
-            ppo: PpoConfig::ris_uav(),
-            shaping: 0.5,
-            per_phase_method: true,
+            ppo: PpoConfig {
+                total_timesteps: 500_000,
+                ..PpoConfig::ris_uav()
+            },
+            seeds: vec![1, 2, 3],
+            controller: Self::full_controller(),
+            ..Self::quick()
         }
     }
 
-    /// Checks the PPO config and the shaping weight.
+    /// Checks the PPO and controller configs, the shaping weight and the seeds
+    /// (at least one, each once, at most [`MAX_TRAINING_SEEDS`]).
     pub fn validate(&self) -> Result<(), ExperimentError> {
         self.ppo.validate()?;
+        self.controller.validate()?;
+        if self.seeds.is_empty() || self.seeds.len() > MAX_TRAINING_SEEDS {
+            return Err(ExperimentError::Invalid {
+                field: "training.seeds",
+                value: format!("{} seeds", self.seeds.len()),
+                expected: "1 to 1000 training seeds",
+            });
+        }
+        for (k, s) in self.seeds.iter().enumerate() {
+            if self.seeds[..k].contains(s) {
+                return Err(ExperimentError::Invalid {
+                    field: "training.seeds",
+                    value: s.to_string(),
+                    expected: "each training seed once",
+                });
+            }
+        }
         if !(self.shaping.is_finite() && self.shaping >= 0.0) {
             return Err(ExperimentError::Invalid {
                 field: "training.shaping",
@@ -97,9 +165,9 @@ impl TrainingConfig {
 
 /// A trained agent and its training curve (one row per PPO iteration).
 #[derive(Debug)]
-pub struct TrainedAgent {
+pub struct TrainedAgent<A = UavAction> {
     /// The agent after the last iteration.
-    pub agent: Agent<UavAction>,
+    pub agent: Agent<A>,
     /// What each iteration did.
     pub log: Vec<IterationStats>,
 }
@@ -133,6 +201,29 @@ pub fn train_agent(
     while !ppo.is_done() {
         log.push(ppo.train_iteration()?);
     }
+    Ok(TrainedAgent {
+        agent: ppo.into_agent(),
+        log,
+    })
+}
+
+/// Trains the learned controller of "DRL + BCD (ours)" on scenarios drawn from
+/// `scenario` with BCD phases and the paper's reward, seeded `seed`
+/// ([`train_controller`] with `training.controller`). The log holds the PPO
+/// iterations after the imitation. Deterministic like [`train_agent`].
+pub fn train_controller_agent(
+    scenario: &ScenarioConfig,
+    training: &TrainingConfig,
+    seed: u64,
+) -> Result<TrainedAgent<usize>, ExperimentError> {
+    training.validate()?;
+    let mut config = training.controller.clone();
+    config.ppo.seed = seed;
+    let mut log = Vec::new();
+    let (ppo, _) = train_controller(scenario, EnvConfig::default(), &config, |s| {
+        log.push(s.clone());
+        Ok(())
+    })?;
     Ok(TrainedAgent {
         agent: ppo.into_agent(),
         log,

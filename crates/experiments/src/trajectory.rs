@@ -105,7 +105,9 @@ impl TrajectoryExperiment {
             .collect();
         let bar = runner.progress(2, "fig4");
         bar.set_message("two agents");
-        let seed = self.training.ppo.seed;
+        // The sweeps' first training seed.
+        self.training.validate()?;
+        let seed = self.training.seeds[0];
         let panels = runner.pool()?.install(|| {
             worlds
                 .par_iter()

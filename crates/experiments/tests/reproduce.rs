@@ -6,18 +6,24 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use ris_uav_env::stats::Interval;
 use ris_uav_env::{EnvConfig, Environment, Move, PhaseMethod, RisUavEnv, UavAction};
 use ris_uav_experiments::{
-    EPISODES_CSV_HEADER, Figure, Method, Profile, Runner, Shard, SweepResult, merge_dirs, reproduce,
+    CLAIMS_MD, EPISODES_CSV_HEADER, Figure, Method, Profile, Runner, Shard, SweepResult,
+    merge_dirs, reproduce, write_claims,
 };
 use ris_uav_scenario::{DataSize, ScenarioConfig};
 
 fn tiny() -> Profile {
     let mut p = Profile::quick();
     p.test_seeds.count = 2;
-    // One PPO iteration of 8 x 100 steps per agent.
+    // One PPO iteration of 8 x 100 steps per agent; the controller imitates
+    // three planner episodes (one minibatch of 256 states) for one epoch first.
     p.training.ppo.total_timesteps = 800;
-    p.training_seeds = vec![1, 2];
+    p.training.seeds = vec![1, 2];
+    p.training.controller.teacher_episodes = 3;
+    p.training.controller.imitation_epochs = 1;
+    p.training.controller.ppo.total_timesteps = 800;
     p
 }
 
@@ -29,11 +35,12 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
-/// The unsharded tiny run of every figure on 2 threads, made once.
+/// The unsharded tiny run of every figure on 2 threads, made once, as the
+/// `paper` regime of a reproduction (`unsharded/paper/`).
 fn unsharded() -> &'static PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
-        let dir = scratch("unsharded");
+        let dir = scratch("unsharded").join("paper");
         reproduce(
             &Figure::ALL,
             &tiny(),
@@ -54,12 +61,7 @@ fn read(path: &Path) -> String {
 }
 
 /// Every data and figure file, relative to the output directory.
-const FILES: [&str; 25] = [
-    "convergence/training.json",
-    "convergence/training.csv",
-    "convergence/fig3.csv",
-    "convergence/fig3.svg",
-    "convergence/fig3.png",
+const FILES: [&str; 28] = [
     "trajectory/trajectory.json",
     "trajectory/fig4-devices.csv",
     "trajectory/fig4-path.csv",
@@ -67,17 +69,25 @@ const FILES: [&str; 25] = [
     "trajectory/fig4.png",
     "elements/episodes.json",
     "elements/episodes.csv",
+    "elements/training.csv",
+    "elements/fig3.csv",
+    "elements/fig3.svg",
+    "elements/fig3.png",
     "elements/fig5.csv",
+    "elements/fig5-seeds.csv",
     "elements/fig5.svg",
     "elements/fig5.png",
     "elements/fig8.csv",
+    "elements/fig8-seeds.csv",
     "elements/fig8.svg",
     "elements/fig8.png",
     "devices/episodes.csv",
     "devices/fig6.csv",
+    "devices/fig6-seeds.csv",
     "devices/fig6.svg",
     "devices/fig6.png",
     "data-size/episodes.csv",
+    "data-size/fig7-seeds.csv",
     "data-size/fig7.svg",
     "data-size/fig7.png",
 ];
@@ -92,21 +102,22 @@ fn every_figure_has_its_data_and_plot() {
     for f in FILES {
         assert!(dir.join(f).is_file(), "{f} missing");
     }
-    // Episodes: 9 methods (with the planner and the bound) x 5 points x 2 seeds,
-    // the documented header, numbers that hold together.
+    // Episodes: 9 methods (with the planner and the bound), the 4 DRL ones
+    // once per training seed: 13 arms x 5 points x 2 test scenarios, the
+    // documented header, numbers that hold together.
     for sweep in ["elements", "devices", "data-size"] {
         let csv = read(&dir.join(sweep).join("episodes.csv"));
         let mut lines = csv.lines();
         assert_eq!(lines.next(), Some(EPISODES_CSV_HEADER));
         let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
-        assert_eq!(rows.len(), 90, "{sweep}");
+        assert_eq!(rows.len(), 130, "{sweep}");
         // No method serves more than the bound on the same scenario.
         for r in &rows {
             let bound = rows
                 .iter()
-                .find(|b| b[0] == "upper-bound" && b[1] == r[1] && b[2] == r[2])
+                .find(|b| b[0] == "upper-bound" && b[2] == r[2] && b[3] == r[3])
                 .unwrap();
-            let (served, most): (u32, u32) = (r[5].parse().unwrap(), bound[5].parse().unwrap());
+            let (served, most): (u32, u32) = (r[6].parse().unwrap(), bound[6].parse().unwrap());
             assert!(
                 served <= most,
                 "{sweep}: {} serves {served} > bound {most}",
@@ -114,20 +125,28 @@ fn every_figure_has_its_data_and_plot() {
             );
         }
         for r in &rows {
-            assert_eq!(r.len(), 13);
-            Method::from_name(r[0]).unwrap();
-            let served: u32 = r[5].parse().unwrap();
-            let devices: u32 = r[4].parse().unwrap();
+            assert_eq!(r.len(), 14);
+            let method = Method::from_name(r[0]).unwrap();
+            assert_eq!(
+                r[1].is_empty(),
+                !method.is_drl(),
+                "training seed of {}",
+                r[0]
+            );
+            let served: u32 = r[6].parse().unwrap();
+            let devices: u32 = r[5].parse().unwrap();
             assert!(served <= devices);
-            assert_eq!(r[3], "100", "every episode runs the horizon N = 100");
+            assert_eq!(r[4], "100", "every episode runs the horizon N = 100");
         }
         let json: SweepResult =
             serde_json::from_str(&read(&dir.join(sweep).join("episodes.json"))).unwrap();
         assert_eq!(json.shard, None);
         assert_eq!(json.experiment.test_seeds.count, 2);
-        assert_eq!(json.records.len(), 90);
+        assert_eq!(json.records.len(), 130);
+        // Curves of both DRL + BCD methods, both seeds, every point.
+        assert_eq!(json.curves.len(), 2 * 2 * 5);
     }
-    // Summaries: one row per (method, point).
+    // Summaries: one row per (method, point); DRL points pool 2 seeds.
     for (path, x) in [
         ("elements/fig5.csv", ["0", "25", "50", "75", "100"]),
         ("elements/fig8.csv", ["0", "25", "50", "75", "100"]),
@@ -136,7 +155,10 @@ fn every_figure_has_its_data_and_plot() {
     ] {
         let csv = read(&dir.join(path));
         let mut lines = csv.lines();
-        assert_eq!(lines.next(), Some("method,value,episodes,mean,std"));
+        assert_eq!(
+            lines.next(),
+            Some("method,value,training_seeds,episodes,mean,sd,ci95_low,ci95_high")
+        );
         let rows: Vec<Vec<String>> = lines
             .map(|l| l.split(',').map(String::from).collect())
             .collect();
@@ -145,21 +167,27 @@ fn every_figure_has_its_data_and_plot() {
         assert_eq!(rows.len(), 5 * methods, "{path}");
         for (k, r) in rows.iter().enumerate() {
             assert_eq!(r[1], x[k % 5], "{path}");
-            assert_eq!(r[2], "2");
-            let mean: f64 = r[3].parse().unwrap();
+            let drl = Method::from_name(&r[0]).unwrap().is_drl();
+            assert_eq!(r[2], if drl { "2" } else { "1" });
+            assert_eq!(r[3], if drl { "4" } else { "2" });
+            let mean: f64 = r[4].parse().unwrap();
             assert!(mean >= 0.0 && mean.is_finite());
+            let (lo, hi): (f64, f64) = (r[6].parse().unwrap(), r[7].parse().unwrap());
+            assert!(lo <= mean && mean <= hi, "{path}: {r:?}");
             if path.contains("fig6") || path.contains("fig7") {
                 assert!(mean <= 100.0, "a share in percent");
             }
         }
     }
-    // Fig. 3: both seeds, one iteration each.
-    let fig3 = read(&dir.join("convergence/fig3.csv"));
+    // Fig. 3: both methods, both seeds, one iteration each.
+    let fig3 = read(&dir.join("elements/fig3.csv"));
+    let mut fig3 = fig3.lines();
     assert_eq!(
-        fig3.lines().next(),
-        Some("iteration,env_steps,runs,mean_return,std_return")
+        fig3.next(),
+        Some("method,iteration,env_steps,runs,mean_return,ci95_low,ci95_high")
     );
-    assert!(fig3.lines().nth(1).unwrap().starts_with("1,800,2,"));
+    assert!(fig3.next().unwrap().starts_with("drl-bcd,1,800,2,"));
+    assert!(fig3.next().unwrap().starts_with("drl-bcd-ours,1,800,2,"));
     // Fig. 4: the same 10 devices in both panels, a path of N slots each.
     let traj: serde_json::Value =
         serde_json::from_str(&read(&dir.join("trajectory/trajectory.json"))).unwrap();
@@ -186,7 +214,7 @@ fn every_figure_has_its_data_and_plot() {
     // Plots: axis titles with units and a legend.
     let svg = read(&dir.join("elements/fig8.svg"));
     assert!(svg.contains("energy efficiency (bits/kJ)") && svg.contains("RIS elements M"));
-    assert!(svg.contains("DRL + BCD") && svg.contains("Stationary UAV + BCD"));
+    assert!(svg.contains("DRL + BCD (ours)") && svg.contains("Stationary UAV + BCD"));
     assert!(read(&dir.join("trajectory/fig4.svg")).contains("x (m)"));
     // PNGs: the signature, and far more than a blank canvas compresses to (the
     // lines and the text drawn with the embedded font).
@@ -201,7 +229,7 @@ fn every_figure_has_its_data_and_plot() {
 fn shards_merge_into_exactly_the_unsharded_run() {
     let inputs: Vec<PathBuf> = (0..3)
         .map(|k| {
-            let dir = scratch(&format!("shard-{k}"));
+            let dir = scratch(&format!("shard-{k}")).join("paper");
             let shard = Shard::new(k, 3).unwrap();
             reproduce(
                 &Figure::ALL,
@@ -220,7 +248,7 @@ fn shards_merge_into_exactly_the_unsharded_run() {
     // A shard alone holds part of the grid and no figures.
     let part: SweepResult =
         serde_json::from_str(&read(&inputs[1].join("elements/episodes.json"))).unwrap();
-    assert!(!part.records.is_empty() && part.records.len() < 90);
+    assert!(!part.records.is_empty() && part.records.len() < 130);
     assert!(!inputs[1].join("elements/fig5.svg").exists());
     let merged = scratch("merged");
     merge_dirs(&inputs, &merged).unwrap();
@@ -255,7 +283,8 @@ fn same_seeds_give_byte_identical_files_on_any_thread_count() {
         "elements/episodes.json",
         "elements/fig5.svg",
         "elements/fig5.png",
-        "convergence/training.csv",
+        "elements/training.csv",
+        "elements/fig3.csv",
     ] {
         assert!(
             bytes(&again.join(f)) == bytes(&unsharded().join(f)),
@@ -336,4 +365,62 @@ fn more_ris_elements_never_reduce_the_bits_on_one_trajectory() {
         bits_per_slot(0, PhaseMethod::Bcd),
         bits_per_slot(50, PhaseMethod::NoRis)
     );
+}
+
+/// The plotted mean and interval of a DRL point are those of the episodes by
+/// hand (grouped by training seed, [`Interval::crossed`]), and the per-seed
+/// file holds each seed's mean.
+#[test]
+fn summaries_pool_training_seeds_as_documented() {
+    let dir = unsharded();
+    let episodes = read(&dir.join("elements/episodes.csv"));
+    let served = |seed: &str| -> Vec<f64> {
+        episodes
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|r| r[0] == "drl-bcd-ours" && r[1] == seed && r[2] == "50")
+            .map(|r| r[6].parse().unwrap())
+            .collect()
+    };
+    let groups = vec![served("1"), served("2")];
+    assert_eq!(groups[0].len(), 2);
+    let expected = Interval::crossed(&groups).unwrap();
+    let fig5 = read(&dir.join("elements/fig5.csv"));
+    let row: Vec<f64> = fig5
+        .lines()
+        .find(|l| l.starts_with("drl-bcd-ours,50,"))
+        .unwrap()
+        .split(',')
+        .skip(4)
+        .map(|v| v.parse().unwrap_or(f64::NAN))
+        .collect();
+    assert_eq!(row[0], expected.mean);
+    assert_eq!((row[2], row[3]), (expected.low, expected.high));
+    let seeds = read(&dir.join("elements/fig5-seeds.csv"));
+    for (seed, g) in ["1", "2"].iter().zip(&groups) {
+        let line = format!("drl-bcd-ours,50,{seed},2,{}", (g[0] + g[1]) / 2.0);
+        assert!(seeds.lines().any(|l| l == line), "{line} missing");
+    }
+}
+
+/// claims.md names every claim and the regime's numbers.
+#[test]
+fn claims_are_written_for_the_regimes_present() {
+    let out = unsharded().parent().unwrap();
+    let path = write_claims(out).unwrap().unwrap();
+    assert_eq!(path, out.join(CLAIMS_MD));
+    let md = read(&path);
+    for k in 1..=6 {
+        assert!(md.contains(&format!("\n## {k}. ")), "claim {k} missing");
+    }
+    // Rows for the paper regime under every claim, none for the absent one.
+    assert!(
+        md.matches("| paper | DRL + BCD (ours)").count() >= 4,
+        "{md}"
+    );
+    assert!(!md.contains("| ris-regime |"));
+    assert!(md.contains("x the paper's 500") || md.contains("never"));
+    // Nothing to state claims from: no file.
+    assert_eq!(write_claims(&scratch("empty")).unwrap(), None);
 }

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use ris_uav_experiments::{
-    Figure, Profile, REGIMES, Runner, SeedRange, Shard, merge_dirs, reproduce,
+    Figure, Profile, REGIMES, Runner, SeedRange, Shard, merge_dirs, reproduce, write_claims,
 };
 
 use ris_uav_cli::args::Error;
@@ -74,10 +74,19 @@ pub struct ReproduceArgs {
     /// Override the number of test scenarios per method and point.
     #[arg(long, value_name = "N")]
     seeds: Option<u64>,
-    /// Override the environment steps of each agent's training.
+    /// Override the environment steps of each paper-formulation agent's
+    /// training (the learned controller's PPO budget is its own).
     #[arg(long, value_name = "N")]
     steps: Option<u64>,
-    /// Override the training seeds of Fig. 3 (how many: seeds 1..=N).
+    /// Override the PPO steps of the learned controller ("DRL + BCD (ours)")
+    /// after its imitation.
+    #[arg(long, value_name = "N")]
+    controller_steps: Option<u64>,
+    /// Override the planner episodes the learned controller imitates.
+    #[arg(long, value_name = "N")]
+    teacher_episodes: Option<u64>,
+    /// Override the training seeds of every DRL method and point (how many:
+    /// seeds 1..=N).
     #[arg(long, value_name = "N")]
     training_seeds: Option<u64>,
     /// No progress bar.
@@ -124,8 +133,14 @@ pub fn run(args: &ReproduceArgs) -> Result<(), Error> {
     if let Some(steps) = args.steps {
         profile.training.ppo.total_timesteps = steps;
     }
+    if let Some(steps) = args.controller_steps {
+        profile.training.controller.ppo.total_timesteps = steps;
+    }
+    if let Some(n) = args.teacher_episodes {
+        profile.training.controller.teacher_episodes = n;
+    }
     if let Some(n) = args.training_seeds {
-        profile.training_seeds = (1..=n).collect();
+        profile.training.seeds = (1..=n).collect();
     }
     let mut figures: Vec<Figure> = Vec::new();
     for f in &args.figures {
@@ -159,6 +174,11 @@ pub fn run(args: &ReproduceArgs) -> Result<(), Error> {
             println!("{}", path.display());
         }
     }
+    if args.shard.is_none()
+        && let Some(path) = write_claims(&args.out)?
+    {
+        println!("{}", path.display());
+    }
     eprintln!(
         "reproduced {} for {} in {:.1} s into `{}`",
         figures
@@ -191,6 +211,9 @@ pub fn merge(args: &MergeArgs) -> Result<(), Error> {
         for path in merge_dirs(&inputs, &args.out.join(preset))? {
             println!("{}", path.display());
         }
+    }
+    if let Some(path) = write_claims(&args.out)? {
+        println!("{}", path.display());
     }
     Ok(())
 }
