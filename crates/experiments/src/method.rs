@@ -66,18 +66,13 @@ impl Method {
 
     /// The methods of a reproduction: all but DRL + exact single-user (with
     /// `C = 3` schedules it falls back to BCD in most slots, so it repeats
-    /// DRL + BCD with other training noise).
-    pub const REPRODUCTION: [Method; 9] = [
-        Method::DrlBcd,
-        Method::RandomWalkBcd,
-        Method::StationaryBcd,
-        Method::DrlRandomPhases,
-        Method::DrlNoRis,
-        Method::DrlBcdOurs,
-        Method::GreedyDeadlineBcd,
-        Method::PlannerBcd,
-        Method::UpperBound,
-    ];
+    /// DRL + BCD with other training noise), in [`Method::ALL`]'s order.
+    pub fn reproduction() -> Vec<Method> {
+        Method::ALL
+            .into_iter()
+            .filter(|&m| m != Method::DrlExactSingleUser)
+            .collect()
+    }
 
     /// The short name used in files and on the command line (`drl-bcd`, ...).
     pub fn name(self) -> &'static str {
@@ -131,7 +126,7 @@ impl Method {
 
     /// The method's colour in every plot, an index into the palette of
     /// [`plot`](crate::plot) (Okabe and Ito's eight and grey). The methods of
-    /// [`Method::REPRODUCTION`] have a colour each except ours and the bound,
+    /// [`Method::reproduction`] have a colour each except ours and the bound,
     /// which share black but not the line style.
     pub fn color(self) -> usize {
         match self {

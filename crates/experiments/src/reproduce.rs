@@ -105,7 +105,7 @@ pub struct Profile {
 
 impl Profile {
     /// `--quick`: the paper preset, 20 test scenarios, [`TrainingConfig::quick`]
-    /// (one training seed), the methods of [`Method::REPRODUCTION`], the
+    /// (one training seed), the methods of [`Method::reproduction`], the
     /// `fast` planner.
     pub fn quick() -> Profile {
         Profile {
@@ -115,7 +115,7 @@ impl Profile {
                 count: 20,
             },
             training: TrainingConfig::quick(),
-            methods: Method::REPRODUCTION.to_vec(),
+            methods: Method::reproduction(),
             trajectory_seed: TEST_SEED_BASE,
             planner: PlannerConfig::fast(),
         }
