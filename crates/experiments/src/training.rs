@@ -229,3 +229,31 @@ pub fn train_controller_agent(
         log,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Both profiles validate; no seeds, a repeated seed or too many seeds are
+    /// errors naming the field.
+    #[test]
+    fn training_seeds_are_checked() {
+        TrainingConfig::quick().validate().unwrap();
+        TrainingConfig::full().validate().unwrap();
+        for seeds in [
+            vec![],
+            vec![1, 2, 1],
+            (0..=MAX_TRAINING_SEEDS as u64).collect(),
+        ] {
+            let config = TrainingConfig {
+                seeds,
+                ..TrainingConfig::quick()
+            };
+            let err = config.validate().unwrap_err();
+            assert!(err.to_string().contains("training.seeds"), "{err}");
+        }
+        let mut config = TrainingConfig::quick();
+        config.controller.teacher_episodes = 0;
+        assert!(config.validate().is_err());
+    }
+}
