@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use ris_uav_env::stats::Interval;
 
 use crate::convergence::{base_value, curve};
-use crate::figures::summarise;
+use crate::figures::{PointSummary, summarise};
 use crate::sweep::CURVE_METHODS;
 use crate::{
     EPISODES_JSON, ExperimentError, Method, REGIMES, SweepFigure, SweepResult, TrajectoryResult, io,
@@ -76,10 +76,9 @@ fn above(a: &Interval, b: &Interval) -> &'static str {
     }
 }
 
-/// The interval of `method` at `value` in `figure`.
-fn at(result: &SweepResult, figure: SweepFigure, method: Method, value: f64) -> Option<Interval> {
-    summarise(result, figure)
-        .into_iter()
+/// The interval of `method` at `value` among a figure's summary `rows`.
+fn at(rows: &[PointSummary], method: Method, value: f64) -> Option<Interval> {
+    rows.iter()
         .find(|p| p.method == method && p.value == value)
         .map(|p| p.interval)
 }
@@ -182,11 +181,9 @@ fn growth(
     let Some((lo, hi)) = ends(result) else {
         return Ok(());
     };
+    let rows = summarise(result, figure);
     for method in controllers(result) {
-        let (Some(a), Some(b)) = (
-            at(result, figure, method, lo),
-            at(result, figure, method, hi),
-        ) else {
+        let (Some(a), Some(b)) = (at(&rows, method, lo), at(&rows, method, hi)) else {
             continue;
         };
         let _ = writeln!(
@@ -209,15 +206,15 @@ fn claim4(r: &Regime, md: &mut String) -> Result<(), ExperimentError> {
     let Some(result) = &r.devices else {
         return Ok(());
     };
-    let fig = SweepFigure::Fig6;
+    let rows = summarise(result, SweepFigure::Fig6);
     for method in [Method::DrlBcd, Method::DrlBcdOurs] {
         for &value in &result.experiment.sweep.values {
-            let Some(a) = at(result, fig, method, value) else {
+            let Some(a) = at(&rows, method, value) else {
                 continue;
             };
             let next = controllers(result)
                 .filter(|&m| m != method)
-                .filter_map(|m| at(result, fig, m, value).map(|i| (m, i)))
+                .filter_map(|m| at(&rows, m, value).map(|i| (m, i)))
                 .max_by(|x, y| x.1.mean.total_cmp(&y.1.mean));
             let Some((m, b)) = next else { continue };
             let _ = writeln!(
@@ -245,11 +242,11 @@ fn claim5(r: &Regime, md: &mut String) -> Result<(), ExperimentError> {
     let Some((lo, hi)) = ends(result) else {
         return Ok(());
     };
-    let fig = SweepFigure::Fig7;
+    let rows = summarise(result, SweepFigure::Fig7);
     let best_baseline = |v: f64| {
         Method::PAPER[1..]
             .iter()
-            .filter_map(|&m| at(result, fig, m, v))
+            .filter_map(|&m| at(&rows, m, v))
             .max_by(|x, y| x.mean.total_cmp(&y.mean))
     };
     let (Some(b_lo), Some(b_hi)) = (best_baseline(lo), best_baseline(hi)) else {
@@ -260,7 +257,7 @@ fn claim5(r: &Regime, md: &mut String) -> Result<(), ExperimentError> {
         Method::DrlBcdOurs,
         Method::GreedyDeadlineBcd,
     ] {
-        let (Some(a), Some(b)) = (at(result, fig, method, lo), at(result, fig, method, hi)) else {
+        let (Some(a), Some(b)) = (at(&rows, method, lo), at(&rows, method, hi)) else {
             continue;
         };
         let _ = writeln!(
