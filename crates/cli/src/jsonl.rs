@@ -4,12 +4,15 @@
 //!
 //! A line that fails gets `{"line": N, "error": "..."}` (N counted from 1, the
 //! message naming the field) on its own output line and the stream goes on; the
-//! exit status at the end says whether any line failed. Answers are written in
-//! blocks while more input is already waiting (a block shared out between the
-//! cores), and flushed whenever the reader would wait, so a caller that sends
-//! one line and waits for its answer is served at once.
+//! exit status at the end says whether any line failed. Lines are dealt out
+//! to one worker per core in turn and their answers collected in the same
+//! turn, so they come out in input order; output is flushed whenever the
+//! next answer is not ready yet, so a caller that sends one line and waits
+//! for its answer is served at once.
 
 use std::io::{BufRead, BufReader, BufWriter, ErrorKind, Read, Write};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::mpsc::{Receiver, SyncSender, TryRecvError, sync_channel};
 
 use serde::Serialize;
 
@@ -22,50 +25,165 @@ struct LineError<'a> {
     error: &'a str,
 }
 
-/// Most lines answered in one block (read while more input is waiting).
-const BLOCK: usize = 512;
+/// Batches of lines (and of answers) queued per worker: enough to keep every
+/// core busy, few enough to bound the memory a fast producer can fill.
+const QUEUE: usize = 8;
+
+/// Most lines handed to a worker at once.
+const BATCH: usize = 16;
 
 /// Answers every line of `input` into `output` with answerers made by `make`,
-/// one per thread (`threads >= 1`): each answers a line with its JSON text or
-/// an error message. A block of lines that are already waiting is split
-/// between the threads; the answers are written in input order. Returns how
+/// one per worker thread (`threads >= 1`): each answers a line with its JSON
+/// text or an error message. This thread reads the lines and deals them out
+/// to the workers in turn, in batches of what is already buffered; a writer
+/// thread collects the answers in the same turn, so they come out in input
+/// order, and flushes whenever the next answer is not ready yet. Returns how
 /// many lines failed; stops quietly when `output` is closed (a broken pipe).
+/// A panicking answerer answers its line with an error and is made anew.
 pub fn serve<R, W, F, A>(input: R, output: W, threads: usize, make: F) -> Result<u64, Error>
 where
     R: Read,
-    W: Write,
-    F: Fn() -> A,
-    A: FnMut(&str) -> Result<String, String> + Send,
+    W: Write + Send,
+    F: Fn() -> A + Sync,
+    A: FnMut(&str) -> Result<String, String>,
 {
+    let threads = threads.max(1);
     let mut input = BufReader::with_capacity(1 << 16, input);
+    std::thread::scope(|scope| {
+        let (lines, answers): (Vec<_>, Vec<_>) = (0..threads)
+            .map(|_| {
+                let (line_tx, line_rx) = sync_channel::<Vec<String>>(QUEUE);
+                let (answer_tx, answer_rx) = sync_channel::<Vec<Result<String, String>>>(QUEUE);
+                let make = &make;
+                scope.spawn(move || work(make, line_rx, answer_tx));
+                (line_tx, answer_rx)
+            })
+            .unzip();
+        let writer = scope.spawn(move || write_answers(output, answers));
+        let (mut read, mut sent) = (Ok(()), 0u64);
+        let mut turns = (0..threads).cycle();
+        let (mut ended, mut typical) = (false, 0);
+        while !ended {
+            // A batch: the lines already buffered (up to `BATCH`), so that a
+            // fast producer costs one hand-over per batch, and a caller that
+            // sends one line and waits is answered at once.
+            let mut batch = Vec::with_capacity(BATCH);
+            loop {
+                // Sized like the previous line: one allocation per line.
+                let mut line = String::with_capacity(typical);
+                match input.read_line(&mut line) {
+                    Ok(0) => ended = true,
+                    Ok(_) => {
+                        typical = line.len().next_power_of_two();
+                        line.truncate(line.trim_end_matches(['\n', '\r']).len());
+                        batch.push(line);
+                    }
+                    Err(e) => {
+                        read = Err(e);
+                        ended = true;
+                    }
+                }
+                if ended || batch.len() == BATCH || input.buffer().is_empty() {
+                    break;
+                }
+            }
+            if batch.is_empty() {
+                break;
+            }
+            let count = batch.len() as u64;
+            let turn = turns.next().expect("an endless cycle");
+            if lines[turn].send(batch).is_err() {
+                // The writer has stopped (the output is closed).
+                break;
+            }
+            sent += count;
+        }
+        drop(lines);
+        let written = writer.join().unwrap_or_else(|_| {
+            Err(std::io::Error::other(
+                "internal: the answer writer panicked",
+            ))
+        })?;
+        read?;
+        if written.answered < sent && !written.closed {
+            return Err(format!(
+                "internal: {} line(s) got no answer",
+                sent - written.answered
+            )
+            .into());
+        }
+        Ok(written.failed)
+    })
+}
+
+/// One worker: answers its batches of lines in order until they end or
+/// nobody listens.
+fn work<F, A>(
+    make: &F,
+    batches: Receiver<Vec<String>>,
+    answers: SyncSender<Vec<Result<String, String>>>,
+) where
+    F: Fn() -> A,
+    A: FnMut(&str) -> Result<String, String>,
+{
+    let mut answer = make();
+    for batch in batches {
+        let results = batch
+            .iter()
+            .map(
+                |line| match catch_unwind(AssertUnwindSafe(|| answer(line))) {
+                    Ok(result) => result,
+                    Err(_) => {
+                        answer = make();
+                        Err("internal: the answerer panicked on this line".to_string())
+                    }
+                },
+            )
+            .collect();
+        if answers.send(results).is_err() {
+            return;
+        }
+    }
+}
+
+/// What the writer did.
+struct Written {
+    /// Lines answered.
+    answered: u64,
+    /// Of those, lines whose answer is an error.
+    failed: u64,
+    /// Whether it stopped because the output was closed.
+    closed: bool,
+}
+
+/// Writes the workers' batches of answers in turn, numbering the lines.
+fn write_answers<W: Write>(
+    output: W,
+    answers: Vec<Receiver<Vec<Result<String, String>>>>,
+) -> std::io::Result<Written> {
     let mut output = BufWriter::with_capacity(1 << 16, output);
-    let mut answerers: Vec<A> = (0..threads.max(1)).map(|_| make()).collect();
-    let mut block: Vec<String> = Vec::with_capacity(BLOCK);
-    let mut answers: Vec<Result<String, String>> = Vec::with_capacity(BLOCK);
     let (mut number, mut failed) = (0u64, 0u64);
-    loop {
-        // Nothing buffered: the next read may wait for the caller, who may be
-        // waiting for the answers so far.
-        if input.buffer().is_empty() && !written(output.flush())? {
-            return Ok(failed);
-        }
-        block.clear();
-        loop {
-            let mut line = String::new();
-            if input.read_line(&mut line)? == 0 {
-                break;
+    let closed = |answered, failed| Written {
+        answered,
+        failed,
+        closed: true,
+    };
+    for turn in (0..answers.len()).cycle() {
+        let batch = match answers[turn].try_recv() {
+            Ok(batch) => batch,
+            Err(TryRecvError::Empty) => {
+                // The caller may be waiting for the answers so far.
+                if !written(output.flush())? {
+                    return Ok(closed(number, failed));
+                }
+                match answers[turn].recv() {
+                    Ok(batch) => batch,
+                    Err(_) => break,
+                }
             }
-            line.truncate(line.trim_end_matches(['\n', '\r']).len());
-            block.push(line);
-            if block.len() == BLOCK || input.buffer().is_empty() {
-                break;
-            }
-        }
-        if block.is_empty() {
-            break;
-        }
-        answer_block(&block, &mut answerers, &mut answers);
-        for answer in answers.drain(..) {
+            Err(TryRecvError::Disconnected) => break,
+        };
+        for answer in batch {
             number += 1;
             let text = match answer {
                 Ok(json) => json,
@@ -74,62 +192,33 @@ where
                     serde_json::to_string(&LineError {
                         line: number,
                         error: &message,
-                    })?
+                    })
+                    .map_err(std::io::Error::other)?
                 }
             };
             let write = output
                 .write_all(text.as_bytes())
                 .and_then(|()| output.write_all(b"\n"));
             if !written(write)? {
-                return Ok(failed);
+                return Ok(closed(number, failed));
             }
         }
     }
-    written(output.flush())?;
-    Ok(failed)
-}
-
-/// The answers to `block`, in order, into `answers`: split into one
-/// contiguous share per answerer, each on its own thread (a short block on
-/// this one).
-fn answer_block<A>(block: &[String], answerers: &mut [A], answers: &mut Vec<Result<String, String>>)
-where
-    A: FnMut(&str) -> Result<String, String> + Send,
-{
-    if block.len() < 2 * answerers.len() || answerers.len() == 1 {
-        let answer = &mut answerers[0];
-        answers.extend(block.iter().map(|line| answer(line)));
-        return;
-    }
-    let share = block.len().div_ceil(answerers.len());
-    let parts: Vec<Vec<Result<String, String>>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = block
-            .chunks(share)
-            .zip(answerers.iter_mut())
-            .map(|(lines, answer)| {
-                scope.spawn(move || lines.iter().map(|line| answer(line)).collect::<Vec<_>>())
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| vec![Err("internal: a worker panicked".into())])
-            })
-            .collect()
-    });
-    for part in parts {
-        answers.extend(part);
-    }
+    let closed = !written(output.flush())?;
+    Ok(Written {
+        answered: number,
+        failed,
+        closed,
+    })
 }
 
 /// `Ok(true)` if the write succeeded, `Ok(false)` if the reader has gone (a
 /// closed pipe), else the error.
-fn written(result: std::io::Result<()>) -> Result<bool, Error> {
+fn written(result: std::io::Result<()>) -> std::io::Result<bool> {
     match result {
         Ok(()) => Ok(true),
         Err(e) if e.kind() == ErrorKind::BrokenPipe => Ok(false),
-        Err(e) => Err(e.into()),
+        Err(e) => Err(e),
     }
 }
 
@@ -137,16 +226,11 @@ fn written(result: std::io::Result<()>) -> Result<bool, Error> {
 /// one per core; an error at the end if any line failed.
 pub fn serve_stdio<F, A>(make: F) -> Result<(), Error>
 where
-    F: Fn() -> A,
-    A: FnMut(&str) -> Result<String, String> + Send,
+    F: Fn() -> A + Sync,
+    A: FnMut(&str) -> Result<String, String>,
 {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let failed = serve(
-        std::io::stdin().lock(),
-        std::io::stdout().lock(),
-        threads,
-        make,
-    )?;
+    let failed = serve(std::io::stdin(), std::io::stdout(), threads, make)?;
     if failed > 0 {
         return Err(format!("{failed} line(s) failed (their answers name the line)").into());
     }
@@ -186,8 +270,37 @@ mod tests {
         assert_eq!(lines[4], "50");
     }
 
-    /// Blocks shared between threads give the answers one thread gives, in
-    /// order, failures included.
+    /// An answerer that panics answers that line with an error; a fresh one
+    /// answers the rest, in order, on any number of threads.
+    #[test]
+    fn a_panicking_answerer_fails_only_its_line() {
+        let input: String = (0..300).map(|i| format!("{i}\n")).collect();
+        for threads in [1, 2, 3] {
+            let mut out = Vec::new();
+            let failed = serve(input.as_bytes(), &mut out, threads, || {
+                |line: &str| {
+                    assert!(line != "7" && line != "150", "boom");
+                    Ok(line.to_string())
+                }
+            })
+            .unwrap();
+            assert_eq!(failed, 2);
+            let text = String::from_utf8(out).unwrap();
+            let lines: Vec<&str> = text.lines().collect();
+            assert_eq!(lines.len(), 300);
+            assert!(
+                lines[7].starts_with(r#"{"line":8,"error":"internal"#),
+                "{}",
+                lines[7]
+            );
+            assert!(lines[150].starts_with(r#"{"line":151,"#), "{}", lines[150]);
+            assert_eq!(lines[299], "299");
+            assert_eq!(lines[8], "8");
+        }
+    }
+
+    /// Batches dealt out between threads give the answers one thread gives,
+    /// in order, failures included.
     #[test]
     fn threads_keep_the_order() {
         let input: String = (0..5000)

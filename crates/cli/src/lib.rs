@@ -13,5 +13,6 @@ pub mod link_budget;
 pub mod optimise;
 pub mod output;
 pub mod presets;
+mod request_reader;
 pub mod simulate;
 pub mod summary;

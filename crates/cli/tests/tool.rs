@@ -82,6 +82,42 @@ fn problem(rng: &mut ChaCha8Rng, method: &str) -> Value {
     })
 }
 
+/// A caller that sends one request and waits for its answer before the
+/// next is answered every time: the stream flushes while it waits for input.
+#[test]
+fn jsonl_answers_a_caller_that_waits_for_each_answer() {
+    use std::io::BufRead;
+    let mut child = bin()
+        .args(["optimise", "--jsonl"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut input = child.stdin.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    let output = child.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(output).lines() {
+            if tx.send(line.unwrap()).is_err() {
+                return;
+            }
+        }
+    });
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    for round in 0..20 {
+        let request = problem(&mut rng, "bcd");
+        writeln!(input, "{request}").unwrap();
+        input.flush().unwrap();
+        let answer = rx
+            .recv_timeout(std::time::Duration::from_secs(20))
+            .unwrap_or_else(|e| panic!("no answer to request {round}: {e}"));
+        let answer: Value = serde_json::from_str(&answer).unwrap();
+        assert_eq!(answer["method"], "bcd", "{answer}");
+    }
+    drop(input);
+    assert!(child.wait().unwrap().success());
+}
+
 /// 1 000 problems through one `--jsonl` process get the answers of 1 000
 /// single `optimise` calls, in order.
 #[test]

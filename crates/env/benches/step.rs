@@ -1,5 +1,7 @@
 //! `step` on the paper preset (I = 50, M = 100, C = 3, BCD each slot), and
-//! `VecEnv` throughput of 8 and 16 environments on one and two threads.
+//! `VecEnv` throughput of 8 and 16 environments on one and two threads (a
+//! vector step includes the action masks and writing the actions, in place,
+//! on the caller's thread).
 //!
 //! `cargo bench -p ris-uav-env --bench step`
 
@@ -13,8 +15,18 @@ use ris_uav_scenario::ScenarioConfig;
 /// The action of step `k`: a move cycling through the 5 and the first `C`
 /// devices the mask allows (so BCD runs on up to 3 senders every slot).
 fn action(mask: &[bool], k: usize) -> UavAction {
-    let schedule = (0..mask.len()).filter(|&i| mask[i]).take(3).collect();
-    UavAction::new(Move::ALL[k % 5], schedule)
+    let mut action = UavAction::new(Move::Hover, Vec::with_capacity(3));
+    set_action(&mut action, mask, k);
+    action
+}
+
+/// [`action`] written into an existing action (no allocation).
+fn set_action(action: &mut UavAction, mask: &[bool], k: usize) {
+    action.movement = Move::ALL[k % 5];
+    action.schedule.clear();
+    action
+        .schedule
+        .extend((0..mask.len()).filter(|&i| mask[i]).take(3));
 }
 
 fn env() -> RisUavEnv {
@@ -26,13 +38,15 @@ fn bench_step(c: &mut Criterion) {
     let mut obs = vec![0.0; env.observation_len()];
     let mut mask = vec![false; 50];
     let (mut k, mut seed) = (0usize, 0u64);
+    let mut action = action(&[], 0);
     env.reset(seed, &mut obs).unwrap();
     let mut group = c.benchmark_group("env");
     group.throughput(Throughput::Elements(1));
     group.bench_function("step_paper_bcd", |b| {
         b.iter(|| {
             env.action_mask(&mut mask).unwrap();
-            let t = env.step(&action(&mask, k), &mut obs).unwrap();
+            set_action(&mut action, &mask, k);
+            let t = env.step(&action, &mut obs).unwrap();
             k += 1;
             if t.done() {
                 seed += 1;
@@ -54,11 +68,14 @@ fn bench_vec_env(c: &mut Criterion) {
             let mut masks = vec![false; n * 50];
             let mut out = vec![EnvStep::default(); n];
             let mut k = 0usize;
+            let mut actions: Vec<UavAction> = (0..n).map(|_| action(&[], 0)).collect();
             venv.reset(&mut obs).unwrap();
             group.bench_function(format!("step_{n}_envs_{threads}_threads"), |b| {
                 b.iter(|| {
                     venv.action_masks(&mut masks).unwrap();
-                    let actions: Vec<UavAction> = masks.chunks(50).map(|m| action(m, k)).collect();
+                    for (action, mask) in actions.iter_mut().zip(masks.chunks(50)) {
+                        set_action(action, mask, k);
+                    }
                     k += 1;
                     venv.step(&actions, &mut obs, &mut out).unwrap();
                 })

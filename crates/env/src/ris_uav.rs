@@ -391,6 +391,7 @@ impl RisUavEnv {
             &self.snr_scale[..k],
         )?;
         let indices = &mut self.indices[..m];
+        let rates = &mut self.rates[..k];
         if m > 0 {
             // NoRis never gets here (m = 0); multi-device ExactSingleUser uses BCD.
             let solver: &mut dyn Solver = match (self.config.phases, k) {
@@ -399,9 +400,11 @@ impl RisUavEnv {
                 (PhaseMethod::Random, _) => &mut self.random,
                 _ => &mut self.bcd,
             };
-            solver.solve_into(&problem, &self.codebook, indices)?;
+            // BCD hands over the rates from its final sums (no second pass).
+            solver.solve_with_rates(&problem, &self.codebook, indices, rates)?;
+        } else {
+            problem.rates_into(&self.codebook, indices, rates)?;
         }
-        problem.rates_into(&self.codebook, indices, &mut self.rates[..k])?;
         Ok(self.rates[..k].iter().sum())
     }
 

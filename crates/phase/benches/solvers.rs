@@ -29,6 +29,7 @@ fn instance(
 }
 
 fn solvers(c: &mut Criterion) {
+    eprintln!("BCD kernel: {}", ris_uav_phase::simd_kernel());
     let mut rng = ChaCha8Rng::seed_from_u64(2026);
     let codebook = Codebook::new(2).expect("2 bits is valid");
 

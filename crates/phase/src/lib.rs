@@ -63,7 +63,7 @@ mod scoring;
 mod solver;
 
 pub use alignment::{AlignTo, QuantisedAlignment};
-pub use bcd::{Bcd, BcdConfig, BcdInit};
+pub use bcd::{Bcd, BcdConfig, BcdInit, simd_kernel};
 pub use codebook::{Codebook, MAX_BITS};
 pub use error::PhaseError;
 pub use exact::ExactSingleUser;

@@ -155,12 +155,7 @@ impl<'a> ProblemRef<'a> {
         rates: &mut [f64],
     ) -> Result<(), PhaseError> {
         self.check_indices(codebook, indices)?;
-        if rates.len() != self.devices() {
-            return Err(PhaseError::SnrScaleLength {
-                expected: self.devices(),
-                found: rates.len(),
-            });
-        }
+        crate::solver::check_rates_len(self, rates)?;
         for (k, rate) in rates.iter_mut().enumerate() {
             *rate = self.device_rate(k, codebook, indices);
         }
@@ -232,7 +227,7 @@ impl<'a> ProblemRef<'a> {
 const COMBINED_BLOCK: usize = 4;
 
 /// `log2(1 + s |sum|^2)`: one device's term of eq. 16.
-fn rate(snr: f64, sum: Complex64) -> f64 {
+pub(crate) fn rate(snr: f64, sum: Complex64) -> f64 {
     (snr * sum.norm_sqr()).ln_1p() / std::f64::consts::LN_2
 }
 
@@ -254,8 +249,10 @@ fn check_finite(field: &'static str, values: &[Complex64]) -> Result<(), PhaseEr
     // Fast path: `0 x` is 0 for finite `x` and NaN otherwise, so the sums
     // stay 0 exactly when every value is finite. Independent lanes and no
     // early exit let this vectorise; the scan below names the culprit.
-    let mut lanes = [0.0f64; 4];
-    for chunk in values.chunks(2) {
+    // Sixteen lanes keep the addition chains short (an M = 100, K = 3
+    // problem is 38 additions deep instead of 150).
+    let mut lanes = [0.0f64; 16];
+    for chunk in values.chunks(8) {
         for (lane, v) in lanes.chunks_mut(2).zip(chunk) {
             lane[0] += 0.0 * v.re;
             lane[1] += 0.0 * v.im;

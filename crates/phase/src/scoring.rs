@@ -6,6 +6,8 @@
 //! `prod_k (1 + s_k (M + 1) (|h_d|^2 + sum |a|^2))` does; such problems fall
 //! back to summing natural logs.
 
+use pulp::{Simd, bytemuck};
+
 use crate::ProblemRef;
 
 /// `ln` of the largest product still compared as a product (well below
@@ -19,9 +21,13 @@ pub(crate) trait Score {
     const NEUTRAL: f64;
     /// Folds one device's gain (`gain >= 1`) into `acc`.
     fn fold(acc: f64, gain: f64) -> f64;
-    /// Smallest score a candidate must exceed to beat `current` by the
-    /// relative margin `min_relative_gain` on the product.
-    fn threshold(current: f64, min_relative_gain: f64) -> f64;
+    /// `fold(NEUTRAL, gain)` in every lane, bit for bit.
+    fn first_lanes<S: Simd>(simd: S, gain: S::f64s) -> S::f64s;
+    /// [`Score::fold`] in every lane, bit for bit.
+    fn fold_lanes<S: Simd>(simd: S, acc: S::f64s, gain: S::f64s) -> S::f64s;
+    /// In every lane, the smallest score a candidate must exceed to beat
+    /// `current` by the relative margin `min_relative_gain` on the product.
+    fn threshold_lanes<S: Simd>(simd: S, current: S::f64s, min_relative_gain: f64) -> S::f64s;
 }
 
 /// Scores are products of gains.
@@ -33,8 +39,18 @@ impl Score for Product {
     fn fold(acc: f64, gain: f64) -> f64 {
         acc * gain
     }
-    fn threshold(current: f64, min_relative_gain: f64) -> f64 {
-        current * (1.0 + min_relative_gain)
+    #[inline(always)]
+    fn first_lanes<S: Simd>(_: S, gain: S::f64s) -> S::f64s {
+        // `1 x gain == gain` exactly.
+        gain
+    }
+    #[inline(always)]
+    fn fold_lanes<S: Simd>(simd: S, acc: S::f64s, gain: S::f64s) -> S::f64s {
+        simd.mul_f64s(acc, gain)
+    }
+    #[inline(always)]
+    fn threshold_lanes<S: Simd>(simd: S, current: S::f64s, min_relative_gain: f64) -> S::f64s {
+        simd.mul_f64s(current, simd.splat_f64s(1.0 + min_relative_gain))
     }
 }
 
@@ -47,8 +63,24 @@ impl Score for LogSum {
     fn fold(acc: f64, gain: f64) -> f64 {
         acc + gain.ln()
     }
-    fn threshold(current: f64, min_relative_gain: f64) -> f64 {
-        current + min_relative_gain.ln_1p()
+    #[inline(always)]
+    fn first_lanes<S: Simd>(simd: S, gain: S::f64s) -> S::f64s {
+        // `0 + ln gain == ln gain` exactly (`ln gain >= +0` for gain >= 1).
+        Self::fold_lanes(simd, simd.splat_f64s(0.0), gain)
+    }
+    #[inline(always)]
+    fn fold_lanes<S: Simd>(simd: S, acc: S::f64s, mut gain: S::f64s) -> S::f64s {
+        // No vector logarithm is bit-identical to `f64::ln`: one lane at a
+        // time (these problems are rare).
+        let lanes: &mut [f64] = bytemuck::cast_slice_mut(std::slice::from_mut(&mut gain));
+        for gain in lanes {
+            *gain = gain.ln();
+        }
+        simd.add_f64s(acc, gain)
+    }
+    #[inline(always)]
+    fn threshold_lanes<S: Simd>(simd: S, current: S::f64s, min_relative_gain: f64) -> S::f64s {
+        simd.add_f64s(current, simd.splat_f64s(min_relative_gain.ln_1p()))
     }
 }
 

@@ -58,6 +58,29 @@ pub trait Solver {
         indices: &mut [usize],
     ) -> Result<SolveStats, PhaseError>;
 
+    /// [`Solver::solve_into`], then every device's rate
+    /// `log2(1 + s_k |h_d[k] + sum_m a[k][m] w_{q_m}|^2)` (eq. 8's SNR) at the
+    /// chosen indices into `rates` (length `K`): bit for bit what
+    /// [`ProblemRef::rates_into`] gives for them. [`crate::Bcd`] ends with
+    /// the combined coefficients in hand and takes the rates from them
+    /// instead of summing them again.
+    ///
+    /// # Errors
+    /// [`PhaseError::SnrScaleLength`] if `rates.len() != K` (checked before
+    /// solving), and as [`Solver::solve_into`].
+    fn solve_with_rates(
+        &mut self,
+        problem: &ProblemRef<'_>,
+        codebook: &Codebook,
+        indices: &mut [usize],
+        rates: &mut [f64],
+    ) -> Result<SolveStats, PhaseError> {
+        check_rates_len(problem, rates)?;
+        let stats = self.solve_into(problem, codebook, indices)?;
+        problem.rates_into(codebook, indices, rates)?;
+        Ok(stats)
+    }
+
     /// Allocating form of [`Solver::solve_into`], starting from all-zero
     /// indices.
     ///
@@ -71,6 +94,18 @@ pub trait Solver {
         let mut indices = vec![0; problem.elements()];
         let stats = self.solve_into(problem, codebook, &mut indices)?;
         Ok(Solution { indices, stats })
+    }
+}
+
+/// Rejects a rates buffer whose length is not the device count.
+pub(crate) fn check_rates_len(problem: &ProblemRef<'_>, rates: &[f64]) -> Result<(), PhaseError> {
+    if rates.len() == problem.devices() {
+        Ok(())
+    } else {
+        Err(PhaseError::SnrScaleLength {
+            expected: problem.devices(),
+            found: rates.len(),
+        })
     }
 }
 

@@ -411,3 +411,60 @@ fn exact_ties_do_not_make_bcd_cycle() {
         }
     }
 }
+
+#[test]
+fn solve_with_rates_gives_the_rates_of_the_chosen_phases() {
+    let solvers: Vec<Box<dyn Fn() -> Box<dyn Solver>>> = vec![
+        Box::new(|| Box::new(Bcd::default())),
+        Box::new(|| Box::new(bcd(BcdInit::Zeros))),
+        Box::new(|| Box::new(QuantisedAlignment::default())),
+        Box::new(|| Box::new(RandomPhases::new(ChaCha8Rng::seed_from_u64(7)))),
+    ];
+    let mut seed = 0;
+    for devices in 1..=6 {
+        for m in [0, 1, 30, 100] {
+            for bits in 1..=3 {
+                seed += 1;
+                let inst = Instance::random(seed, devices, m, seed % 3 != 0);
+                let p = inst.view();
+                let cb = Codebook::new(bits).unwrap();
+                for make in &solvers {
+                    let (mut a, mut b) = (make(), make());
+                    let mut indices = vec![0; m];
+                    let mut rates = vec![f64::NAN; devices];
+                    let stats = a
+                        .solve_with_rates(&p, &cb, &mut indices, &mut rates)
+                        .unwrap();
+                    let mut expected_indices = vec![0; m];
+                    let expected_stats = b.solve_into(&p, &cb, &mut expected_indices).unwrap();
+                    let mut expected = vec![0.0; devices];
+                    p.rates_into(&cb, &expected_indices, &mut expected).unwrap();
+                    let name = a.name();
+                    assert_eq!(indices, expected_indices, "{name}, seed {seed}");
+                    assert_eq!(stats, expected_stats, "{name}, seed {seed}");
+                    let bits_of = |r: &[f64]| r.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits_of(&rates), bits_of(&expected), "{name}, seed {seed}");
+                }
+            }
+        }
+    }
+    // A rates buffer of the wrong length is refused before solving.
+    let inst = Instance::random(1, 3, 10, true);
+    let mut indices = vec![5; 10];
+    let err = Bcd::default()
+        .solve_with_rates(
+            &inst.view(),
+            &Codebook::new(2).unwrap(),
+            &mut indices,
+            &mut [0.0; 2],
+        )
+        .unwrap_err();
+    assert_eq!(
+        err,
+        PhaseError::SnrScaleLength {
+            expected: 3,
+            found: 2
+        }
+    );
+    assert_eq!(indices, vec![5; 10]);
+}
