@@ -166,3 +166,92 @@ fn bad_shards_and_missing_inputs_are_rejected() {
     let out = ris_uav(&["reproduce", "--preset", "fig4", "--out", "/nonexistent"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// Every file under `dir`, relative to it, sorted.
+fn files(dir: &std::path::Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                out.push(path.strip_prefix(dir).unwrap().to_path_buf());
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// A reproduction killed (SIGKILL) at seeded moments and continued with
+/// `--resume` ends with exactly the files of an uninterrupted run, byte for
+/// byte, and no progress directory left behind.
+#[test]
+fn a_killed_reproduction_resumes_to_the_same_files() {
+    let args = |out: &PathBuf, resume: bool| {
+        let mut a: Vec<String> = ["reproduce", "fig5", "--preset", "paper", "--out"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        a.push(out.to_str().unwrap().to_string());
+        a.extend(TINY.iter().map(|s| s.to_string()));
+        if resume {
+            a.push("--resume".into());
+        }
+        a
+    };
+    let whole = scratch("resume-whole");
+    let started = std::time::Instant::now();
+    let out = ris_uav(
+        &args(&whole, false)
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let full = started.elapsed();
+    let expected = files(&whole);
+    assert!(expected.iter().any(|f| f.ends_with("episodes.csv")));
+    let mut state = 0x2545_f491_4f6c_dd1d_u64;
+    for k in 0..4 {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        let moment = full.mul_f64(0.1 + 0.8 * (state % 1000) as f64 / 1000.0);
+        let dir = scratch(&format!("resume-{k}"));
+        let mut child = Command::new(env!("CARGO_BIN_EXE_ris-uav"))
+            .args(args(&dir, false))
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(moment);
+        let _ = child.kill();
+        child.wait().unwrap();
+        let resumed = ris_uav(
+            &args(&dir, true)
+                .iter()
+                .map(String::as_str)
+                .collect::<Vec<_>>(),
+        );
+        assert!(
+            resumed.status.success(),
+            "kill {k} at {moment:?}: {}",
+            String::from_utf8_lossy(&resumed.stderr)
+        );
+        assert_eq!(files(&dir), expected, "kill {k} at {moment:?}");
+        for f in &expected {
+            assert!(
+                std::fs::read(dir.join(f)).unwrap() == std::fs::read(whole.join(f)).unwrap(),
+                "kill {k} at {moment:?}: {} differs",
+                f.display()
+            );
+        }
+    }
+}

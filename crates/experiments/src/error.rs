@@ -48,6 +48,14 @@ pub enum ExperimentError {
         /// Why.
         reason: String,
     },
+    /// A run cannot resume from the progress found.
+    #[error("cannot resume from `{}`: {reason}", path.display())]
+    Resume {
+        /// The progress directory.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
     /// Drawing a plot failed.
     #[error("plot `{}`: {reason}", path.display())]
     Plot {

@@ -54,6 +54,7 @@ mod figures;
 pub mod io;
 mod method;
 pub mod plot;
+mod progress;
 mod reproduce;
 mod runner;
 mod shard;
@@ -68,7 +69,8 @@ pub use convergence::{
 pub use error::ExperimentError;
 pub use figures::{PointSummary, SeedMean, SweepFigure, seed_means, summarise, write_sweep_figure};
 pub use method::Method;
-pub use reproduce::{Figure, Profile, REGIMES, merge_dirs, reproduce};
+pub use progress::Progress;
+pub use reproduce::{Figure, PROGRESS_DIR, Profile, REGIMES, merge_dirs, reproduce};
 pub use runner::Runner;
 pub use shard::{Shard, selected};
 pub use sweep::{

@@ -18,9 +18,9 @@ use crate::convergence::write_convergence_figure;
 use crate::sweep::EPISODES_JSON;
 use crate::trajectory::TRAJECTORY_JSON;
 use crate::{
-    AgentCache, ExperimentError, Method, Runner, SeedRange, Shard, SweepExperiment, SweepFigure,
-    SweepResult, TEST_SEED_BASE, TrainingConfig, TrajectoryExperiment, TrajectoryResult,
-    write_sweep_figure,
+    AgentCache, ExperimentError, Method, Progress, Runner, SeedRange, Shard, SweepExperiment,
+    SweepFigure, SweepResult, TEST_SEED_BASE, TrainingConfig, TrajectoryExperiment,
+    TrajectoryResult, write_sweep_figure,
 };
 
 /// A figure of the paper.
@@ -206,12 +206,21 @@ fn render(dir: &Path, name: &str) -> Result<Vec<PathBuf>, ExperimentError> {
 /// Runs the experiments behind `figures` with `profile` into `out` and, unless
 /// sharded, draws the figures. A shard computes its slice of every sweep;
 /// Fig. 4 (two episodes) belongs to shard 0. Returns the files written.
+///
+/// Each sweep records its progress in `<experiment>/progress/` while it runs
+/// (see [`Progress`]) and removes it once its results are written. With
+/// `resume`, a run that died is continued: an experiment whose results are
+/// already written for the same config and shard is kept as it is, and an
+/// interrupted one continues from its progress, so the final files equal an
+/// uninterrupted run's byte for byte. Without `resume`, every experiment
+/// starts afresh.
 pub fn reproduce(
     figures: &[Figure],
     profile: &Profile,
     shard: Option<Shard>,
     runner: &Runner,
     out: &Path,
+    resume: bool,
 ) -> Result<Vec<PathBuf>, ExperimentError> {
     let mut dirs: Vec<(&'static str, Figure)> = Vec::new();
     for &f in figures {
@@ -235,8 +244,19 @@ pub fn reproduce(
                 written.push(dir.join(TRAJECTORY_JSON));
             }
             _ => {
-                let result = profile.sweep(figure)?.run_with(shard, runner, &cache)?;
-                result.write(&dir)?;
+                let experiment = profile.sweep(figure)?;
+                let progress_dir = dir.join(PROGRESS_DIR);
+                let done = resume
+                    && !progress_dir.exists()
+                    && dir.join(EPISODES_JSON).exists()
+                    && SweepResult::read(&dir)
+                        .is_ok_and(|r| r.experiment == experiment && r.shard == shard);
+                if !done {
+                    let progress = Progress::open(&progress_dir, &(&experiment, shard), resume)?;
+                    let result = experiment.run_resumable(shard, runner, &cache, &progress)?;
+                    result.write(&dir)?;
+                    progress.remove()?;
+                }
                 written.push(dir.join(EPISODES_JSON));
             }
         }
@@ -246,6 +266,9 @@ pub fn reproduce(
     }
     Ok(written)
 }
+
+/// Name of a sweep's progress directory inside its experiment directory.
+pub const PROGRESS_DIR: &str = "progress";
 
 /// Merges the shard directories `inputs` (each an `out` of a sharded
 /// [`reproduce`]) into `out`, experiment by experiment, and draws the figures.

@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use crate::convergence::{TrainingCurve, TrainingRow};
 use crate::shard::selected;
 use crate::training::{train_agent, train_controller_agent};
-use crate::{ExperimentError, Method, Runner, Shard, TrainingConfig, io};
+use crate::{ExperimentError, Method, Progress, Runner, Shard, TrainingConfig, io};
 
 /// Largest grid (methods × points × seeds) an experiment may ask for.
 pub const MAX_CELLS: u64 = 100_000_000;
@@ -250,6 +250,32 @@ impl SweepExperiment {
         runner: &Runner,
         cache: &AgentCache,
     ) -> Result<SweepResult, ExperimentError> {
+        self.run_inner(shard, runner, cache, None)
+    }
+
+    /// [`run_with`](Self::run_with), recording finished work units and
+    /// training curves in `progress` as it goes and taking from it what an
+    /// interrupted run of the same experiment and shard finished (see
+    /// [`Progress`]): only the unfinished units are played, and only the
+    /// agents they need are trained. The result equals an uninterrupted
+    /// run's, bit for bit.
+    pub fn run_resumable(
+        &self,
+        shard: Option<Shard>,
+        runner: &Runner,
+        cache: &AgentCache,
+        progress: &Progress,
+    ) -> Result<SweepResult, ExperimentError> {
+        self.run_inner(shard, runner, cache, Some(progress))
+    }
+
+    fn run_inner(
+        &self,
+        shard: Option<Shard>,
+        runner: &Runner,
+        cache: &AgentCache,
+        progress: Option<&Progress>,
+    ) -> Result<SweepResult, ExperimentError> {
         let points = self.validate()?;
         let arms = self.arms();
         let cells: Vec<Cell> = selected(shard, self.grid_len())
@@ -292,14 +318,73 @@ impl SweepExperiment {
             agent_of.insert(at, index);
         }
 
+        // Work units of at most UNIT consecutive seeds of one (arm, point),
+        // and what an interrupted run already finished.
+        const UNIT: usize = 8;
+        let mut units: Vec<WorkUnit> = Vec::new();
+        for c in &cells {
+            match units.last_mut() {
+                Some(u)
+                    if u.method == c.method
+                        && u.training_seed == c.training_seed
+                        && u.point == c.point
+                        && u.seeds.len() < UNIT =>
+                {
+                    u.seeds.push(c.seed)
+                }
+                _ => units.push(WorkUnit {
+                    method: c.method,
+                    training_seed: c.training_seed,
+                    point: c.point,
+                    seeds: vec![c.seed],
+                    agent: None,
+                }),
+            }
+        }
+        let agent_index = |u: &WorkUnit| agent_of.get(&(u.method, u.training_seed, u.point));
+        let mut finished: Vec<Option<Vec<EpisodeRecord>>> = match progress {
+            Some(p) => (0..units.len())
+                .map(|i| p.unit(i))
+                .collect::<Result<_, _>>()?,
+            None => vec![None; units.len()],
+        };
+        let recorded: Vec<Option<Vec<TrainingRow>>> = match progress {
+            Some(p) => (0..jobs.len())
+                .map(|j| p.curve(j))
+                .collect::<Result<_, _>>()?,
+            None => vec![None; jobs.len()],
+        };
+        // An agent is needed by an unfinished unit, or for a curve of Fig. 3
+        // that no earlier run recorded.
+        let mut needed = vec![false; jobs.len()];
+        for (u, done) in units.iter().zip(&finished) {
+            if let (None, Some(&j)) = (done, agent_index(u)) {
+                needed[j] = true;
+            }
+        }
+        for (&(method, _, _), &j) in &agent_of {
+            if CURVE_METHODS.contains(&method) && recorded[j].is_none() {
+                needed[j] = true;
+            }
+        }
+
         let pool = runner.pool()?;
-        let missing: Vec<&(String, AgentJob)> =
-            jobs.iter().filter(|(k, _)| !cache.contains(k)).collect();
-        let bar = runner.progress((missing.len() + cells.len()) as u64, "sweep");
+        let missing: Vec<&(String, AgentJob)> = jobs
+            .iter()
+            .zip(&needed)
+            .filter(|((k, _), need)| **need && !cache.contains(k))
+            .map(|(job, _)| job)
+            .collect();
+        let episodes: usize = units
+            .iter()
+            .zip(&finished)
+            .filter(|(_, done)| done.is_none())
+            .map(|(u, _)| u.seeds.len())
+            .sum();
+        let bar = runner.progress((missing.len() + episodes) as u64, "sweep");
         bar.set_message(format!(
-            "{} agents to train, then {} episodes",
+            "{} agents to train, then {episodes} episodes",
             missing.len(),
-            cells.len()
         ));
         let fresh: Vec<(Trained, Vec<TrainingRow>)> = pool.install(|| {
             missing
@@ -314,45 +399,33 @@ impl SweepExperiment {
         for ((key, _), agent) in missing.into_iter().zip(fresh) {
             cache.insert(key.clone(), agent);
         }
-        let trained: Vec<(Trained, Vec<TrainingRow>)> = jobs
-            .iter()
-            .map(|(key, _)| cache.get(key))
-            .collect::<Result<_, _>>()?;
+        let mut trained: Vec<Option<(Trained, Vec<TrainingRow>)>> = Vec::new();
+        for (j, ((key, _), &need)) in jobs.iter().zip(&needed).enumerate() {
+            let agent = if need { Some(cache.get(key)?) } else { None };
+            if let (Some(p), Some((_, rows)), None) = (progress, &agent, &recorded[j]) {
+                p.finish_curve(j, rows)?;
+            }
+            trained.push(agent);
+        }
 
-        // Work units of at most UNIT consecutive seeds of one (arm, point),
-        // each with its own agent copy.
-        const UNIT: usize = 8;
-        let mut units: Vec<WorkUnit> = Vec::new();
-        for c in &cells {
-            match units.last_mut() {
-                Some(u)
-                    if u.method == c.method
-                        && u.training_seed == c.training_seed
-                        && u.point == c.point
-                        && u.seeds.len() < UNIT =>
-                {
-                    u.seeds.push(c.seed)
-                }
-                _ => {
-                    let agent = match agent_of.get(&(c.method, c.training_seed, c.point)) {
-                        Some(&j) => Some(trained[j].0.try_clone()?),
-                        None => None,
-                    };
-                    units.push(WorkUnit {
-                        method: c.method,
-                        training_seed: c.training_seed,
-                        point: c.point,
-                        seeds: vec![c.seed],
-                        agent,
-                    });
-                }
+        // Play the unfinished units, each with its own agent copy.
+        for (u, done) in units.iter_mut().zip(&finished) {
+            if let (None, Some(&j)) = (done, agent_of.get(&(u.method, u.training_seed, u.point))) {
+                let (agent, _) = trained[j].as_ref().ok_or_else(|| {
+                    ExperimentError::Runtime("a needed agent was not trained".into())
+                })?;
+                u.agent = Some(agent.try_clone()?);
             }
         }
         let trajectory = self.training.controller.trajectory;
-        let records: Vec<Vec<EpisodeRecord>> = pool.install(|| {
-            units
-                .into_par_iter()
-                .map(|u| {
+        let todo: Vec<(usize, WorkUnit)> = units
+            .into_iter()
+            .enumerate()
+            .filter(|(i, _)| finished[*i].is_none())
+            .collect();
+        let played: Vec<(usize, Vec<EpisodeRecord>)> = pool.install(|| {
+            todo.into_par_iter()
+                .map(|(i, u)| {
                     let (value, config) = &points[u.point];
                     let out = play(
                         u.method,
@@ -362,7 +435,7 @@ impl SweepExperiment {
                         (self.planner, trajectory),
                         &bar,
                     )?;
-                    Ok(out
+                    let records: Vec<EpisodeRecord> = out
                         .into_iter()
                         .zip(u.seeds)
                         .map(|(metrics, seed)| EpisodeRecord {
@@ -372,31 +445,46 @@ impl SweepExperiment {
                             seed,
                             metrics,
                         })
-                        .collect())
+                        .collect();
+                    if let Some(p) = progress {
+                        p.finish_unit(i, &records)?;
+                    }
+                    Ok((i, records))
                 })
                 .collect::<Result<_, ExperimentError>>()
         })?;
         bar.finish_and_clear();
+        for (i, records) in played {
+            finished[i] = Some(records);
+        }
         // The curves of Fig. 3's methods, in arm then point order (the map's
         // order is the arms' only through this sort).
-        let mut curves: Vec<(usize, TrainingCurve)> = agent_of
-            .iter()
-            .filter(|((m, _, _), _)| CURVE_METHODS.contains(m))
-            .map(|(&(method, training_seed, point), &j)| {
-                let curve = TrainingCurve {
-                    method,
-                    training_seed,
-                    value: points[point].0,
-                    rows: trained[j].1.clone(),
-                };
-                (self.curve_rank(&arms, &curve).unwrap_or(usize::MAX), curve)
-            })
-            .collect();
+        let mut curves: Vec<(usize, TrainingCurve)> = Vec::new();
+        for (&(method, training_seed, point), &j) in &agent_of {
+            if !CURVE_METHODS.contains(&method) {
+                continue;
+            }
+            let rows = match (&trained[j], &recorded[j]) {
+                (Some((_, rows)), _) | (None, Some(rows)) => rows.clone(),
+                (None, None) => {
+                    return Err(ExperimentError::Runtime(
+                        "a training curve went missing".into(),
+                    ));
+                }
+            };
+            let curve = TrainingCurve {
+                method,
+                training_seed,
+                value: points[point].0,
+                rows,
+            };
+            curves.push((self.curve_rank(&arms, &curve).unwrap_or(usize::MAX), curve));
+        }
         curves.sort_by_key(|c| c.0);
         Ok(SweepResult {
             experiment: self.clone(),
             shard,
-            records: records.into_iter().flatten().collect(),
+            records: finished.into_iter().flatten().flatten().collect(),
             curves: curves.into_iter().map(|c| c.1).collect(),
         })
     }

@@ -50,6 +50,7 @@ fn unsharded() -> &'static PathBuf {
                 quiet: true,
             },
             &dir,
+            false,
         )
         .unwrap();
         dir
@@ -240,6 +241,7 @@ fn shards_merge_into_exactly_the_unsharded_run() {
                     quiet: true,
                 },
                 &dir,
+                false,
             )
             .unwrap();
             dir
@@ -276,6 +278,7 @@ fn same_seeds_give_byte_identical_files_on_any_thread_count() {
             quiet: true,
         },
         &again,
+        false,
     )
     .unwrap();
     for f in [
@@ -423,4 +426,94 @@ fn claims_are_written_for_the_regimes_present() {
     assert!(md.contains("x the paper's 500") || md.contains("never"));
     // Nothing to state claims from: no file.
     assert_eq!(write_claims(&scratch("empty")).unwrap(), None);
+}
+
+/// A resumed sweep takes the work units and training curves an earlier run
+/// recorded instead of redoing them (a recorded unit altered on disk shows
+/// up altered in the result), redoes exactly the units that are missing,
+/// and without them ends as an uninterrupted run ends; a progress directory
+/// of another run is refused.
+#[test]
+fn a_resumed_sweep_takes_what_was_finished_and_redoes_the_rest() {
+    use ris_uav_experiments::{AgentCache, EpisodeRecord, Progress};
+    let experiment = tiny().sweep(Figure::Fig5).unwrap();
+    let runner = Runner {
+        threads: 2,
+        quiet: true,
+    };
+    let dir = scratch("resume-progress");
+    let run = (&experiment, None::<Shard>);
+    let progress = Progress::open(&dir, &run, false).unwrap();
+    let whole = experiment
+        .run_resumable(None, &runner, &AgentCache::default(), &progress)
+        .unwrap();
+    assert_eq!(
+        whole,
+        experiment.run(None, &runner).unwrap(),
+        "recording progress changes nothing"
+    );
+    let units: Vec<PathBuf> = std::fs::read_dir(dir.join("units"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert!(units.len() > 4, "{} units", units.len());
+    // Alter one recorded unit and remove another.
+    let altered = dir.join("units/1.json");
+    let mut records: Vec<EpisodeRecord> =
+        serde_json::from_str(&std::fs::read_to_string(&altered).unwrap()).unwrap();
+    for r in &mut records {
+        r.metrics.served = 999;
+    }
+    std::fs::write(&altered, serde_json::to_string(&records).unwrap()).unwrap();
+    std::fs::remove_file(dir.join("units/3.json")).unwrap();
+    let resumed = experiment
+        .run_resumable(
+            None,
+            &runner,
+            &AgentCache::default(),
+            &Progress::open(&dir, &run, true).unwrap(),
+        )
+        .unwrap();
+    let served = |r: &SweepResult| r.records.iter().filter(|r| r.metrics.served == 999).count();
+    assert_eq!(
+        served(&resumed),
+        records.len(),
+        "unit 1 was taken as recorded"
+    );
+    assert!(
+        dir.join("units/3.json").exists(),
+        "unit 3 was redone and recorded"
+    );
+    let restored: Vec<EpisodeRecord> =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("units/3.json")).unwrap()).unwrap();
+    let original: Vec<EpisodeRecord> = whole
+        .records
+        .iter()
+        .filter(|r| {
+            restored.iter().any(|x| {
+                x.method == r.method
+                    && x.seed == r.seed
+                    && x.value == r.value
+                    && x.training_seed == r.training_seed
+            })
+        })
+        .cloned()
+        .collect();
+    assert_eq!(restored, original, "the redone unit equals the first run's");
+    assert_eq!(resumed.curves, whole.curves);
+    // Without the alteration, the resumed result is the uninterrupted one.
+    std::fs::remove_file(&altered).unwrap();
+    let clean = experiment
+        .run_resumable(
+            None,
+            &runner,
+            &AgentCache::default(),
+            &Progress::open(&dir, &run, true).unwrap(),
+        )
+        .unwrap();
+    assert_eq!(clean, whole);
+    // Another run's progress is refused, not mixed in.
+    let other = (&experiment, Some(Shard { index: 0, count: 2 }));
+    let err = Progress::open(&dir, &other, true).unwrap_err().to_string();
+    assert!(err.contains("different experiment"), "{err}");
 }

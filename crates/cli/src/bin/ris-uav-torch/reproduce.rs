@@ -92,6 +92,11 @@ pub struct ReproduceArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Continue a run that died: experiments already written for the same
+    /// flags are kept, an interrupted one continues from its
+    /// `<experiment>/progress/`; the files end up as an uninterrupted run's.
+    #[arg(long)]
+    resume: bool,
     /// Output directory (one subdirectory per preset, in it one per experiment).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
@@ -169,6 +174,7 @@ pub fn run(args: &ReproduceArgs) -> Result<(), Error> {
             args.shard,
             &runner(args.threads, args.quiet),
             &args.out.join(preset),
+            args.resume,
         )?;
         for path in &written {
             println!("{}", path.display());
