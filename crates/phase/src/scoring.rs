@@ -65,8 +65,8 @@ impl Score for LogSum {
     }
     #[inline(always)]
     fn first_lanes<S: Simd>(simd: S, gain: S::f64s) -> S::f64s {
-        // `0 + ln gain == ln gain` exactly (`ln gain >= +0` for gain >= 1).
-        Self::fold_lanes(simd, simd.splat_f64s(0.0), gain)
+        // The logarithms are the cost here; the fold into 0 is kept as is.
+        Self::fold_lanes(simd, simd.splat_f64s(Self::NEUTRAL), gain)
     }
     #[inline(always)]
     fn fold_lanes<S: Simd>(simd: S, acc: S::f64s, mut gain: S::f64s) -> S::f64s {
