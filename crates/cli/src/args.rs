@@ -55,7 +55,13 @@ pub struct Seeds(pub Vec<u64>);
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Indices(pub Vec<usize>);
 
-/// Parses seeds: `N`, `A..B` (B excluded), or a comma list `1,5,9`.
+/// Most seeds one `--seeds` list or range may name: 10 000 000 episodes,
+/// days of simulation on one core. The list is allocated, so the cap is
+/// checked before it is.
+pub const MAX_SEEDS: u64 = 10_000_000;
+
+/// Parses seeds: `N`, `A..B` (B excluded), or a comma list `1,5,9`
+/// (at most [`MAX_SEEDS`] seeds).
 pub fn parse_seeds(text: &str) -> Result<Seeds, String> {
     seed_list(text).map(Seeds)
 }
@@ -70,7 +76,7 @@ fn seed_list(text: &str) -> Result<Vec<u64>, String> {
         if a >= b {
             return Err(format!("seed range `{text}` is empty (A..B needs A < B)"));
         }
-        if b - a > 10_000_000 {
+        if b - a > MAX_SEEDS {
             return Err(format!(
                 "seed range `{text}` has more than 10,000,000 seeds"
             ));

@@ -5,6 +5,10 @@ use ris_uav_channel::{Channel, LinkBudgetSetup, Point3, link_budget};
 use crate::args::{ConfigSource, Error, Format};
 use crate::output::print_rows;
 
+/// Most distance rows one table may have: 100 000 (`--max-distance-m` over
+/// `--step-m`). The rows are allocated, so the cap is checked before they are.
+pub const MAX_ROWS: usize = 100_000;
+
 /// Arguments of `link-budget`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -43,8 +47,12 @@ pub fn run(args: &Args) -> Result<(), Error> {
         .into());
     }
     let steps = (args.max_distance_m / args.step_m).floor() as usize;
-    if steps > 100_000 {
-        return Err(format!("{steps} rows asked for; use a larger --step-m").into());
+    if steps >= MAX_ROWS {
+        return Err(format!(
+            "{} rows asked for, more than {MAX_ROWS}; use a larger --step-m",
+            steps.saturating_add(1)
+        )
+        .into());
     }
     let channel = Channel::new(config.channel.clone())?;
     let ris = Point3::new(config.ris.x_m, config.ris.y_m, config.ris.z_m);

@@ -69,5 +69,7 @@ pub use metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
 pub use planner::{Planner, PlannerConfig};
 pub use policy::{GreedyDeadline, Policy, RandomWalk, RateScheduler, Stationary, run_episode};
 pub use ris_uav::{EnvSnapshot, RisUavEnv, ScenarioSource};
-pub use trajectory_env::{DEVICE_FEATURES, TrajectoryConfig, TrajectoryEnv, TrajectoryView};
+pub use trajectory_env::{
+    DEVICE_FEATURES, MAX_OBSERVED_DEVICES, TrajectoryConfig, TrajectoryEnv, TrajectoryView,
+};
 pub use vec_env::{EnvStep, EpisodeSummary, VecEnv, episode_seed};

@@ -99,13 +99,43 @@ impl PlannerConfig {
         }
     }
 
-    /// Checks every field.
+    /// Largest accepted `beam_width`: 100 000 states a slot. The beam keeps
+    /// that many environment snapshots (each `O(I)`) and expands each into
+    /// every move and schedule, so the cap bounds memory at a few GiB on the
+    /// largest scenarios; the `strong` preset uses 150.
+    pub const MAX_BEAM_WIDTH: u32 = 100_000;
+
+    /// Largest accepted `dual_iterations`: 100 000 subgradient steps. Each
+    /// step costs `O(N · cells · I)`; the presets use 5 and 10, and the
+    /// multipliers settle within a few dozen, so more is surely a typo.
+    pub const MAX_DUAL_ITERATIONS: u32 = 100_000;
+
+    /// Checks every field: `1 <= beam_width <= MAX_BEAM_WIDTH` and
+    /// `dual_iterations <= MAX_DUAL_ITERATIONS` (`replan_every_slots` takes
+    /// any value).
+    ///
+    /// # Errors
+    /// [`EnvError::InvalidConfig`] naming the field and its value.
     pub fn validate(&self) -> Result<(), EnvError> {
         if self.beam_width == 0 {
             return Err(EnvError::InvalidConfig {
                 field: "beam_width",
                 value: "0".into(),
                 expected: "at least 1",
+            });
+        }
+        if self.beam_width > Self::MAX_BEAM_WIDTH {
+            return Err(EnvError::InvalidConfig {
+                field: "beam_width",
+                value: self.beam_width.to_string(),
+                expected: "at most PlannerConfig::MAX_BEAM_WIDTH = 100000",
+            });
+        }
+        if self.dual_iterations > Self::MAX_DUAL_ITERATIONS {
+            return Err(EnvError::InvalidConfig {
+                field: "dual_iterations",
+                value: self.dual_iterations.to_string(),
+                expected: "at most PlannerConfig::MAX_DUAL_ITERATIONS = 100000",
             });
         }
         Ok(())

@@ -48,6 +48,12 @@ use crate::{
 /// Features per observed device.
 pub const DEVICE_FEATURES: usize = 12;
 
+/// Largest accepted [`TrajectoryConfig::observed_devices`]: 4096 devices.
+/// The observation holds [`DEVICE_FEATURES`] floats for each observed
+/// device, so the cap keeps one observation under 200 KiB and a rollout of
+/// them within memory; the default observes 12.
+pub const MAX_OBSERVED_DEVICES: usize = 4096;
+
 /// Settings of [`TrajectoryEnv`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -69,11 +75,11 @@ impl Default for TrajectoryConfig {
 impl TrajectoryConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), EnvError> {
-        if !(1..=4096).contains(&self.observed_devices) {
+        if !(1..=MAX_OBSERVED_DEVICES).contains(&self.observed_devices) {
             return Err(EnvError::InvalidConfig {
                 field: "observed_devices",
                 value: self.observed_devices.to_string(),
-                expected: "1 to 4096",
+                expected: "1 to MAX_OBSERVED_DEVICES = 4096",
             });
         }
         Ok(())

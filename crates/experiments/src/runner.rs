@@ -16,23 +16,36 @@ pub struct Runner {
 }
 
 impl Default for Runner {
-    /// All available cores, with a progress bar.
+    /// All available cores (at most [`Runner::MAX_THREADS`]), with a progress bar.
     fn default() -> Self {
         Runner {
-            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            threads: std::thread::available_parallelism()
+                .map_or(1, |n| n.get().min(Runner::MAX_THREADS)),
             quiet: false,
         }
     }
 }
 
 impl Runner {
-    /// A rayon pool of `threads` workers.
+    /// Largest accepted `threads`: 1024 workers, well past any machine's
+    /// cores (each worker costs a stack and a share of the grid's scratch);
+    /// more is surely a typo.
+    pub const MAX_THREADS: usize = 1024;
+
+    /// A rayon pool of `threads` workers (1 ..= [`Runner::MAX_THREADS`]).
     pub fn pool(&self) -> Result<rayon::ThreadPool, ExperimentError> {
         if self.threads == 0 {
             return Err(ExperimentError::Invalid {
                 field: "threads",
                 value: "0".into(),
                 expected: "at least 1",
+            });
+        }
+        if self.threads > Self::MAX_THREADS {
+            return Err(ExperimentError::Invalid {
+                field: "threads",
+                value: self.threads.to_string(),
+                expected: "at most Runner::MAX_THREADS = 1024",
             });
         }
         rayon::ThreadPoolBuilder::new()

@@ -28,7 +28,14 @@ impl ExhaustiveConfig {
     /// per solve for small `K`.
     pub const DEFAULT_MAX_CONFIGURATIONS: u64 = 1 << 24;
 
-    /// Checks `max_configurations >= 1`.
+    /// Largest `max_configurations` a config may ask for: `2^40` (about
+    /// 1.1e12 configurations, `M = 20` at `b = 2`). The search allocates only
+    /// `O(K + M)`, so the cap bounds time, not memory: at a few nanoseconds a
+    /// configuration it is hours of one core, the most a research run would
+    /// wait for a certified optimum. Past it the budget is surely a typo.
+    pub const MAX_CONFIGURATIONS: u64 = 1 << 40;
+
+    /// Checks `1 <= max_configurations <= MAX_CONFIGURATIONS`.
     ///
     /// # Errors
     /// [`PhaseError::InvalidConfig`].
@@ -38,6 +45,13 @@ impl ExhaustiveConfig {
                 field: "max_configurations",
                 value: "0".into(),
                 expected: "at least 1",
+            });
+        }
+        if self.max_configurations > Self::MAX_CONFIGURATIONS {
+            return Err(PhaseError::InvalidConfig {
+                field: "max_configurations",
+                value: self.max_configurations.to_string(),
+                expected: "at most ExhaustiveConfig::MAX_CONFIGURATIONS = 2^40 = 1099511627776",
             });
         }
         Ok(())

@@ -35,6 +35,40 @@ pub enum Gradients {
     Autograd,
 }
 
+/// Largest accepted [`PpoConfig::num_envs`]: 4096 environments. Each is a
+/// whole simulator (its scenario, channels and observation buffers), so the
+/// cap keeps a vector of them within a machine's memory on the largest
+/// scenarios; the presets use 4 and 8.
+pub const MAX_NUM_ENVS: usize = 4096;
+
+/// Largest accepted [`PpoConfig::n_steps`]: 2^20 steps per environment per
+/// rollout (ten thousand paper episodes); with [`MAX_NUM_ENVS`] it keeps the
+/// batch within [`MAX_BATCH_SIZE`].
+pub const MAX_N_STEPS: usize = 1 << 20;
+
+/// Largest accepted batch `num_envs * n_steps`: 2^32 transitions, the index
+/// range of the rollout buffers. Checked (with overflow) before the rollout
+/// is allocated.
+pub const MAX_BATCH_SIZE: usize = 1 << 32;
+
+/// Largest accepted [`PpoConfig::update_epochs`]: 10 000 passes over a batch
+/// per iteration (the presets use 4 and 20). Bounds the time of one update.
+pub const MAX_UPDATE_EPOCHS: usize = 10_000;
+
+/// Largest accepted [`PpoConfig::hidden`] and [`PpoConfig::item_hidden`]:
+/// 16 384 units. One hidden-to-hidden weight matrix is then 1 GiB of `f32`
+/// (the paper uses 64), the most a research network here would need.
+pub const MAX_HIDDEN: i64 = 16_384;
+
+/// Largest accepted [`PpoConfig::hidden_layers`]: 64 layers (the paper
+/// uses 2). Bounds the parameters and the depth of the backward pass.
+pub const MAX_HIDDEN_LAYERS: usize = 64;
+
+/// Largest accepted [`PpoConfig::env_threads`] and [`PpoConfig::torch_threads`]:
+/// 1024 threads, well past any machine's cores; more is surely a typo and
+/// each thread costs a stack.
+pub const MAX_THREADS: usize = 1024;
+
 /// All hyperparameters of a PPO run, named as in CleanRL's `ppo.py`.
 ///
 /// Three presets: [`Default`] (CleanRL's standard values, with the paper's learning
@@ -256,13 +290,13 @@ impl PpoConfig {
         if self
             .num_envs
             .checked_mul(self.n_steps)
-            .is_none_or(|b| b > 1 << 32)
+            .is_none_or(|b| b > MAX_BATCH_SIZE)
         {
             return Err(PpoError::InvalidCount {
                 field: "n_steps",
                 value: self.n_steps as u64,
                 expected: format!(
-                    "num_envs * n_steps at most 2^32 (num_envs = {})",
+                    "num_envs * n_steps at most MAX_BATCH_SIZE = 2^32 (num_envs = {})",
                     self.num_envs
                 ),
             });
@@ -271,7 +305,46 @@ impl PpoConfig {
             if value < 1 {
                 return Err(PpoError::BadDimension { field, value });
             }
+            if value > MAX_HIDDEN {
+                return Err(PpoError::InvalidCount {
+                    field,
+                    value: value as u64,
+                    expected: format!("at most MAX_HIDDEN = {MAX_HIDDEN}"),
+                });
+            }
         }
+        let at_most = |field: &'static str, value: usize, max: usize, name: &str| {
+            if value > max {
+                Err(PpoError::InvalidCount {
+                    field,
+                    value: value as u64,
+                    expected: format!("at most {name} = {max}"),
+                })
+            } else {
+                Ok(())
+            }
+        };
+        at_most("num_envs", self.num_envs, MAX_NUM_ENVS, "MAX_NUM_ENVS")?;
+        at_most("n_steps", self.n_steps, MAX_N_STEPS, "MAX_N_STEPS")?;
+        at_most(
+            "update_epochs",
+            self.update_epochs,
+            MAX_UPDATE_EPOCHS,
+            "MAX_UPDATE_EPOCHS",
+        )?;
+        at_most(
+            "hidden_layers",
+            self.hidden_layers,
+            MAX_HIDDEN_LAYERS,
+            "MAX_HIDDEN_LAYERS",
+        )?;
+        at_most("env_threads", self.env_threads, MAX_THREADS, "MAX_THREADS")?;
+        at_most(
+            "torch_threads",
+            self.torch_threads as usize,
+            MAX_THREADS,
+            "MAX_THREADS",
+        )?;
         if !self.batch_size().is_multiple_of(self.minibatch_size) {
             return Err(PpoError::InvalidCount {
                 field: "minibatch_size",

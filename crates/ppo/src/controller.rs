@@ -39,6 +39,12 @@ use crate::{
 /// Stream of the teacher's training scenarios, apart from the PPO environments'.
 const TEACHER_STREAM: usize = usize::MAX - 1;
 
+/// Largest accepted [`ControllerConfig::teacher_episodes`]: 100 000 planner
+/// episodes. Imitation keeps every demonstrated step (an observation each),
+/// so the cap bounds the demonstration set at a few GiB on the paper preset;
+/// the presets use 150 to 2 000.
+pub const MAX_TEACHER_EPISODES: u64 = 100_000;
+
 /// How the learned controller is trained.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -107,6 +113,40 @@ impl ControllerConfig {
                     field,
                     value,
                     expected: "at least 1".into(),
+                });
+            }
+        }
+        for (field, value, max, name) in [
+            (
+                "teacher_episodes",
+                self.teacher_episodes,
+                MAX_TEACHER_EPISODES,
+                "MAX_TEACHER_EPISODES",
+            ),
+            (
+                "imitation_epochs",
+                self.imitation_epochs as u64,
+                crate::MAX_UPDATE_EPOCHS as u64,
+                "MAX_UPDATE_EPOCHS",
+            ),
+            (
+                "imitation_minibatch",
+                self.imitation_minibatch as u64,
+                crate::MAX_BATCH_SIZE as u64,
+                "MAX_BATCH_SIZE",
+            ),
+            (
+                "teacher_threads",
+                self.teacher_threads as u64,
+                crate::MAX_THREADS as u64,
+                "MAX_THREADS",
+            ),
+        ] {
+            if value > max {
+                return Err(PpoError::InvalidCount {
+                    field,
+                    value,
+                    expected: format!("at most {name} = {max}"),
                 });
             }
         }

@@ -74,9 +74,13 @@ pub use action::PolicyAction;
 pub use adam::Adam;
 pub use agent::{Agent, AgentShape};
 pub use checkpoint::{Checkpoint, CheckpointMeta, RngRecord, SIDECAR};
-pub use config::{Gradients, PolicyArch, PpoConfig};
+pub use config::{
+    Gradients, MAX_BATCH_SIZE, MAX_HIDDEN, MAX_HIDDEN_LAYERS, MAX_N_STEPS, MAX_NUM_ENVS,
+    MAX_THREADS, MAX_UPDATE_EPOCHS, PolicyArch, PpoConfig,
+};
 pub use controller::{
-    ControllerConfig, controller_envs, imitate_planner, planner_demonstrations, train_controller,
+    ControllerConfig, MAX_TEACHER_EPISODES, controller_envs, imitate_planner,
+    planner_demonstrations, train_controller,
 };
 pub use error::PpoError;
 pub use gae::{Gae, gae};
