@@ -1,0 +1,76 @@
+"""Arguments shared by every constructor: which world, which MDP settings."""
+
+from __future__ import annotations
+
+import json
+import operator
+import os
+from typing import Any, Mapping, Optional, Union
+
+import numpy as np
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays as JSON values."""
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not a config value")
+
+
+def to_json(value: Optional[Mapping[str, Any]], name: str) -> Optional[str]:
+    """A dict as JSON text for the Rust core (``None`` stays ``None``)."""
+    if value is None:
+        return None
+    if not isinstance(value, Mapping):
+        raise ValueError(f"`{name}` must be a dict, got {type(value).__name__}")
+    try:
+        return json.dumps(dict(value), default=_plain, allow_nan=True)
+    except TypeError as e:
+        raise ValueError(f"`{name}`: {e}") from None
+
+
+def world(
+    preset: Optional[str],
+    config: Optional[Mapping[str, Any]],
+    toml_path: Optional[PathLike],
+) -> dict:
+    """The keyword arguments naming a world for the native constructors."""
+    if preset is not None and not isinstance(preset, str):
+        raise ValueError(f"`preset` must be a preset name, got {preset!r}")
+    return {
+        "preset": preset,
+        "toml_path": None if toml_path is None else os.fspath(toml_path),
+        "config": to_json(config, "config"),
+    }
+
+
+def settings(env_config: Optional[Mapping[str, Any]], phase: Optional[str]) -> dict:
+    """The keyword arguments of the MDP's settings for the native constructors."""
+    if phase is not None and not isinstance(phase, str):
+        raise ValueError(f"`phase` must be a phase method name, got {phase!r}")
+    return {"env_config": to_json(env_config, "env_config") or "{}", "phase": phase}
+
+
+def check_seed(seed: Any, name: str = "seed") -> int:
+    """A seed as an integer in ``0..2**64``."""
+    try:
+        value = operator.index(seed)
+    except TypeError:
+        value = None
+    if isinstance(seed, (bool, np.bool_)) or value is None or not 0 <= value < 2**64:
+        raise ValueError(f"`{name}` = {seed!r}: expected an integer in 0..2**64")
+    return value
+
+
+def check_int(value: Any, name: str) -> int:
+    """An integer argument (numpy integers included), else ``ValueError``."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"`{name}` = {value!r}: expected an integer")
+    try:
+        return operator.index(value)
+    except TypeError:
+        raise ValueError(f"`{name}` = {value!r}: expected an integer") from None
