@@ -97,6 +97,24 @@ fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<(), PpoError> {
     fs::rename(&tmp, &dst).map_err(io_err(&dst))
 }
 
+/// The weights file `name` of a sidecar: a plain file name, read from the
+/// checkpoint directory `dir` itself. A name with a directory part (`../x`,
+/// `/dev/zero`, `sub/x`), `.`, `..` or nothing is an error naming the
+/// sidecar, so a sidecar cannot send the reader to a file outside its
+/// checkpoint.
+fn weights_path(dir: &Path, name: &str, sidecar: &Path) -> Result<PathBuf, PpoError> {
+    let mut parts = Path::new(name).components();
+    match (parts.next(), parts.next()) {
+        (Some(std::path::Component::Normal(file)), None) if file == name => Ok(dir.join(name)),
+        _ => Err(PpoError::Checkpoint {
+            path: sidecar.display().to_string(),
+            reason: format!(
+                "`weights_file` = {name:?}: expected the name of a file in the checkpoint directory"
+            ),
+        }),
+    }
+}
+
 fn mismatch(
     what: &str,
     checkpoint: impl std::fmt::Debug,
@@ -133,18 +151,29 @@ impl Checkpoint {
             return Err(mismatch("format", meta.format, FORMAT));
         }
         meta.config.validate()?;
-        let weights_path = dir.join(&meta.weights_file);
-        let bytes = fs::read(&weights_path).map_err(io_err(&weights_path))?;
+        let weights_path = weights_path(dir, &meta.weights_file, &sidecar)?;
         let bad = |reason: String| PpoError::Checkpoint {
             path: weights_path.display().to_string(),
             reason,
         };
-        if bytes.len() as u64 != meta.weights_bytes {
-            return Err(bad(format!(
-                "{} bytes, the sidecar expects {} (truncated or replaced)",
-                bytes.len(),
+        let wrong_length = |len: u64| {
+            bad(format!(
+                "{len} bytes, the sidecar expects {} (truncated or replaced)",
                 meta.weights_bytes
-            )));
+            ))
+        };
+        // Checked before reading, so that only a regular file of the expected
+        // length is ever read into memory.
+        let file = fs::metadata(&weights_path).map_err(io_err(&weights_path))?;
+        if !file.is_file() {
+            return Err(bad("not a regular file".into()));
+        }
+        if file.len() != meta.weights_bytes {
+            return Err(wrong_length(file.len()));
+        }
+        let bytes = fs::read(&weights_path).map_err(io_err(&weights_path))?;
+        if bytes.len() as u64 != meta.weights_bytes {
+            return Err(wrong_length(bytes.len() as u64));
         }
         let hash = format!("{:016x}", fnv1a(&bytes));
         if hash != meta.weights_fnv1a {

@@ -125,6 +125,54 @@ fn missing_and_truncated_checkpoints_are_errors() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
+/// A sidecar names its weights by a plain file name in its own directory: a
+/// name reaching elsewhere (`/dev/zero` would be read forever) is an error
+/// naming the sidecar and the field, and so is a weights entry that is not a
+/// regular file; nothing is read from either.
+#[test]
+fn weights_outside_the_checkpoint_are_errors() {
+    use ris_uav_ppo::Checkpoint;
+    let dir = scratch("weights-file");
+    trained(&dir);
+    let sidecar = dir.join(SIDECAR);
+    let text = fs::read_to_string(&sidecar).unwrap();
+    let meta: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let name = meta["weights_file"].as_str().unwrap().to_string();
+    let with = |file: &str, bytes: u64| {
+        let mut m = meta.clone();
+        m["weights_file"] = file.into();
+        m["weights_bytes"] = bytes.into();
+        fs::write(&sidecar, serde_json::to_string(&m).unwrap()).unwrap();
+        Checkpoint::read(&dir)
+    };
+    for file in [
+        "/dev/zero",
+        "../weights.safetensors",
+        "sub/w",
+        "",
+        ".",
+        "..",
+        "w/",
+    ] {
+        let err = with(file, 0).unwrap_err();
+        assert!(
+            matches!(&err, PpoError::Checkpoint { path, reason }
+                if path.ends_with(SIDECAR) && reason.contains("`weights_file`")),
+            "{file:?}: {err}"
+        );
+    }
+    #[cfg(unix)]
+    {
+        std::os::unix::fs::symlink("/dev/zero", dir.join("zeros")).unwrap();
+        let err = with("zeros", 0).unwrap_err();
+        assert!(err.to_string().contains("not a regular file"), "{err}");
+    }
+    // The written name still reads.
+    let bytes = meta["weights_bytes"].as_u64().unwrap();
+    assert_eq!(with(&name, bytes).unwrap().meta.weights_file, name);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn mismatched_checkpoints_are_errors() {
     let dir = scratch("mismatch");
