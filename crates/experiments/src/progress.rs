@@ -70,7 +70,7 @@ impl Progress {
         let progress = Self {
             dir: dir.to_path_buf(),
         };
-        progress.write_atomic(&run_json, &text)?;
+        io::write_text_atomic(&run_json, &text)?;
         Ok(progress)
     }
 
@@ -132,18 +132,6 @@ impl Progress {
             path: path.to_path_buf(),
             reason: e.to_string(),
         })?;
-        self.write_atomic(path, &text)
-    }
-
-    /// Writes `text` to a temporary file beside `path` and renames it there.
-    fn write_atomic(&self, path: &Path, text: &str) -> Result<(), ExperimentError> {
-        let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
-        let tmp = path.with_file_name(format!(".{}.tmp", name.unwrap_or_default()));
-        io::write_text(&tmp, text)?;
-        std::fs::rename(&tmp, path).map_err(|source| ExperimentError::Io {
-            action: "rename",
-            path: path.to_path_buf(),
-            source,
-        })
+        io::write_text_atomic(path, &text)
     }
 }

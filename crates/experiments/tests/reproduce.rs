@@ -466,14 +466,17 @@ fn a_resumed_sweep_takes_what_was_finished_and_redoes_the_rest() {
     }
     std::fs::write(&altered, serde_json::to_string(&records).unwrap()).unwrap();
     std::fs::remove_file(dir.join("units/3.json")).unwrap();
-    let resumed = experiment
-        .run_resumable(
-            None,
-            &runner,
-            &AgentCache::default(),
-            &Progress::open(&dir, &run, true).unwrap(),
-        )
-        .unwrap();
+    let resume = || {
+        experiment
+            .run_resumable(
+                None,
+                &runner,
+                &AgentCache::default(),
+                &Progress::open(&dir, &run, true).unwrap(),
+            )
+            .unwrap()
+    };
+    let resumed = resume();
     let served = |r: &SweepResult| r.records.iter().filter(|r| r.metrics.served == 999).count();
     assert_eq!(
         served(&resumed),
@@ -503,14 +506,7 @@ fn a_resumed_sweep_takes_what_was_finished_and_redoes_the_rest() {
     assert_eq!(resumed.curves, whole.curves);
     // Without the alteration, the resumed result is the uninterrupted one.
     std::fs::remove_file(&altered).unwrap();
-    let clean = experiment
-        .run_resumable(
-            None,
-            &runner,
-            &AgentCache::default(),
-            &Progress::open(&dir, &run, true).unwrap(),
-        )
-        .unwrap();
+    let clean = resume();
     assert_eq!(clean, whole);
     // Another run's progress is refused, not mixed in.
     let other = (&experiment, Some(Shard { index: 0, count: 2 }));

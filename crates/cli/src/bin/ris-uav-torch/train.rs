@@ -12,7 +12,7 @@ use ris_uav::ppo::{
     controller_envs, imitate_planner,
 };
 use ris_uav::scenario::ScenarioConfig;
-use ris_uav_experiments::io::{read_json, write_json};
+use ris_uav_experiments::io::{read_json, write_json_atomic};
 use serde::{Deserialize, Serialize};
 
 use ris_uav_cli::args::{ConfigSource, Error, Format, Seeds, parse_seeds, read_file};
@@ -238,10 +238,7 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
 
 /// Writes `run.json` (atomically: a temporary file renamed over it).
 fn write_run(path: &Path, run: &RunFile) -> Result<(), Error> {
-    let tmp = path.with_extension("json.tmp");
-    write_json(&tmp, run)?;
-    std::fs::rename(&tmp, path)
-        .map_err(|e| format!("cannot write `{}`: {e}", path.display()).into())
+    Ok(write_json_atomic(path, run)?)
 }
 
 /// Continues the run checkpointed in `--out` on `envs`, its curve in a new CSV.
