@@ -1,9 +1,11 @@
 //! Checkpoints: the bytes split into a sidecar (`checkpoint.json`) and a
 //! weights file, written to a scratch directory and read back with
 //! `Checkpoint::read` (sidecar JSON, config validation, length and FNV-1a
-//! check, safetensors parse); for a checkpoint that reads and describes a
-//! small network, the agent built from it (`Checkpoint::agent`, variable names
-//! and shapes checked against the weights).
+//! check, safetensors parse); for a checkpoint that reads, the agent built
+//! from it (`Checkpoint::agent`: a sidecar describing more network
+//! parameters than the weights hold is refused before anything is built,
+//! then variable names and shapes are checked against the weights; so the
+//! agent has at most as many parameters as the input has bytes).
 //!
 //! Input layout: byte 0 holds flags (bit 0: set the sidecar's
 //! `weights_bytes` and `weights_fnv1a` to the weights part's, so the fuzzer
@@ -25,10 +27,6 @@ use serde_json::Value;
 /// Name of the weights file the target writes (the seeds' sidecars name it).
 const WEIGHTS: &str = "weights.safetensors";
 
-/// Most network parameters of an agent the target builds (a sidecar may
-/// describe any width; building is linear in it).
-const MAX_PARAMETERS: u128 = 1 << 16;
-
 /// The scratch directory of this process.
 fn scratch() -> &'static PathBuf {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
@@ -45,24 +43,6 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     })
-}
-
-/// Parameters of the networks a checkpoint describes, roughly (an upper
-/// bound for either architecture, saturating).
-fn parameters(ckpt: &Checkpoint) -> u128 {
-    let shape = ckpt.shape();
-    let outputs = match shape.action_space {
-        ActionSpace::Discrete { n } => n as u128,
-        ActionSpace::ChoiceAndSubset { choices, items, .. } => choices as u128 + items as u128,
-    };
-    let width = shape.hidden.max(shape.item_hidden).max(0) as u128;
-    let inputs = shape.observation_len as u128;
-    let layers = shape.hidden_layers as u128;
-    2u128.saturating_mul(
-        (inputs + outputs + 2)
-            .saturating_mul(width + 1)
-            .saturating_add(layers.saturating_mul(width + 1).saturating_mul(width)),
-    )
 }
 
 fuzz_target!(|data: &[u8]| {
@@ -89,7 +69,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(ckpt) = Checkpoint::read(dir) else {
         return;
     };
-    if flags & 2 == 0 || parameters(&ckpt) > MAX_PARAMETERS {
+    if flags & 2 == 0 {
         return;
     }
     let _ = match ckpt.meta.action_space {

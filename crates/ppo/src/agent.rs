@@ -9,6 +9,7 @@ use ris_uav_env::ActionSpace;
 use tch::{Device, Kind, Tensor, nn};
 
 use crate::grad::Net;
+use crate::network::stacked_parameter_count;
 use crate::{
     ActionHead, ItemScorer, LayoutRecord, Mlp, MlpConfig, PolicyAction, PolicyArch, PpoError,
     Sample,
@@ -32,6 +33,65 @@ pub struct AgentShape {
     /// Where the items' features sit in the observation (required by the item
     /// scorer, `None` for the MLP).
     pub item_layout: Option<LayoutRecord>,
+}
+
+impl AgentShape {
+    /// Number of network parameters an [`Agent`] of this shape holds (both
+    /// networks of the MLP, or the item scorer), from the widths alone,
+    /// without building it; saturates at `u64::MAX`.
+    ///
+    /// ```
+    /// use ris_uav_env::ActionSpace;
+    /// use ris_uav_ppo::{AgentShape, PolicyArch};
+    ///
+    /// let shape = AgentShape {
+    ///     observation_len: 4,
+    ///     action_space: ActionSpace::Discrete { n: 2 },
+    ///     hidden: 64,
+    ///     hidden_layers: 2,
+    ///     arch: PolicyArch::Mlp,
+    ///     item_hidden: 64,
+    ///     item_layout: None,
+    /// };
+    /// // Policy 4-64-64-2 and value 4-64-64-1, stacked with 2 outputs each.
+    /// assert_eq!(shape.parameter_count().unwrap(), 2 * (4 * 64 + 64 + 64 * 64 + 64 + 64 * 2 + 2));
+    /// ```
+    ///
+    /// # Errors
+    /// As [`Agent::new`] for an action space or item layout it cannot use.
+    pub fn parameter_count(&self) -> Result<u64, PpoError> {
+        let head = ActionHead::new(self.action_space)?;
+        let width = |w: i64| u64::try_from(w).unwrap_or(0);
+        let obs = self.observation_len as u64;
+        Ok(match (self.arch, &self.item_layout, head) {
+            (PolicyArch::Mlp, _, _) => stacked_parameter_count(
+                2,
+                obs,
+                width(self.hidden),
+                self.hidden_layers,
+                head.logits_len().max(1) as u64,
+            ),
+            (PolicyArch::ItemScorer, Some(layout), ActionHead::ChoiceAndSubset { choices, .. }) => {
+                stacked_parameter_count(
+                    1,
+                    (layout.feature_offsets.len() + layout.global.len()) as u64,
+                    width(self.item_hidden),
+                    2,
+                    3 + choices as u64,
+                )
+            }
+            (PolicyArch::ItemScorer, None, _) => {
+                return Err(PpoError::BadItemLayout {
+                    reason: "the environment reports no item layout".into(),
+                });
+            }
+            (PolicyArch::ItemScorer, Some(_), ActionHead::Categorical { .. }) => {
+                return Err(PpoError::BadItemLayout {
+                    reason: "the action space has no subset part".into(),
+                });
+            }
+        })
+    }
 }
 
 /// The networks of an [`Agent`].

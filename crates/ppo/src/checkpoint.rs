@@ -247,9 +247,34 @@ impl Checkpoint {
         Ok(())
     }
 
+    /// Refuses, before anything is allocated, an agent shape with more network
+    /// parameters than the weights file holds values in all: a sidecar whose
+    /// sizes were altered (or a configuration far larger than the stored
+    /// networks) would otherwise build that agent before its tensors' shapes
+    /// are compared.
+    fn check_size(&self, shape: &AgentShape) -> Result<(), PpoError> {
+        let needed = shape.parameter_count()?;
+        let stored = self
+            .tensors
+            .values()
+            .map(|t| u64::try_from(t.numel()).unwrap_or(u64::MAX))
+            .fold(0u64, u64::saturating_add);
+        if needed > stored {
+            return Err(PpoError::Checkpoint {
+                path: self.weights_path.display().to_string(),
+                reason: format!(
+                    "the agent described has {needed} network parameters, the weights file holds {stored} values in all (corrupt sidecar?)"
+                ),
+            });
+        }
+        Ok(())
+    }
+
     /// The agent stored in the checkpoint (for evaluation).
     pub fn agent<A: PolicyAction>(&self) -> Result<Agent<A>, PpoError> {
-        let mut agent = Agent::new(self.shape(), 0)?;
+        let shape = self.shape();
+        self.check_size(&shape)?;
+        let mut agent = Agent::new(shape, 0)?;
         self.load_into(&mut agent)?;
         Ok(agent)
     }
@@ -385,6 +410,7 @@ where
                 shape.item_layout,
             ));
         }
+        ckpt.check_size(&shape)?;
         tch::set_num_threads(config.torch_threads);
         let mut agent = Agent::new(shape, 0)?;
         ckpt.load_into(&mut agent)?;

@@ -27,6 +27,27 @@ pub struct MlpConfig {
     pub output_gain: f64,
 }
 
+/// Parameters of `members` networks stacked by [`Mlp::stacked_seeded`]
+/// with these widths (the output layer as wide as the widest member's):
+/// every layer's weights and biases, saturating at `u64::MAX`.
+pub(crate) fn stacked_parameter_count(
+    members: u64,
+    inputs: u64,
+    hidden: u64,
+    hidden_layers: usize,
+    outputs: u64,
+) -> u64 {
+    let mut per_member = 0u64;
+    let mut width = inputs;
+    for k in 0..=hidden_layers {
+        let out = if k == hidden_layers { outputs } else { hidden };
+        let layer = width.saturating_mul(out).saturating_add(out);
+        per_member = per_member.saturating_add(layer);
+        width = out;
+    }
+    per_member.saturating_mul(members)
+}
+
 impl MlpConfig {
     /// The paper's policy network: 64-64 `tanh`, output gain 0.01.
     pub fn policy(inputs: i64, actions: i64) -> Self {

@@ -240,3 +240,97 @@ fn a_full_disk_keeps_the_previous_checkpoint() {
         );
     }
 }
+
+/// The parameter count computed from an agent's widths equals the number of
+/// values its variable store holds, for MLPs of several depths and widths and
+/// for the item scorer on the paper MDP's item layout.
+#[test]
+fn parameter_counts_match_the_built_agents() {
+    use ris_uav_env::{EnvConfig, Environment, RisUavEnv, UavAction};
+    use ris_uav_ppo::{AgentShape, PolicyArch};
+    let numel =
+        |vs: &tch::nn::VarStore| -> u64 { vs.variables().values().map(|t| t.numel() as u64).sum() };
+    for (hidden, hidden_layers, space) in [
+        (64, 2, ActionSpace::Discrete { n: 2 }),
+        (7, 1, ActionSpace::Discrete { n: 5 }),
+        (3, 4, ActionSpace::Discrete { n: 1 }),
+    ] {
+        let shape = AgentShape {
+            observation_len: 9,
+            action_space: space,
+            hidden,
+            hidden_layers,
+            arch: PolicyArch::Mlp,
+            item_hidden: 64,
+            item_layout: None,
+        };
+        let agent: Agent<usize> = Agent::new(shape.clone(), 0).unwrap();
+        assert_eq!(
+            shape.parameter_count().unwrap(),
+            numel(agent.var_store()),
+            "{shape:?}"
+        );
+    }
+    let env = RisUavEnv::new(
+        ris_uav_scenario::ScenarioConfig::paper(),
+        EnvConfig::default(),
+    )
+    .unwrap();
+    for (arch, item_hidden) in [(PolicyArch::Mlp, 64), (PolicyArch::ItemScorer, 32)] {
+        let shape = AgentShape {
+            observation_len: env.observation_len(),
+            action_space: env.action_space(),
+            hidden: 16,
+            hidden_layers: 2,
+            arch,
+            item_hidden,
+            item_layout: env.item_layout().map(Into::into),
+        };
+        let agent: Agent<UavAction> = Agent::new(shape.clone(), 0).unwrap();
+        assert_eq!(
+            shape.parameter_count().unwrap(),
+            numel(agent.var_store()),
+            "{arch:?}"
+        );
+    }
+}
+
+/// A sidecar altered to describe a far larger agent (widest and deepest
+/// networks the configuration allows, or a huge observation) is refused
+/// before that agent is built, naming the weights file and both counts.
+#[test]
+fn a_sidecar_describing_more_parameters_than_stored_is_an_error() {
+    use ris_uav_ppo::{Checkpoint, MAX_HIDDEN, MAX_HIDDEN_LAYERS};
+    let dir = scratch("oversized");
+    trained(&dir);
+    let sidecar = dir.join(SIDECAR);
+    let original = fs::read_to_string(&sidecar).unwrap();
+    let altered = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut meta: serde_json::Value = serde_json::from_str(&original).unwrap();
+        edit(&mut meta);
+        fs::write(&sidecar, serde_json::to_string(&meta).unwrap()).unwrap();
+        Checkpoint::read(&dir).unwrap().agent::<usize>()
+    };
+    let edits: [&dyn Fn(&mut serde_json::Value); 3] = [
+        &|m| {
+            m["config"]["hidden"] = MAX_HIDDEN.into();
+            m["config"]["hidden_layers"] = MAX_HIDDEN_LAYERS.into();
+        },
+        &|m| m["observation_len"] = 1_000_000_000u64.into(),
+        &|m| m["observation_len"] = u64::MAX.into(),
+    ];
+    for edit in edits {
+        let err = altered(edit).unwrap_err();
+        let text = err.to_string();
+        assert!(
+            matches!(err, PpoError::Checkpoint { .. })
+                && text.contains("network parameters, the weights file holds")
+                && text.contains(".safetensors"),
+            "{text}"
+        );
+    }
+    // The unaltered sidecar still loads.
+    fs::write(&sidecar, &original).unwrap();
+    Checkpoint::read(&dir).unwrap().agent::<usize>().unwrap();
+    fs::remove_dir_all(&dir).unwrap();
+}
