@@ -146,6 +146,8 @@ struct Share<E: Environment> {
     first: usize,
     slots: Vec<Slot<E>>,
     job: Job,
+    /// The vector's seed, handed over with every job.
+    seed: u64,
     actions: Vec<E::Action>,
     obs: Vec<f32>,
     out: Vec<EnvStep<E::Info>>,
@@ -156,10 +158,10 @@ struct Share<E: Environment> {
 impl<E: Environment> Share<E> {
     /// Runs the posted job on every environment of the share, into the share's
     /// own buffers (a worker's).
-    fn run(&mut self, seed: u64, obs_len: usize) {
+    fn run(&mut self, obs_len: usize) {
         let actions = std::mem::take(&mut self.actions);
         let (mut obs, mut out) = (std::mem::take(&mut self.obs), std::mem::take(&mut self.out));
-        self.result = self.run_into(seed, obs_len, &actions, &mut obs, &mut out);
+        self.result = self.run_into(obs_len, &actions, &mut obs, &mut out);
         (self.actions, self.obs, self.out) = (actions, obs, out);
     }
 
@@ -167,13 +169,12 @@ impl<E: Environment> Share<E> {
     /// writing observations into `obs` and step results into `out`.
     fn run_into(
         &mut self,
-        seed: u64,
         obs_len: usize,
         actions: &[E::Action],
         obs: &mut [f32],
         out: &mut [EnvStep<E::Info>],
     ) -> Result<(), EnvError> {
-        let first = self.first;
+        let (first, seed) = (self.first, self.seed);
         let obs = obs.chunks_mut(obs_len);
         match self.job {
             Job::Reset => {
@@ -246,7 +247,7 @@ impl Drop for Gone<'_> {
 const SPINS: u32 = 200_000;
 
 impl<E: Environment + Send + 'static> Worker<E> {
-    fn start(share: Share<E>, seed: u64, obs_len: usize) -> Result<Self, EnvError> {
+    fn start(share: Share<E>, obs_len: usize) -> Result<Self, EnvError> {
         let sync = Arc::new(Hand {
             share: Mutex::new(share),
             posted: AtomicU64::new(0),
@@ -259,7 +260,7 @@ impl<E: Environment + Send + 'static> Worker<E> {
         let hand = Arc::clone(&sync);
         let thread = std::thread::Builder::new()
             .name("ris-uav-vec-env".into())
-            .spawn(move || hand.serve(seed, obs_len))
+            .spawn(move || hand.serve(obs_len))
             .map_err(|e| EnvError::InvalidConfig {
                 field: "threads",
                 value: format!("a worker thread ({e})"),
@@ -282,7 +283,7 @@ impl<E: Environment> Hand<E> {
     }
 
     /// The worker's loop: run each posted job, until stopped.
-    fn serve(&self, seed: u64, obs_len: usize) {
+    fn serve(&self, obs_len: usize) {
         let _gone = Gone(&self.gone);
         let mut done = 0;
         loop {
@@ -306,7 +307,7 @@ impl<E: Environment> Hand<E> {
                 }
             }
             done = self.posted.load(Ordering::SeqCst);
-            self.lock().run(seed, obs_len);
+            self.lock().run(obs_len);
             self.finished.store(done, Ordering::SeqCst);
         }
     }
@@ -432,6 +433,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
                 first,
                 slots,
                 job: Job::Reset,
+                seed,
                 actions: Vec::with_capacity(n),
                 obs: vec![0.0; n * obs_len],
                 out: vec![EnvStep::default(); n],
@@ -447,7 +449,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             expected: "at least one environment",
         })?;
         let workers = shares
-            .map(|share| Worker::start(share, seed, obs_len))
+            .map(|share| Worker::start(share, obs_len))
             .collect::<Result<_, _>>()?;
         Ok(VecEnv {
             own,
@@ -539,6 +541,39 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
         self.run(Job::Reset, &[], observations, &mut [])
     }
 
+    /// The seed the environments' episode streams come from (see
+    /// [`episode_seed`]).
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Starts over with another seed: every environment is reset to the first
+    /// episode of its stream under `seed`, exactly as in a vector built with
+    /// `seed` (same observations and the same episodes from then on), without
+    /// rebuilding the environments or the worker threads. Observations are
+    /// written into `observations` (`[n, observation_len]`).
+    ///
+    /// ```
+    /// use ris_uav_env::{CartPole, Environment, VecEnv};
+    ///
+    /// let envs = || (0..4).map(|_| CartPole::new()).collect::<Vec<_>>();
+    /// let (mut fresh, mut reused) = (VecEnv::new(envs(), 7, 2)?, VecEnv::new(envs(), 0, 2)?);
+    /// let (mut a, mut b) = (vec![0.0; 16], vec![0.0; 16]);
+    /// fresh.reset(&mut a)?;
+    /// reused.reseed(7, &mut b)?;
+    /// assert_eq!((a, reused.seed()), (b, 7));
+    /// # Ok::<(), ris_uav_env::EnvError>(())
+    /// ```
+    pub fn reseed(&mut self, seed: u64, observations: &mut [f32]) -> Result<(), EnvError> {
+        check_len(
+            "observations",
+            observations.len(),
+            self.len() * self.obs_len,
+        )?;
+        self.seed = seed;
+        self.reset(observations)
+    }
+
     /// Writes every environment's action mask into `masks`, row-major
     /// `[n, mask_len]`, where `mask_len` is `n` choices for
     /// [`ActionSpace::Discrete`](crate::ActionSpace::Discrete) and `items` for
@@ -607,6 +642,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             {
                 let mut share = worker.sync.lock();
                 share.job = job;
+                share.seed = seed;
                 if job == Job::Step {
                     let range = share.first..share.first + share.slots.len();
                     share.actions.clear();
@@ -617,6 +653,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
         }
         let own = self.own.slots.len();
         self.own.job = job;
+        self.own.seed = seed;
         let own_out = if job == Job::Step {
             &mut out[..own]
         } else {
@@ -628,7 +665,6 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             &[]
         };
         let mut result = self.own.run_into(
-            seed,
             obs_len,
             own_actions,
             &mut observations[..own * obs_len],

@@ -281,38 +281,50 @@ fn same_seed_same_episode() {
     }
 }
 
+/// Each step's observations and (reward, finished episode) of every
+/// environment.
+type StepLog = Vec<(Vec<f32>, Vec<(f64, Option<ris_uav_env::EpisodeSummary>)>)>;
+
+/// 100 steps of a 4-environment `VecEnv` seeded `seed` on `threads`
+/// threads. `start` gets the new vector and resets it into the observations.
+fn vec_log(
+    seed: u64,
+    threads: usize,
+    start: impl FnOnce(&mut VecEnv<RisUavEnv>, &mut [f32]),
+) -> StepLog {
+    let envs = (0..4)
+        .map(|_| RisUavEnv::new(small_config(), EnvConfig::default()).unwrap())
+        .collect();
+    let mut venv = VecEnv::new(envs, seed, threads).unwrap();
+    let n = venv.len();
+    let mut obs = vec![0.0; n * venv.observation_len()];
+    let mut masks = vec![false; n * 12];
+    let mut out = vec![EnvStep::default(); n];
+    start(&mut venv, &mut obs);
+    let mut log = Vec::new();
+    for step in 0..100 {
+        venv.action_masks(&mut masks).unwrap();
+        let actions: Vec<UavAction> = masks
+            .chunks(12)
+            .map(|m| {
+                let s = (0..12).filter(|&i| m[i]).take(3).collect();
+                UavAction::new(Move::ALL[step % 5], s)
+            })
+            .collect();
+        venv.step(&actions, &mut obs, &mut out).unwrap();
+        log.push((
+            obs.clone(),
+            out.iter()
+                .map(|o| (o.reward, o.finished))
+                .collect::<Vec<_>>(),
+        ));
+    }
+    log
+}
+
 #[test]
 fn vec_env_is_independent_of_threads() {
-    let run = |threads| {
-        let envs = (0..4)
-            .map(|_| RisUavEnv::new(small_config(), EnvConfig::default()).unwrap())
-            .collect();
-        let mut venv = VecEnv::new(envs, 11, threads).unwrap();
-        let n = venv.len();
-        let mut obs = vec![0.0; n * venv.observation_len()];
-        let mut masks = vec![false; n * 12];
-        let mut out = vec![EnvStep::default(); n];
-        venv.reset(&mut obs).unwrap();
-        let mut log = Vec::new();
-        for step in 0..100 {
-            venv.action_masks(&mut masks).unwrap();
-            let actions: Vec<UavAction> = masks
-                .chunks(12)
-                .map(|m| {
-                    let s = (0..12).filter(|&i| m[i]).take(3).collect();
-                    UavAction::new(Move::ALL[step % 5], s)
-                })
-                .collect();
-            venv.step(&actions, &mut obs, &mut out).unwrap();
-            log.push((
-                obs.clone(),
-                out.iter()
-                    .map(|o| (o.reward, o.finished))
-                    .collect::<Vec<_>>(),
-            ));
-        }
-        log
-    };
+    let run = |threads| vec_log(11, threads, |venv, obs| venv.reset(obs).unwrap());
     let one = run(1);
     assert_eq!(one, run(2));
     // Shares of unequal sizes, and more threads than environments.
@@ -324,6 +336,35 @@ fn vec_env_is_independent_of_threads() {
         .map(|(_, o)| o.iter().filter(|x| x.1.is_some()).count())
         .sum();
     assert_eq!(finished, 8);
+}
+
+/// A vector re-seeded after playing another seed's episodes, halfway
+/// through some, plays exactly what a vector built with that seed plays, on
+/// one thread and on workers; a bad buffer leaves the seed as it was.
+#[test]
+fn a_reseeded_vec_env_plays_like_a_fresh_one() {
+    for threads in [1, 2, 3] {
+        let fresh = vec_log(29, threads, |venv, obs| venv.reset(obs).unwrap());
+        let reseeded = vec_log(11, threads, |venv, obs| {
+            venv.reset(obs).unwrap();
+            let n = venv.len();
+            let mut out = vec![EnvStep::default(); n];
+            let actions = vec![UavAction::new(Move::Right, vec![]); n];
+            for _ in 0..57 {
+                venv.step(&actions, obs, &mut out).unwrap();
+            }
+            assert!(venv.reseed(29, &mut [0.0; 3]).is_err());
+            assert_eq!(venv.seed(), 11);
+            venv.reseed(29, obs).unwrap();
+            assert_eq!(venv.seed(), 29);
+        });
+        assert_eq!(fresh, reseeded, "{threads} threads");
+        // And another seed plays something else.
+        assert_ne!(
+            fresh,
+            vec_log(11, threads, |venv, obs| venv.reset(obs).unwrap())
+        );
+    }
 }
 
 #[test]

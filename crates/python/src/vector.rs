@@ -206,11 +206,13 @@ impl NativeVecEnv {
         let (obs, masks) = (&mut self.obs, &mut self.masks);
         let vec = py.detach(|| {
             guard(|| {
-                // Joins the old vector's worker threads before starting new ones.
-                drop(old);
-                let envs = vec![proto.clone(); n];
-                let mut vec = VecEnv::new(envs, seed, threads).map_err(invalid)?;
-                vec.reset(obs).map_err(invalid)?;
+                // The environments and worker threads are kept across resets:
+                // a re-seeded vector plays as a new one would.
+                let mut vec = match old {
+                    Some(vec) => vec,
+                    None => VecEnv::new(vec![proto.clone(); n], seed, threads).map_err(invalid)?,
+                };
+                vec.reseed(seed, obs).map_err(invalid)?;
                 vec.action_masks(masks).map_err(invalid)?;
                 Ok(vec)
             })

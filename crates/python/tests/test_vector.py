@@ -65,12 +65,20 @@ class _Expected:
 
 @pytest.mark.parametrize("action_space", ris_uav.ACTION_SPACES)
 @pytest.mark.parametrize("threads", [1, 2])
-def test_the_vector_equals_n_single_environments(action_space, threads):
+@pytest.mark.parametrize("played_before", [0, 27])
+def test_the_vector_equals_n_single_environments(action_space, threads, played_before):
     n, seed = 3, 11
     kwargs = dict(config=SMALL, action_space=action_space)
     vec = ris_uav.VecRisUavEnv(n, threads=threads, **kwargs)
     assert vec.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
     assert vec.threads == threads
+    if played_before:
+        # Another seed's episodes, one ended and one halfway: the reset below
+        # re-seeds the same Rust vector, which then plays as a new one.
+        vec.reset(seed=99)
+        vec.action_space.seed(1)
+        for _ in range(played_before):
+            vec.step(vec.action_space.sample())
     expected = _Expected(n, seed, **kwargs)
     obs, infos = vec.reset(seed=seed)
     want_obs, want_infos = expected.reset()
