@@ -63,15 +63,16 @@ impl AgentShape {
         let head = ActionHead::new(self.action_space)?;
         let width = |w: i64| u64::try_from(w).unwrap_or(0);
         let obs = self.observation_len as u64;
-        Ok(match (self.arch, &self.item_layout, head) {
-            (PolicyArch::Mlp, _, _) => stacked_parameter_count(
+        Ok(match self.arch {
+            PolicyArch::Mlp => stacked_parameter_count(
                 2,
                 obs,
                 width(self.hidden),
                 self.hidden_layers,
                 head.logits_len().max(1) as u64,
             ),
-            (PolicyArch::ItemScorer, Some(layout), ActionHead::ChoiceAndSubset { choices, .. }) => {
+            PolicyArch::ItemScorer => {
+                let (layout, choices, _) = self.item_scorer_inputs(head)?;
                 stacked_parameter_count(
                     1,
                     (layout.feature_offsets.len() + layout.global.len()) as u64,
@@ -80,17 +81,30 @@ impl AgentShape {
                     3 + choices as u64,
                 )
             }
-            (PolicyArch::ItemScorer, None, _) => {
-                return Err(PpoError::BadItemLayout {
-                    reason: "the environment reports no item layout".into(),
-                });
-            }
-            (PolicyArch::ItemScorer, Some(_), ActionHead::Categorical { .. }) => {
-                return Err(PpoError::BadItemLayout {
-                    reason: "the action space has no subset part".into(),
-                });
-            }
         })
+    }
+
+    /// The item layout, the number of choices and of items the item scorer
+    /// is built on.
+    ///
+    /// # Errors
+    /// [`PpoError::BadItemLayout`] when the environment reports no layout or
+    /// the action space has no subset part.
+    fn item_scorer_inputs(
+        &self,
+        head: ActionHead,
+    ) -> Result<(&LayoutRecord, usize, usize), PpoError> {
+        match (&self.item_layout, head) {
+            (Some(layout), ActionHead::ChoiceAndSubset { choices, items, .. }) => {
+                Ok((layout, choices, items))
+            }
+            (None, _) => Err(PpoError::BadItemLayout {
+                reason: "the environment reports no item layout".into(),
+            }),
+            (Some(_), ActionHead::Categorical { .. }) => Err(PpoError::BadItemLayout {
+                reason: "the action space has no subset part".into(),
+            }),
+        }
     }
 }
 
@@ -154,8 +168,8 @@ impl<A: PolicyAction> Agent<A> {
         let obs = shape.observation_len;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0x1417);
-        let nets = match (shape.arch, &shape.item_layout, head) {
-            (PolicyArch::Mlp, _, _) => {
+        let nets = match shape.arch {
+            PolicyArch::Mlp => {
                 let net = Mlp::stacked_seeded(
                     &(vs.root() / MLP_PATH),
                     &[
@@ -169,11 +183,8 @@ impl<A: PolicyAction> Agent<A> {
                     logits: head.logits_len() as i64,
                 }
             }
-            (
-                PolicyArch::ItemScorer,
-                Some(layout),
-                ActionHead::ChoiceAndSubset { choices, items, .. },
-            ) => {
+            PolicyArch::ItemScorer => {
+                let (layout, choices, items) = shape.item_scorer_inputs(head)?;
                 if shape.item_hidden < 1 {
                     return Err(PpoError::BadDimension {
                         field: "item_hidden",
@@ -188,16 +199,6 @@ impl<A: PolicyAction> Agent<A> {
                     shape.item_hidden,
                     &mut rng,
                 )?)
-            }
-            (PolicyArch::ItemScorer, None, _) => {
-                return Err(PpoError::BadItemLayout {
-                    reason: "the environment reports no item layout".into(),
-                });
-            }
-            (PolicyArch::ItemScorer, Some(_), ActionHead::Categorical { .. }) => {
-                return Err(PpoError::BadItemLayout {
-                    reason: "the action space has no subset part".into(),
-                });
             }
         };
         Ok(Agent {
