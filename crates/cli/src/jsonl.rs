@@ -60,7 +60,7 @@ where
             })
             .unzip();
         let writer = scope.spawn(move || write_answers(output, answers));
-        let (mut read, mut sent) = (Ok(()), 0u64);
+        let mut read = Ok(());
         let mut turns = (0..threads).cycle();
         let (mut ended, mut typical) = (false, 0);
         while !ended {
@@ -90,29 +90,20 @@ where
             if batch.is_empty() {
                 break;
             }
-            let count = batch.len() as u64;
             let turn = turns.next().expect("an endless cycle");
             if lines[turn].send(batch).is_err() {
                 // The writer has stopped (the output is closed).
                 break;
             }
-            sent += count;
         }
         drop(lines);
-        let written = writer.join().unwrap_or_else(|_| {
+        let failed = writer.join().unwrap_or_else(|_| {
             Err(std::io::Error::other(
                 "internal: the answer writer panicked",
             ))
         })?;
         read?;
-        if written.answered < sent && !written.closed {
-            return Err(format!(
-                "internal: {} line(s) got no answer",
-                sent - written.answered
-            )
-            .into());
-        }
-        Ok(written.failed)
+        Ok(failed)
     })
 }
 
@@ -146,35 +137,22 @@ fn work<F, A>(
     }
 }
 
-/// What the writer did.
-struct Written {
-    /// Lines answered.
-    answered: u64,
-    /// Of those, lines whose answer is an error.
-    failed: u64,
-    /// Whether it stopped because the output was closed.
-    closed: bool,
-}
-
-/// Writes the workers' batches of answers in turn, numbering the lines.
+/// Writes the workers' batches of answers in turn, numbering the lines;
+/// returns how many answers were errors. Stops quietly when the output is
+/// closed.
 fn write_answers<W: Write>(
     output: W,
     answers: Vec<Receiver<Vec<Result<String, String>>>>,
-) -> std::io::Result<Written> {
+) -> std::io::Result<u64> {
     let mut output = BufWriter::with_capacity(1 << 16, output);
     let (mut number, mut failed) = (0u64, 0u64);
-    let closed = |answered, failed| Written {
-        answered,
-        failed,
-        closed: true,
-    };
     for turn in (0..answers.len()).cycle() {
         let batch = match answers[turn].try_recv() {
             Ok(batch) => batch,
             Err(TryRecvError::Empty) => {
                 // The caller may be waiting for the answers so far.
                 if !written(output.flush())? {
-                    return Ok(closed(number, failed));
+                    return Ok(failed);
                 }
                 match answers[turn].recv() {
                     Ok(batch) => batch,
@@ -200,16 +178,12 @@ fn write_answers<W: Write>(
                 .write_all(text.as_bytes())
                 .and_then(|()| output.write_all(b"\n"));
             if !written(write)? {
-                return Ok(closed(number, failed));
+                return Ok(failed);
             }
         }
     }
-    let closed = !written(output.flush())?;
-    Ok(Written {
-        answered: number,
-        failed,
-        closed,
-    })
+    written(output.flush())?;
+    Ok(failed)
 }
 
 /// `Ok(true)` if the write succeeded, `Ok(false)` if the reader has gone (a

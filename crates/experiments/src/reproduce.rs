@@ -248,7 +248,6 @@ pub fn reproduce(
                 let progress_dir = dir.join(PROGRESS_DIR);
                 let done = resume
                     && !progress_dir.exists()
-                    && dir.join(EPISODES_JSON).exists()
                     && SweepResult::read(&dir)
                         .is_ok_and(|r| r.experiment == experiment && r.shard == shard);
                 if !done {

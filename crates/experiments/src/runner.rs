@@ -27,10 +27,11 @@ impl Default for Runner {
 }
 
 impl Runner {
-    /// Largest accepted `threads`: 1024 workers, well past any machine's
-    /// cores (each worker costs a stack and a share of the grid's scratch);
-    /// more is surely a typo.
-    pub const MAX_THREADS: usize = 1024;
+    /// Largest accepted `threads`: 1024 workers, PPO's own limit
+    /// ([`ris_uav_ppo::MAX_THREADS`]), well past any machine's cores (each
+    /// worker costs a stack and a share of the grid's scratch); more is surely
+    /// a typo.
+    pub const MAX_THREADS: usize = ris_uav_ppo::MAX_THREADS;
 
     /// A rayon pool of `threads` workers (1 ..= [`Runner::MAX_THREADS`]).
     pub fn pool(&self) -> Result<rayon::ThreadPool, ExperimentError> {

@@ -410,7 +410,7 @@ impl SweepExperiment {
 
         // Play the unfinished units, each with its own agent copy.
         for (u, done) in units.iter_mut().zip(&finished) {
-            if let (None, Some(&j)) = (done, agent_of.get(&(u.method, u.training_seed, u.point))) {
+            if let (None, Some(&j)) = (done, agent_index(u)) {
                 let (agent, _) = trained[j].as_ref().ok_or_else(|| {
                     ExperimentError::Runtime("a needed agent was not trained".into())
                 })?;

@@ -680,6 +680,29 @@ impl Bcd {
     }
 }
 
+impl Bcd {
+    /// Starts as configured and runs Algorithm 2 into `indices`, leaving the
+    /// final combined coefficients in `self.layout.sums`; returns `(sweeps,
+    /// evaluations, converged)`.
+    fn solve_sums(
+        &mut self,
+        problem: &ProblemRef<'_>,
+        codebook: &Codebook,
+        indices: &mut [usize],
+    ) -> Result<(usize, u64, bool), PhaseError> {
+        check_len(problem, indices)?;
+        match self.config.init {
+            BcdInit::Zeros => indices.fill(0),
+            BcdInit::Align(target) => {
+                let device = target.resolve(problem)?;
+                align_into(problem, codebook, device, indices);
+            }
+            BcdInit::Given => problem.check_indices(codebook, indices)?,
+        }
+        Ok(self.run(problem, codebook.weights(), indices))
+    }
+}
+
 impl Solver for Bcd {
     fn name(&self) -> &'static str {
         "bcd"
@@ -691,19 +714,9 @@ impl Solver for Bcd {
         codebook: &Codebook,
         indices: &mut [usize],
     ) -> Result<SolveStats, PhaseError> {
-        check_len(problem, indices)?;
-        match self.config.init {
-            BcdInit::Zeros => indices.fill(0),
-            BcdInit::Align(target) => {
-                let device = target.resolve(problem)?;
-                align_into(problem, codebook, device, indices);
-            }
-            BcdInit::Given => problem.check_indices(codebook, indices)?,
-        }
-        let (sweeps, evaluations, converged) = self.run(problem, codebook.weights(), indices);
-        let layout = &self.layout;
+        let (sweeps, evaluations, converged) = self.solve_sums(problem, codebook, indices)?;
         Ok(SolveStats {
-            objective: objective_of_sums(problem.snr_scale(), &layout.sums),
+            objective: objective_of_sums(problem.snr_scale(), &self.layout.sums),
             sweeps,
             evaluations,
             converged,
@@ -718,8 +731,11 @@ impl Solver for Bcd {
         rates: &mut [f64],
     ) -> Result<SolveStats, PhaseError> {
         check_rates_len(problem, rates)?;
-        let stats = self.solve_into(problem, codebook, indices)?;
-        // The sums re-summed from scratch are `ProblemRef::combined`'s.
+        let (sweeps, evaluations, converged) = self.solve_sums(problem, codebook, indices)?;
+        // The sums re-summed from scratch are `ProblemRef::combined`'s; the
+        // objective adds the same rates in the same order as
+        // `objective_of_sums` (from 0.0, device by device), so each rate is
+        // computed once.
         for ((rate_k, &snr), &sum) in rates
             .iter_mut()
             .zip(problem.snr_scale())
@@ -727,7 +743,12 @@ impl Solver for Bcd {
         {
             *rate_k = rate(snr, sum);
         }
-        Ok(stats)
+        Ok(SolveStats {
+            objective: rates.iter().fold(0.0, |total, &r| total + r),
+            sweeps,
+            evaluations,
+            converged,
+        })
     }
 }
 

@@ -9,6 +9,7 @@ use ris_uav_env::ActionSpace;
 use tch::{Device, Kind, Tensor, nn};
 
 use crate::grad::Net;
+use crate::item_scorer::network_config as item_network;
 use crate::network::stacked_parameter_count;
 use crate::{
     ActionHead, ItemScorer, LayoutRecord, Mlp, MlpConfig, PolicyAction, PolicyArch, PpoError,
@@ -61,25 +62,13 @@ impl AgentShape {
     /// As [`Agent::new`] for an action space or item layout it cannot use.
     pub fn parameter_count(&self) -> Result<u64, PpoError> {
         let head = ActionHead::new(self.action_space)?;
-        let width = |w: i64| u64::try_from(w).unwrap_or(0);
-        let obs = self.observation_len as u64;
         Ok(match self.arch {
-            PolicyArch::Mlp => stacked_parameter_count(
-                2,
-                obs,
-                width(self.hidden),
-                self.hidden_layers,
-                head.logits_len().max(1) as u64,
-            ),
+            PolicyArch::Mlp => {
+                stacked_parameter_count(&mlp_configs(self.observation_len, head, self))
+            }
             PolicyArch::ItemScorer => {
                 let (layout, choices, _) = self.item_scorer_inputs(head)?;
-                stacked_parameter_count(
-                    1,
-                    (layout.feature_offsets.len() + layout.global.len()) as u64,
-                    width(self.item_hidden),
-                    2,
-                    3 + choices as u64,
-                )
+                stacked_parameter_count(&[item_network(layout, choices, self.item_hidden)])
             }
         })
     }
@@ -140,6 +129,14 @@ pub(crate) const MLP_PATH: &str = "mlp";
 /// Where the item scorer's variables live in the `VarStore`.
 pub(crate) const ITEMS_PATH: &str = "policy";
 
+/// The MLP agent's policy and value networks, stacked (see [`Agent`]).
+fn mlp_configs(inputs: usize, head: ActionHead, shape: &AgentShape) -> [MlpConfig; 2] {
+    [
+        network(inputs, head.logits_len(), shape, 0.01),
+        network(inputs, 1, shape, 1.0),
+    ]
+}
+
 fn network(inputs: usize, outputs: usize, shape: &AgentShape, gain: f64) -> MlpConfig {
     MlpConfig {
         inputs: inputs as i64,
@@ -172,10 +169,7 @@ impl<A: PolicyAction> Agent<A> {
             PolicyArch::Mlp => {
                 let net = Mlp::stacked_seeded(
                     &(vs.root() / MLP_PATH),
-                    &[
-                        network(obs, head.logits_len(), &shape, 0.01),
-                        network(obs, 1, &shape, 1.0),
-                    ],
+                    &mlp_configs(obs, head, &shape),
                     &mut rng,
                 )?;
                 Nets::Mlp {

@@ -305,41 +305,26 @@ impl PpoConfig {
             if value < 1 {
                 return Err(PpoError::BadDimension { field, value });
             }
-            if value > MAX_HIDDEN {
-                return Err(PpoError::InvalidCount {
-                    field,
-                    value: value as u64,
-                    expected: format!("at most MAX_HIDDEN = {MAX_HIDDEN}"),
-                });
-            }
+            at_most(field, value as u64, MAX_HIDDEN as u64, "MAX_HIDDEN")?;
         }
-        let at_most = |field: &'static str, value: usize, max: usize, name: &str| {
-            if value > max {
-                Err(PpoError::InvalidCount {
-                    field,
-                    value: value as u64,
-                    expected: format!("at most {name} = {max}"),
-                })
-            } else {
-                Ok(())
-            }
-        };
-        at_most("num_envs", self.num_envs, MAX_NUM_ENVS, "MAX_NUM_ENVS")?;
-        at_most("n_steps", self.n_steps, MAX_N_STEPS, "MAX_N_STEPS")?;
-        at_most(
+        let count_at_most =
+            |field, value: usize, max: usize, name| at_most(field, value as u64, max as u64, name);
+        count_at_most("num_envs", self.num_envs, MAX_NUM_ENVS, "MAX_NUM_ENVS")?;
+        count_at_most("n_steps", self.n_steps, MAX_N_STEPS, "MAX_N_STEPS")?;
+        count_at_most(
             "update_epochs",
             self.update_epochs,
             MAX_UPDATE_EPOCHS,
             "MAX_UPDATE_EPOCHS",
         )?;
-        at_most(
+        count_at_most(
             "hidden_layers",
             self.hidden_layers,
             MAX_HIDDEN_LAYERS,
             "MAX_HIDDEN_LAYERS",
         )?;
-        at_most("env_threads", self.env_threads, MAX_THREADS, "MAX_THREADS")?;
-        at_most(
+        count_at_most("env_threads", self.env_threads, MAX_THREADS, "MAX_THREADS")?;
+        count_at_most(
             "torch_threads",
             self.torch_threads as usize,
             MAX_THREADS,
@@ -403,6 +388,24 @@ impl PpoConfig {
         )?;
         Ok(())
     }
+}
+
+/// `InvalidCount` naming `field` and the limit `name = max` when `value`
+/// exceeds it.
+pub(crate) fn at_most(
+    field: &'static str,
+    value: u64,
+    max: u64,
+    name: &str,
+) -> Result<(), PpoError> {
+    if value > max {
+        return Err(PpoError::InvalidCount {
+            field,
+            value,
+            expected: format!("at most {name} = {max}"),
+        });
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -142,13 +142,7 @@ impl ControllerConfig {
                 "MAX_THREADS",
             ),
         ] {
-            if value > max {
-                return Err(PpoError::InvalidCount {
-                    field,
-                    value,
-                    expected: format!("at most {name} = {max}"),
-                });
-            }
+            crate::config::at_most(field, value, max, name)?;
         }
         let lr = self.imitation_learning_rate;
         if !(lr.is_finite() && lr > 0.0) {

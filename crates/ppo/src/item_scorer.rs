@@ -107,6 +107,21 @@ pub struct ItemScorer {
     net: Mlp,
 }
 
+/// The shared network of an item scorer on `layout` with `choices` moves and
+/// encoder width `hidden`: each item's features and the global ones in, two
+/// `tanh` layers, and per item its score, attention weight and value share
+/// plus one vote per choice.
+pub(crate) fn network_config(layout: &LayoutRecord, choices: usize, hidden: i64) -> MlpConfig {
+    MlpConfig {
+        inputs: (layout.feature_offsets.len() + layout.global.len()) as i64,
+        hidden,
+        hidden_layers: 2,
+        outputs: 3 + choices as i64,
+        hidden_gain: std::f64::consts::SQRT_2,
+        output_gain: 0.01,
+    }
+}
+
 impl ItemScorer {
     /// Creates the variables under `path` (`l0`, `l1`: the encoder, `l2`: the
     /// head), orthogonally initialised from `rng` (gain `sqrt 2` for the encoder,
@@ -130,19 +145,7 @@ impl ItemScorer {
             })
             .collect();
         let global: Vec<i64> = layout.global.iter().map(|&g| g as i64).collect();
-        let inputs = (features + global.len()) as i64;
-        let net = Mlp::new_seeded(
-            path,
-            &MlpConfig {
-                inputs,
-                hidden,
-                hidden_layers: 2,
-                outputs: 3 + choices as i64,
-                hidden_gain: std::f64::consts::SQRT_2,
-                output_gain: 0.01,
-            },
-            rng,
-        )?;
+        let net = Mlp::new_seeded(path, &network_config(layout, choices, hidden), rng)?;
         Ok(ItemScorer {
             item_index: Tensor::from_slice(&item_index),
             global_index: Tensor::from_slice(&global),

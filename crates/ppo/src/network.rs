@@ -27,25 +27,30 @@ pub struct MlpConfig {
     pub output_gain: f64,
 }
 
-/// Parameters of `members` networks stacked by [`Mlp::stacked_seeded`]
-/// with these widths (the output layer as wide as the widest member's):
-/// every layer's weights and biases, saturating at `u64::MAX`.
-pub(crate) fn stacked_parameter_count(
-    members: u64,
-    inputs: u64,
-    hidden: u64,
-    hidden_layers: usize,
-    outputs: u64,
-) -> u64 {
+/// Parameters of the networks `configs` stacked by [`Mlp::stacked_seeded`]
+/// (members agree on inputs, hidden width and depth; the output layer is as
+/// wide as the widest member's): every layer's weights and biases,
+/// saturating at `u64::MAX`, a negative width counting as unbounded.
+pub(crate) fn stacked_parameter_count(configs: &[MlpConfig]) -> u64 {
+    let Some(first) = configs.first() else {
+        return 0;
+    };
+    let width = |w: i64| u64::try_from(w).unwrap_or(u64::MAX);
+    let outputs = configs.iter().map(|c| width(c.outputs)).max().unwrap_or(1);
+    let hidden = width(first.hidden);
     let mut per_member = 0u64;
-    let mut width = inputs;
-    for k in 0..=hidden_layers {
-        let out = if k == hidden_layers { outputs } else { hidden };
-        let layer = width.saturating_mul(out).saturating_add(out);
+    let mut inputs = width(first.inputs);
+    for k in 0..=first.hidden_layers {
+        let out = if k == first.hidden_layers {
+            outputs
+        } else {
+            hidden
+        };
+        let layer = inputs.saturating_mul(out).saturating_add(out);
         per_member = per_member.saturating_add(layer);
-        width = out;
+        inputs = out;
     }
-    per_member.saturating_mul(members)
+    per_member.saturating_mul(configs.len() as u64)
 }
 
 impl MlpConfig {

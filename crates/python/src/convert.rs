@@ -19,32 +19,29 @@ pub(crate) fn slot_info_into(info: &Bound<'_, PyDict>, s: &SlotInfo) -> PyResult
     Ok(())
 }
 
-/// An episode's metrics as a dict (the fields of [`EpisodeMetrics`]).
+/// An episode's metrics as a dict (the fields of [`EpisodeMetrics`], in
+/// [`METRICS`]' order; counts as integers).
 pub(crate) fn metrics_dict<'py>(
     py: Python<'py>,
     m: &EpisodeMetrics,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item(intern!(py, "slots"), m.slots)?;
-    d.set_item(intern!(py, "devices"), m.devices)?;
-    d.set_item(intern!(py, "served"), m.served)?;
-    d.set_item(intern!(py, "served_share"), m.served_share)?;
-    d.set_item(intern!(py, "bits_received"), m.bits_received)?;
-    d.set_item(intern!(py, "bits_served"), m.bits_served)?;
-    d.set_item(intern!(py, "energy_j"), m.energy_j)?;
-    d.set_item(intern!(py, "distance_m"), m.distance_m)?;
-    d.set_item(
-        intern!(py, "energy_efficiency_bits_per_kj"),
-        m.energy_efficiency_bits_per_kj,
-    )?;
-    d.set_item(intern!(py, "total_reward"), m.total_reward)?;
+    for (name, get) in METRICS {
+        if is_count(name) {
+            // Counts are `u32` fields: exact as `f64` and back.
+            d.set_item(name, get(m) as i64)?;
+        } else {
+            d.set_item(name, get(m))?;
+        }
+    }
     Ok(d)
 }
 
 /// Reads one metric.
 pub(crate) type Getter = fn(&EpisodeMetrics) -> f64;
 
-/// The metric names of [`metrics_dict`], in its order, with a getter each.
+/// The metric names, in the order of [`metrics_dict`] and of a vector's
+/// `metrics` columns, with a getter each.
 pub(crate) const METRICS: [(&str, Getter); 10] = [
     ("slots", |m| f64::from(m.slots)),
     ("devices", |m| f64::from(m.devices)),

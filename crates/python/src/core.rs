@@ -147,6 +147,16 @@ impl CoreEnv {
     }
 
     /// The action that the flat Python action `values` stands for:
+    /// Entries of one flat action: `1 + C` (the move and a device per
+    /// channel) for the paper's action, 1 (the move) for the trajectory
+    /// formulation.
+    pub(crate) fn action_len(&self) -> usize {
+        match self {
+            CoreEnv::Paper(env) => 1 + env.scenario().config.radio.channels as usize,
+            CoreEnv::Trajectory(_) => 1,
+        }
+    }
+
     /// `[move, device per channel..]` for the paper's action (a device index
     /// of `I` or a repeat of an earlier entry leaves the channel unused), or
     /// `[move]` for the trajectory formulation. Out-of-range entries are
@@ -155,10 +165,7 @@ impl CoreEnv {
         let env = self.inner();
         let devices = env.scenario().devices.len();
         let channels = env.scenario().config.radio.channels as usize;
-        let expected = match self {
-            CoreEnv::Paper(_) => 1 + channels,
-            CoreEnv::Trajectory(_) => 1,
-        };
+        let expected = self.action_len();
         if values.len() != expected {
             let what = match encoding {
                 Encoding::Dict => format!(

@@ -8,7 +8,7 @@ use pyo3::{intern, pyclass, pymethods};
 use ris_uav_env::{EnvStep, Environment, VecEnv};
 
 use crate::config::scenario_config;
-use crate::convert::{METRICS, is_count};
+use crate::convert::{METRICS, is_count, metrics_dict};
 use crate::core::{CoreAction, CoreEnv, EnvSpec, StepInfo};
 use crate::error::{Failure, guard, invalid};
 
@@ -29,6 +29,8 @@ pub struct NativeVecEnv {
     out: Vec<EnvStep<StepInfo>>,
     actions: Vec<CoreAction>,
     final_obs: Vec<f32>,
+    /// The step's results, kept between steps so that a step allocates none.
+    cols: Columns,
 }
 
 /// Observations `(n, L)` and action masks `(n, W)`.
@@ -73,6 +75,38 @@ impl Columns {
             metrics: vec![vec![0.0; n]; METRICS.len()],
             final_mask: vec![false; n * mask_len],
         }
+    }
+
+    /// Back to the values of [`Columns::new`], keeping the buffers.
+    fn clear(&mut self) {
+        for column in [
+            &mut self.reward,
+            &mut self.bits,
+            &mut self.phase_objective,
+            &mut self.episode_return,
+        ] {
+            column.fill(0.0);
+        }
+        for column in [
+            &mut self.terminated,
+            &mut self.truncated,
+            &mut self.ended,
+            &mut self.blocked_move,
+        ] {
+            column.fill(false);
+        }
+        for column in [
+            &mut self.slot,
+            &mut self.served_now,
+            &mut self.wasted_channels,
+            &mut self.episode_length,
+        ] {
+            column.fill(0);
+        }
+        for column in &mut self.metrics {
+            column.fill(0.0);
+        }
+        self.final_mask.fill(false);
     }
 }
 
@@ -145,10 +179,7 @@ impl NativeVecEnv {
             )?;
             let proto = CoreEnv::new(&spec)?;
             let (obs_len, mask_len) = (proto.observation_len(), proto.mask_len());
-            let action_len = match &proto {
-                CoreEnv::Paper(_) => 1 + spec.scenario.radio.channels as usize,
-                CoreEnv::Trajectory(_) => 1,
-            };
+            let action_len = proto.action_len();
             Ok(NativeVecEnv {
                 vec: None,
                 n,
@@ -161,6 +192,7 @@ impl NativeVecEnv {
                 out: vec![EnvStep::default(); n],
                 actions: Vec::with_capacity(n),
                 final_obs: vec![0.0; n * obs_len],
+                cols: Columns::new(n, mask_len),
                 proto,
                 spec,
             })
@@ -244,18 +276,19 @@ impl NativeVecEnv {
             .vec
             .as_mut()
             .ok_or_else(|| Failure::Invalid("call reset before step".into()))?;
-        let (actions, obs, out, masks, final_obs) = (
+        let (actions, obs, out, masks, final_obs, c) = (
             &self.actions,
             &mut self.obs,
             &mut self.out,
             &mut self.masks,
             &mut self.final_obs,
+            &mut self.cols,
         );
-        let cols = py.detach(|| {
+        py.detach(|| {
             guard(|| {
                 vec.step(actions, obs, out).map_err(invalid)?;
                 vec.action_masks(masks).map_err(invalid)?;
-                let mut c = Columns::new(n, mask_len);
+                c.clear();
                 for (i, r) in out.iter().enumerate() {
                     c.reward[i] = r.reward;
                     c.terminated[i] = r.terminated;
@@ -284,10 +317,11 @@ impl NativeVecEnv {
                         }
                     }
                 }
-                Ok(c)
+                Ok(())
             })
         })?;
 
+        let cols = &self.cols;
         let d = PyDict::new(py);
         d.set_item(
             intern!(py, "obs"),
@@ -338,7 +372,7 @@ impl NativeVecEnv {
             d.set_item(intern!(py, "metrics"), metrics)?;
             d.set_item(
                 intern!(py, "final_action_mask"),
-                PyArray1::from_vec(py, cols.final_mask).reshape([n, mask_len])?,
+                PyArray1::from_slice(py, &cols.final_mask).reshape([n, mask_len])?,
             )?;
         }
         Ok(d)
@@ -368,7 +402,7 @@ impl NativeVecEnv {
                 self.n
             ))
         })?;
-        crate::convert::metrics_dict(py, &m)
+        metrics_dict(py, &m)
     }
 
     /// The environment settings as JSON text.

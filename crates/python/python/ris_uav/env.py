@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from typing import Any, Mapping, Optional, SupportsFloat, Tuple
 
 import gymnasium as gym
@@ -224,15 +225,11 @@ class RisUavEnv(gym.Env):
     @property
     def config(self) -> dict:
         """The resolved scenario config (every field)."""
-        import json
-
         return json.loads(self._core.config_json())
 
     @property
     def env_config(self) -> dict:
         """The resolved MDP settings."""
-        import json
-
         return json.loads(self._core.env_config_json())
 
     @property
