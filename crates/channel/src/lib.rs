@@ -43,13 +43,15 @@
 //! Modules: [`units`] (dB/dBm conversions), [`geometry`], [`params`]
 //! ([`ChannelParams`] and the `paper()` preset), [`direct`] (eqs. 1-3),
 //! [`array`](mod@array) (eqs. 5, 7), [`ris`] (eqs. 4, 6, cascaded coefficients), [`snr`]
-//! (eqs. 8-10), [`batch`] (per-slot API), [`link_budget`](mod@link_budget).
+//! (eqs. 8-10), [`batch`] (per-slot API), [`fading`] (the scattered part of
+//! the RIS links, eqs. 4 and 6), [`link_budget`](mod@link_budget).
 
 pub mod array;
 pub mod batch;
 mod channel;
 pub mod direct;
 mod error;
+pub mod fading;
 pub mod geometry;
 pub mod link_budget;
 pub mod params;
@@ -64,6 +66,7 @@ pub use direct::{
     DirectGeometry, LinkState, direct_gain_in_state, expected_direct_gain, los_probability,
 };
 pub use error::ChannelError;
+pub use fading::{add_scattered, standard_complex_normal};
 pub use geometry::{Point3, distance, horizontal_distance};
 pub use link_budget::{LinkBudgetRow, LinkBudgetSetup, link_budget};
 pub use params::{ChannelParams, DirectGainModel, DirectHeight};

@@ -57,8 +57,9 @@ pub struct ChannelParams {
     pub rho_db: f64,
     /// `α`, path-loss exponent (power) of the RIS links (eqs. 4, 6). Must be > 0.
     pub alpha: f64,
-    /// Rician factor `K` of the RIS links (eqs. 4, 6), dB. Only the LoS part
-    /// `sqrt(K/(1+K))` enters the model.
+    /// Rician factor `K` of the RIS links (eqs. 4, 6), dB. The paper's model
+    /// keeps only the LoS part `sqrt(K/(1+K))`; [`fading`](crate::fading)
+    /// gives the scattered part.
     pub rician_k_db: f64,
     /// Carrier wavelength `λ`, metres. Must be > 0.
     pub wavelength_m: f64,

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use ris_uav_env::{AoiPenalty, ChannelKind, EnvConfig, ObjectiveKind};
 use ris_uav_scenario::ScenarioConfig;
 
 /// The error type of every subcommand: printed as one line, exit code 1.
@@ -33,6 +34,71 @@ impl ConfigSource {
             (None, Some(name)) => ScenarioConfig::preset(name)?,
             (None, None) => ScenarioConfig::preset("paper")?,
         })
+    }
+}
+
+/// A built-in channel model by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ChannelName {
+    /// The paper's model: the LoS part of the Rician RIS links.
+    Paper,
+    /// Rician fading on the RIS links: the scattered part drawn each slot.
+    Rician,
+}
+
+/// A built-in objective by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ObjectiveName {
+    /// Devices served by their deadline (the paper's reward).
+    Served,
+    /// Minus the Age of Information (rewards sum to minus the mean AoI).
+    Aoi,
+    /// Bits per kJ of problem P2 (rewards sum to the final efficiency).
+    EnergyEfficiency,
+}
+
+/// The world's channel model and objective (shared by `simulate` and
+/// `evaluate`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct WorldArgs {
+    /// The channel model.
+    #[arg(long, value_enum, default_value = "paper")]
+    pub channel: ChannelName,
+    /// Rician factor K of the RIS links in dB (default: the scenario's; the
+    /// paper preset's is 10 dB).
+    #[arg(long, value_name = "DB", allow_negative_numbers = true)]
+    pub rician_k_db: Option<f64>,
+    /// The reward. Every row reports served devices, energy efficiency and
+    /// the mean and peak AoI whatever it is.
+    #[arg(long, value_enum, default_value = "served")]
+    pub objective: ObjectiveName,
+    /// AoI miss penalty in slots for a device whose data never arrives
+    /// (default: each device's window length).
+    #[arg(long, value_name = "SLOTS")]
+    pub aoi_miss_penalty: Option<u32>,
+}
+
+impl WorldArgs {
+    /// Applies the flags to a scenario config (checked again) and an
+    /// environment config.
+    pub fn apply(&self, scenario: &mut ScenarioConfig, env: &mut EnvConfig) -> Result<(), Error> {
+        if let Some(k) = self.rician_k_db {
+            scenario.channel.rician_k_db = k;
+            scenario.validate()?;
+        }
+        env.channel = match self.channel {
+            ChannelName::Paper => ChannelKind::Paper,
+            ChannelName::Rician => ChannelKind::Rician,
+        };
+        env.objective = match self.objective {
+            ObjectiveName::Served => ObjectiveKind::Served,
+            ObjectiveName::Aoi => ObjectiveKind::Aoi,
+            ObjectiveName::EnergyEfficiency => ObjectiveKind::EnergyEfficiency,
+        };
+        env.aoi_penalty = self
+            .aoi_miss_penalty
+            .map_or(AoiPenalty::WindowLength, AoiPenalty::Slots);
+        Ok(())
     }
 }
 

@@ -7,7 +7,7 @@ use ris_uav_env::{
 };
 use serde::Serialize;
 
-use crate::args::{ConfigSource, Error, Format, Seeds, parse_seeds};
+use crate::args::{ConfigSource, Error, Format, Seeds, WorldArgs, parse_seeds};
 use crate::output::print_rows_and_summary;
 
 /// A baseline policy by name.
@@ -93,6 +93,8 @@ pub struct Args {
     /// How the RIS phases are set each slot.
     #[arg(long, value_enum, default_value = "bcd")]
     phases: PhasesName,
+    #[command(flatten)]
+    world: WorldArgs,
     /// Scenario seeds: N, A..B (B excluded) or A,B,C.
     #[arg(long, value_parser = parse_seeds, default_value = "0..10")]
     seeds: Seeds,
@@ -153,13 +155,14 @@ pub fn run(args: &Args) -> Result<(), Error> {
     if args.trace && args.format != Format::Json {
         return Err("--trace needs --format json".into());
     }
-    let config = args.source.load()?;
-    let m = config.ris.elements as usize;
-    let env_config = EnvConfig {
+    let mut config = args.source.load()?;
+    let mut env_config = EnvConfig {
         phases: args.phases.method(),
         record_trace: args.trace,
         ..Default::default()
     };
+    args.world.apply(&mut config, &mut env_config)?;
+    let m = config.ris.elements as usize;
     let mut env = RisUavEnv::new(config, env_config)?;
     let mut policy: Box<dyn Policy> = match args.policy {
         PolicyName::RandomWalk => Box::new(RandomWalk::new(m)?),

@@ -50,8 +50,27 @@ impl DeliveredBits {
     /// # Errors
     /// [`EnergyError::InvalidDeviceBits`] for a negative or non-finite count.
     pub fn count(self, devices: &[DeviceBits]) -> Result<f64> {
+        self.count_each(devices.iter().copied())
+    }
+
+    /// [`count`](Self::count) over any sequence of tallies, without collecting
+    /// them first (same sum, same order, same errors).
+    ///
+    /// ```
+    /// use ris_uav_energy::{DeliveredBits, DeviceBits};
+    /// let tally = (1..=3).map(|k| DeviceBits {
+    ///     required_bits: 10.0,
+    ///     received_bits: f64::from(k) * 5.0,
+    ///     served: k >= 2,
+    /// });
+    /// assert_eq!(DeliveredBits::ServedDevices.count_each(tally).unwrap(), 20.0);
+    /// ```
+    ///
+    /// # Errors
+    /// As [`count`](Self::count).
+    pub fn count_each(self, devices: impl IntoIterator<Item = DeviceBits>) -> Result<f64> {
         let mut total = 0.0;
-        for (index, d) in devices.iter().enumerate() {
+        for (index, d) in devices.into_iter().enumerate() {
             for (field, value) in [
                 ("required_bits", d.required_bits),
                 ("received_bits", d.received_bits),

@@ -28,13 +28,10 @@
 //! the area count as inside, so float rounding of the environment's positions
 //! can only loosen the bound.
 
-use rand::SeedableRng;
-use ris_uav_channel::{
-    ChannelBatch, Complex64, DirectGainModel, LinkState, Point3, direct_gain_in_state,
-};
+use ris_uav_channel::Point3;
 use serde::Serialize;
 
-use crate::{EnvError, PhaseMethod, RisUavEnv};
+use crate::{EnvError, RateCase, RateScratch, WorldView};
 
 /// Projected subgradient steps on the multipliers `λ`.
 const ITERATIONS: usize = 60;
@@ -67,8 +64,9 @@ fn axis(start: f64, v: f64, size: f64) -> (i64, usize) {
 }
 
 /// An upper bound on the devices any policy serves in an episode of `env`'s
-/// current scenario, channel and phase method (the module docs give the
-/// argument). Takes a few tens of milliseconds on the paper preset.
+/// current scenario, channel model and phase method (the module docs give
+/// the argument; the rates are the channel model's
+/// [`RateCase::Ceiling`]). Takes a few tens of milliseconds on the paper preset.
 ///
 /// Errors if the move lattice times the horizon exceeds 5·10⁷ cell-slots (a
 /// very small move distance in a large area), or the lattice times the devices
@@ -88,7 +86,7 @@ fn axis(start: f64, v: f64, size: f64) -> (i64, usize) {
 /// assert!(bound.served >= served);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn upper_bound(env: &RisUavEnv) -> Result<UpperBound, EnvError> {
+pub fn upper_bound<W: WorldView + ?Sized>(env: &W) -> Result<UpperBound, EnvError> {
     let mut relaxation = Relaxation::new(env)?;
     Ok(relaxation.solve(ITERATIONS))
 }
@@ -122,7 +120,7 @@ pub(crate) struct Relaxation {
 
 impl Relaxation {
     /// Builds the lattice, the slot shares and the servable-alone test.
-    pub(crate) fn new(env: &RisUavEnv) -> Result<Self, EnvError> {
+    pub(crate) fn new<W: WorldView + ?Sized>(env: &W) -> Result<Self, EnvError> {
         let scenario = env.scenario();
         let sc = &scenario.config;
         let horizon = sc.time.horizon_slots as usize;
@@ -213,53 +211,19 @@ impl Relaxation {
         }
     }
 
-    fn fill_shares(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
+    fn fill_shares<W: WorldView + ?Sized>(&mut self, env: &W) -> Result<(), EnvError> {
         let devices = &env.scenario().devices;
         let count = self.count;
         let cells = self.cells;
-        let m = env.ris_channels().elements();
-        let mut batch = ChannelBatch::new(m)?;
         let all: Vec<usize> = (0..count).collect();
-        let mut gains = vec![0.0; count];
-        let mut cascaded = vec![Complex64::default(); count * m];
-        let channel = env.channel();
-        let params = channel.params();
-        let use_ris = env.config().phases != PhaseMethod::NoRis && m > 0;
-        // Any RNG: the batch's direct gains are replaced below; its cascade is deterministic.
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        let mut bits = vec![0.0; count];
+        let mut scratch = RateScratch::default();
         for c in 0..cells {
             let at = self.cell_position(c);
-            if use_ris {
-                batch.fill(
-                    env.ris_channels(),
-                    at,
-                    &all,
-                    &mut rng,
-                    &mut gains,
-                    &mut cascaded,
-                )?;
-            }
-            for (i, d) in devices.iter().enumerate() {
-                let h = match params.direct_gain {
-                    DirectGainModel::Expected => channel.expected_direct_gain(at, d.position)?,
-                    DirectGainModel::Sampled => {
-                        let g = channel.direct_geometry(at, d.position)?;
-                        direct_gain_in_state(
-                            g.distance_m,
-                            LinkState::Los,
-                            params.beta_1,
-                            params.beta_2,
-                        )?
-                    }
-                };
-                let row = if use_ris {
-                    &cascaded[i * m..(i + 1) * m]
-                } else {
-                    &[]
-                };
-                let bits = channel.bits_per_slot(channel.aligned_snr(h, row))?;
-                self.bits[i * cells + c] = bits;
-                self.w[i * cells + c] = (bits * (1.0 + 1e-9) / d.data_bits).min(1.0);
+            env.best_case_bits(at, &all, RateCase::Ceiling, &mut scratch, &mut bits)?;
+            for (i, (d, &b)) in devices.iter().zip(&bits).enumerate() {
+                self.bits[i * cells + c] = b;
+                self.w[i * cells + c] = (b * (1.0 + 1e-9) / d.data_bits).min(1.0);
             }
         }
         Ok(())
@@ -267,7 +231,7 @@ impl Relaxation {
 
     /// A device is servable alone if the best lattice path through its window
     /// collects a share of at least 1.
-    fn find_servable(&mut self, env: &RisUavEnv) {
+    fn find_servable<W: WorldView + ?Sized>(&mut self, env: &W) {
         let cells = self.cells;
         let (sx, sy) = (self.start % self.nx, self.start / self.nx);
         let mut value = vec![f64::NEG_INFINITY; cells];
@@ -432,7 +396,7 @@ impl Relaxation {
 }
 
 /// Slots (0-based: index `n - 1`) in which device `i` is awake, within the horizon.
-fn window(env: &RisUavEnv, i: usize, horizon: usize) -> std::ops::Range<usize> {
+fn window<W: WorldView + ?Sized>(env: &W, i: usize, horizon: usize) -> std::ops::Range<usize> {
     let d = &env.scenario().devices[i];
     (d.window_start as usize).min(horizon)..(d.deadline as usize).min(horizon)
 }

@@ -4,7 +4,7 @@ use ris_uav_energy::DeliveredBits;
 use ris_uav_phase::BcdConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::EnvError;
+use crate::{AoiPenalty, ChannelKind, EnvError, ObjectiveKind};
 
 /// How the RIS phases of each slot are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -42,15 +42,26 @@ pub struct Shaping {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct EnvConfig {
-    /// Phase optimisation per slot.
+    /// Phase optimisation per slot (the built-ins; a solver of your own goes
+    /// to [`RisUavEnv::with_solver`](crate::RisUavEnv::with_solver)).
     pub phases: PhaseMethod,
+    /// The channel model (the built-ins; a model of your own goes to
+    /// [`RisUavEnv::with_channel_model`](crate::RisUavEnv::with_channel_model)).
+    pub channel: ChannelKind,
+    /// The reward (the built-ins; an objective of your own goes to
+    /// [`RisUavEnv::with_objective`](crate::RisUavEnv::with_objective)).
+    pub objective: ObjectiveKind,
+    /// The miss penalty `P` of the Age of Information, used by
+    /// [`ObjectiveKind::Aoi`] and by the AoI that
+    /// [`EpisodeMetrics`](crate::EpisodeMetrics) reports for every objective.
+    pub aoi_penalty: AoiPenalty,
     /// BCD settings (used by [`PhaseMethod::Bcd`] and multi-device
     /// [`PhaseMethod::ExactSingleUser`]).
     pub bcd: BcdConfig,
     /// Reward shaping (off by default).
     pub shaping: Shaping,
-    /// What the energy-efficiency metric counts as delivered (P2's `Σ s_i Z_i`
-    /// by default).
+    /// What the energy-efficiency metric (and [`ObjectiveKind::EnergyEfficiency`])
+    /// counts as delivered (P2's `Σ s_i Z_i` by default).
     pub delivered_bits: DeliveredBits,
     /// Record a per-slot trace (allocates per slot; off for training).
     pub record_trace: bool,

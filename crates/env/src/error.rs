@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// Everything that can go wrong building or stepping an environment.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum EnvError {
     /// A configuration value is out of range.
     #[error("`{field}` = {value}: expected {expected}")]
@@ -87,6 +88,21 @@ pub enum EnvError {
         /// The environment's scenario.
         env: String,
     },
+    /// A seam filled by a user (channel model, objective, phase solver)
+    /// answered something the world cannot use; the episode ends there.
+    #[error("the {seam} failed in slot {slot}: {problem}")]
+    Seam {
+        /// Which seam: `channel model`, `objective` or `phase solver`.
+        seam: &'static str,
+        /// The slot being played (0 outside a slot).
+        slot: u32,
+        /// What was wrong with its answer.
+        problem: String,
+    },
+    /// An error of a user's own code behind a seam or a policy, kept as the
+    /// source ([`EnvError::user`] wraps one).
+    #[error("{0}")]
+    User(#[source] Box<dyn std::error::Error + Send + Sync + 'static>),
     /// The thread stepping some of a `VecEnv`'s environments panicked (an
     /// environment's `step` or `reset` did); the vector cannot go on.
     #[error("the thread stepping environments {first}.. of the vector panicked")]
@@ -94,4 +110,20 @@ pub enum EnvError {
         /// The first environment of that thread's share.
         first: usize,
     },
+}
+
+impl EnvError {
+    /// Wraps an error of a user's own code (a channel model, objective,
+    /// solver or policy of their crate) so it travels as this crate's error
+    /// with its source kept.
+    ///
+    /// ```
+    /// use ris_uav_env::EnvError;
+    /// let e = EnvError::user(std::io::Error::other("table missing"));
+    /// assert_eq!(e.to_string(), "table missing");
+    /// assert!(std::error::Error::source(&e).is_some());
+    /// ```
+    pub fn user(error: impl std::error::Error + Send + Sync + 'static) -> Self {
+        EnvError::User(Box::new(error))
+    }
 }

@@ -48,24 +48,37 @@
 mod action;
 mod bound;
 pub mod cartpole;
+pub mod channel_model;
 mod config;
 mod environment;
 mod error;
 mod metrics;
+pub mod objective;
+mod phase_solver;
 pub mod planner;
 pub mod policy;
 mod ris_uav;
 pub mod stats;
 mod trajectory_env;
 mod vec_env;
+mod world;
 
 pub use action::{Move, UavAction};
 pub use bound::{UpperBound, upper_bound};
 pub use cartpole::CartPole;
+pub use channel_model::{
+    ChannelKind, ChannelModel, CloneChannelModel, LinkRequest, PaperChannel, RateCase, RateScratch,
+    RicianChannel, SlotDraws,
+};
 pub use config::{EnvConfig, PhaseMethod, Shaping};
 pub use environment::{ActionSpace, Environment, ItemLayout, Transition};
 pub use error::EnvError;
 pub use metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
+pub use objective::{
+    AgeOfInformation, AoiPenalty, CloneObjective, EnergyEfficiency, Objective, ObjectiveKind,
+    Served, SlotEvents,
+};
+pub use phase_solver::PhaseSolver;
 pub use planner::{Planner, PlannerConfig};
 pub use policy::{GreedyDeadline, Policy, RandomWalk, RateScheduler, Stationary, run_episode};
 pub use ris_uav::{EnvSnapshot, RisUavEnv, ScenarioSource};
@@ -73,3 +86,4 @@ pub use trajectory_env::{
     DEVICE_FEATURES, MAX_OBSERVED_DEVICES, TrajectoryConfig, TrajectoryEnv, TrajectoryView,
 };
 pub use vec_env::{EnvStep, EpisodeSummary, VecEnv, episode_seed};
+pub use world::WorldView;

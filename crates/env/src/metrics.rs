@@ -20,6 +20,8 @@ pub struct SlotInfo {
     pub blocked_move: bool,
     /// The phase objective `Σ_k log2(1 + Γ_k)` of the slot's scheduled devices.
     pub phase_objective: f64,
+    /// Propulsion energy of the slot, joules (eq. 13 over `τ`).
+    pub energy_j: f64,
 }
 
 /// One scheduled device's share of a slot.
@@ -53,7 +55,7 @@ pub struct SlotRecord {
 }
 
 /// Metrics of an episode so far (final once the episode ended).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct EpisodeMetrics {
     /// Slots played.
     pub slots: u32,
@@ -75,6 +77,15 @@ pub struct EpisodeMetrics {
     /// [`EnvConfig::delivered_bits`](crate::EnvConfig::delivered_bits) says; `0`
     /// before the first slot (no energy spent yet).
     pub energy_efficiency_bits_per_kj: f64,
-    /// Sum of the rewards (equals `served` without shaping).
+    /// Mean Age of Information over the devices, slots
+    /// ([`objective`](crate::objective) defines it; while the episode runs,
+    /// the age so far).
+    #[serde(default)]
+    pub mean_aoi_slots: f64,
+    /// Largest Age of Information of a device, slots.
+    #[serde(default)]
+    pub peak_aoi_slots: u32,
+    /// Sum of the rewards (equals `served` with the default objective and no
+    /// shaping).
     pub total_reward: f64,
 }

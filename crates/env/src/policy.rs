@@ -7,18 +7,27 @@
 //!   (earliest deadline first among devices that can still finish, flying toward
 //!   the most urgent one).
 //!
-//! All are deterministic given the seed passed to [`Policy::reset`].
+//! All are deterministic given the seed passed to [`Policy::reset`], and act
+//! on any world that shows its state through [`WorldView`] (their rates come
+//! from the world's channel model, so they rank devices with the model in
+//! use).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use ris_uav_channel::{ChannelBatch, Point3, aligned_amplitude, horizontal_distance};
+use ris_uav_channel::{Point3, horizontal_distance};
 
-use crate::{EnvError, EpisodeMetrics, Move, PhaseMethod, RisUavEnv, UavAction};
+use crate::world::{landing, toward};
+use crate::{
+    EnvError, Environment, EpisodeMetrics, Move, RateCase, RateScratch, RisUavEnv, UavAction,
+    WorldView,
+};
 
-/// A decision rule for the RIS-UAV MDP. It sees the environment's full state
-/// (heuristics need positions and windows); a learned agent reads the
-/// observation and action mask from the same environment.
-pub trait Policy {
+/// A decision rule for the RIS-UAV MDP over worlds of type `W` (by default
+/// the paper's [`RisUavEnv`]). It sees the world's full state (heuristics need
+/// positions and windows); a learned agent reads the observation and action
+/// mask from the same world. The baselines implement it for every
+/// [`WorldView`], so they also play a user's wrapper or world.
+pub trait Policy<W: ?Sized = RisUavEnv> {
     /// A short name for reports.
     fn name(&self) -> &str;
 
@@ -26,17 +35,20 @@ pub trait Policy {
     fn reset(&mut self, seed: u64);
 
     /// The action for the next slot of `env`.
-    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError>;
+    fn act(&mut self, env: &W) -> Result<UavAction, EnvError>;
 }
 
 /// Plays one whole episode of `policy` on `env`, reset with `seed` (the policy is
-/// reset with the same seed), and returns its metrics.
-pub fn run_episode(
-    env: &mut RisUavEnv,
-    policy: &mut dyn Policy,
+/// reset with the same seed), and returns its metrics. `env` is any world
+/// that shows its state ([`WorldView`]) and steps with [`UavAction`]s.
+pub fn run_episode<W>(
+    env: &mut W,
+    policy: &mut dyn Policy<W>,
     seed: u64,
-) -> Result<EpisodeMetrics, EnvError> {
-    use crate::Environment;
+) -> Result<EpisodeMetrics, EnvError>
+where
+    W: WorldView + Environment<Action = UavAction>,
+{
     let mut obs = vec![0.0; env.observation_len()];
     env.reset(seed, &mut obs)?;
     policy.reset(seed);
@@ -47,15 +59,15 @@ pub fn run_episode(
     Ok(env.metrics())
 }
 
-/// Ranks devices by the rate they could get from a UAV position: the single-device
-/// rate with ideally aligned continuous phases, `log2(1 + P (|h_d| + Σ|a_m|)² / σ²)`,
-/// an upper bound of what BCD gives them.
+/// Ranks devices by the rate they could get from a UAV position: the world's
+/// [`RateCase::Planning`] rate, for the paper's channel the single-device rate
+/// with ideally aligned continuous phases,
+/// `log2(1 + P (|h_d| + Σ|a_m|)² / σ²)`, an upper bound of what BCD gives them.
 #[derive(Debug, Clone)]
 pub struct RateScheduler {
-    batch: ChannelBatch,
-    /// Scratch of the batch fill: direct gains (discarded) and cascaded rows.
+    scratch: RateScratch,
+    /// Rates of the last fill, bits per slot.
     gains: Vec<f64>,
-    cascaded: Vec<ris_uav_channel::Complex64>,
     /// Scratch: the devices that can send in the next slot.
     senders: Vec<usize>,
     /// `(rate, device)` of the candidates of the last call, best first.
@@ -63,71 +75,48 @@ pub struct RateScheduler {
 }
 
 impl RateScheduler {
-    /// A scheduler for environments with `M = elements`.
+    /// A scheduler with scratch for `M = elements` RIS elements.
     pub fn new(elements: usize) -> Result<Self, EnvError> {
         Ok(RateScheduler {
-            batch: ChannelBatch::new(elements)?,
+            scratch: RateScratch::new(elements)?,
             gains: Vec::new(),
-            cascaded: Vec::new(),
             senders: Vec::new(),
             ranked: Vec::new(),
         })
     }
 
     /// The best-case rate of device `i` with the UAV at `at`, in bits per slot
-    /// (`B τ log2(1 + Γ)`): the expected direct gain (eq. 3, whatever LoS model
-    /// the environment samples, so ranking never draws randomness) plus, unless
-    /// the environment ignores the RIS ([`PhaseMethod::NoRis`]), the cascaded
-    /// amplitude with ideally aligned phases.
-    pub fn rate(&mut self, env: &RisUavEnv, at: Point3, i: usize) -> Result<f64, EnvError> {
-        if i >= env.scenario().devices.len() {
-            return Err(EnvError::UnknownDevice {
-                index: i,
-                devices: env.scenario().devices.len(),
-            });
-        }
+    /// (`B τ log2(1 + Γ)`): the world's channel model's
+    /// [`RateCase::Planning`] rate (for the paper's model, the expected direct
+    /// gain of eq. 3, whatever LoS model the world samples, so ranking never
+    /// draws randomness, plus, unless the world ignores the RIS, the cascaded
+    /// amplitude with ideally aligned phases).
+    pub fn rate<W: WorldView + ?Sized>(
+        &mut self,
+        env: &W,
+        at: Point3,
+        i: usize,
+    ) -> Result<f64, EnvError> {
         self.rates_into(env, at, &[i])?;
         Ok(self.gains[0])
     }
 
-    /// The best-case rates of `devices` (known indices) from `at` into
-    /// `self.gains[..devices.len()]`, with one UAV-RIS channel for all of them.
-    fn rates_into(
+    /// The best-case rates of `devices` from `at` into
+    /// `self.gains[..devices.len()]`.
+    fn rates_into<W: WorldView + ?Sized>(
         &mut self,
-        env: &RisUavEnv,
+        env: &W,
         at: Point3,
         devices: &[usize],
     ) -> Result<(), EnvError> {
-        let k = devices.len();
-        let m = self.batch.elements();
-        let use_ris = env.config().phases != PhaseMethod::NoRis;
-        self.gains.resize(k, 0.0);
-        if use_ris && k > 0 {
-            self.cascaded.resize(k * m, Default::default());
-            // The batch's direct gains are replaced below: only the cascaded part
-            // is used, and it is deterministic, so any RNG will do.
-            let mut rng = ChaCha8Rng::seed_from_u64(0);
-            self.batch.fill(
-                env.ris_channels(),
-                at,
-                devices,
-                &mut rng,
-                &mut self.gains,
-                &mut self.cascaded,
-            )?;
-        }
-        let channel = env.channel();
-        for (j, &i) in devices.iter().enumerate() {
-            let gain = channel.expected_direct_gain(at, env.scenario().devices[i].position)?;
-            let amplitude = if use_ris {
-                aligned_amplitude(gain, &self.cascaded[j * m..(j + 1) * m])
-            } else {
-                gain
-            };
-            let snr = channel.snr_scale() * amplitude * amplitude;
-            self.gains[j] = channel.bandwidth_slot_product() * snr.ln_1p() / std::f64::consts::LN_2;
-        }
-        Ok(())
+        self.gains.resize(devices.len(), 0.0);
+        env.best_case_bits(
+            at,
+            devices,
+            RateCase::Planning,
+            &mut self.scratch,
+            &mut self.gains,
+        )
     }
 
     /// Every device that could send in the next slot with its rate, best first,
@@ -139,7 +128,11 @@ impl RateScheduler {
     /// The (up to) `C` devices that can send in the next slot with the highest
     /// rates from `at`, best first; ties go to the earlier deadline, then the lower
     /// index.
-    pub fn schedule(&mut self, env: &RisUavEnv, at: Point3) -> Result<Vec<usize>, EnvError> {
+    pub fn schedule<W: WorldView + ?Sized>(
+        &mut self,
+        env: &W,
+        at: Point3,
+    ) -> Result<Vec<usize>, EnvError> {
         let next = env.slot() + 1;
         let mut senders = std::mem::take(&mut self.senders);
         senders.clear();
@@ -167,8 +160,8 @@ impl RateScheduler {
 /// [`RateScheduler::ranked`] leaves them: earliest deadline first (ties: lower
 /// index) among those that can still finish at their rate by their deadline,
 /// then the channels left over by rate. `urgent` is scratch.
-pub(crate) fn deadline_first(
-    env: &RisUavEnv,
+pub(crate) fn deadline_first<W: WorldView + ?Sized>(
+    env: &W,
     ranked: &[(f64, usize)],
     urgent: &mut Vec<(u32, usize)>,
 ) -> Vec<usize> {
@@ -197,12 +190,6 @@ pub(crate) fn deadline_first(
     schedule
 }
 
-/// Where `movement` takes the UAV: the move's target, or where it is when the move
-/// would leave the area.
-fn landing(env: &RisUavEnv, movement: Move) -> Point3 {
-    env.target_of(movement).unwrap_or(env.position())
-}
-
 /// The paper's "Random Walk UAV": each slot one of the 5 moves uniformly at random
 /// (a move out of the area keeps the UAV in place, as for every policy); the `C`
 /// channels go to the devices with the best rates at the new position
@@ -224,35 +211,33 @@ impl RandomWalk {
     }
 }
 
-impl Policy for RandomWalk {
-    fn name(&self) -> &str {
+impl RandomWalk {
+    /// The policy's name for reports, `random-walk` (also [`Policy::name`]; inherent
+    /// so a concrete baseline needs no type annotation).
+    pub fn name(&self) -> &'static str {
         "random-walk"
     }
 
-    fn reset(&mut self, seed: u64) {
+    /// Prepares for a new episode (also [`Policy::reset`]).
+    pub fn reset(&mut self, seed: u64) {
         self.rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5241_4E44_4F4D);
     }
+}
 
-    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
+impl<W: WorldView + ?Sized> Policy<W> for RandomWalk {
+    fn name(&self) -> &str {
+        RandomWalk::name(self)
+    }
+
+    fn reset(&mut self, seed: u64) {
+        RandomWalk::reset(self, seed);
+    }
+
+    fn act(&mut self, env: &W) -> Result<UavAction, EnvError> {
         let movement = Move::ALL[self.rng.random_range(0..Move::ALL.len())];
         let schedule = self.scheduler.schedule(env, landing(env, movement))?;
         Ok(UavAction::new(movement, schedule))
     }
-}
-
-/// The move among the 5 that brings the UAV closest (horizontally) to `goal`;
-/// hover when no move gets closer.
-fn toward(env: &RisUavEnv, goal: Point3) -> Move {
-    let mut best = (horizontal_distance(env.position(), goal), Move::Hover);
-    for m in Move::ALL {
-        if let Some(p) = env.target_of(m) {
-            let d = horizontal_distance(p, goal);
-            if d < best.0 - 1e-9 {
-                best = (d, m);
-            }
-        }
-    }
-    best.1
 }
 
 /// The paper's "Stationary UAV": it stays at the middle of the area (flying there
@@ -272,14 +257,27 @@ impl Stationary {
     }
 }
 
-impl Policy for Stationary {
-    fn name(&self) -> &str {
+impl Stationary {
+    /// The policy's name for reports, `stationary` (also [`Policy::name`]; inherent
+    /// so a concrete baseline needs no type annotation).
+    pub fn name(&self) -> &'static str {
         "stationary"
     }
 
-    fn reset(&mut self, _seed: u64) {}
+    /// Prepares for a new episode (also [`Policy::reset`]).
+    pub fn reset(&mut self, _seed: u64) {}
+}
 
-    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
+impl<W: WorldView + ?Sized> Policy<W> for Stationary {
+    fn name(&self) -> &str {
+        Stationary::name(self)
+    }
+
+    fn reset(&mut self, seed: u64) {
+        Stationary::reset(self, seed);
+    }
+
+    fn act(&mut self, env: &W) -> Result<UavAction, EnvError> {
         let area = &env.scenario().config.area;
         let centre = Point3::new(area.size_x_m / 2.0, area.size_y_m / 2.0, env.position().z);
         let movement = toward(env, centre);
@@ -323,9 +321,14 @@ impl GreedyDeadline {
         })
     }
 
+    /// Forgets the per-episode rates (a new episode starts).
+    pub(crate) fn forget_rates(&mut self) {
+        self.overhead_rate.clear();
+    }
+
     /// Computes each device's best-case rate with the UAV above it, once per
     /// episode.
-    pub(crate) fn refresh_rates(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
+    pub(crate) fn refresh_rates<W: WorldView + ?Sized>(&mut self, env: &W) -> Result<(), EnvError> {
         if self.overhead_rate.len() == env.scenario().devices.len() {
             return Ok(());
         }
@@ -349,7 +352,7 @@ impl GreedyDeadline {
     /// above it now: travel `⌈distance / V⌉` slots, then `⌈remaining / r_i⌉`
     /// slots at its best-case rate there, all by its deadline (step 1 above).
     /// Needs [`refresh_rates`](Self::refresh_rates) for this episode first.
-    pub(crate) fn can_still_finish(&self, env: &RisUavEnv, i: usize) -> bool {
+    pub(crate) fn can_still_finish<W: WorldView + ?Sized>(&self, env: &W, i: usize) -> bool {
         let n = env.slot();
         let d = &env.scenario().devices[i];
         if env.completed_at()[i].is_some() || d.deadline <= n {
@@ -370,7 +373,7 @@ impl GreedyDeadline {
 
     /// The feasible device with the earliest deadline (ties: the nearer one),
     /// steps 1-2 above.
-    pub(crate) fn most_urgent(&self, env: &RisUavEnv) -> Option<usize> {
+    pub(crate) fn most_urgent<W: WorldView + ?Sized>(&self, env: &W) -> Option<usize> {
         let devices = &env.scenario().devices;
         let mut goal: Option<(u32, f64, usize)> = None;
         for (i, d) in devices.iter().enumerate() {
@@ -393,7 +396,11 @@ impl GreedyDeadline {
     /// first among the devices that can send in the next slot and still finish
     /// at their best-case rate from `at`, spare channels by rate. Lets other
     /// policies (lookaheads, planners) move differently but schedule the same way.
-    pub fn schedule_at(&mut self, env: &RisUavEnv, at: Point3) -> Result<Vec<usize>, EnvError> {
+    pub fn schedule_at<W: WorldView + ?Sized>(
+        &mut self,
+        env: &W,
+        at: Point3,
+    ) -> Result<Vec<usize>, EnvError> {
         self.scheduler.schedule(env, at)?;
         Ok(deadline_first(
             env,
@@ -404,9 +411,9 @@ impl GreedyDeadline {
 
     /// The action that flies toward device `goal` (hovering above it once
     /// there, or when `goal` is `None`) with the schedule of step 3.
-    pub(crate) fn act_toward(
+    pub(crate) fn act_toward<W: WorldView + ?Sized>(
         &mut self,
-        env: &RisUavEnv,
+        env: &W,
         goal: Option<usize>,
     ) -> Result<UavAction, EnvError> {
         let movement = match goal {
@@ -418,16 +425,29 @@ impl GreedyDeadline {
     }
 }
 
-impl Policy for GreedyDeadline {
-    fn name(&self) -> &str {
+impl GreedyDeadline {
+    /// The policy's name for reports, `greedy-deadline` (also [`Policy::name`]; inherent
+    /// so a concrete baseline needs no type annotation).
+    pub fn name(&self) -> &'static str {
         "greedy-deadline"
     }
 
-    fn reset(&mut self, _seed: u64) {
-        self.overhead_rate.clear();
+    /// Prepares for a new episode (also [`Policy::reset`]).
+    pub fn reset(&mut self, _seed: u64) {
+        self.forget_rates();
+    }
+}
+
+impl<W: WorldView + ?Sized> Policy<W> for GreedyDeadline {
+    fn name(&self) -> &str {
+        GreedyDeadline::name(self)
     }
 
-    fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
+    fn reset(&mut self, seed: u64) {
+        GreedyDeadline::reset(self, seed);
+    }
+
+    fn act(&mut self, env: &W) -> Result<UavAction, EnvError> {
         self.refresh_rates(env)?;
         let goal = self.most_urgent(env);
         self.act_toward(env, goal)

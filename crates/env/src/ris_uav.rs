@@ -3,8 +3,8 @@
 use num_complex::Complex64;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_channel::{Channel, ChannelBatch, DeviceRisChannels, Point3};
-use ris_uav_energy::{DeviceBits, EnergyMeter, Propulsion, Speed, energy_efficiency_bits_per_kj};
+use ris_uav_channel::{Channel, Point3};
+use ris_uav_energy::{EnergyMeter, Propulsion, Speed, energy_efficiency_bits_per_kj};
 use ris_uav_phase::{
     AlignTo, Bcd, Codebook, ExactSingleUser, ProblemRef, QuantisedAlignment, RandomPhases, Solver,
 };
@@ -12,8 +12,11 @@ use ris_uav_scenario::{Scenario, ScenarioConfig};
 
 use crate::environment::check_len;
 use crate::metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
+use crate::objective::{SlotEvents, aoi_summary, delivered_bits};
 use crate::{
-    ActionSpace, EnvConfig, EnvError, Environment, ItemLayout, PhaseMethod, Transition, UavAction,
+    ActionSpace, ChannelModel, EnvConfig, EnvError, Environment, ItemLayout, LinkRequest,
+    Objective, PhaseMethod, PhaseSolver, RateCase, RateScratch, SlotDraws, Transition, UavAction,
+    WorldView,
 };
 
 /// Where each episode's world comes from.
@@ -31,19 +34,31 @@ pub enum ScenarioSource {
 /// episode seed draw from unrelated streams.
 const LOS_STREAM: u64 = 0x4C6F_5353_7461_7465;
 const PHASE_STREAM: u64 = 0x5068_6173_6573_2121;
+const FADING_STREAM: u64 = 0x4661_6469_6E67_2121;
 
 /// The RIS-assisted UAV data-collection MDP.
 ///
 /// **Slot `n`** (`1..=N`) of [`step`](Environment::step): the UAV makes its move
 /// (staying put if the move would leave the area, Algorithm 1); the scheduled
 /// devices that are awake (`T_i < n <= F_i`, P1 eqs. con7-con8) and unfinished
-/// send; the others waste their channel. For the senders the channel crate gives
-/// direct gains and cascaded coefficients at the new position, the configured
-/// [`PhaseMethod`] picks the RIS phases for `Σ log2(1 + Γ_i)`
-/// (eq. 16), each sender gets `l_i^n = B τ log2(1 + Γ_i^n)` bits
-/// (eq. 10), and a device is served once `U_i >= Z_i`. The reward is the number
-/// of devices served in the slot (plus optional [`Shaping`](crate::Shaping)).
-/// The episode terminates after slot `N`.
+/// send; the others waste their channel. For the senders the
+/// [`ChannelModel`] gives the direct and cascaded coefficients at the new
+/// position, the phase solver (the configured [`PhaseMethod`], or one of your
+/// own, [`with_solver`](Self::with_solver)) picks the RIS phases for
+/// `Σ log2(1 + Γ_i)` (eq. 16), each sender gets `l_i^n = B τ log2(1 + Γ_i^n)`
+/// bits (eq. 10), and a device is served once `U_i >= Z_i`. The
+/// [`Objective`] turns the slot's events into the reward: by default the
+/// number of devices served in the slot, the paper's (plus optional
+/// [`Shaping`](crate::Shaping)). The episode terminates after slot `N`.
+///
+/// **Seams.** The channel model, the objective and the phase solver are the
+/// built-ins that [`EnvConfig`] names unless replaced with
+/// [`with_channel_model`](Self::with_channel_model),
+/// [`with_objective`](Self::with_objective) and
+/// [`with_solver`](Self::with_solver). What a replaced seam returns is
+/// checked each slot (finite coefficients, a finite reward, finite rates and
+/// indices inside the codebook); a bad answer is [`EnvError::Seam`], naming
+/// the seam and the slot, and ends the episode.
 ///
 /// **Observation** (eq. 14, length `6 I + 3`), in blocks:
 /// `[x_U/X, y_U/Y, x_i/X.., y_i/Y.., (T_i − n)/N.., (F_i − n)/N.., min(U_i, Z_i)/Z_max..,
@@ -71,16 +86,21 @@ pub struct RisUavEnv {
     codebook: Codebook,
     propulsion: Propulsion,
     move_speed: Speed,
-    cache: DeviceRisChannels,
-    batch: ChannelBatch,
+    model: Box<dyn ChannelModel>,
+    objective: Box<dyn Objective>,
+    /// A user's phase solver, used instead of the built-in of `config.phases`.
+    solver: Option<Box<dyn PhaseSolver>>,
+    /// Which seams hold a user's implementation (their answers are checked).
+    custom: Custom,
     bcd: Bcd,
     exact: ExactSingleUser,
     align: QuantisedAlignment,
     random: RandomPhases<ChaCha8Rng>,
     los_rng: ChaCha8Rng,
+    fading_rng: ChaCha8Rng,
     // Per-slot scratch, sized C (and C × M) once.
     senders: Vec<usize>,
-    gains: Vec<f64>,
+    bits: Vec<f64>,
     direct: Vec<Complex64>,
     cascaded: Vec<Complex64>,
     snr_scale: Vec<f64>,
@@ -97,6 +117,14 @@ pub struct RisUavEnv {
     total_reward: f64,
     running: bool,
     trace: Vec<SlotRecord>,
+}
+
+/// Which seams of a [`RisUavEnv`] hold a user's implementation.
+#[derive(Debug, Clone, Copy, Default)]
+struct Custom {
+    channel: bool,
+    objective: bool,
+    solver: bool,
 }
 
 impl RisUavEnv {
@@ -131,12 +159,11 @@ impl RisUavEnv {
         let move_speed = Speed::new(sc.uav.speed_m_s)?;
         let m = sc.ris.elements as usize;
         let c = sc.radio.channels as usize;
-        let cache = DeviceRisChannels::new(
-            &channel,
-            scenario.ris_position(),
-            &scenario.device_positions(),
-            m,
-        )?;
+        let mut model = config.channel.build();
+        model.prepare(&scenario)?;
+        let objective = config
+            .objective
+            .build(config.aoi_penalty, config.delivered_bits);
         let meter = EnergyMeter::new(propulsion, sc.channel.slot_s)?;
         let devices = scenario.devices.len();
         let z_max = largest_data_size(&scenario);
@@ -146,9 +173,13 @@ impl RisUavEnv {
             align: QuantisedAlignment::new(AlignTo::Strongest),
             random: RandomPhases::new(ChaCha8Rng::seed_from_u64(PHASE_STREAM)),
             los_rng: ChaCha8Rng::seed_from_u64(LOS_STREAM),
-            batch: ChannelBatch::new(m)?,
+            fading_rng: ChaCha8Rng::seed_from_u64(FADING_STREAM),
+            model,
+            objective,
+            solver: None,
+            custom: Custom::default(),
             senders: Vec::with_capacity(c),
-            gains: vec![0.0; c],
+            bits: vec![0.0; c],
             direct: vec![Complex64::default(); c],
             cascaded: vec![Complex64::default(); c * m],
             snr_scale: vec![channel.snr_scale(); c],
@@ -170,8 +201,55 @@ impl RisUavEnv {
             codebook,
             propulsion,
             move_speed,
-            cache,
         })
+    }
+
+    /// This world with `model` as its channel (instead of the built-in
+    /// [`EnvConfig::channel`] names), prepared with the current scenario.
+    /// Its answers are checked every slot (trait docs of [`ChannelModel`]).
+    pub fn with_channel_model(
+        mut self,
+        mut model: Box<dyn ChannelModel>,
+    ) -> Result<Self, EnvError> {
+        model.prepare(&self.scenario)?;
+        self.model = model;
+        self.custom.channel = true;
+        Ok(self)
+    }
+
+    /// This world with `objective` as its reward (instead of the built-in
+    /// [`EnvConfig::objective`] names). A NaN or infinite reward is an error.
+    pub fn with_objective(mut self, objective: Box<dyn Objective>) -> Result<Self, EnvError> {
+        self.objective = objective;
+        self.custom.objective = true;
+        Ok(self)
+    }
+
+    /// This world with `solver` choosing the RIS phases of every slot with
+    /// senders (instead of the built-in [`EnvConfig::phases`] names;
+    /// [`PhaseMethod::NoRis`] still ignores the RIS). Its indices and rates are
+    /// checked. A solver with random state of its own is not rewound by
+    /// [`restore`](Self::restore): draw from a seed it is given, or keep it
+    /// deterministic, for episodes that replay.
+    pub fn with_solver(mut self, solver: Box<dyn PhaseSolver>) -> Result<Self, EnvError> {
+        self.solver = Some(solver);
+        self.custom.solver = true;
+        Ok(self)
+    }
+
+    /// The channel model in use.
+    pub fn channel_model(&self) -> &dyn ChannelModel {
+        self.model.as_ref()
+    }
+
+    /// The objective in use.
+    pub fn objective(&self) -> &dyn Objective {
+        self.objective.as_ref()
+    }
+
+    /// Number of RIS elements `M`.
+    pub fn elements(&self) -> usize {
+        self.indices.len()
     }
 
     /// The current episode's world.
@@ -184,14 +262,9 @@ impl RisUavEnv {
         &self.config
     }
 
-    /// The channel model.
+    /// The channel parameters of the scenario (`P/σ²`, `B τ`, eqs. 1-10).
     pub fn channel(&self) -> &Channel {
         &self.channel
-    }
-
-    /// The RIS-device channels of the current scenario's devices.
-    pub fn ris_channels(&self) -> &DeviceRisChannels {
-        &self.cache
     }
 
     /// The propulsion model.
@@ -222,10 +295,7 @@ impl RisUavEnv {
     /// Whether device `i` can send in slot `n`: awake (`T_i < n <= F_i`) and
     /// not yet served. `false` for unknown devices.
     pub fn can_send(&self, i: usize, n: u32) -> bool {
-        self.scenario
-            .devices
-            .get(i)
-            .is_some_and(|d| d.is_active(n) && self.completed_at[i].is_none())
+        WorldView::can_send(self, i, n)
     }
 
     /// Whether the episode is still running (reset and not yet at the horizon).
@@ -240,23 +310,18 @@ impl RisUavEnv {
 
     /// Distance one move covers, `V = speed · τ`, metres.
     pub fn move_distance_m(&self) -> f64 {
-        self.scenario.config.move_distance_m()
+        WorldView::move_distance_m(self)
     }
 
     /// The position `move` leads to from the current one, or `None` if it would
     /// leave the area (then the UAV stays, Algorithm 1).
     pub fn target_of(&self, movement: crate::Move) -> Option<Point3> {
-        let (dx, dy) = movement.direction();
-        let v = self.move_distance_m();
-        let (x, y) = (self.position.x + dx * v, self.position.y + dy * v);
-        let area = &self.scenario.config.area;
-        ((0.0..=area.size_x_m).contains(&x) && (0.0..=area.size_y_m).contains(&y))
-            .then_some(Point3::new(x, y, self.position.z))
+        WorldView::target_of(self, movement)
     }
 
     /// The episode state: slot, UAV position, bits received, completions,
     /// energy meter, accumulated reward and the random streams (LoS states,
-    /// random phases), so that [`restore`](Self::restore) replays the episode
+    /// fading, random phases), so that [`restore`](Self::restore) replays the episode
     /// from here exactly. The scenario itself is not copied.
     pub fn snapshot(&self) -> EnvSnapshot {
         EnvSnapshot {
@@ -270,6 +335,7 @@ impl RisUavEnv {
             total_reward: self.total_reward,
             running: self.running,
             los_rng: self.los_rng.clone(),
+            fading_rng: self.fading_rng.clone(),
             phase_rng: self.random.rng().clone(),
             trace: self.trace.clone(),
         }
@@ -299,9 +365,17 @@ impl RisUavEnv {
         self.total_reward = snapshot.total_reward;
         self.running = snapshot.running;
         self.los_rng.clone_from(&snapshot.los_rng);
+        self.fading_rng.clone_from(&snapshot.fading_rng);
         self.random.rng_mut().clone_from(&snapshot.phase_rng);
         self.trace.clone_from(&snapshot.trace);
         Ok(())
+    }
+
+    /// Ends the episode after a seam's error mid-slot (its state is half
+    /// played) and hands the error back.
+    fn end_with(&mut self, error: EnvError) -> EnvError {
+        self.running = false;
+        error
     }
 
     /// Turns the per-slot trace off (search copies do not need it).
@@ -321,23 +395,21 @@ impl RisUavEnv {
             .zip(&self.completed_at)
             .filter(|(_, c)| c.is_some())
             .fold(0.0, |a, (d, _)| a + d.data_bits);
-        let tally: Vec<DeviceBits> = devices
-            .iter()
-            .zip(&self.fetched)
-            .zip(&self.completed_at)
-            .map(|((d, &u), c)| DeviceBits {
-                required_bits: d.data_bits,
-                received_bits: u,
-                served: c.is_some(),
-            })
-            .collect();
         let energy_j = self.meter.energy_j();
-        let energy_efficiency_bits_per_kj = self
-            .config
-            .delivered_bits
-            .count(&tally)
-            .and_then(|bits| energy_efficiency_bits_per_kj(bits, energy_j))
-            .unwrap_or(0.0);
+        let delivered = delivered_bits(
+            self.config.delivered_bits,
+            devices,
+            &self.fetched,
+            &self.completed_at,
+        );
+        let energy_efficiency_bits_per_kj =
+            energy_efficiency_bits_per_kj(delivered, energy_j).unwrap_or(0.0);
+        let (mean_aoi_slots, peak_aoi_slots) = aoi_summary(
+            &self.scenario,
+            &self.completed_at,
+            self.slot,
+            self.config.aoi_penalty,
+        );
         EpisodeMetrics {
             slots: self.slot,
             devices: devices.len() as u32,
@@ -348,6 +420,8 @@ impl RisUavEnv {
             energy_j,
             distance_m: self.meter.distance_m(),
             energy_efficiency_bits_per_kj,
+            mean_aoi_slots,
+            peak_aoi_slots,
             total_reward: self.total_reward,
         }
     }
@@ -373,18 +447,74 @@ impl RisUavEnv {
         Ok(())
     }
 
-    /// Chooses the phases for the senders' coefficients (already in the scratch
-    /// buffers) and writes their rates `log2(1 + Γ_k)`; returns the objective.
-    fn solve_phases(&mut self) -> Result<f64, EnvError> {
-        let k = self.senders.len();
-        let m = if self.config.phases == PhaseMethod::NoRis {
+    /// `M` of the slot's problem: 0 when the RIS is ignored.
+    fn problem_elements(&self) -> usize {
+        if self.config.phases == PhaseMethod::NoRis {
             0
         } else {
             self.indices.len()
-        };
-        for (d, &g) in self.direct[..k].iter_mut().zip(&self.gains[..k]) {
-            *d = Complex64::new(g, 0.0);
         }
+    }
+
+    /// Asks the channel model for the senders' coefficients at `uav` (into the
+    /// scratch buffers); a user's model's answer is checked.
+    fn fill_links(&mut self, n: u32, uav: Point3) -> Result<(), EnvError> {
+        let k = self.senders.len();
+        let m = self.problem_elements();
+        let request = LinkRequest {
+            uav,
+            devices: &self.senders,
+            ris: self.config.phases != PhaseMethod::NoRis,
+        };
+        let direct = &mut self.direct[..k];
+        let cascaded = &mut self.cascaded[..k * m];
+        if self.custom.channel {
+            // Unwritten entries stay NaN and are caught below.
+            direct.fill(Complex64::new(f64::NAN, f64::NAN));
+            cascaded.fill(Complex64::new(f64::NAN, f64::NAN));
+        }
+        let draws = SlotDraws {
+            los: &mut self.los_rng,
+            fading: &mut self.fading_rng,
+        };
+        self.model.fill(&request, draws, direct, cascaded)?;
+        if self.custom.channel {
+            let bad = |v: &[Complex64]| {
+                v.iter()
+                    .position(|c| !(c.re.is_finite() && c.im.is_finite()))
+            };
+            if let Some(j) = bad(direct) {
+                return Err(seam_error(
+                    "channel model",
+                    n,
+                    format!(
+                        "direct coefficient of device {} is {} (non-finite or not written)",
+                        self.senders[j], direct[j]
+                    ),
+                ));
+            }
+            if let Some(j) = bad(cascaded) {
+                return Err(seam_error(
+                    "channel model",
+                    n,
+                    format!(
+                        "cascaded coefficient a[{}][{}] (device {}) is {} (non-finite or not written)",
+                        j / m.max(1),
+                        j % m.max(1),
+                        self.senders[j / m.max(1)],
+                        cascaded[j]
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Chooses the phases for the senders' coefficients (already in the scratch
+    /// buffers) and writes their rates `log2(1 + Γ_k)`; returns the objective.
+    fn solve_phases(&mut self, n: u32) -> Result<f64, EnvError> {
+        let k = self.senders.len();
+        let m = self.problem_elements();
         let problem = ProblemRef::new(
             &self.direct[..k],
             &self.cascaded[..k * m],
@@ -392,8 +522,27 @@ impl RisUavEnv {
         )?;
         let indices = &mut self.indices[..m];
         let rates = &mut self.rates[..k];
-        if m > 0 {
-            // NoRis never gets here (m = 0); multi-device ExactSingleUser uses BCD.
+        if m == 0 {
+            problem.rates_into(&self.codebook, indices, rates)?;
+        } else if let Some(solver) = self.solver.as_mut() {
+            solver.solve_with_rates(&problem, &self.codebook, indices, rates)?;
+            let q = self.codebook.levels();
+            if let Some(e) = indices.iter().position(|&i| i >= q) {
+                return Err(seam_error(
+                    "phase solver",
+                    n,
+                    format!("element {e} got codebook index {} of {q}", indices[e]),
+                ));
+            }
+            if let Some(j) = rates.iter().position(|r| !(r.is_finite() && *r >= 0.0)) {
+                return Err(seam_error(
+                    "phase solver",
+                    n,
+                    format!("rate of device {} is {}", self.senders[j], rates[j]),
+                ));
+            }
+        } else {
+            // Multi-device ExactSingleUser uses BCD.
             let solver: &mut dyn Solver = match (self.config.phases, k) {
                 (PhaseMethod::ExactSingleUser, 1) => &mut self.exact,
                 (PhaseMethod::QuantisedAlignment, _) => &mut self.align,
@@ -402,8 +551,6 @@ impl RisUavEnv {
             };
             // BCD hands over the rates from its final sums (no second pass).
             solver.solve_with_rates(&problem, &self.codebook, indices, rates)?;
-        } else {
-            problem.rates_into(&self.codebook, indices, rates)?;
         }
         Ok(self.rates[..k].iter().sum())
     }
@@ -440,6 +587,15 @@ impl RisUavEnv {
     }
 }
 
+/// A seam's bad answer in slot `n`.
+fn seam_error(seam: &'static str, slot: u32, problem: String) -> EnvError {
+    EnvError::Seam {
+        seam,
+        slot,
+        problem,
+    }
+}
+
 /// The episode state of a [`RisUavEnv`] ([`RisUavEnv::snapshot`]), to be put
 /// back with [`RisUavEnv::restore`].
 #[derive(Debug, Clone)]
@@ -454,6 +610,7 @@ pub struct EnvSnapshot {
     total_reward: f64,
     running: bool,
     los_rng: ChaCha8Rng,
+    fading_rng: ChaCha8Rng,
     phase_rng: ChaCha8Rng,
     trace: Vec<SlotRecord>,
 }
@@ -478,6 +635,7 @@ impl EnvSnapshot {
             && self.total_reward == other.total_reward
             && self.running == other.running
             && self.los_rng == other.los_rng
+            && self.fading_rng == other.fading_rng
             && self.phase_rng == other.phase_rng
     }
 }
@@ -496,6 +654,64 @@ fn largest_data_size(scenario: &Scenario) -> f64 {
         .iter()
         .map(|d| d.data_bits)
         .fold(f64::MIN_POSITIVE, f64::max)
+}
+
+impl WorldView for RisUavEnv {
+    fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    fn slot(&self) -> u32 {
+        self.slot
+    }
+
+    fn position(&self) -> Point3 {
+        self.position
+    }
+
+    fn fetched(&self) -> &[f64] {
+        &self.fetched
+    }
+
+    fn completed_at(&self) -> &[Option<u32>] {
+        &self.completed_at
+    }
+
+    fn is_running(&self) -> bool {
+        self.running
+    }
+
+    fn metrics(&self) -> EpisodeMetrics {
+        RisUavEnv::metrics(self)
+    }
+
+    fn uses_ris(&self) -> bool {
+        self.config.phases != PhaseMethod::NoRis
+    }
+
+    fn best_case_bits(
+        &self,
+        at: Point3,
+        devices: &[usize],
+        case: RateCase,
+        scratch: &mut RateScratch,
+        bits: &mut [f64],
+    ) -> Result<(), EnvError> {
+        let count = self.scenario.devices.len();
+        if let Some(&index) = devices.iter().find(|&&i| i >= count) {
+            return Err(EnvError::UnknownDevice {
+                index,
+                devices: count,
+            });
+        }
+        check_len("bits", bits.len(), devices.len())?;
+        let request = LinkRequest {
+            uav: at,
+            devices,
+            ris: self.uses_ris(),
+        };
+        self.model.best_case_bits(&request, case, scratch, bits)
+    }
 }
 
 impl Environment for RisUavEnv {
@@ -519,14 +735,10 @@ impl Environment for RisUavEnv {
         if let ScenarioSource::Generate(config) = &self.source {
             self.scenario = Scenario::generate(config, seed)?;
             self.z_max = largest_data_size(&self.scenario);
-            self.cache = DeviceRisChannels::new(
-                &self.channel,
-                self.scenario.ris_position(),
-                &self.scenario.device_positions(),
-                self.indices.len(),
-            )?;
+            self.model.prepare(&self.scenario)?;
         }
         self.los_rng = ChaCha8Rng::seed_from_u64(seed ^ LOS_STREAM);
+        self.fading_rng = ChaCha8Rng::seed_from_u64(seed ^ FADING_STREAM);
         *self.random.rng_mut() = ChaCha8Rng::seed_from_u64(seed ^ PHASE_STREAM);
         self.slot = 0;
         self.position = self.scenario.uav_start();
@@ -555,15 +767,13 @@ impl Environment for RisUavEnv {
         // The move (Algorithm 1: a move out of the area keeps the UAV in place).
         let target = self.target_of(action.movement);
         let blocked_move = target.is_none() && action.movement != crate::Move::Hover;
-        match target {
+        let energy_j = match target {
             Some(p) if action.movement != crate::Move::Hover => {
                 self.position = p;
-                self.meter.add_speed_at(self.move_speed);
+                self.meter.add_speed_at(self.move_speed)
             }
-            _ => {
-                self.meter.add_hover();
-            }
-        }
+            _ => self.meter.add_hover(),
+        };
 
         // Who can send.
         self.senders.clear();
@@ -576,27 +786,13 @@ impl Environment for RisUavEnv {
         let wasted_channels = (action.schedule.len() - k) as u32;
         let mut phase_objective = 0.0;
         if k > 0 {
-            if self.config.phases == PhaseMethod::NoRis {
-                // Only the direct gains: the cascade would be thrown away. Same
-                // code and the same draws (one per sender, in order) as the batch.
-                for (g, &i) in self.gains[..k].iter_mut().zip(&self.senders) {
-                    let device = self.scenario.devices[i].position;
-                    *g = self
-                        .channel
-                        .direct_gain(self.position, device, &mut self.los_rng)?;
-                }
-            } else {
-                let m = self.indices.len();
-                self.batch.fill(
-                    &self.cache,
-                    self.position,
-                    &self.senders,
-                    &mut self.los_rng,
-                    &mut self.gains[..k],
-                    &mut self.cascaded[..k * m],
-                )?;
-            }
-            phase_objective = self.solve_phases()?;
+            let phases = self
+                .fill_links(n, self.position)
+                .and_then(|()| self.solve_phases(n));
+            phase_objective = match phases {
+                Ok(value) => value,
+                Err(e) => return Err(self.end_with(e)),
+            };
         }
 
         // Bits, completions, reward.
@@ -607,6 +803,7 @@ impl Environment for RisUavEnv {
         let mut completed = Vec::new();
         for (slot_k, &i) in self.senders.iter().enumerate() {
             let l = bits_scale * self.rates[slot_k];
+            self.bits[slot_k] = l;
             let z = self.scenario.devices[i].data_bits;
             progress += l.min(z - self.fetched[i]) / z;
             self.fetched[i] += l;
@@ -619,7 +816,23 @@ impl Environment for RisUavEnv {
                 }
             }
         }
-        let reward = f64::from(served_now) + self.config.shaping.progress_weight * progress;
+        let events = SlotEvents {
+            slot: n,
+            devices: &self.scenario.devices,
+            senders: &self.senders,
+            bits: &self.bits[..k],
+            fetched: &self.fetched,
+            completed_at: &self.completed_at,
+            served_now,
+            energy_j,
+            episode_energy_j: self.meter.energy_j(),
+        };
+        let value = self.objective.reward(&events);
+        if self.custom.objective && !value.is_finite() {
+            let e = seam_error("objective", n, format!("reward {value}"));
+            return Err(self.end_with(e));
+        }
+        let reward = value + self.config.shaping.progress_weight * progress;
         self.total_reward += reward;
         self.slot = n;
         let terminated = n >= self.scenario.config.time.horizon_slots;
@@ -633,6 +846,7 @@ impl Environment for RisUavEnv {
             wasted_channels,
             blocked_move,
             phase_objective,
+            energy_j,
         };
         if self.config.record_trace {
             let sent = self

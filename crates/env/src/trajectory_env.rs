@@ -121,7 +121,7 @@ impl TrajectoryView {
 
     /// Forgets the per-episode rates (call at each reset).
     pub fn reset(&mut self) {
-        self.greedy.reset(0);
+        self.greedy.forget_rates();
     }
 
     /// The moves that stay inside the area (hovering always does).
@@ -219,7 +219,7 @@ pub struct TrajectoryEnv {
 impl TrajectoryEnv {
     /// Wraps `env` (its scenario source and settings are kept).
     pub fn new(env: RisUavEnv, config: TrajectoryConfig) -> Result<Self, EnvError> {
-        let view = TrajectoryView::new(config, env.ris_channels().elements())?;
+        let view = TrajectoryView::new(config, env.elements())?;
         Ok(TrajectoryEnv {
             inner_obs: vec![0.0; env.observation_len()],
             view,

@@ -632,6 +632,8 @@ fn play(
                     energy_j: 0.0,
                     distance_m: 0.0,
                     energy_efficiency_bits_per_kj: 0.0,
+                    mean_aoi_slots: 0.0,
+                    peak_aoi_slots: 0,
                     total_reward: f64::from(served),
                 })
             })

@@ -16,6 +16,7 @@ pub(crate) fn slot_info_into(info: &Bound<'_, PyDict>, s: &SlotInfo) -> PyResult
     info.set_item(intern!(py, "wasted_channels"), s.wasted_channels)?;
     info.set_item(intern!(py, "blocked_move"), s.blocked_move)?;
     info.set_item(intern!(py, "phase_objective"), s.phase_objective)?;
+    info.set_item(intern!(py, "energy_j"), s.energy_j)?;
     Ok(())
 }
 
@@ -42,7 +43,7 @@ pub(crate) type Getter = fn(&EpisodeMetrics) -> f64;
 
 /// The metric names, in the order of [`metrics_dict`] and of a vector's
 /// `metrics` columns, with a getter each.
-pub(crate) const METRICS: [(&str, Getter); 10] = [
+pub(crate) const METRICS: [(&str, Getter); 12] = [
     ("slots", |m| f64::from(m.slots)),
     ("devices", |m| f64::from(m.devices)),
     ("served", |m| f64::from(m.served)),
@@ -54,12 +55,14 @@ pub(crate) const METRICS: [(&str, Getter); 10] = [
     ("energy_efficiency_bits_per_kj", |m| {
         m.energy_efficiency_bits_per_kj
     }),
+    ("mean_aoi_slots", |m| m.mean_aoi_slots),
+    ("peak_aoi_slots", |m| f64::from(m.peak_aoi_slots)),
     ("total_reward", |m| m.total_reward),
 ];
 
 /// Whether metric `name` is a count (an integer array in a vector's infos).
 pub(crate) fn is_count(name: &str) -> bool {
-    matches!(name, "slots" | "devices" | "served")
+    matches!(name, "slots" | "devices" | "served" | "peak_aoi_slots")
 }
 
 /// The current episode's world: area, RIS, UAV start and the devices

@@ -201,7 +201,7 @@ impl NativePolicy {
             )
             .into());
         }
-        let elements = inner.ris_channels().elements();
+        let elements = inner.elements();
         let action: UavAction = guard(|| self.built(elements)?.act(inner).map_err(invalid))?;
         let flat = match env.spec.encoding {
             Encoding::Trajectory => vec![action.movement.index() as i64],
@@ -227,7 +227,7 @@ impl NativePolicy {
         seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
         self.seed = seed;
-        let elements = env.env.inner().ris_channels().elements();
+        let elements = env.env.inner().elements();
         let env = &mut *env;
         let (core, obs, path) = (&mut env.env, &mut env.obs, &mut env.path);
         let metrics = py.detach(|| {

@@ -179,6 +179,10 @@ def test_config_overlays_keep_the_preset():
         ({"toml_path": "/nonexistent/world.toml"}, "/nonexistent/world.toml"),
         ({"preset": "paper", "toml_path": "x.toml"}, "not both"),
         ({"render_mode": "human"}, "render_mode"),
+        ({"channel": "rayleigh"}, "`channel`"),
+        ({"objective": "fame"}, "`objective`"),
+        ({"aoi_miss_penalty": 2.5}, "aoi_miss_penalty"),
+        ({"rician_k_db": float("nan")}, "rician_k_db"),
     ],
 )
 def test_bad_arguments_raise_value_error(kwargs, field):
@@ -286,3 +290,39 @@ def test_state_scenario_and_metrics():
     assert st["slot"] == 0 and (st["served_at"] == -1).all()
     assert env.metrics()["slots"] == 0
     assert env.env_config["phases"] == "bcd"
+
+
+@pytest.mark.parametrize("channel", ["paper", "rician"])
+def test_the_aoi_objective_sums_to_minus_the_mean_aoi(channel):
+    env = gym.make(
+        "RisUav-v0", config=SMALL, channel=channel, rician_k_db=3.0, objective="aoi"
+    ).unwrap()
+    env.action_space.seed(0)
+    for seed in range(3):
+        env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            _, reward, terminated, truncated, info = env.step(env.action_space.sample())
+            assert reward <= 0.0 and info["energy_j"] > 0.0
+            total += reward
+            done = terminated or truncated
+        metrics = info["metrics"]
+        assert abs(total + metrics["mean_aoi_slots"]) < 1e-9
+        assert metrics["peak_aoi_slots"] >= metrics["mean_aoi_slots"]
+    assert env.env_config["objective"] == "aoi"
+    assert env.env_config["channel"] == channel
+
+
+def test_energy_efficiency_objective_and_fixed_miss_penalty():
+    env = ris_uav.RisUavEnv(config=SMALL, objective="energy-efficiency", aoi_miss_penalty=4)
+    env.action_space.seed(1)
+    assert env.env_config["objective"] == "energy_efficiency"
+    assert env.env_config["aoi_penalty"] == {"slots": 4}
+    env.reset(seed=2)
+    total, done = 0.0, False
+    while not done:
+        _, reward, terminated, _, info = env.step(env.action_space.sample())
+        total += reward
+        done = terminated
+    want = info["metrics"]["energy_efficiency_bits_per_kj"]
+    assert abs(total - want) <= 1e-9 * max(1.0, want)

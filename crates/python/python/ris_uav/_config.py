@@ -48,11 +48,53 @@ def world(
     }
 
 
-def settings(env_config: Optional[Mapping[str, Any]], phase: Optional[str]) -> dict:
-    """The keyword arguments of the MDP's settings for the native constructors."""
+CHANNELS = ("paper", "rician")
+OBJECTIVES = ("served", "aoi", "energy_efficiency")
+
+
+def settings(
+    env_config: Optional[Mapping[str, Any]],
+    phase: Optional[str],
+    channel: Optional[str] = None,
+    objective: Optional[str] = None,
+    aoi_miss_penalty: Optional[int] = None,
+) -> dict:
+    """The keyword arguments of the MDP's settings for the native constructors.
+
+    ``channel``, ``objective`` and ``aoi_miss_penalty`` override the same
+    settings of ``env_config`` (``EnvConfig``'s ``channel``, ``objective`` and
+    ``aoi_penalty``)."""
     if phase is not None and not isinstance(phase, str):
         raise ValueError(f"`phase` must be a phase method name, got {phase!r}")
-    return {"env_config": to_json(env_config, "env_config") or "{}", "phase": phase}
+    if env_config is not None and not isinstance(env_config, Mapping):
+        raise ValueError(f"`env_config` must be a dict, got {type(env_config).__name__}")
+    merged = dict(env_config or {})
+    if channel is not None:
+        if channel not in CHANNELS:
+            raise ValueError(f"`channel` = {channel!r}: expected one of {CHANNELS}")
+        merged["channel"] = channel
+    if objective is not None:
+        name = objective.replace("-", "_") if isinstance(objective, str) else objective
+        if name not in OBJECTIVES:
+            raise ValueError(f"`objective` = {objective!r}: expected one of {OBJECTIVES}")
+        merged["objective"] = name
+    if aoi_miss_penalty is not None:
+        merged["aoi_penalty"] = {"slots": check_int(aoi_miss_penalty, "aoi_miss_penalty")}
+    return {"env_config": to_json(merged, "env_config") or "{}", "phase": phase}
+
+
+def with_rician_k(config: Optional[Mapping[str, Any]], rician_k_db: Optional[float]) -> Optional[Mapping[str, Any]]:
+    """``config`` with the RIS links' Rician factor set, when given."""
+    if rician_k_db is None:
+        return config
+    if config is not None and not isinstance(config, Mapping):
+        raise ValueError(f"`config` must be a dict, got {type(config).__name__}")
+    merged = dict(config or {})
+    channel = merged.get("channel", {})
+    if not isinstance(channel, Mapping):
+        raise ValueError(f"`config[\"channel\"]` must be a dict, got {type(channel).__name__}")
+    merged["channel"] = {**dict(channel), "rician_k_db": rician_k_db}
+    return merged
 
 
 def check_seed(seed: Any, name: str = "seed") -> int:

@@ -70,7 +70,8 @@ class RisUavEnv(gym.Env):
     scheduled devices that are awake and unfinished send, the RIS phases are
     chosen by ``phase`` (BCD by default) and each sender gets
     ``B tau log2(1 + SNR)`` bits. The reward is the number of devices whose
-    upload completed in the slot. The episode terminates after slot ``N``.
+    upload completed in the slot (with ``objective="served"``, the default).
+    The episode terminates after slot ``N``.
 
     Args:
         preset: a scenario preset (``"paper"``, ``"fig4"``, ``"ris-regime"``;
@@ -81,6 +82,17 @@ class RisUavEnv(gym.Env):
         toml_path: a ``.toml`` or ``.json`` scenario config file.
         phase: the phase method: ``"bcd"``, ``"exact_single_user"``,
             ``"quantised_alignment"``, ``"random"`` or ``"no_ris"``.
+        channel: the channel model: ``"paper"`` (default) or ``"rician"``
+            (Rician fading on the RIS links, the scattered part drawn each
+            slot).
+        rician_k_db: the RIS links' Rician factor K in dB (default: the
+            scenario's, 10 dB in the paper preset).
+        objective: the reward: ``"served"`` (default, the paper's),
+            ``"aoi"`` (minus the Age of Information; an episode sums to minus
+            its mean AoI) or ``"energy_efficiency"`` (bits per kJ, problem
+            P2).
+        aoi_miss_penalty: slots a device whose data never arrives adds to
+            its age (default: its window length).
         env_config: further MDP settings: ``{"bcd": {...}, "shaping":
             {"progress_weight": w}, "delivered_bits": ..., "record_trace":
             ...}`` (``EnvConfig`` of the Rust crate ris-uav-env).
@@ -109,10 +121,12 @@ class RisUavEnv(gym.Env):
     data received and remaining, the slot (docs/env.md).
 
     Info: ``slot``, ``served_now``, ``bits``, ``wasted_channels``,
-    ``blocked_move``, ``phase_objective`` and ``action_mask`` (devices that can
+    ``blocked_move``, ``phase_objective``, ``energy_j`` (propulsion energy
+    of the slot) and ``action_mask`` (devices that can
     send in the next slot, or for ``"trajectory"`` the moves that stay in the
     area); the step that ends an episode adds ``metrics`` (served devices,
-    bits, energy, energy efficiency). ``reset`` gives ``action_mask``.
+    bits, energy, energy efficiency, mean and peak AoI). ``reset`` gives
+    ``action_mask``.
 
     ``reset(seed=s)`` plays the Rust environment's episode of seed ``s``
     exactly; ``reset()`` without a seed draws the next seed from the
@@ -128,6 +142,10 @@ class RisUavEnv(gym.Env):
         config: Optional[Mapping[str, Any]] = None,
         toml_path: Optional[_config.PathLike] = None,
         phase: Optional[str] = None,
+        channel: Optional[str] = None,
+        rician_k_db: Optional[float] = None,
+        objective: Optional[str] = None,
+        aoi_miss_penalty: Optional[int] = None,
         env_config: Optional[Mapping[str, Any]] = None,
         action_space: str = "multi_discrete",
         observed_devices: int = 12,
@@ -137,8 +155,8 @@ class RisUavEnv(gym.Env):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f'`render_mode` = {render_mode!r}: expected "rgb_array" or None')
         self._core = _NativeEnv(
-            **_config.world(preset, config, toml_path),
-            **_config.settings(env_config, phase),
+            **_config.world(preset, _config.with_rician_k(config, rician_k_db), toml_path),
+            **_config.settings(env_config, phase, channel, objective, aoi_miss_penalty),
             action_space=action_space,
             observed_devices=_config.check_int(observed_devices, "observed_devices"),
         )

@@ -50,7 +50,8 @@ class VecRisUavEnv(VectorEnv):
 
     Args: ``num_envs``, ``threads`` (default: one per core, at most one per
     environment), and the arguments of ``RisUavEnv`` (``preset``, ``config``,
-    ``toml_path``, ``phase``, ``env_config``, ``action_space``,
+    ``toml_path``, ``phase``, ``channel``, ``rician_k_db``, ``objective``,
+    ``aoi_miss_penalty``, ``env_config``, ``action_space``,
     ``observed_devices``). Actions are batches of the single environment's
     action: ``(num_envs, 1 + C)`` integers for ``"multi_discrete"``, a dict of
     ``move`` ``(num_envs,)`` and ``schedule`` ``(num_envs, C)`` for
@@ -67,6 +68,10 @@ class VecRisUavEnv(VectorEnv):
         config: Optional[Mapping[str, Any]] = None,
         toml_path: Optional[_config.PathLike] = None,
         phase: Optional[str] = None,
+        channel: Optional[str] = None,
+        rician_k_db: Optional[float] = None,
+        objective: Optional[str] = None,
+        aoi_miss_penalty: Optional[int] = None,
         env_config: Optional[Mapping[str, Any]] = None,
         action_space: str = "multi_discrete",
         observed_devices: int = 12,
@@ -78,8 +83,8 @@ class VecRisUavEnv(VectorEnv):
         if threads is None:
             threads = max(1, min(num_envs, os.cpu_count() or 1))
         args = dict(
-            **_config.world(preset, config, toml_path),
-            **_config.settings(env_config, phase),
+            **_config.world(preset, _config.with_rician_k(config, rician_k_db), toml_path),
+            **_config.settings(env_config, phase, channel, objective, aoi_miss_penalty),
             action_space=action_space,
             observed_devices=_config.check_int(observed_devices, "observed_devices"),
         )

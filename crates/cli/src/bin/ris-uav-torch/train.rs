@@ -15,7 +15,7 @@ use ris_uav::scenario::ScenarioConfig;
 use ris_uav_experiments::io::{read_json, write_json_atomic};
 use serde::{Deserialize, Serialize};
 
-use ris_uav_cli::args::{ConfigSource, Error, Format, Seeds, parse_seeds, read_file};
+use ris_uav_cli::args::{ConfigSource, Error, Format, Seeds, WorldArgs, parse_seeds, read_file};
 use ris_uav_cli::output::print_rows_and_summary;
 use ris_uav_cli::simulate::{PhasesName, Row};
 
@@ -305,6 +305,8 @@ pub struct EvaluateArgs {
     /// Phase method during evaluation (default: the one trained with).
     #[arg(long, value_enum)]
     phases: Option<PhasesName>,
+    #[command(flatten)]
+    world: WorldArgs,
     /// Scenario seeds: N, A..B (B excluded) or A,B,C.
     #[arg(long, value_parser = parse_seeds, default_value = "0..10")]
     seeds: Seeds,
@@ -323,21 +325,22 @@ pub struct EvaluateArgs {
 /// Plays the trained agent; same rows as `simulate`.
 pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
     let run: RunFile = read_json(&args.checkpoint.join(RUN_FILE))?;
-    let scenario = if args.source.config.is_some() || args.source.preset.is_some() {
+    let mut scenario = if args.source.config.is_some() || args.source.preset.is_some() {
         args.source.load()?
     } else {
         run.scenario
     };
     let phases = args.phases.map_or(run.env.phases, PhasesName::method);
-    // The paper's reward and metrics: no shaping in evaluation.
-    let env_config = EnvConfig {
+    // The objective's reward and the metrics: no shaping in evaluation.
+    let mut env_config = EnvConfig {
         phases,
         ..Default::default()
     };
+    args.world.apply(&mut scenario, &mut env_config)?;
     let mut env = RisUavEnv::new(scenario, env_config)?;
     let mut policy: Box<dyn Policy> = match (run.formulation, run.controller) {
         (Formulation::Ours, Some(controller)) => {
-            let view = TrajectoryView::new(controller.trajectory, env.ris_channels().elements())?;
+            let view = TrajectoryView::new(controller.trajectory, env.elements())?;
             let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
             let agent = Agent::load(&args.checkpoint, view.observation_len(), space)?;
             Box::new(ControllerPolicy::new(agent, view, !args.sample)?)
