@@ -8,7 +8,7 @@ use ris_uav_env::stats::Interval;
 
 use crate::convergence::{base_value, curve};
 use crate::figures::{PointSummary, summarise};
-use crate::sweep::CURVE_METHODS;
+use crate::record::CURVE_METHODS;
 use crate::{
     EPISODES_JSON, ExperimentError, Method, REGIMES, SweepFigure, SweepResult, TrajectoryResult, io,
 };

@@ -6,54 +6,11 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use ris_uav_env::stats::Interval;
-use ris_uav_ppo::IterationStats;
 use ris_uav_scenario::ScenarioConfig;
-use serde::{Deserialize, Serialize};
 
 use crate::plot::{Axes, Series, line_chart};
-use crate::sweep::CURVE_METHODS;
+use crate::record::{CURVE_METHODS, TrainingCurve, TrainingRow};
 use crate::{ExperimentError, Method, SweepResult, io};
-
-/// One PPO iteration of one training run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainingRow {
-    /// Iteration, 1-based.
-    pub iteration: u64,
-    /// Environment steps so far.
-    pub env_steps: u64,
-    /// Mean training return of the episodes that ended in this iteration (the
-    /// cumulative reward per episode: served devices plus any shaping).
-    pub mean_return: Option<f64>,
-    /// Mean return of the run's last 20 episodes.
-    pub rolling_return: Option<f64>,
-}
-
-impl From<&IterationStats> for TrainingRow {
-    fn from(s: &IterationStats) -> Self {
-        TrainingRow {
-            iteration: s.iteration,
-            env_steps: s.env_steps,
-            mean_return: s.mean_return,
-            rolling_return: s.rolling_return,
-        }
-    }
-}
-
-/// The training curve of one agent of a sweep.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrainingCurve {
-    /// The method the agent plays.
-    pub method: Method,
-    /// Its training seed.
-    pub training_seed: Option<u64>,
-    /// The swept parameter's value at its point.
-    pub value: f64,
-    /// One row per PPO iteration (for the learned controller: the iterations
-    /// after the imitation).
-    pub rows: Vec<TrainingRow>,
-}
 
 /// File of every curve of a sweep as CSV.
 pub const TRAINING_CSV: &str = "training.csv";

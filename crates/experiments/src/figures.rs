@@ -9,7 +9,10 @@ use ris_uav_env::stats::Interval;
 use serde::{Deserialize, Serialize};
 
 use crate::plot::{Axes, Series, line_chart};
-use crate::{ExperimentError, Method, SweepResult, io};
+use crate::record::MethodName;
+use crate::spec::MethodSpec;
+use crate::sweep::Arm;
+use crate::{ExperimentError, SweepResult, io};
 
 /// A figure drawn from a sweep's episodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -80,10 +83,10 @@ impl SweepFigure {
 /// test scenarios and its 95 % confidence interval
 /// ([`Interval::crossed`]: both the training seed and the scenario count as
 /// chance; a method without training has only the scenarios).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointSummary {
     /// The method.
-    pub method: Method,
+    pub method: MethodName,
     /// The swept value.
     pub value: f64,
     /// Training seeds averaged (1 for a method without training).
@@ -92,11 +95,12 @@ pub struct PointSummary {
     pub interval: Interval,
 }
 
-/// The mean of one DRL (method, point, training seed) over the test scenarios.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// The mean of one trained (method, point, training seed) over the test
+/// scenarios.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SeedMean {
     /// The method.
-    pub method: Method,
+    pub method: MethodName,
     /// The swept value.
     pub value: f64,
     /// The agent's training seed.
@@ -108,19 +112,22 @@ pub struct SeedMean {
 }
 
 /// The figure's metric of `method` at `value`, grouped by arm (training seed,
-/// in the experiment's order), each group in test-seed order.
-fn groups(result: &SweepResult, figure: SweepFigure, method: Method, value: f64) -> Vec<Vec<f64>> {
-    result
-        .experiment
-        .arms()
-        .iter()
-        .filter(|a| a.method == method)
+/// in the grid's order `arms`), each group in test-seed order.
+fn groups(
+    result: &SweepResult,
+    arms: &[Arm],
+    figure: SweepFigure,
+    method: &MethodName,
+    value: f64,
+) -> Vec<Vec<f64>> {
+    arms.iter()
+        .filter(|a| a.method == *method)
         .map(|a| {
             result
                 .records
                 .iter()
                 .filter(|r| {
-                    r.method == method && r.training_seed == a.training_seed && r.value == value
+                    r.method == *method && r.training_seed == a.training_seed && r.value == value
                 })
                 .map(|r| figure.metric(&r.metrics))
                 .collect::<Vec<f64>>()
@@ -129,28 +136,29 @@ fn groups(result: &SweepResult, figure: SweepFigure, method: Method, value: f64)
         .collect()
 }
 
-/// The methods a figure plots (Fig. 8 leaves out the bound, which has only
+/// The methods a figure plots, built-in and the user's alike (Fig. 8 leaves
+/// out a method without every metric, such as the bound, which has only
 /// served devices).
-fn plotted(result: &SweepResult, figure: SweepFigure) -> impl Iterator<Item = Method> + '_ {
+fn plotted(result: &SweepResult, figure: SweepFigure) -> Vec<MethodSpec> {
     result
-        .experiment
-        .methods
-        .iter()
-        .copied()
-        .filter(move |m| figure != SweepFigure::Fig8 || m.has_every_metric())
+        .methods()
+        .into_iter()
+        .filter(|m| figure != SweepFigure::Fig8 || m.every_metric)
+        .collect()
 }
 
 /// The figure's metric per (method, point), in method then point order.
 pub fn summarise(result: &SweepResult, figure: SweepFigure) -> Vec<PointSummary> {
     let mut out = Vec::new();
+    let arms = result.arms();
     for method in plotted(result, figure) {
         for &value in &result.experiment.sweep.values {
-            let g = groups(result, figure, method, value);
+            let g = groups(result, &arms, figure, &method.name, value);
             if let Some(interval) = Interval::crossed(&g) {
                 out.push(PointSummary {
-                    method,
+                    method: method.name.clone(),
                     value,
-                    training_seeds: if method.is_drl() { g.len() } else { 1 },
+                    training_seeds: if method.is_trained() { g.len() } else { 1 },
                     interval,
                 });
             }
@@ -159,16 +167,19 @@ pub fn summarise(result: &SweepResult, figure: SweepFigure) -> Vec<PointSummary>
     out
 }
 
-/// The figure's metric per DRL (method, point, training seed).
+/// The figure's metric per trained (method, point, training seed).
 pub fn seed_means(result: &SweepResult, figure: SweepFigure) -> Vec<SeedMean> {
     let mut out = Vec::new();
-    let arms = result.experiment.arms();
-    for method in plotted(result, figure).filter(|m| m.is_drl()) {
+    let arms = result.arms();
+    for method in plotted(result, figure).iter().filter(|m| m.is_trained()) {
         for &value in &result.experiment.sweep.values {
-            let seeds = arms.iter().filter(|a| a.method == method);
-            for (g, arm) in groups(result, figure, method, value).iter().zip(seeds) {
+            let seeds = arms.iter().filter(|a| a.method == method.name);
+            for (g, arm) in groups(result, &arms, figure, &method.name, value)
+                .iter()
+                .zip(seeds)
+            {
                 out.push(SeedMean {
-                    method,
+                    method: method.name.clone(),
                     value,
                     training_seed: arm.training_seed.unwrap_or_default(),
                     episodes: g.len(),
@@ -207,7 +218,7 @@ pub fn write_sweep_figure(
         let _ = writeln!(
             csv,
             "{},{},{},{},{},{},{},{}",
-            r.method.name(),
+            r.method,
             r.value,
             r.training_seeds,
             i.n,
@@ -224,20 +235,17 @@ pub fn write_sweep_figure(
         let _ = writeln!(
             seeds,
             "{},{},{},{},{}",
-            r.method.name(),
-            r.value,
-            r.training_seed,
-            r.episodes,
-            r.mean
+            r.method, r.value, r.training_seed, r.episodes, r.mean
         );
     }
     let seeds_path = dir.join(format!("{}-seeds.csv", figure.name()));
     io::write_text(&seeds_path, &seeds)?;
     let series: Vec<Series> = plotted(result, figure)
+        .into_iter()
         .map(|m| {
-            let of: Vec<&PointSummary> = rows.iter().filter(|r| r.method == m).collect();
+            let of: Vec<&PointSummary> = rows.iter().filter(|r| r.method == m.name).collect();
             Series {
-                label: m.label().to_string(),
+                label: m.label,
                 points: of.iter().map(|r| (r.value, r.interval.mean)).collect(),
                 spread: of
                     .iter()
@@ -245,8 +253,8 @@ pub fn write_sweep_figure(
                     .map(|w| if w.is_finite() { w } else { 0.0 })
                     .collect(),
                 bars: true,
-                style: m.line_style(),
-                color: m.color(),
+                style: m.style,
+                color: m.color,
             }
         })
         .filter(|s| !s.points.is_empty())

@@ -33,6 +33,10 @@
 //! - [`SweepExperiment`] (Figs. 5-8): [`Method`]s × sweep points × test seeds
 //!   ([`SeedRange`]) → [`EpisodeRecord`]s; [`SweepResult::merge`] combines
 //!   [`Shard`]s into exactly the unsharded result.
+//! - Your own method: implement [`SweepMethod`] (a [`MethodSpec`] and a
+//!   [`Player`], which any `ris_uav_env::Policy` is) and add it with
+//!   [`SweepExperiment::with_methods`]; its records, intervals, figures and
+//!   shards are those of a built-in method, which goes through the same trait.
 //! - Fig. 3: the training curves of the M sweep's agents at the base point
 //!   ([`TrainingCurve`], [`write_convergence_figure`]).
 //! - [`TrajectoryExperiment`] (Fig. 4): one scenario without RIS and with
@@ -47,6 +51,8 @@
 //!
 //! docs/reproduction.md reports the results against the paper's claims.
 
+mod agents;
+mod builtin;
 mod claims;
 mod convergence;
 mod error;
@@ -55,27 +61,30 @@ pub mod io;
 mod method;
 pub mod plot;
 mod progress;
+mod record;
 mod reproduce;
 mod runner;
 mod shard;
+mod spec;
 mod sweep;
 mod training;
 mod trajectory;
 
+pub use agents::AgentCache;
 pub use claims::{CLAIMS_MD, write_claims};
-pub use convergence::{
-    Curve, TRAINING_CSV, TrainingCurve, TrainingRow, base_value, curve, write_convergence_figure,
-};
+pub use convergence::{Curve, TRAINING_CSV, base_value, curve, write_convergence_figure};
 pub use error::ExperimentError;
 pub use figures::{PointSummary, SeedMean, SweepFigure, seed_means, summarise, write_sweep_figure};
 pub use method::Method;
 pub use progress::Progress;
+pub use record::{CURVE_METHODS, EpisodeRecord, MethodName, TrainingCurve, TrainingRow};
 pub use reproduce::{Figure, PROGRESS_DIR, Profile, REGIMES, merge_dirs, reproduce};
 pub use runner::Runner;
 pub use shard::{Shard, selected};
+pub use spec::{AgentKind, MethodSpec, Player, SweepAgent, SweepMethod, SweepPoint};
 pub use sweep::{
-    AgentCache, Arm, CURVE_METHODS, Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON,
-    EpisodeRecord, MAX_CELLS, SeedRange, SweepExperiment, SweepResult, TEST_SEED_BASE,
+    Arm, Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON, MAX_CELLS, SeedRange, Sweep,
+    SweepExperiment, SweepResult, TEST_SEED_BASE,
 };
 pub use training::{
     MAX_TRAINING_SEEDS, TrainedAgent, TrainingConfig, train_agent, train_controller_agent,

@@ -13,7 +13,10 @@ use plotters::style::{FontStyle, register_font};
 use crate::ExperimentError;
 
 /// How a line is drawn, so that kinds of lines read apart without colour.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum LineStyle {
     /// Solid: the paper's methods.
     #[default]

@@ -14,8 +14,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use crate::convergence::TrainingRow;
-use crate::sweep::EpisodeRecord;
+use crate::record::{EpisodeRecord, TrainingRow};
 use crate::{ExperimentError, io};
 
 /// Name of the file that says which run a progress directory belongs to.

@@ -1,23 +1,23 @@
 //! [`SweepExperiment`]: methods × sweep points × seeded test scenarios, the
-//! data of Figs. 5-8.
+//! data of Figs. 5-8. A run ([`Sweep`]) goes through four stages: plan the
+//! slice's work units and agents, train the agents, play the units, collect
+//! the records and curves.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use indicatif::ProgressBar;
+use rayon::ThreadPool;
 use rayon::prelude::*;
-use ris_uav_env::{
-    EnvConfig, Environment, EpisodeMetrics, GreedyDeadline, PhaseMethod, Planner, PlannerConfig,
-    Policy, RandomWalk, RisUavEnv, Stationary, TrajectoryConfig, TrajectoryView, UavAction,
-    run_episode, upper_bound,
-};
-use ris_uav_ppo::{Agent, AgentPolicy, ControllerPolicy};
+use ris_uav_env::{EnvConfig, PlannerConfig, RisUavEnv};
 use ris_uav_scenario::{ScenarioConfig, SweepSpec};
 use serde::{Deserialize, Serialize};
 
-use crate::convergence::{TrainingCurve, TrainingRow};
+use crate::agents::{AgentCache, AgentJob, Trained};
+use crate::record::{CURVE_METHODS, EpisodeRecord, MethodName, TrainingCurve, TrainingRow};
 use crate::shard::selected;
-use crate::training::{train_agent, train_controller_agent};
+use crate::spec::{MethodSpec, SweepAgent, SweepMethod, SweepPoint};
 use crate::{ExperimentError, Method, Progress, Runner, Shard, TrainingConfig, io};
 
 /// Largest grid (methods × points × seeds) an experiment may ask for.
@@ -45,7 +45,8 @@ pub const TEST_SEED_BASE: u64 = 1_000_000;
 pub struct SweepExperiment {
     /// The sweep (parameter, values, base preset).
     pub sweep: SweepSpec,
-    /// The methods, in plotting order.
+    /// The built-in methods, in plotting order (a user's own methods join
+    /// them through [`with_methods`](Self::with_methods)).
     pub methods: Vec<Method>,
     /// The test scenarios of every (method, point).
     pub test_seeds: SeedRange,
@@ -57,44 +58,27 @@ pub struct SweepExperiment {
     pub planner: PlannerConfig,
 }
 
-/// One line of the grid: a method and, for a DRL method, one of its training
-/// seeds (each trains its own agents).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// One line of the grid: a method and, for a trained method, one of its
+/// training seeds (each trains its own agents).
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Arm {
     /// The method.
-    pub method: Method,
+    pub method: MethodName,
     /// The agents' training seed (`None` for a method without training).
     pub training_seed: Option<u64>,
 }
 
 /// One cell of the grid: an arm at a sweep point on one test scenario.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Cell {
     /// The method.
-    pub method: Method,
-    /// The agent's training seed (DRL methods only).
+    pub method: MethodName,
+    /// The agent's training seed (trained methods only).
     pub training_seed: Option<u64>,
     /// Index of the sweep point.
     pub point: usize,
     /// The test scenario's seed.
     pub seed: u64,
-}
-
-/// One episode's result with what produced it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct EpisodeRecord {
-    /// The method.
-    pub method: Method,
-    /// The agent's training seed (DRL methods only).
-    #[serde(default)]
-    pub training_seed: Option<u64>,
-    /// The swept parameter's value at this point.
-    pub value: f64,
-    /// The test scenario's seed.
-    pub seed: u64,
-    /// The episode's metrics.
-    pub metrics: EpisodeMetrics,
 }
 
 /// Header of `episodes.csv`.
@@ -115,21 +99,64 @@ pub struct SweepResult {
     /// and ours) this run trained, in arm then point order: Fig. 3's data.
     #[serde(default)]
     pub curves: Vec<TrainingCurve>,
+    /// The user's methods the sweep played after the experiment's built-in
+    /// ones ([`SweepExperiment::with_methods`]), so that the result is read,
+    /// summarised and merged without their code. Absent from the file when
+    /// empty, so that a built-in sweep's file is what it always was.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub extra_methods: Vec<MethodSpec>,
 }
-
-/// The methods whose training curves a sweep keeps (Fig. 3's lines).
-pub const CURVE_METHODS: [Method; 2] = [Method::DrlBcd, Method::DrlBcdOurs];
 
 /// File names of a sweep's results inside its directory.
 pub const EPISODES_JSON: &str = "episodes.json";
 /// See [`EPISODES_JSON`].
 pub const EPISODES_CSV: &str = "episodes.csv";
 
+/// Most consecutive test seeds of one (arm, point) in a work unit: the unit
+/// of parallel play and of the progress a resumed run takes up.
+const UNIT: usize = 8;
+
+/// The arms of the methods `specs`, in order, each with its method's index:
+/// a trained method once per training seed of `seeds`.
+fn arms_of<'s>(
+    specs: impl IntoIterator<Item = &'s MethodSpec>,
+    seeds: &[u64],
+) -> Vec<(usize, Arm)> {
+    let mut arms = Vec::new();
+    for (k, spec) in specs.into_iter().enumerate() {
+        let arm = |training_seed| {
+            (
+                k,
+                Arm {
+                    method: spec.name.clone(),
+                    training_seed,
+                },
+            )
+        };
+        if spec.is_trained() {
+            arms.extend(seeds.iter().map(|&s| arm(Some(s))));
+        } else {
+            arms.push(arm(None));
+        }
+    }
+    arms
+}
+
 impl SweepExperiment {
     /// Checks the methods (non-empty, no repeats), the seeds, the training config
     /// and every sweep point; returns the points' configs.
     pub fn validate(&self) -> Result<Vec<(f64, ScenarioConfig)>, ExperimentError> {
-        if self.methods.is_empty() {
+        self.validate_with(&[])
+    }
+
+    /// [`validate`](Self::validate) for a sweep that also plays the user's
+    /// methods `extra`: each spec valid, its name no built-in method's and
+    /// given once.
+    fn validate_with(
+        &self,
+        extra: &[MethodSpec],
+    ) -> Result<Vec<(f64, ScenarioConfig)>, ExperimentError> {
+        if self.methods.is_empty() && extra.is_empty() {
             return Err(ExperimentError::Invalid {
                 field: "methods",
                 value: "[]".into(),
@@ -141,6 +168,24 @@ impl SweepExperiment {
                 return Err(ExperimentError::Invalid {
                     field: "methods",
                     value: m.name().into(),
+                    expected: "each method once",
+                });
+            }
+        }
+        for (k, spec) in extra.iter().enumerate() {
+            spec.validate()?;
+            // Records and files tell methods apart by name alone.
+            if spec.name.builtin().is_some() {
+                return Err(ExperimentError::Invalid {
+                    field: "method.name",
+                    value: spec.name.to_string(),
+                    expected: "a name no built-in method has (a built-in method goes in `methods`)",
+                });
+            }
+            if extra[..k].iter().any(|s| s.name == spec.name) {
+                return Err(ExperimentError::Invalid {
+                    field: "methods",
+                    value: spec.name.to_string(),
                     expected: "each method once",
                 });
             }
@@ -160,7 +205,17 @@ impl SweepExperiment {
         }
         self.training.validate()?;
         // The grid is enumerated: keep it to what a run could ever finish.
-        let cells = (self.arms().len() as u64)
+        let specs = self.specs().into_iter().chain(extra.iter().cloned());
+        let arms = specs
+            .map(|s| {
+                if s.is_trained() {
+                    self.training.seeds.len()
+                } else {
+                    1
+                }
+            })
+            .sum::<usize>();
+        let cells = (arms as u64)
             .checked_mul(self.sweep.values.len() as u64)
             .and_then(|c| c.checked_mul(self.test_seeds.count));
         if cells.is_none_or(|c| c > MAX_CELLS) {
@@ -173,30 +228,24 @@ impl SweepExperiment {
         Ok(self.sweep.points()?)
     }
 
+    /// The specs of the built-in methods, in order.
+    fn specs(&self) -> Vec<MethodSpec> {
+        self.methods.iter().map(SweepMethod::spec).collect()
+    }
+
     /// The grid's arms in order: the methods, a DRL method once per training
     /// seed.
     pub fn arms(&self) -> Vec<Arm> {
-        let mut arms = Vec::new();
-        for &method in &self.methods {
-            if method.is_drl() {
-                arms.extend(self.training.seeds.iter().map(|&s| Arm {
-                    method,
-                    training_seed: Some(s),
-                }));
-            } else {
-                arms.push(Arm {
-                    method,
-                    training_seed: None,
-                });
-            }
-        }
-        arms
+        arms_of(&self.specs(), &self.training.seeds)
+            .into_iter()
+            .map(|(_, arm)| arm)
+            .collect()
     }
 
     /// Number of cells: arms × points × seeds (bounded by [`MAX_CELLS`] once
     /// validated).
     pub fn grid_len(&self) -> usize {
-        self.arms().len() * self.sweep.values.len() * self.test_seeds.count as usize
+        self.arms().len() * self.cells_per_arm()
     }
 
     /// Cell `index` of the grid, ordered arm-major, then point, then seed.
@@ -204,20 +253,34 @@ impl SweepExperiment {
         self.cell_in(&self.arms(), index)
     }
 
-    /// [`cell`](Self::cell) with the arms computed once.
-    fn cell_in(&self, arms: &[Arm], index: usize) -> Cell {
+    /// Cells of one arm: points × seeds.
+    fn cells_per_arm(&self) -> usize {
+        self.sweep.values.len() * self.test_seeds.count as usize
+    }
+
+    /// Where cell `index` lies: its arm's index, its point's and its seed.
+    fn locate(&self, index: usize) -> (usize, usize, u64) {
         let seeds = self.test_seeds.count as usize;
         let points = self.sweep.values.len();
-        let arm = arms[index / (points * seeds)];
+        (
+            index / (points * seeds),
+            index / seeds % points,
+            self.test_seeds.first + (index % seeds) as u64,
+        )
+    }
+
+    /// [`cell`](Self::cell) among the arms `arms`.
+    fn cell_in(&self, arms: &[Arm], index: usize) -> Cell {
+        let (arm, point, seed) = self.locate(index);
         Cell {
-            method: arm.method,
-            training_seed: arm.training_seed,
-            point: index / seeds % points,
-            seed: self.test_seeds.first + (index % seeds) as u64,
+            method: arms[arm].method.clone(),
+            training_seed: arms[arm].training_seed,
+            point,
+            seed,
         }
     }
 
-    /// The grid index of a record, if it belongs to this experiment.
+    /// The grid index of a record, if it belongs to a grid of the arms `arms`.
     fn index_of(&self, arms: &[Arm], r: &EpisodeRecord) -> Option<usize> {
         let m = arms
             .iter()
@@ -229,6 +292,33 @@ impl SweepExperiment {
         Some((m * self.sweep.values.len() + p) * seeds + s as usize)
     }
 
+    /// Where curve `c` sits in the canonical order (arm, then point).
+    fn curve_rank(&self, arms: &[Arm], c: &TrainingCurve) -> Option<usize> {
+        let arm = arms
+            .iter()
+            .position(|a| a.method == c.method && a.training_seed == c.training_seed)?;
+        let point = self.sweep.values.iter().position(|&v| v == c.value)?;
+        Some(arm * self.sweep.values.len() + point)
+    }
+
+    /// The sweep of this experiment's built-in methods followed by the
+    /// user's methods `extra` (see [`SweepMethod`]): a grid of all of them,
+    /// ready to run. The extra methods' arms come after the built-in ones,
+    /// so the built-in cells keep their grid indices.
+    pub fn with_methods<'a>(&'a self, extra: &[&'a dyn SweepMethod]) -> Sweep<'a> {
+        let builtin = self.methods.iter().map(|m| m as &dyn SweepMethod);
+        Sweep {
+            experiment: self,
+            methods: builtin
+                .chain(extra.iter().copied())
+                .map(|method| Entry {
+                    spec: method.spec(),
+                    method,
+                })
+                .collect(),
+        }
+    }
+
     /// Computes the cells of `shard` (all cells for `None`): trains the agents
     /// these cells need (in parallel), then plays every episode (in parallel over
     /// scenarios). The result is the same for any `runner.threads`.
@@ -237,7 +327,7 @@ impl SweepExperiment {
         shard: Option<Shard>,
         runner: &Runner,
     ) -> Result<SweepResult, ExperimentError> {
-        self.run_with(shard, runner, &AgentCache::default())
+        self.with_methods(&[]).run(shard, runner)
     }
 
     /// [`run`](Self::run), taking the agents `cache` already holds (the base
@@ -250,7 +340,7 @@ impl SweepExperiment {
         runner: &Runner,
         cache: &AgentCache,
     ) -> Result<SweepResult, ExperimentError> {
-        self.run_inner(shard, runner, cache, None)
+        self.with_methods(&[]).run_with(shard, runner, cache)
     }
 
     /// [`run_with`](Self::run_with), recording finished work units and
@@ -259,6 +349,115 @@ impl SweepExperiment {
     /// [`Progress`]): only the unfinished units are played, and only the
     /// agents they need are trained. The result equals an uninterrupted
     /// run's, bit for bit.
+    pub fn run_resumable(
+        &self,
+        shard: Option<Shard>,
+        runner: &Runner,
+        cache: &AgentCache,
+        progress: &Progress,
+    ) -> Result<SweepResult, ExperimentError> {
+        self.with_methods(&[])
+            .run_resumable(shard, runner, cache, progress)
+    }
+}
+
+/// A method of a sweep: its spec (asked once) and what plays it.
+struct Entry<'a> {
+    spec: MethodSpec,
+    method: &'a dyn SweepMethod,
+}
+
+/// An experiment's built-in methods and a user's own, as one grid
+/// ([`SweepExperiment::with_methods`]): arms in method order, then points,
+/// then test seeds.
+pub struct Sweep<'a> {
+    experiment: &'a SweepExperiment,
+    /// The built-in methods, then the user's.
+    methods: Vec<Entry<'a>>,
+}
+
+impl std::fmt::Debug for Sweep<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sweep")
+            .field("experiment", self.experiment)
+            .field("methods", &self.methods())
+            .finish()
+    }
+}
+
+impl<'a> Sweep<'a> {
+    /// The experiment.
+    pub fn experiment(&self) -> &'a SweepExperiment {
+        self.experiment
+    }
+
+    /// The specs of every method, built-in ones first.
+    pub fn methods(&self) -> Vec<&MethodSpec> {
+        self.methods.iter().map(|e| &e.spec).collect()
+    }
+
+    /// The specs of the user's methods.
+    fn extra(&self) -> Vec<MethodSpec> {
+        self.methods[self.experiment.methods.len()..]
+            .iter()
+            .map(|e| e.spec.clone())
+            .collect()
+    }
+
+    /// [`SweepExperiment::validate`] with the user's methods: also checks
+    /// their specs ([`MethodSpec::validate`]; no built-in name, each name
+    /// once) and counts their arms in the grid's size.
+    pub fn validate(&self) -> Result<Vec<(f64, ScenarioConfig)>, ExperimentError> {
+        self.experiment.validate_with(&self.extra())
+    }
+
+    /// The grid's arms in order: the methods, a trained method once per
+    /// training seed.
+    pub fn arms(&self) -> Vec<Arm> {
+        self.arms_at().into_iter().map(|(_, arm)| arm).collect()
+    }
+
+    /// [`arms`](Self::arms), each with its method's index.
+    fn arms_at(&self) -> Vec<(usize, Arm)> {
+        arms_of(
+            self.methods.iter().map(|e| &e.spec),
+            &self.experiment.training.seeds,
+        )
+    }
+
+    /// Number of cells: arms × points × seeds.
+    pub fn grid_len(&self) -> usize {
+        self.arms_at().len() * self.experiment.cells_per_arm()
+    }
+
+    /// Cell `index` of the grid, ordered arm-major, then point, then seed.
+    pub fn cell(&self, index: usize) -> Cell {
+        self.experiment.cell_in(&self.arms(), index)
+    }
+
+    /// [`SweepExperiment::run`] for every method of the sweep.
+    pub fn run(
+        &self,
+        shard: Option<Shard>,
+        runner: &Runner,
+    ) -> Result<SweepResult, ExperimentError> {
+        self.run_with(shard, runner, &AgentCache::default())
+    }
+
+    /// [`SweepExperiment::run_with`] for every method of the sweep.
+    pub fn run_with(
+        &self,
+        shard: Option<Shard>,
+        runner: &Runner,
+        cache: &AgentCache,
+    ) -> Result<SweepResult, ExperimentError> {
+        self.run_inner(shard, runner, cache, None)
+    }
+
+    /// [`SweepExperiment::run_resumable`] for every method of the sweep.
+    /// Open `progress` for a run that names the methods too (for example
+    /// `(sweep.experiment(), sweep.methods(), shard)`), so that progress of
+    /// a sweep with other methods is refused rather than mixed in.
     pub fn run_resumable(
         &self,
         shard: Option<Shard>,
@@ -276,396 +475,422 @@ impl SweepExperiment {
         cache: &AgentCache,
         progress: Option<&Progress>,
     ) -> Result<SweepResult, ExperimentError> {
+        let Plan {
+            points,
+            units,
+            agents,
+            curves,
+        } = self.plan(shard, cache, progress)?;
+        let pool = runner.pool()?;
+        let fresh = agents.iter().filter(|a| a.to_train()).count();
+        let episodes: usize = units
+            .iter()
+            .filter(|u| u.done.is_none())
+            .map(|u| u.seeds.len())
+            .sum();
+        let bar = runner.progress((fresh + episodes) as u64, "sweep");
+        bar.set_message(format!("{fresh} agents to train, then {episodes} episodes"));
+        let stage = Stage {
+            pool: &pool,
+            bar: &bar,
+            progress,
+        };
+        let agents = self.train(agents, cache, &stage)?;
+        let records = self.play(units, &points, &agents, &stage)?;
+        bar.finish_and_clear();
+        self.collect(shard, records, curves, &agents)
+    }
+
+    /// Stage 1: the slice's work units, the agents they and the kept curves
+    /// need, and what an interrupted run already finished.
+    fn plan(
+        &self,
+        shard: Option<Shard>,
+        cache: &AgentCache,
+        progress: Option<&Progress>,
+    ) -> Result<Plan, ExperimentError> {
         let points = self.validate()?;
-        let arms = self.arms();
-        let cells: Vec<Cell> = selected(shard, self.grid_len())
-            .map(|i| self.cell_in(&arms, i))
-            .collect();
-
-        // The agents this slice needs, keyed by what they are trained on, in
-        // first-use order.
-        let mut keys: BTreeMap<String, usize> = BTreeMap::new();
-        let mut jobs: Vec<(String, AgentJob)> = Vec::new();
-        let mut agent_of: BTreeMap<(Method, Option<u64>, usize), usize> = BTreeMap::new();
-        for c in cells.iter().filter(|c| c.method.is_drl()) {
-            let at = (c.method, c.training_seed, c.point);
-            if agent_of.contains_key(&at) {
-                continue;
-            }
-            let seed = c.training_seed.unwrap_or(self.training.ppo.seed);
-            let job = if c.method == Method::DrlBcdOurs {
-                AgentJob::Controller {
-                    world: points[c.point].1.clone(),
-                    seed,
-                }
-            } else {
-                let (world, phases) = self
-                    .training
-                    .agent_world(&points[c.point].1, c.method.phases());
-                AgentJob::Paper {
-                    world,
-                    phases,
-                    seed,
-                }
-            };
-            let key = serde_json::to_string(&(&job, &self.training))
-                .map_err(|e| ExperimentError::Runtime(e.to_string()))?;
-            let next = jobs.len();
-            let index = *keys.entry(key.clone()).or_insert_with(|| {
-                jobs.push((key, job));
-                next
-            });
-            agent_of.insert(at, index);
+        let mut units = self.units(shard);
+        let (agents, curves) = self.agents(&mut units, &points, cache)?;
+        let mut plan = Plan {
+            points,
+            units,
+            agents,
+            curves,
+        };
+        if let Some(p) = progress {
+            plan.take_progress(p)?;
         }
+        plan.mark_needed();
+        Ok(plan)
+    }
 
-        // Work units of at most UNIT consecutive seeds of one (arm, point),
-        // and what an interrupted run already finished.
-        const UNIT: usize = 8;
-        let mut units: Vec<WorkUnit> = Vec::new();
-        for c in &cells {
+    /// The work units of `shard`'s cells: at most [`UNIT`] consecutive seeds
+    /// of one (arm, point), in grid order.
+    fn units(&self, shard: Option<Shard>) -> Vec<Unit> {
+        let arms = self.arms_at();
+        let mut units: Vec<Unit> = Vec::new();
+        for index in selected(shard, arms.len() * self.experiment.cells_per_arm()) {
+            let (arm, point, seed) = self.experiment.locate(index);
+            let (method, training_seed) = (arms[arm].0, arms[arm].1.training_seed);
             match units.last_mut() {
                 Some(u)
-                    if u.method == c.method
-                        && u.training_seed == c.training_seed
-                        && u.point == c.point
+                    if (u.method, u.training_seed, u.point) == (method, training_seed, point)
                         && u.seeds.len() < UNIT =>
                 {
-                    u.seeds.push(c.seed)
+                    u.seeds.push(seed)
                 }
-                _ => units.push(WorkUnit {
-                    method: c.method,
-                    training_seed: c.training_seed,
-                    point: c.point,
-                    seeds: vec![c.seed],
+                _ => units.push(Unit {
+                    method,
+                    training_seed,
+                    point,
+                    seeds: vec![seed],
                     agent: None,
+                    done: None,
                 }),
             }
         }
-        let agent_index = |u: &WorkUnit| agent_of.get(&(u.method, u.training_seed, u.point));
-        let mut finished: Vec<Option<Vec<EpisodeRecord>>> = match progress {
-            Some(p) => (0..units.len())
-                .map(|i| p.unit(i))
-                .collect::<Result<_, _>>()?,
-            None => vec![None; units.len()],
-        };
-        let recorded: Vec<Option<Vec<TrainingRow>>> = match progress {
-            Some(p) => (0..jobs.len())
-                .map(|j| p.curve(j))
-                .collect::<Result<_, _>>()?,
-            None => vec![None; jobs.len()],
-        };
-        // An agent is needed by an unfinished unit, or for a curve of Fig. 3
-        // that no earlier run recorded.
-        let mut needed = vec![false; jobs.len()];
-        for (u, done) in units.iter().zip(&finished) {
-            if let (None, Some(&j)) = (done, agent_index(u)) {
-                needed[j] = true;
-            }
-        }
-        for (&(method, _, _), &j) in &agent_of {
-            if CURVE_METHODS.contains(&method) && recorded[j].is_none() {
-                needed[j] = true;
-            }
-        }
+        units
+    }
 
-        let pool = runner.pool()?;
-        let missing: Vec<&(String, AgentJob)> = jobs
-            .iter()
-            .zip(&needed)
-            .filter(|((k, _), need)| **need && !cache.contains(k))
-            .map(|(job, _)| job)
-            .collect();
-        let episodes: usize = units
-            .iter()
-            .zip(&finished)
-            .filter(|(_, done)| done.is_none())
-            .map(|(u, _)| u.seeds.len())
-            .sum();
-        let bar = runner.progress((missing.len() + episodes) as u64, "sweep");
-        bar.set_message(format!(
-            "{} agents to train, then {episodes} episodes",
-            missing.len(),
-        ));
-        let fresh: Vec<(Trained, Vec<TrainingRow>)> = pool.install(|| {
+    /// The agents the trained methods' `units` play, keyed by what they are
+    /// trained on, in first-use order (each unit learns its agent's index),
+    /// and the kept curves in the units' order, which is arm then point.
+    fn agents(
+        &self,
+        units: &mut [Unit],
+        points: &[(f64, ScenarioConfig)],
+        cache: &AgentCache,
+    ) -> Result<(Vec<AgentPlan>, Vec<CurvePlan>), ExperimentError> {
+        let training = &self.experiment.training;
+        let mut agents: Vec<AgentPlan> = Vec::new();
+        let mut curves: Vec<CurvePlan> = Vec::new();
+        let mut by_key: BTreeMap<String, usize> = BTreeMap::new();
+        let mut by_arm: BTreeMap<(usize, Option<u64>, usize), usize> = BTreeMap::new();
+        for u in units {
+            let spec = &self.methods[u.method].spec;
+            let Some(kind) = spec.agent else { continue };
+            let at = (u.method, u.training_seed, u.point);
+            if let Some(&j) = by_arm.get(&at) {
+                u.agent = Some(j);
+                continue;
+            }
+            let seed = u.training_seed.unwrap_or(training.ppo.seed);
+            let job = AgentJob::new(kind, &points[u.point].1, spec.phases, training, seed);
+            let key = job.key(training)?;
+            // Methods that play the same agent (the DRL phase methods, by
+            // default) share it.
+            let j = match by_key.get(&key) {
+                Some(&j) => j,
+                None => {
+                    by_key.insert(key.clone(), agents.len());
+                    agents.push(AgentPlan {
+                        cached: cache.contains(&key),
+                        key,
+                        job,
+                        recorded: None,
+                        needed: false,
+                    });
+                    agents.len() - 1
+                }
+            };
+            by_arm.insert(at, j);
+            u.agent = Some(j);
+            if let Some(method) = CURVE_METHODS.into_iter().find(|&m| spec.name == m) {
+                curves.push(CurvePlan {
+                    method,
+                    training_seed: u.training_seed,
+                    value: points[u.point].0,
+                    agent: j,
+                });
+            }
+        }
+        Ok((agents, curves))
+    }
+
+    /// Stage 2: trains the needed agents the cache lacks (in parallel),
+    /// leaves them in the cache and takes a copy of every needed one,
+    /// recording the curves no earlier run recorded.
+    fn train(
+        &self,
+        agents: Vec<AgentPlan>,
+        cache: &AgentCache,
+        stage: &Stage<'_>,
+    ) -> Result<Vec<ReadyAgent>, ExperimentError> {
+        let training = &self.experiment.training;
+        let missing: Vec<&AgentPlan> = agents.iter().filter(|a| a.to_train()).collect();
+        let fresh: Vec<Trained> = stage.pool.install(|| {
             missing
                 .par_iter()
-                .map(|(_, job)| {
-                    let t = job.train(&self.training);
-                    bar.inc(1);
+                .map(|a| {
+                    let t = a.job.train(training);
+                    stage.bar.inc(1);
                     t
                 })
                 .collect::<Result<_, _>>()
         })?;
-        for ((key, _), agent) in missing.into_iter().zip(fresh) {
-            cache.insert(key.clone(), agent);
+        for (a, t) in missing.into_iter().zip(fresh) {
+            cache.insert(a.key.clone(), t);
         }
-        let mut trained: Vec<Option<(Trained, Vec<TrainingRow>)>> = Vec::new();
-        for (j, ((key, _), &need)) in jobs.iter().zip(&needed).enumerate() {
-            let agent = if need { Some(cache.get(key)?) } else { None };
-            if let (Some(p), Some((_, rows)), None) = (progress, &agent, &recorded[j]) {
-                p.finish_curve(j, rows)?;
-            }
-            trained.push(agent);
-        }
-
-        // Play the unfinished units, each with its own agent copy.
-        for (u, done) in units.iter_mut().zip(&finished) {
-            if let (None, Some(&j)) = (done, agent_index(u)) {
-                let (agent, _) = trained[j].as_ref().ok_or_else(|| {
-                    ExperimentError::Runtime("a needed agent was not trained".into())
-                })?;
-                u.agent = Some(agent.try_clone()?);
-            }
-        }
-        let trajectory = self.training.controller.trajectory;
-        let todo: Vec<(usize, WorkUnit)> = units
+        agents
             .into_iter()
             .enumerate()
-            .filter(|(i, _)| finished[*i].is_none())
-            .collect();
-        let played: Vec<(usize, Vec<EpisodeRecord>)> = pool.install(|| {
+            .map(|(j, a)| {
+                if !a.needed {
+                    return Ok(ReadyAgent {
+                        agent: None,
+                        rows: a.recorded,
+                    });
+                }
+                let (agent, rows) = cache.get(&a.key)?;
+                if let (Some(p), None) = (stage.progress, &a.recorded) {
+                    p.finish_curve(j, &rows)?;
+                }
+                Ok(ReadyAgent {
+                    agent: Some(agent),
+                    rows: Some(rows),
+                })
+            })
+            .collect()
+    }
+
+    /// Stage 3: plays the unfinished units (in parallel, each with its own
+    /// agent copy), recording each as it finishes; returns every unit's
+    /// records in unit order, the finished ones as recorded.
+    fn play(
+        &self,
+        units: Vec<Unit>,
+        points: &[(f64, ScenarioConfig)],
+        agents: &[ReadyAgent],
+        stage: &Stage<'_>,
+    ) -> Result<Vec<EpisodeRecord>, ExperimentError> {
+        let mut records: Vec<Option<Vec<EpisodeRecord>>> = Vec::with_capacity(units.len());
+        let mut todo: Vec<(usize, Unit, Option<SweepAgent>)> = Vec::new();
+        for (i, mut u) in units.into_iter().enumerate() {
+            if let Some(done) = u.done.take() {
+                records.push(Some(done));
+                continue;
+            }
+            // Copied here, in order, so that a failed copy fails before any
+            // episode is played.
+            let agent = match u.agent {
+                Some(j) => Some(
+                    agents[j]
+                        .agent
+                        .as_ref()
+                        .ok_or_else(|| {
+                            ExperimentError::Runtime("a needed agent was not trained".into())
+                        })?
+                        .try_clone()?,
+                ),
+                None => None,
+            };
+            records.push(None);
+            todo.push((i, u, agent));
+        }
+        let played: Vec<(usize, Vec<EpisodeRecord>)> = stage.pool.install(|| {
             todo.into_par_iter()
-                .map(|(i, u)| {
-                    let (value, config) = &points[u.point];
-                    let out = play(
-                        u.method,
-                        config,
-                        &u.seeds,
-                        u.agent,
-                        (self.planner, trajectory),
-                        &bar,
-                    )?;
-                    let records: Vec<EpisodeRecord> = out
-                        .into_iter()
-                        .zip(u.seeds)
-                        .map(|(metrics, seed)| EpisodeRecord {
-                            method: u.method,
-                            training_seed: u.training_seed,
-                            value: *value,
-                            seed,
-                            metrics,
-                        })
-                        .collect();
-                    if let Some(p) = progress {
-                        p.finish_unit(i, &records)?;
+                .map(|(i, u, agent)| {
+                    let out = self.play_unit(&u, &points[u.point], agent, stage.bar)?;
+                    if let Some(p) = stage.progress {
+                        p.finish_unit(i, &out)?;
                     }
-                    Ok((i, records))
+                    Ok((i, out))
                 })
                 .collect::<Result<_, ExperimentError>>()
         })?;
-        bar.finish_and_clear();
-        for (i, records) in played {
-            finished[i] = Some(records);
+        for (i, out) in played {
+            records[i] = Some(out);
         }
-        // The curves of Fig. 3's methods, in arm then point order (the map's
-        // order is the arms' only through this sort).
-        let mut curves: Vec<(usize, TrainingCurve)> = Vec::new();
-        for (&(method, training_seed, point), &j) in &agent_of {
-            if !CURVE_METHODS.contains(&method) {
-                continue;
-            }
-            let rows = match (&trained[j], &recorded[j]) {
-                (Some((_, rows)), _) | (None, Some(rows)) => rows.clone(),
-                (None, None) => {
-                    return Err(ExperimentError::Runtime(
-                        "a training curve went missing".into(),
-                    ));
-                }
-            };
-            let curve = TrainingCurve {
-                method,
-                training_seed,
-                value: points[point].0,
-                rows,
-            };
-            curves.push((self.curve_rank(&arms, &curve).unwrap_or(usize::MAX), curve));
-        }
-        curves.sort_by_key(|c| c.0);
-        Ok(SweepResult {
-            experiment: self.clone(),
-            shard,
-            records: finished.into_iter().flatten().flatten().collect(),
-            curves: curves.into_iter().map(|c| c.1).collect(),
-        })
+        Ok(records.into_iter().flatten().flatten().collect())
     }
 
-    /// Where curve `c` sits in the canonical order (arm, then point).
-    fn curve_rank(&self, arms: &[Arm], c: &TrainingCurve) -> Option<usize> {
-        let arm = arms
-            .iter()
-            .position(|a| a.method == c.method && a.training_seed == c.training_seed)?;
-        let point = self.sweep.values.iter().position(|&v| v == c.value)?;
-        Some(arm * self.sweep.values.len() + point)
-    }
-}
-
-/// What one agent is trained on.
-#[derive(Debug, Clone, Serialize)]
-enum AgentJob {
-    /// The paper's formulation ([`train_agent`]).
-    Paper {
-        world: ScenarioConfig,
-        phases: PhaseMethod,
-        seed: u64,
-    },
-    /// The learned controller ([`train_controller_agent`]).
-    Controller { world: ScenarioConfig, seed: u64 },
-}
-
-impl AgentJob {
-    fn train(
+    /// Plays unit `u` at `(value, config)` on an environment and a player of
+    /// its own.
+    fn play_unit(
         &self,
-        training: &TrainingConfig,
-    ) -> Result<(Trained, Vec<TrainingRow>), ExperimentError> {
-        let (agent, log) = match self {
-            AgentJob::Paper {
-                world,
-                phases,
-                seed,
-            } => {
-                let t = train_agent(world, *phases, training, *seed)?;
-                (Trained::Paper(t.agent), t.log)
-            }
-            AgentJob::Controller { world, seed } => {
-                let t = train_controller_agent(world, training, *seed)?;
-                (Trained::Controller(t.agent), t.log)
-            }
+        u: &Unit,
+        (value, config): &(f64, ScenarioConfig),
+        agent: Option<SweepAgent>,
+        bar: &ProgressBar,
+    ) -> Result<Vec<EpisodeRecord>, ExperimentError> {
+        let Entry { spec, method } = &self.methods[u.method];
+        let env_config = EnvConfig {
+            phases: spec.phases,
+            ..EnvConfig::default()
         };
-        Ok((agent, log.iter().map(TrainingRow::from).collect()))
-    }
-}
-
-/// Agents trained by earlier sweeps of one process, keyed by what they were
-/// trained on (world, phase method, formulation, seed and the training
-/// config), with their training curves.
-#[derive(Debug, Default)]
-pub struct AgentCache {
-    agents: std::sync::Mutex<BTreeMap<String, (Trained, Vec<TrainingRow>)>>,
-}
-
-impl AgentCache {
-    fn lock(&self) -> std::sync::MutexGuard<'_, BTreeMap<String, (Trained, Vec<TrainingRow>)>> {
-        // A panic elsewhere cannot leave a half-written entry: insertions are
-        // single map operations.
-        self.agents
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-    }
-
-    fn contains(&self, key: &str) -> bool {
-        self.lock().contains_key(key)
-    }
-
-    fn insert(&self, key: String, agent: (Trained, Vec<TrainingRow>)) {
-        self.lock().insert(key, agent);
+        let mut env = RisUavEnv::new(config.clone(), env_config)?;
+        let point = SweepPoint {
+            value: *value,
+            config,
+            training: &self.experiment.training,
+            planner: &self.experiment.planner,
+        };
+        let mut player = method.player(&point, agent)?;
+        u.seeds
+            .iter()
+            .map(|&seed| {
+                let metrics = player.play(&mut env, seed)?;
+                bar.inc(1);
+                Ok(EpisodeRecord {
+                    method: spec.name.clone(),
+                    training_seed: u.training_seed,
+                    value: *value,
+                    seed,
+                    metrics,
+                })
+            })
+            .collect()
     }
 
-    /// A copy of the agent of `key` (present: inserted before).
-    fn get(&self, key: &str) -> Result<(Trained, Vec<TrainingRow>), ExperimentError> {
-        let map = self.lock();
-        let (agent, log) = map.get(key).ok_or_else(|| {
-            ExperimentError::Runtime("an agent went missing from the cache".into())
-        })?;
-        Ok((agent.try_clone()?, log.clone()))
-    }
-}
-
-/// A trained agent of either formulation.
-#[derive(Debug)]
-enum Trained {
-    /// Acts in the paper's MDP.
-    Paper(Agent<UavAction>),
-    /// Acts in the trajectory formulation (the learned controller).
-    Controller(Agent<usize>),
-}
-
-impl Trained {
-    fn try_clone(&self) -> Result<Trained, ExperimentError> {
-        Ok(match self {
-            Trained::Paper(a) => Trained::Paper(a.try_clone()?),
-            Trained::Controller(a) => Trained::Controller(a.try_clone()?),
+    /// Stage 4: the result of the slice: the records in grid order and the
+    /// kept training curves in the plan's (canonical) order.
+    fn collect(
+        &self,
+        shard: Option<Shard>,
+        records: Vec<EpisodeRecord>,
+        curves: Vec<CurvePlan>,
+        agents: &[ReadyAgent],
+    ) -> Result<SweepResult, ExperimentError> {
+        let curves = curves
+            .into_iter()
+            .map(|c| {
+                let rows = agents[c.agent].rows.clone().ok_or_else(|| {
+                    ExperimentError::Runtime("a training curve went missing".into())
+                })?;
+                Ok(TrainingCurve {
+                    method: c.method,
+                    training_seed: c.training_seed,
+                    value: c.value,
+                    rows,
+                })
+            })
+            .collect::<Result<_, ExperimentError>>()?;
+        Ok(SweepResult {
+            experiment: self.experiment.clone(),
+            shard,
+            records,
+            curves,
+            extra_methods: self.extra(),
         })
     }
 }
 
-/// Consecutive seeds of one (arm, point), with the agent copy they play.
-struct WorkUnit {
-    method: Method,
+/// What the training and playing stages share.
+struct Stage<'s> {
+    pool: &'s ThreadPool,
+    bar: &'s ProgressBar,
+    progress: Option<&'s Progress>,
+}
+
+/// Stage 1's result: what a run of one slice does.
+struct Plan {
+    /// Every sweep point's value and world.
+    points: Vec<(f64, ScenarioConfig)>,
+    /// The slice's work units, in grid order.
+    units: Vec<Unit>,
+    /// The agents the units play or the curves need, in first-use order
+    /// (the index is the agent's in the progress directory).
+    agents: Vec<AgentPlan>,
+    /// The training curves the result keeps, in arm then point order.
+    curves: Vec<CurvePlan>,
+}
+
+/// Consecutive seeds (at most [`UNIT`]) of one (arm, point).
+struct Unit {
+    /// The method's index in the sweep.
+    method: usize,
     training_seed: Option<u64>,
     point: usize,
     seeds: Vec<u64>,
-    agent: Option<Trained>,
+    /// The index of the agent it plays in [`Plan::agents`].
+    agent: Option<usize>,
+    /// Its records, when an interrupted run finished it.
+    done: Option<Vec<EpisodeRecord>>,
 }
 
-/// Plays `method` on the test scenarios `seeds` of the world `config`.
-fn play(
-    method: Method,
-    config: &ScenarioConfig,
-    seeds: &[u64],
-    agent: Option<Trained>,
-    (planner, trajectory): (PlannerConfig, TrajectoryConfig),
-    bar: &indicatif::ProgressBar,
-) -> Result<Vec<EpisodeMetrics>, ExperimentError> {
-    let env_config = EnvConfig {
-        phases: method.phases(),
-        ..EnvConfig::default()
-    };
-    let mut env = RisUavEnv::new(config.clone(), env_config)?;
-    let m = config.ris.elements as usize;
-    if method == Method::UpperBound {
-        // Only the served devices have a bound; the other metrics stay 0.
-        let mut obs = vec![0.0; env.observation_len()];
-        return seeds
-            .iter()
-            .map(|&s| {
-                env.reset(s, &mut obs)?;
-                let served = upper_bound(&env)?.served;
-                bar.inc(1);
-                let devices = env.scenario().devices.len() as u32;
-                Ok(EpisodeMetrics {
-                    slots: env.scenario().config.time.horizon_slots,
-                    devices,
-                    served,
-                    served_share: f64::from(served) / f64::from(devices.max(1)),
-                    bits_received: 0.0,
-                    bits_served: 0.0,
-                    energy_j: 0.0,
-                    distance_m: 0.0,
-                    energy_efficiency_bits_per_kj: 0.0,
-                    total_reward: f64::from(served),
-                })
-            })
-            .collect();
-    }
-    let mut policy: Box<dyn Policy> = match (method, agent) {
-        (Method::RandomWalkBcd, _) => Box::new(RandomWalk::new(m)?),
-        (Method::StationaryBcd, _) => Box::new(Stationary::new(m)?),
-        (Method::GreedyDeadlineBcd, _) => Box::new(GreedyDeadline::new(m)?),
-        (Method::PlannerBcd, _) => Box::new(Planner::new(planner)?),
-        (_, Some(Trained::Paper(agent))) => Box::new(AgentPolicy::new(agent, true)),
-        (_, Some(Trained::Controller(agent))) => Box::new(ControllerPolicy::new(
-            agent,
-            TrajectoryView::new(trajectory, m)?,
-            true,
-        )?),
-        (_, None) => {
-            return Err(ExperimentError::Runtime(format!(
-                "no agent for {}",
-                method.name()
-            )));
+/// An agent of the plan.
+struct AgentPlan {
+    /// The cache key ([`AgentJob::key`]).
+    key: String,
+    job: AgentJob,
+    /// Its training curve as an interrupted run recorded it.
+    recorded: Option<Vec<TrainingRow>>,
+    /// Whether an unfinished unit plays it or a kept curve lacks it.
+    needed: bool,
+    /// Whether an earlier sweep of this process trained it.
+    cached: bool,
+}
+
+impl Plan {
+    /// Takes the units and training curves an interrupted run recorded in
+    /// `progress` (indexed by unit and by agent).
+    fn take_progress(&mut self, progress: &Progress) -> Result<(), ExperimentError> {
+        for (i, u) in self.units.iter_mut().enumerate() {
+            u.done = progress.unit(i)?;
         }
-    };
-    seeds
-        .iter()
-        .map(|&s| {
-            let metrics = run_episode(&mut env, policy.as_mut(), s)?;
-            bar.inc(1);
-            Ok(metrics)
-        })
-        .collect()
+        for (j, a) in self.agents.iter_mut().enumerate() {
+            a.recorded = progress.curve(j)?;
+        }
+        Ok(())
+    }
+
+    /// Marks the agents the run needs: those an unfinished unit plays, and
+    /// those of the kept curves that no earlier run recorded.
+    fn mark_needed(&mut self) {
+        for u in self.units.iter().filter(|u| u.done.is_none()) {
+            if let Some(j) = u.agent {
+                self.agents[j].needed = true;
+            }
+        }
+        for c in &self.curves {
+            let agent = &mut self.agents[c.agent];
+            agent.needed |= agent.recorded.is_none();
+        }
+    }
+}
+
+impl AgentPlan {
+    /// Whether this run trains it.
+    fn to_train(&self) -> bool {
+        self.needed && !self.cached
+    }
+}
+
+/// A training curve the result keeps (Fig. 3's methods).
+struct CurvePlan {
+    method: Method,
+    training_seed: Option<u64>,
+    value: f64,
+    /// The index of its agent in [`Plan::agents`].
+    agent: usize,
+}
+
+/// Stage 2's result for one agent of the plan.
+struct ReadyAgent {
+    /// A copy of the agent, when the run needs it.
+    agent: Option<SweepAgent>,
+    /// Its training curve, when known (trained, cached or recorded).
+    rows: Option<Vec<TrainingRow>>,
 }
 
 impl SweepResult {
+    /// The specs of every method of the result: the experiment's built-in
+    /// methods, then the user's ([`extra_methods`](Self::extra_methods)).
+    pub fn methods(&self) -> Vec<MethodSpec> {
+        let mut specs = self.experiment.specs();
+        specs.extend(self.extra_methods.iter().cloned());
+        specs
+    }
+
+    /// The grid's arms in order, the user's methods' included.
+    pub fn arms(&self) -> Vec<Arm> {
+        arms_of(&self.methods(), &self.experiment.training.seeds)
+            .into_iter()
+            .map(|(_, arm)| arm)
+            .collect()
+    }
+
     /// The records as CSV ([`EPISODES_CSV_HEADER`]), one line per episode.
     pub fn to_csv(&self) -> String {
         let mut out = String::from(EPISODES_CSV_HEADER);
@@ -675,7 +900,7 @@ impl SweepResult {
             let _ = writeln!(
                 out,
                 "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                r.method.name(),
+                r.method,
                 r.training_seed.map(|s| s.to_string()).unwrap_or_default(),
                 r.value,
                 r.seed,
@@ -708,22 +933,23 @@ impl SweepResult {
     }
 
     /// Combines shards of one experiment into the result of the unsharded run:
-    /// the experiments must be equal and the records must cover every cell of the
-    /// grid exactly once.
+    /// the experiments (and the user's methods) must be equal and the records
+    /// must cover every cell of the grid exactly once.
     pub fn merge(parts: Vec<SweepResult>) -> Result<SweepResult, ExperimentError> {
         let mut parts = parts.into_iter();
         let first = parts.next().ok_or_else(|| ExperimentError::Merge {
             reason: "no results given".into(),
         })?;
         let experiment = first.experiment.clone();
+        let extra_methods = first.extra_methods.clone();
         // Read back from files: check it before sizing anything by it.
-        experiment.validate()?;
-        let arms = experiment.arms();
-        let len = experiment.grid_len();
+        experiment.validate_with(&extra_methods)?;
+        let arms = first.arms();
+        let len = arms.len() * experiment.cells_per_arm();
         let mut slots: Vec<Option<EpisodeRecord>> = vec![None; len];
         let mut curves: BTreeMap<usize, TrainingCurve> = BTreeMap::new();
         for part in std::iter::once(first).chain(parts) {
-            if part.experiment != experiment {
+            if part.experiment != experiment || part.extra_methods != extra_methods {
                 return Err(ExperimentError::Merge {
                     reason: "the shards come from different experiment configs".into(),
                 });
@@ -757,18 +983,15 @@ impl SweepResult {
                     .ok_or_else(|| ExperimentError::Merge {
                         reason: format!(
                             "record ({}, {}, seed {}) is outside the grid",
-                            r.method.name(),
-                            r.value,
-                            r.seed
+                            r.method, r.value, r.seed
                         ),
                     })?;
-                if slots[i].replace(r).is_some() {
+                // The replaced record is of the same cell: it names it.
+                if let Some(old) = slots[i].replace(r) {
                     return Err(ExperimentError::Merge {
                         reason: format!(
                             "cell ({}, {}, seed {}) appears twice",
-                            r.method.name(),
-                            r.value,
-                            r.seed
+                            old.method, old.value, old.seed
                         ),
                     });
                 }
@@ -782,7 +1005,7 @@ impl SweepResult {
         }
         let expected = arms
             .iter()
-            .filter(|a| CURVE_METHODS.contains(&a.method))
+            .filter(|a| CURVE_METHODS.iter().any(|&m| a.method == m))
             .count()
             * experiment.sweep.values.len();
         if curves.len() != expected {
@@ -795,6 +1018,7 @@ impl SweepResult {
             shard: None,
             records: slots.into_iter().flatten().collect(),
             curves: curves.into_values().collect(),
+            extra_methods,
         })
     }
 }
