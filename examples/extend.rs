@@ -10,7 +10,7 @@ use ris_uav_channel::{Point3, distance, horizontal_distance};
 use ris_uav_env::stats::Interval;
 use ris_uav_env::{
     ChannelModel, EnvConfig, EnvError, EpisodeMetrics, GreedyDeadline, LinkRequest, Move,
-    Objective, PaperChannel, Policy, RateCase, RateScratch, RateScheduler, RisUavEnv, SlotDraws,
+    Objective, PaperChannel, Policy, RateCase, RateScheduler, RateScratch, RisUavEnv, SlotDraws,
     SlotEvents, UavAction, WorldView, run_episode,
 };
 use ris_uav_phase::{Codebook, PhaseError, ProblemRef, SolveStats, Solver};
@@ -156,11 +156,15 @@ impl<W: WorldView + ?Sized> Policy<W> for NearestAwake {
                 .map_or(Move::Hover, |(_, m)| m)
         });
         let at = world.target_of(movement).unwrap_or(here);
-        Ok(UavAction::new(movement, self.scheduler.schedule(world, at)?))
+        Ok(UavAction::new(
+            movement,
+            self.scheduler.schedule(world, at)?,
+        ))
     }
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// Plays one episode with every seam of our own, then the sweep.
+pub fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The regime where the RIS carries much of the data (docs/reproduction.md).
     let mut config = ScenarioConfig::preset("ris-regime")?;
     config.devices.count = 30;
@@ -188,7 +192,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // A small sweep: two policies, two channel models, 20 scenarios each,
     // means with 95 % intervals (Student t over the scenarios).
-    println!("\n{:<16} {:<14} {:>8} {:>16}", "policy", "channel", "served", "95 % interval");
+    println!(
+        "\n{:<16} {:<14} {:>8} {:>16}",
+        "policy", "channel", "served", "95 % interval"
+    );
     for channel in ["paper", "phased-direct"] {
         for policy in ["greedy-deadline", "nearest-awake"] {
             let mut env = RisUavEnv::new(config.clone(), EnvConfig::default())?;
@@ -202,7 +209,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }),
             };
             let served: Vec<f64> = (100..120)
-                .map(|seed| run_episode(&mut env, player.as_mut(), seed).map(|r| f64::from(r.served)))
+                .map(|seed| {
+                    run_episode(&mut env, player.as_mut(), seed).map(|r| f64::from(r.served))
+                })
                 .collect::<Result<_, _>>()?;
             let ci = Interval::of(&served).ok_or("no episodes")?;
             println!(
