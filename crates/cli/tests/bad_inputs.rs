@@ -121,6 +121,30 @@ fn simulate_unknown_phase_method() {
 }
 
 #[test]
+fn simulate_unknown_channel_model() {
+    fails(&["simulate", "--channel", "rayleigh"], 2, &["rayleigh"]);
+}
+
+#[test]
+fn simulate_unknown_objective() {
+    fails(&["simulate", "--objective", "fame"], 2, &["fame"]);
+}
+
+#[test]
+fn simulate_nan_rician_factor() {
+    fails(
+        &["simulate", "--rician-k-db", "nan", "--seeds", "0"],
+        1,
+        &["`channel.rician_k_db` = NaN"],
+    );
+}
+
+#[test]
+fn simulate_negative_aoi_miss_penalty() {
+    fails(&["simulate", "--aoi-miss-penalty=-3"], 2, &["-3"]);
+}
+
+#[test]
 fn simulate_unknown_planner_budget() {
     fails(&["simulate", "--planner-budget", "medium"], 2, &["medium"]);
 }

@@ -36,8 +36,14 @@
 //!   in the slot), [`EpisodeMetrics`] (served devices, bits, propulsion energy,
 //!   energy efficiency P2) and an optional per-slot trace. docs/env.md walks one
 //!   slot through the code.
+//! - The world's seams, each with the paper's behaviour as the default and
+//!   open to an implementation from your own crate (docs/extending.md):
+//!   [`ChannelModel`] (the paper's [`PaperChannel`], Rician fading
+//!   [`RicianChannel`]), [`Objective`] (served devices, Age of Information,
+//!   energy efficiency), any phase [`Solver`](ris_uav_phase::Solver) as a
+//!   [`PhaseSolver`], and [`WorldView`], the state a policy reads.
 //! - [`Policy`] and the baselines [`RandomWalk`], [`Stationary`] (the paper's)
-//!   and [`GreedyDeadline`] (ours).
+//!   and [`GreedyDeadline`] (ours), for any [`WorldView`].
 //! - [`VecEnv`]: many environments with same-step autoreset, on a thread pool,
 //!   with results independent of the thread count.
 //! - [`stats`]: means and 95 % confidence intervals over test scenarios and
