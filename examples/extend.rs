@@ -169,7 +169,6 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut config = ScenarioConfig::preset("ris-regime")?;
     config.devices.count = 30;
     config.ris.elements = 32;
-    let m = config.ris.elements as usize;
 
     // One world with all four of our pieces plugged in.
     let mut ours = RisUavEnv::new(config.clone(), EnvConfig::default())?
@@ -177,7 +176,7 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
         .with_objective(Box::new(EarlyCompletion))?
         .with_solver(Box::new(CommonLevel))?;
     let mut nearest = NearestAwake {
-        scheduler: RateScheduler::new(m)?,
+        scheduler: RateScheduler::new(),
     };
     let metrics = run_episode(&mut ours, &mut nearest, 1)?;
     println!(
@@ -203,9 +202,9 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
                 env = env.with_channel_model(Box::new(PhasedDirect::default()))?;
             }
             let mut player: Box<dyn Policy> = match policy {
-                "greedy-deadline" => Box::new(GreedyDeadline::new(m)?),
+                "greedy-deadline" => Box::new(GreedyDeadline::new()),
                 _ => Box::new(NearestAwake {
-                    scheduler: RateScheduler::new(m)?,
+                    scheduler: RateScheduler::new(),
                 }),
             };
             let served: Vec<f64> = (100..120)

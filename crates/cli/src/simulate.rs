@@ -162,12 +162,11 @@ pub fn run(args: &Args) -> Result<(), Error> {
         ..Default::default()
     };
     args.world.apply(&mut config, &mut env_config)?;
-    let m = config.ris.elements as usize;
     let mut env = RisUavEnv::new(config, env_config)?;
     let mut policy: Box<dyn Policy> = match args.policy {
-        PolicyName::RandomWalk => Box::new(RandomWalk::new(m)?),
-        PolicyName::Stationary => Box::new(Stationary::new(m)?),
-        PolicyName::Greedy => Box::new(GreedyDeadline::new(m)?),
+        PolicyName::RandomWalk => Box::new(RandomWalk::new()),
+        PolicyName::Stationary => Box::new(Stationary::new()),
+        PolicyName::Greedy => Box::new(GreedyDeadline::new()),
         PolicyName::Planner => Box::new(Planner::new(args.planner_budget.config())?),
     };
     // The planner of `--reference` on its own copy of the world (unless the

@@ -177,7 +177,7 @@ fn simulate_matches_the_library() {
         "simulate", "--preset", "fig4", "--policy", "greedy", "--seeds", "0..3", "--format", "json",
     ]);
     let mut env = RisUavEnv::new(ScenarioConfig::fig4(), EnvConfig::default()).unwrap();
-    let mut greedy = GreedyDeadline::new(50).unwrap();
+    let mut greedy = GreedyDeadline::new();
     for (seed, row) in out.as_array().unwrap().iter().enumerate() {
         let m = run_episode(&mut env, &mut greedy, seed as u64).unwrap();
         assert_eq!(row["seed"], seed);
@@ -386,7 +386,7 @@ fn train_ours_then_evaluate_matches_the_library() {
         "--format",
         "json",
     ]);
-    let view = ris_uav::env::TrajectoryView::new(config.trajectory, 50).unwrap();
+    let view = ris_uav::env::TrajectoryView::new(config.trajectory).unwrap();
     let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
     let agent = ris_uav::ppo::Agent::load(&dir, view.observation_len(), space).unwrap();
     let mut policy = ris_uav::ppo::ControllerPolicy::new(agent, view, true).unwrap();

@@ -23,9 +23,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "policy", "phases", "served", "share", "bits recv", "energy kJ", "bits/kJ"
     );
     let policies: Vec<Box<dyn Policy>> = vec![
-        Box::new(RandomWalk::new(m)?),
-        Box::new(Stationary::new(m)?),
-        Box::new(GreedyDeadline::new(m)?),
+        Box::new(RandomWalk::new()),
+        Box::new(Stationary::new()),
+        Box::new(GreedyDeadline::new()),
     ];
     for mut policy in policies {
         for phases in [PhaseMethod::Bcd, PhaseMethod::Random, PhaseMethod::NoRis] {

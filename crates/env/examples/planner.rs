@@ -77,16 +77,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let config = ScenarioConfig::preset(&preset)?;
-    let m = config.ris.elements as usize;
     let mut env = RisUavEnv::new(config, EnvConfig::default())?;
     let mut policies: Vec<Box<dyn Policy>> = vec![
-        Box::new(GreedyDeadline::new(m)?),
-        Box::new(RandomWalk::new(m)?),
-        Box::new(Stationary::new(m)?),
+        Box::new(GreedyDeadline::new()),
+        Box::new(RandomWalk::new()),
+        Box::new(Stationary::new()),
     ];
     if lookahead {
         policies.push(Box::new(Lookahead {
-            greedy: GreedyDeadline::new(m)?,
+            greedy: GreedyDeadline::new(),
             horizon: 40,
         }));
     }

@@ -80,7 +80,7 @@ fn axis(start: f64, v: f64, size: f64) -> (i64, usize) {
 /// config.devices.count = 10;
 /// config.ris.elements = 16;
 /// let mut env = RisUavEnv::new(config, EnvConfig::default())?;
-/// let mut greedy = GreedyDeadline::new(16)?;
+/// let mut greedy = GreedyDeadline::new();
 /// let served = run_episode(&mut env, &mut greedy, 5)?.served;
 /// let bound = upper_bound(&env)?; // the scenario of the last reset
 /// assert!(bound.served >= served);

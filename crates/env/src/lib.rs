@@ -23,7 +23,7 @@
 //! assert!(t.info.bits > 0.0);
 //!
 //! // Or a whole episode of a baseline policy, with the paper's metrics.
-//! let mut greedy = GreedyDeadline::new(100)?;
+//! let mut greedy = GreedyDeadline::new();
 //! let metrics = run_episode(&mut env, &mut greedy, 7)?;
 //! assert_eq!(metrics.slots, 100);
 //! assert_eq!(metrics.total_reward, f64::from(metrics.served));

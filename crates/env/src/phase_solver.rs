@@ -18,7 +18,7 @@ use ris_uav_phase::Solver;
 /// config.devices.count = 10;
 /// let one_sweep = Bcd::new(BcdConfig { max_sweeps: 1, ..BcdConfig::default() })?;
 /// let mut env = RisUavEnv::new(config, EnvConfig::default())?.with_solver(Box::new(one_sweep))?;
-/// let metrics = run_episode(&mut env, &mut GreedyDeadline::new(100)?, 3)?;
+/// let metrics = run_episode(&mut env, &mut GreedyDeadline::new(), 3)?;
 /// assert_eq!(metrics.slots, 100);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```

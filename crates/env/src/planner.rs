@@ -184,7 +184,7 @@ struct World {
 /// config.ris.elements = 16;
 /// let mut env = RisUavEnv::new(config, EnvConfig::default())?;
 /// let mut planner = Planner::new(PlannerConfig::fast())?;
-/// let mut greedy = GreedyDeadline::new(16)?;
+/// let mut greedy = GreedyDeadline::new();
 /// let planned = run_episode(&mut env, &mut planner, 3)?;
 /// let heuristic = run_episode(&mut env, &mut greedy, 3)?;
 /// println!("planner {} vs greedy {} served", planned.served, heuristic.served);

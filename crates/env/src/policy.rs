@@ -74,15 +74,21 @@ pub struct RateScheduler {
     ranked: Vec<(f64, usize)>,
 }
 
+impl Default for RateScheduler {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl RateScheduler {
-    /// A scheduler with scratch for `M = elements` RIS elements.
-    pub fn new(elements: usize) -> Result<Self, EnvError> {
-        Ok(RateScheduler {
-            scratch: RateScratch::new(elements)?,
+    /// A scheduler for any world (its scratch grows to the world's `M`).
+    pub fn new() -> Self {
+        RateScheduler {
+            scratch: RateScratch::default(),
             gains: Vec::new(),
             senders: Vec::new(),
             ranked: Vec::new(),
-        })
+        }
     }
 
     /// The best-case rate of device `i` with the UAV at `at`, in bits per slot
@@ -201,17 +207,21 @@ pub struct RandomWalk {
     scheduler: RateScheduler,
 }
 
-impl RandomWalk {
-    /// A random walk for environments with `M = elements`.
-    pub fn new(elements: usize) -> Result<Self, EnvError> {
-        Ok(RandomWalk {
-            rng: ChaCha8Rng::seed_from_u64(0),
-            scheduler: RateScheduler::new(elements)?,
-        })
+impl Default for RandomWalk {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
 impl RandomWalk {
+    /// A random walk for any world (seeded by [`Policy::reset`]).
+    pub fn new() -> Self {
+        RandomWalk {
+            rng: ChaCha8Rng::seed_from_u64(0),
+            scheduler: RateScheduler::new(),
+        }
+    }
+
     /// The policy's name for reports, `random-walk` (also [`Policy::name`]; inherent
     /// so a concrete baseline needs no type annotation).
     pub fn name(&self) -> &'static str {
@@ -248,16 +258,20 @@ pub struct Stationary {
     scheduler: RateScheduler,
 }
 
-impl Stationary {
-    /// A stationary UAV for environments with `M = elements`.
-    pub fn new(elements: usize) -> Result<Self, EnvError> {
-        Ok(Stationary {
-            scheduler: RateScheduler::new(elements)?,
-        })
+impl Default for Stationary {
+    fn default() -> Self {
+        Self::new()
     }
 }
 
 impl Stationary {
+    /// A stationary UAV for any world.
+    pub fn new() -> Self {
+        Stationary {
+            scheduler: RateScheduler::new(),
+        }
+    }
+
     /// The policy's name for reports, `stationary` (also [`Policy::name`]; inherent
     /// so a concrete baseline needs no type annotation).
     pub fn name(&self) -> &'static str {
@@ -311,14 +325,20 @@ pub struct GreedyDeadline {
     urgent: Vec<(u32, usize)>,
 }
 
+impl Default for GreedyDeadline {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
 impl GreedyDeadline {
-    /// The heuristic for environments with `M = elements`.
-    pub fn new(elements: usize) -> Result<Self, EnvError> {
-        Ok(GreedyDeadline {
-            scheduler: RateScheduler::new(elements)?,
+    /// The heuristic for any world.
+    pub fn new() -> Self {
+        GreedyDeadline {
+            scheduler: RateScheduler::new(),
             overhead_rate: Vec::new(),
             urgent: Vec::new(),
-        })
+        }
     }
 
     /// Forgets the per-episode rates (a new episode starts).

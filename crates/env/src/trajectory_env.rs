@@ -99,12 +99,12 @@ pub struct TrajectoryView {
 }
 
 impl TrajectoryView {
-    /// A view for environments with `M = elements`.
-    pub fn new(config: TrajectoryConfig, elements: usize) -> Result<Self, EnvError> {
+    /// A view with `config` (checked).
+    pub fn new(config: TrajectoryConfig) -> Result<Self, EnvError> {
         config.validate()?;
         Ok(TrajectoryView {
             config,
-            greedy: GreedyDeadline::new(elements)?,
+            greedy: GreedyDeadline::new(),
             ranked: Vec::new(),
         })
     }
@@ -219,7 +219,7 @@ pub struct TrajectoryEnv {
 impl TrajectoryEnv {
     /// Wraps `env` (its scenario source and settings are kept).
     pub fn new(env: RisUavEnv, config: TrajectoryConfig) -> Result<Self, EnvError> {
-        let view = TrajectoryView::new(config, env.elements())?;
+        let view = TrajectoryView::new(config)?;
         Ok(TrajectoryEnv {
             inner_obs: vec![0.0; env.observation_len()],
             view,

@@ -160,7 +160,7 @@ fn on_a_hand_built_trap_the_planner_finds_the_optimum_and_greedy_does_not() {
     // The optimum flies south and serves both southern devices; the northern
     // one (earliest deadline) is a trap: serving it leaves no time for them.
     assert_eq!(optimum, 2);
-    let mut greedy = GreedyDeadline::new(16).unwrap();
+    let mut greedy = GreedyDeadline::new();
     assert_eq!(run_episode(&mut env, &mut greedy, 0).unwrap().served, 1);
     for budget in ["fast", "strong"] {
         let mut planner = Planner::new(PlannerConfig::preset(budget).unwrap()).unwrap();
@@ -208,7 +208,7 @@ fn the_planner_is_deterministic() {
 #[test]
 fn the_planner_beats_greedy_deadline_clearly() {
     let mut env = RisUavEnv::new(small(50, 16, 100), EnvConfig::default()).unwrap();
-    let mut greedy = GreedyDeadline::new(16).unwrap();
+    let mut greedy = GreedyDeadline::new();
     let mut planner = Planner::new(PlannerConfig::fast()).unwrap();
     let (mut g, mut p) = (0, 0);
     for seed in 0..4 {
@@ -283,9 +283,9 @@ proptest! {
         }
         let mut env = RisUavEnv::new(c, EnvConfig::default()).unwrap();
         let mut policies: Vec<Box<dyn Policy>> = vec![
-            Box::new(GreedyDeadline::new(8).unwrap()),
-            Box::new(RandomWalk::new(8).unwrap()),
-            Box::new(Stationary::new(8).unwrap()),
+            Box::new(GreedyDeadline::new()),
+            Box::new(RandomWalk::new()),
+            Box::new(Stationary::new()),
             Box::new(RandomMasked(ChaCha8Rng::seed_from_u64(0))),
             Box::new(Planner::new(PlannerConfig::fast()).unwrap()),
         ];

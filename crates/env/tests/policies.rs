@@ -23,11 +23,10 @@ fn mean_served(policy: &mut dyn Policy, seeds: u64) -> f64 {
 #[test]
 fn baselines_are_deterministic_given_the_seed() {
     let mut env = RisUavEnv::new(config(), EnvConfig::default()).unwrap();
-    let m = 32;
     let policies: Vec<Box<dyn Policy>> = vec![
-        Box::new(RandomWalk::new(m).unwrap()),
-        Box::new(Stationary::new(m).unwrap()),
-        Box::new(GreedyDeadline::new(m).unwrap()),
+        Box::new(RandomWalk::new()),
+        Box::new(Stationary::new()),
+        Box::new(GreedyDeadline::new()),
     ];
     for mut p in policies {
         let a = run_episode(&mut env, p.as_mut(), 5).unwrap();
@@ -36,7 +35,7 @@ fn baselines_are_deterministic_given_the_seed() {
         assert_eq!(a.slots, 100);
     }
     // The random walk's path depends on the seed.
-    let mut walk = RandomWalk::new(m).unwrap();
+    let mut walk = RandomWalk::new();
     let d1 = run_episode(&mut env, &mut walk, 1).unwrap().distance_m;
     let mut env2 = RisUavEnv::with_scenario(env.scenario().clone(), EnvConfig::default()).unwrap();
     let d2 = run_episode(&mut env2, &mut walk, 2).unwrap().distance_m;
@@ -58,7 +57,7 @@ fn stationary_flies_to_the_centre_and_stays() {
         },
     )
     .unwrap();
-    let mut p = Stationary::new(32).unwrap();
+    let mut p = Stationary::new();
     let m = run_episode(&mut env, &mut p, 0).unwrap();
     // 100 m east and 130 m south at 10 m per move: 23 moves.
     assert_eq!(m.distance_m, 230.0);
@@ -71,7 +70,7 @@ fn rate_scheduler_picks_the_best_senders() {
     let mut env = RisUavEnv::new(config(), EnvConfig::default()).unwrap();
     let mut obs = vec![0.0; env.observation_len()];
     env.reset(3, &mut obs).unwrap();
-    let mut s = RateScheduler::new(32).unwrap();
+    let mut s = RateScheduler::new();
     let at = env.position();
     let picked = s.schedule(&env, at).unwrap();
     let senders: Vec<usize> = (0..50).filter(|&i| env.can_send(i, 1)).collect();
@@ -88,9 +87,9 @@ fn rate_scheduler_picks_the_best_senders() {
 #[test]
 fn greedy_deadline_beats_the_papers_baselines() {
     let seeds = 10;
-    let greedy = mean_served(&mut GreedyDeadline::new(32).unwrap(), seeds);
-    let walk = mean_served(&mut RandomWalk::new(32).unwrap(), seeds);
-    let still = mean_served(&mut Stationary::new(32).unwrap(), seeds);
+    let greedy = mean_served(&mut GreedyDeadline::new(), seeds);
+    let walk = mean_served(&mut RandomWalk::new(), seeds);
+    let still = mean_served(&mut Stationary::new(), seeds);
     assert!(
         greedy > walk && greedy > still,
         "greedy {greedy}, walk {walk}, stationary {still}"
@@ -148,7 +147,7 @@ fn greedy_copes_with_devices_it_cannot_reach() {
     c.uav.start_y_m = 0.0;
     c.uav.speed_m_s = 0.001;
     let mut env = RisUavEnv::new(c, EnvConfig::default()).unwrap();
-    let m = run_episode(&mut env, &mut GreedyDeadline::new(32).unwrap(), 0).unwrap();
+    let m = run_episode(&mut env, &mut GreedyDeadline::new(), 0).unwrap();
     assert_eq!(m.slots, 100);
 }
 
@@ -165,7 +164,7 @@ fn rate_scheduler_follows_the_environment_s_link() {
     let mut obs = vec![0.0; env.observation_len()];
     env.reset(4, &mut obs).unwrap();
     env_no_ris.reset(4, &mut obs).unwrap();
-    let mut s = RateScheduler::new(32).unwrap();
+    let mut s = RateScheduler::new();
     let at = env.position();
     let device = env.scenario().devices[0].position;
     let gain = env.channel().expected_direct_gain(at, device).unwrap();
@@ -195,7 +194,7 @@ fn in_the_ris_regime_the_ris_multiplies_served_devices() {
         let mut config = ScenarioConfig::preset("ris-regime").unwrap();
         config.ris.elements = m;
         let mut env = RisUavEnv::new(config, EnvConfig::default()).unwrap();
-        let mut policy = GreedyDeadline::new(m as usize).unwrap();
+        let mut policy = GreedyDeadline::new();
         (1_000_000..1_000_020)
             .map(|s| f64::from(run_episode(&mut env, &mut policy, s).unwrap().served))
             .sum::<f64>()

@@ -129,7 +129,7 @@ fn summed_rewards_equal_the_episode_objective() {
         };
         let mut env = RisUavEnv::new(paper(30, 16), config).unwrap();
         for seed in 0..5 {
-            let m = run_episode(&mut env, &mut GreedyDeadline::new(16).unwrap(), seed).unwrap();
+            let m = run_episode(&mut env, &mut GreedyDeadline::new(), seed).unwrap();
             let want = value(&m);
             assert!(
                 (m.total_reward - want).abs() <= 1e-9 * want.abs().max(1.0),
@@ -151,10 +151,10 @@ fn greedy_deadline_gives_fresher_data_than_stationary() {
     let mut env = RisUavEnv::new(ScenarioConfig::preset("paper").unwrap(), config).unwrap();
     let (mut greedy, mut stationary) = (0.0, 0.0);
     for seed in 0..10 {
-        greedy += run_episode(&mut env, &mut GreedyDeadline::new(100).unwrap(), seed)
+        greedy += run_episode(&mut env, &mut GreedyDeadline::new(), seed)
             .unwrap()
             .mean_aoi_slots;
-        stationary += run_episode(&mut env, &mut Stationary::new(100).unwrap(), seed)
+        stationary += run_episode(&mut env, &mut Stationary::new(), seed)
             .unwrap()
             .mean_aoi_slots;
     }
@@ -169,7 +169,7 @@ fn served_mean(channel: ChannelKind, k_db: f64, seeds: u64) -> f64 {
         ..EnvConfig::default()
     };
     let mut env = RisUavEnv::new(config, env_config).unwrap();
-    let mut greedy = GreedyDeadline::new(100).unwrap();
+    let mut greedy = GreedyDeadline::new();
     let total: u32 = (0..seeds)
         .map(|s| run_episode(&mut env, &mut greedy, s).unwrap().served)
         .sum();
@@ -313,7 +313,7 @@ fn a_users_seams_that_delegate_play_the_paper_bit_for_bit() {
         .unwrap();
     let mut plain = reference();
     for seed in 0..5 {
-        let mut greedy = GreedyDeadline::new(32).unwrap();
+        let mut greedy = GreedyDeadline::new();
         let a = run_episode(&mut env, &mut greedy, seed).unwrap();
         let b = run_episode(&mut plain, &mut greedy, seed).unwrap();
         assert_eq!(a, b, "seed {seed}");
@@ -584,7 +584,7 @@ fn baselines_play_a_users_wrapper_like_the_world_itself() {
         inner: RisUavEnv::new(config, EnvConfig::default()).unwrap(),
         steps: 0,
     };
-    let mut greedy = GreedyDeadline::new(16).unwrap();
+    let mut greedy = GreedyDeadline::new();
     for seed in 0..3 {
         let a = run_episode(&mut wrapped, &mut greedy, seed).unwrap();
         let b = run_episode(&mut plain, &mut greedy, seed).unwrap();

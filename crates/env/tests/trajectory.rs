@@ -34,7 +34,7 @@ fn close(got: f32, want: f64, what: &str) {
 fn the_observation_is_the_documented_features() {
     let scenario = two_devices();
     let inner = RisUavEnv::with_scenario(scenario.clone(), EnvConfig::default()).unwrap();
-    let mut rates = RateScheduler::new(16).unwrap();
+    let mut rates = RateScheduler::new();
     let overhead = |rates: &mut RateScheduler, i: usize| {
         let p = scenario.devices[i].position;
         rates.rate(&inner, Point3::new(p.x, p.y, 50.0), i).unwrap()
@@ -118,7 +118,7 @@ fn a_step_is_the_paper_step_with_the_rule_s_schedule() {
         TrajectoryEnv::generate(c.clone(), EnvConfig::default(), TrajectoryConfig::default())
             .unwrap();
     let mut paper = RisUavEnv::new(c, EnvConfig::default()).unwrap();
-    let mut rule = GreedyDeadline::new(16).unwrap();
+    let mut rule = GreedyDeadline::new();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let mut obs = vec![0.0; env.observation_len()];
     let mut paper_obs = vec![0.0; paper.observation_len()];
@@ -186,7 +186,7 @@ fn the_view_of_a_paper_env_is_the_trajectory_env_s_observation() {
         observed_devices: 6,
     };
     let mut env = TrajectoryEnv::generate(c, EnvConfig::default(), config).unwrap();
-    let mut view = TrajectoryView::new(config, 8).unwrap();
+    let mut view = TrajectoryView::new(config).unwrap();
     let mut obs = vec![0.0; env.observation_len()];
     let mut seen = vec![0.0; view.observation_len()];
     env.reset(4, &mut obs).unwrap();

@@ -26,8 +26,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     config.ris.elements = m;
                     let mut env = RisUavEnv::new(config, EnvConfig::default())?;
                     let mut policy: Box<dyn Policy> = match name {
-                        "greedy-deadline" => Box::new(GreedyDeadline::new(m as usize)?),
-                        _ => Box::new(Stationary::new(m as usize)?),
+                        "greedy-deadline" => Box::new(GreedyDeadline::new()),
+                        _ => Box::new(Stationary::new()),
                     };
                     let served: Vec<f64> = (TEST_SEED_BASE..TEST_SEED_BASE + 20)
                         .map(|s| {

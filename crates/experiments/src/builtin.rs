@@ -33,17 +33,16 @@ impl SweepMethod for Method {
         point: &SweepPoint<'_>,
         agent: Option<SweepAgent>,
     ) -> Result<Box<dyn Player + '_>, ExperimentError> {
-        let m = point.config.ris.elements as usize;
         Ok(match (self, agent) {
             (Method::UpperBound, _) => Box::new(Bound::default()),
-            (Method::RandomWalkBcd, _) => Box::new(RandomWalk::new(m)?),
-            (Method::StationaryBcd, _) => Box::new(Stationary::new(m)?),
-            (Method::GreedyDeadlineBcd, _) => Box::new(GreedyDeadline::new(m)?),
+            (Method::RandomWalkBcd, _) => Box::new(RandomWalk::new()),
+            (Method::StationaryBcd, _) => Box::new(Stationary::new()),
+            (Method::GreedyDeadlineBcd, _) => Box::new(GreedyDeadline::new()),
             (Method::PlannerBcd, _) => Box::new(Planner::new(*point.planner)?),
             (_, Some(SweepAgent::Paper(agent))) => Box::new(AgentPolicy::new(agent, true)),
             (_, Some(SweepAgent::Controller(agent))) => Box::new(ControllerPolicy::new(
                 agent,
-                TrajectoryView::new(point.training.controller.trajectory, m)?,
+                TrajectoryView::new(point.training.controller.trajectory)?,
                 true,
             )?),
             (_, None) => {

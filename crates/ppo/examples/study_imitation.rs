@@ -29,7 +29,7 @@ fn eval(
 ) -> Result<f64, Box<dyn std::error::Error>> {
     let mut env = RisUavEnv::new(scenario.clone(), EnvConfig::default())?;
     let copy = agent.try_clone()?;
-    let view = TrajectoryView::new(config.trajectory, scenario.ris.elements as usize)?;
+    let view = TrajectoryView::new(config.trajectory)?;
     let mut p = ControllerPolicy::new(copy, view, true)?;
     let mut a = 0.0;
     for seed in 1_000_000..1_000_000 + n {
@@ -92,7 +92,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut base = RisUavEnv::new(scenario.clone(), EnvConfig::default())?;
     let mut g = 0.0;
-    let mut greedy = GreedyDeadline::new(scenario.ris.elements as usize)?;
+    let mut greedy = GreedyDeadline::new();
     for seed in 1_000_000..1_000_000 + evals {
         g += f64::from(run_episode(&mut base, &mut greedy, seed)?.served);
     }

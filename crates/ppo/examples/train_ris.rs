@@ -54,7 +54,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let scenario = ScenarioConfig::preset("paper")?;
-    let m = scenario.ris.elements as usize;
     let train_env = EnvConfig {
         shaping: Shaping {
             progress_weight: shaping,
@@ -88,9 +87,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut policies: Vec<Box<dyn Policy>> = vec![
         Box::new(AgentPolicy::new(agent, true)),
         Box::new(sampled),
-        Box::new(RandomWalk::new(m)?),
-        Box::new(Stationary::new(m)?),
-        Box::new(GreedyDeadline::new(m)?),
+        Box::new(RandomWalk::new()),
+        Box::new(Stationary::new()),
+        Box::new(GreedyDeadline::new()),
     ];
     println!(
         "mean served devices (of 50) on {} held-out scenarios:",

@@ -45,7 +45,7 @@ fn trajectory_envs(n: usize) -> Vec<TrajectoryEnv> {
 /// Mean served devices of `agent` playing greedily on `seeds`.
 fn served(agent: &Agent<usize>, seeds: std::ops::Range<u64>) -> f64 {
     let mut env = RisUavEnv::new(small_world(), EnvConfig::default()).unwrap();
-    let view = TrajectoryView::new(TrajectoryConfig::default(), 16).unwrap();
+    let view = TrajectoryView::new(TrajectoryConfig::default()).unwrap();
     let mut policy = ControllerPolicy::new(agent.try_clone().unwrap(), view, true).unwrap();
     mean_served(&mut env, &mut policy, seeds)
 }
@@ -135,7 +135,7 @@ fn behaviour_cloning_imitates_greedy_deadline() {
     };
     let mut ppo = Ppo::new(config, trajectory_envs(1)).unwrap();
     let mut env = trajectory_envs(1).pop().unwrap();
-    let mut greedy = GreedyDeadline::new(16).unwrap();
+    let mut greedy = GreedyDeadline::new();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let demos = collect_demonstrations(
         &mut env,
@@ -173,7 +173,7 @@ fn the_planner_taught_controller_beats_greedy_deadline() {
         train_controller(&small_world(), EnvConfig::default(), &config, |_| Ok(())).unwrap();
     assert!(imitation.agreement > 0.6, "{imitation:?}");
     let mut paper = RisUavEnv::new(small_world(), EnvConfig::default()).unwrap();
-    let mut greedy = GreedyDeadline::new(16).unwrap();
+    let mut greedy = GreedyDeadline::new();
     let heuristic = mean_served(&mut paper, &mut greedy, TEST);
     let learned = served(ppo.agent(), TEST);
     assert!(

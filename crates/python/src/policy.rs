@@ -49,38 +49,33 @@ impl Built {
 #[pyclass(module = "ris_uav._ris_uav", name = "Policy")]
 pub struct NativePolicy {
     kind: Kind,
-    /// The policy built for `M` elements, once used.
-    built: Option<(usize, Built)>,
+    /// The policy, built on first use.
+    built: Option<Built>,
     seed: u64,
 }
 
 impl NativePolicy {
-    /// The policy for environments of `elements` RIS elements, built on
-    /// first use and rebuilt when `M` changes.
-    fn built(&mut self, elements: usize) -> Result<&mut dyn Policy, Failure> {
-        if self.built.as_ref().is_none_or(|(m, _)| *m != elements) {
+    /// The policy, built on first use.
+    fn built(&mut self) -> Result<&mut dyn Policy, Failure> {
+        if self.built.is_none() {
             let b = match self.kind {
-                Kind::GreedyDeadline => {
-                    Built::GreedyDeadline(GreedyDeadline::new(elements).map_err(invalid)?)
-                }
-                Kind::Stationary => Built::Stationary(Stationary::new(elements).map_err(invalid)?),
-                Kind::RandomWalk => {
-                    Built::RandomWalk(Box::new(RandomWalk::new(elements).map_err(invalid)?))
-                }
+                Kind::GreedyDeadline => Built::GreedyDeadline(GreedyDeadline::new()),
+                Kind::Stationary => Built::Stationary(Stationary::new()),
+                Kind::RandomWalk => Built::RandomWalk(Box::new(RandomWalk::new())),
                 Kind::Planner(c) => Built::Planner(Box::new(Planner::new(c).map_err(invalid)?)),
             };
-            self.built = Some((elements, b));
+            self.built = Some(b);
             self.policy_reset();
         }
         match &mut self.built {
-            Some((_, b)) => Ok(b.policy()),
+            Some(b) => Ok(b.policy()),
             None => Err(Failure::Panic("policy not built".into())),
         }
     }
 
     fn policy_reset(&mut self) {
         let seed = self.seed;
-        if let Some((_, b)) = &mut self.built {
+        if let Some(b) = &mut self.built {
             b.policy().reset(seed);
         }
     }
@@ -201,8 +196,7 @@ impl NativePolicy {
             )
             .into());
         }
-        let elements = inner.elements();
-        let action: UavAction = guard(|| self.built(elements)?.act(inner).map_err(invalid))?;
+        let action: UavAction = guard(|| self.built()?.act(inner).map_err(invalid))?;
         let flat = match env.spec.encoding {
             Encoding::Trajectory => vec![action.movement.index() as i64],
             Encoding::MultiDiscrete | Encoding::Dict => {
@@ -227,12 +221,11 @@ impl NativePolicy {
         seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
         self.seed = seed;
-        let elements = env.env.inner().elements();
         let env = &mut *env;
         let (core, obs, path) = (&mut env.env, &mut env.obs, &mut env.path);
         let metrics = py.detach(|| {
             guard(|| {
-                let policy = self.built(elements)?;
+                let policy = self.built()?;
                 play(core, policy, seed, obs, path)
             })
         })?;

@@ -171,7 +171,7 @@ fn trajectory_case(case: &Case) -> Result<Value, Failure> {
         let (reset_obs, reset_mask, metrics) = match case.trajectory {
             None => {
                 let mut env = RisUavEnv::new(case.config.clone(), env_config)?;
-                let mut greedy = GreedyDeadline::new(case.config.ris.elements as usize)?;
+                let mut greedy = GreedyDeadline::new();
                 greedy.reset(seed);
                 let mut obs = vec![0.0; env.observation_len()];
                 let mut mask = vec![false; case.config.devices.count as usize];
@@ -194,7 +194,7 @@ fn trajectory_case(case: &Case) -> Result<Value, Failure> {
                         observed_devices: k,
                     },
                 )?;
-                let mut teacher = GreedyDeadline::new(case.config.ris.elements as usize)?;
+                let mut teacher = GreedyDeadline::new();
                 let mut obs = vec![0.0; env.observation_len()];
                 let mut mask = vec![false; Move::ALL.len()];
                 env.reset(seed, &mut obs)?;
@@ -328,11 +328,11 @@ fn solver_cases() -> Result<Value, Failure> {
 /// GreedyDeadline's moves in the trajectory formulation.
 fn policy_cases() -> Result<Value, Failure> {
     let mut rows = Vec::new();
-    let policy = |name: &str, m: usize| -> Result<Box<dyn Policy>, Failure> {
+    let policy = |name: &str| -> Result<Box<dyn Policy>, Failure> {
         Ok(match name {
-            "greedy_deadline" => Box::new(GreedyDeadline::new(m)?),
-            "stationary" => Box::new(Stationary::new(m)?),
-            "random_walk" => Box::new(RandomWalk::new(m)?),
+            "greedy_deadline" => Box::new(GreedyDeadline::new()),
+            "stationary" => Box::new(Stationary::new()),
+            "random_walk" => Box::new(RandomWalk::new()),
             _ => Box::new(Planner::new(PlannerConfig::fast())?),
         })
     };
@@ -344,7 +344,6 @@ fn policy_cases() -> Result<Value, Failure> {
         (json!({"preset": "paper"}), ScenarioConfig::preset("paper")?),
     ];
     for (world, (kwargs, config)) in worlds.iter().enumerate() {
-        let m = config.ris.elements as usize;
         let names: &[&str] = if world == 0 {
             &["greedy_deadline", "stationary", "random_walk", "planner"]
         } else {
@@ -353,7 +352,7 @@ fn policy_cases() -> Result<Value, Failure> {
         for &name in names {
             for seed in [3u64, 4] {
                 let mut env = RisUavEnv::new(config.clone(), EnvConfig::default())?;
-                let metrics = run_episode(&mut env, policy(name, m)?.as_mut(), seed)?;
+                let metrics = run_episode(&mut env, policy(name)?.as_mut(), seed)?;
                 let bound = upper_bound(&env)?;
                 rows.push(json!({"policy": name, "kwargs": kwargs, "seed": seed,
                     "metrics": serde_json::to_value(metrics)?,
@@ -369,7 +368,7 @@ fn policy_cases() -> Result<Value, Failure> {
             EnvConfig::default(),
             TrajectoryConfig::default(),
         )?;
-        let mut teacher = GreedyDeadline::new(config.ris.elements as usize)?;
+        let mut teacher = GreedyDeadline::new();
         let mut obs = vec![0.0; env.observation_len()];
         env.reset(seed, &mut obs)?;
         teacher.reset(seed);

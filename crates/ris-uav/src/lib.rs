@@ -43,7 +43,7 @@
 //!
 //! // 3. A whole episode of the earliest-deadline heuristic, BCD every slot.
 //! let mut env = RisUavEnv::new(config, EnvConfig::default())?;
-//! let metrics = run_episode(&mut env, &mut GreedyDeadline::new(m)?, 0)?;
+//! let metrics = run_episode(&mut env, &mut GreedyDeadline::new(), 0)?;
 //! assert_eq!(metrics.slots, 100);
 //! println!("served {} of 50, {:.1} bits/kJ", metrics.served, metrics.energy_efficiency_bits_per_kj);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
@@ -106,7 +106,7 @@
 //! config.ppo.total_timesteps = 800; // one PPO iteration
 //! let (ppo, imitation) = train_controller(&world, EnvConfig::default(), &config, |_| Ok(()))?;
 //! assert!(imitation.agreement > 0.0);
-//! let view = TrajectoryView::new(config.trajectory, 50)?;
+//! let view = TrajectoryView::new(config.trajectory)?;
 //! let mut controller = ControllerPolicy::new(ppo.into_agent(), view, true)?;
 //! let mut env = RisUavEnv::new(world, EnvConfig::default())?;
 //! let metrics = run_episode(&mut env, &mut controller, 0)?;

@@ -340,7 +340,7 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
     let mut env = RisUavEnv::new(scenario, env_config)?;
     let mut policy: Box<dyn Policy> = match (run.formulation, run.controller) {
         (Formulation::Ours, Some(controller)) => {
-            let view = TrajectoryView::new(controller.trajectory, env.elements())?;
+            let view = TrajectoryView::new(controller.trajectory)?;
             let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
             let agent = Agent::load(&args.checkpoint, view.observation_len(), space)?;
             Box::new(ControllerPolicy::new(agent, view, !args.sample)?)
