@@ -71,7 +71,7 @@ mod tests {
 
     #[test]
     fn usize_needs_discrete() {
-        assert_eq!(usize::initial(&ActionSpace::Discrete { n: 2 }), Ok(0));
+        assert_eq!(usize::initial(&ActionSpace::Discrete { n: 2 }).unwrap(), 0);
         let uav = ActionSpace::ChoiceAndSubset {
             choices: 5,
             items: 4,

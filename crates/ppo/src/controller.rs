@@ -256,8 +256,11 @@ pub fn planner_demonstrations(
         handles
             .into_iter()
             .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err(PpoError::Env("a teacher thread panicked".into())))
+                h.join().unwrap_or_else(|_| {
+                    Err(PpoError::ThreadPanicked {
+                        what: "teacher demonstrations",
+                    })
+                })
             })
             .collect()
     });

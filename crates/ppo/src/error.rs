@@ -3,7 +3,7 @@
 use thiserror::Error;
 
 /// Everything that can go wrong in `ris-uav-ppo`, each naming the bad field and value.
-#[derive(Debug, Error, PartialEq)]
+#[derive(Debug, Error)]
 pub enum PpoError {
     /// A network dimension was zero or negative.
     #[error("network field `{field}` must be at least 1, got {value}")]
@@ -84,9 +84,15 @@ pub enum PpoError {
         /// What is wrong with the layout.
         reason: String,
     },
-    /// The environment failed.
+    /// The environment failed (its error kept as the source).
     #[error("environment error: {0}")]
-    Env(String),
+    Env(#[from] ris_uav_env::EnvError),
+    /// A worker thread of the crate (a teacher's demonstrations) panicked.
+    #[error("the thread playing {what} panicked")]
+    ThreadPanicked {
+        /// What the thread was doing.
+        what: &'static str,
+    },
     /// libtorch failed.
     #[error("libtorch error: {0}")]
     Torch(String),
@@ -118,12 +124,6 @@ pub enum PpoError {
         /// What went wrong.
         reason: String,
     },
-}
-
-impl From<ris_uav_env::EnvError> for PpoError {
-    fn from(e: ris_uav_env::EnvError) -> Self {
-        PpoError::Env(e.to_string())
-    }
 }
 
 impl From<tch::TchError> for PpoError {

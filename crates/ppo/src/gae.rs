@@ -141,13 +141,16 @@ mod tests {
             lambda: 0.5,
         };
         let err = gae(p, &[1.0], &[0.0], &[false], 0.0, &mut [0.0], &mut [0.0]).unwrap_err();
-        assert_eq!(
-            err,
-            PpoError::OutOfRange {
-                field: "gamma",
-                value: 1.5,
-                range: "[0, 1]"
-            }
+        assert!(
+            matches!(
+                err,
+                PpoError::OutOfRange {
+                    field: "gamma",
+                    value: 1.5,
+                    range: "[0, 1]"
+                }
+            ),
+            "{err}"
         );
         let p = Gae {
             gamma: 0.9,

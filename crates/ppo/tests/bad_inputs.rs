@@ -213,12 +213,16 @@ fn zero_hidden_is_refused() {
         hidden: 0,
         ..base()
     };
-    assert_eq!(
-        c.validate(),
-        Err(PpoError::BadDimension {
-            field: "hidden",
-            value: 0
-        })
+    assert!(
+        matches!(
+            c.validate(),
+            Err(PpoError::BadDimension {
+                field: "hidden",
+                value: 0
+            })
+        ),
+        "{:?}",
+        c.validate()
     );
 }
 
@@ -228,12 +232,16 @@ fn negative_item_hidden_is_refused() {
         item_hidden: -8,
         ..base()
     };
-    assert_eq!(
-        c.validate(),
-        Err(PpoError::BadDimension {
-            field: "item_hidden",
-            value: -8
-        })
+    assert!(
+        matches!(
+            c.validate(),
+            Err(PpoError::BadDimension {
+                field: "item_hidden",
+                value: -8
+            })
+        ),
+        "{:?}",
+        c.validate()
     );
 }
 
@@ -266,12 +274,16 @@ bad_float!(negative_adam_beta2, adam_beta2 = -0.5);
 #[test]
 fn an_mlp_with_zero_inputs_is_refused() {
     let c = MlpConfig::policy(0, 5);
-    assert_eq!(
-        c.validate(),
-        Err(PpoError::BadDimension {
-            field: "inputs",
-            value: 0
-        })
+    assert!(
+        matches!(
+            c.validate(),
+            Err(PpoError::BadDimension {
+                field: "inputs",
+                value: 0
+            })
+        ),
+        "{:?}",
+        c.validate()
     );
 }
 
@@ -399,7 +411,14 @@ fn a_controller_teacher_past_the_beam_maximum_is_refused() {
     c.teacher.beam_width = u32::MAX;
     let err = c.validate().unwrap_err();
     assert!(
-        matches!(&err, PpoError::Env(m) if m.contains("beam_width")),
+        matches!(&err, PpoError::Env(e) if e.to_string().contains("beam_width")),
         "{err}"
+    );
+    // The environment's error travels as the source, typed.
+    let source =
+        std::error::Error::source(&err).and_then(|s| s.downcast_ref::<ris_uav_env::EnvError>());
+    assert!(
+        matches!(source, Some(ris_uav_env::EnvError::InvalidConfig { .. })),
+        "{source:?}"
     );
 }
