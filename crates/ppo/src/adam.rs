@@ -118,13 +118,47 @@ impl Adam {
         self.grads_bound = self.params.iter().all(|p| p.grad().defined());
     }
 
-    /// Every variable's gradient slot in the flat gradient buffer, by name, for
-    /// code that computes gradients itself instead of calling `backward`. From
+    /// The gradient slots in the flat gradient buffer of `vars`, for code that
+    /// computes gradients itself instead of calling `backward`: every variable
+    /// this optimiser updates, each once, in any order (the slots come in that
+    /// order). A variable is recognised by its data, which lives in the flat
+    /// parameter buffer, so callers pass their own tensors and no names. From
     /// then on [`clip_grad_norm`](Self::clip_grad_norm) and [`step`](Self::step)
     /// read the buffer as it is (autograd's `.grad` is no longer consulted), so
     /// every slot must be written before each step.
-    pub(crate) fn gradient_slots(&mut self) -> Vec<(String, Tensor)> {
+    pub(crate) fn gradient_slots(&mut self, vars: &[&Tensor]) -> Result<Vec<Tensor>, PpoError> {
+        let mismatch = || PpoError::LengthMismatch {
+            field: "gradient slots",
+            got: vars.len(),
+            expected: self.params.len(),
+        };
+        if vars.len() != self.params.len() {
+            return Err(mismatch());
+        }
+        let mut taken = vec![false; self.params.len()];
+        let mut slots = Vec::with_capacity(vars.len());
+        for var in vars {
+            let k = (0..self.params.len())
+                .find(|&k| {
+                    let p = &self.params[k];
+                    !taken[k] && p.data_ptr() == var.data_ptr() && p.size() == var.size()
+                })
+                .ok_or_else(mismatch)?;
+            taken[k] = true;
+            let (offset, n) = self.spans[k];
+            slots.push(
+                self.flat_grads
+                    .narrow(0, offset, n)
+                    .view(var.size().as_slice()),
+            );
+        }
         self.grads_bound = true;
+        Ok(slots)
+    }
+
+    /// Every variable's name and its slot in the flat gradient buffer.
+    #[cfg(test)]
+    pub(crate) fn gradients_by_name(&self) -> Vec<(String, Tensor)> {
         self.views(&self.flat_grads)
             .map(|(name, slot)| (name.clone(), slot))
             .collect()

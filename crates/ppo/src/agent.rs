@@ -8,12 +8,11 @@ use rand_chacha::ChaCha8Rng;
 use ris_uav_env::ActionSpace;
 use tch::{Device, Kind, Tensor, nn};
 
-use crate::grad::Net;
 use crate::item_scorer::network_config as item_network;
+use crate::net::{MlpPair, Network};
 use crate::network::stacked_parameter_count;
 use crate::{
-    ActionHead, ItemScorer, LayoutRecord, Mlp, MlpConfig, PolicyAction, PolicyArch, PpoError,
-    Sample,
+    ActionHead, ItemScorer, LayoutRecord, MlpConfig, PolicyAction, PolicyArch, PpoError, Sample,
 };
 
 /// Shape of an agent: what a checkpoint must agree with to be loaded into it.
@@ -97,16 +96,6 @@ impl AgentShape {
     }
 }
 
-/// The networks of an [`Agent`].
-#[derive(Debug)]
-enum Nets {
-    /// The paper's separate policy and value MLPs, stacked (member 0 the policy,
-    /// member 1 the value), and the policy's width.
-    Mlp { net: Mlp, logits: i64 },
-    /// The item scorer, which outputs both.
-    Items(ItemScorer),
-}
-
 /// A PPO actor-critic: separate policy and value networks (the paper's 3 linear
 /// layers, 64 `tanh` units; CleanRL's and SB3's default for MLP policies), acting
 /// through an [`ActionHead`] built from the environment's action space.
@@ -118,16 +107,18 @@ enum Nets {
 #[derive(Debug)]
 pub struct Agent<A> {
     vs: nn::VarStore,
-    nets: Nets,
+    /// The policy and value networks, whichever [`PolicyArch`] built them.
+    net: Box<dyn Network>,
     head: ActionHead,
     shape: AgentShape,
     _action: PhantomData<fn() -> A>,
 }
 
-/// Where the stacked MLP's variables live in the `VarStore`.
-pub(crate) const MLP_PATH: &str = "mlp";
+/// Where the stacked MLP's variables live in the `VarStore` (checkpoints
+/// store them by these names).
+const MLP_PATH: &str = "mlp";
 /// Where the item scorer's variables live in the `VarStore`.
-pub(crate) const ITEMS_PATH: &str = "policy";
+const ITEMS_PATH: &str = "policy";
 
 /// The MLP agent's policy and value networks, stacked (see [`Agent`]).
 fn mlp_configs(inputs: usize, head: ActionHead, shape: &AgentShape) -> [MlpConfig; 2] {
@@ -165,18 +156,12 @@ impl<A: PolicyAction> Agent<A> {
         let obs = shape.observation_len;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0x1417);
-        let nets = match shape.arch {
-            PolicyArch::Mlp => {
-                let net = Mlp::stacked_seeded(
-                    &(vs.root() / MLP_PATH),
-                    &mlp_configs(obs, head, &shape),
-                    &mut rng,
-                )?;
-                Nets::Mlp {
-                    net,
-                    logits: head.logits_len() as i64,
-                }
-            }
+        let net: Box<dyn Network> = match shape.arch {
+            PolicyArch::Mlp => Box::new(MlpPair::new_seeded(
+                &(vs.root() / MLP_PATH),
+                &mlp_configs(obs, head, &shape),
+                &mut rng,
+            )?),
             PolicyArch::ItemScorer => {
                 let (layout, choices, items) = shape.item_scorer_inputs(head)?;
                 if shape.item_hidden < 1 {
@@ -186,7 +171,7 @@ impl<A: PolicyAction> Agent<A> {
                     });
                 }
                 layout.validate(obs, items)?;
-                Nets::Items(ItemScorer::new(
+                Box::new(ItemScorer::new(
                     &(vs.root() / ITEMS_PATH),
                     layout,
                     choices,
@@ -197,7 +182,7 @@ impl<A: PolicyAction> Agent<A> {
         };
         Ok(Agent {
             vs,
-            nets,
+            net,
             head,
             shape,
             _action: PhantomData,
@@ -240,13 +225,7 @@ impl<A: PolicyAction> Agent<A> {
     /// loss to backpropagate through): both networks come out of one batched
     /// pass, so asking for one costs as much as asking for both.
     pub fn logits_and_values(&self, obs: &Tensor) -> (Tensor, Tensor) {
-        match &self.nets {
-            Nets::Mlp { net, logits } => {
-                let out = net.forward_stacked(obs);
-                (out.get(0).narrow(1, 0, *logits), out.get(1).select(1, 0))
-            }
-            Nets::Items(net) => net.forward(obs),
-        }
+        self.net.logits_and_values(obs)
     }
 
     /// [`logits_and_values`](Self::logits_and_values) without autograd, for
@@ -258,12 +237,9 @@ impl<A: PolicyAction> Agent<A> {
         })
     }
 
-    /// The network, as the hand-differentiated loss sees it.
-    pub(crate) fn analytic_net(&self) -> Net<'_> {
-        match &self.nets {
-            Nets::Mlp { net, .. } => Net::Stacked(net),
-            Nets::Items(scorer) => Net::Items(scorer),
-        }
+    /// The networks, as the gradient paths see them.
+    pub(crate) fn network(&self) -> &dyn Network {
+        &*self.net
     }
 
     /// Policy logits and value of one observation, as plain numbers.

@@ -32,6 +32,7 @@ use ris_uav_env::ItemLayout;
 use serde::{Deserialize, Serialize};
 use tch::{Kind, Tensor, nn};
 
+use crate::net::{Network, Outputs, ParamGrads, Trace};
 use crate::{Mlp, MlpConfig, PpoError};
 
 /// [`ItemLayout`] in serialisable form (stored in checkpoints).
@@ -158,7 +159,7 @@ impl ItemScorer {
 
     /// The shared network's input `[B, I, F + G]`: each item's features, then the
     /// global ones, gathered from observations `[B, L]`.
-    pub(crate) fn inputs(&self, obs: &Tensor) -> Tensor {
+    fn inputs(&self, obs: &Tensor) -> Tensor {
         let b = obs.size()[0];
         let items = obs
             .index_select(1, &self.item_index)
@@ -167,21 +168,6 @@ impl ItemScorer {
         let g = global.size()[1];
         let global = global.unsqueeze(1).expand([b, self.items, g], false);
         Tensor::cat(&[items, global], 2)
-    }
-
-    /// The shared network.
-    pub(crate) fn mlp(&self) -> &Mlp {
-        &self.net
-    }
-
-    /// Number of choices (moves).
-    pub(crate) fn choices(&self) -> usize {
-        self.choices as usize
-    }
-
-    /// Number of items.
-    pub(crate) fn items(&self) -> usize {
-        self.items as usize
     }
 
     /// Logits `[B, choices + I]` (moves, then items) and values `[B]` of
@@ -195,6 +181,143 @@ impl ItemScorer {
         let votes = out.narrow(2, 3, self.choices);
         let moves = attention.bmm(&votes).squeeze_dim(1);
         (Tensor::cat(&[moves, scores], 1), values)
+    }
+}
+
+/// The hand-differentiated passes: the shared network on every item of the
+/// batch (its outputs transposed, `[1, 3 + choices, N * I]`, rows: schedule
+/// score, attention logit, value share, move votes; columns item-major within
+/// each observation), then the pooling in plain loops. Its gradient: with move
+/// logits `m = sum_i alpha_i v_i`, `alpha = softmax(a)`, and value
+/// `V = sum_i u_i`, `d v_i = alpha_i dm`,
+/// `d a_i = alpha_i (v_i . dm - sum_j alpha_j v_j . dm)`, `d u_i = dV`, and
+/// each schedule score's gradient is its logit's.
+impl Network for ItemScorer {
+    fn logits_and_values(&self, obs: &Tensor) -> (Tensor, Tensor) {
+        self.forward(obs)
+    }
+
+    fn forward_traced(&self, obs: &Tensor, out: &mut Outputs) -> Result<Trace, PpoError> {
+        let input = tch::no_grad(|| self.inputs(obs));
+        let width = input.size()[2];
+        let trace = out.run_mlp(&self.net, &input.view([-1, width]))?;
+        let (choices, items) = (self.choices as usize, self.items as usize);
+        let len = trace.columns() / items;
+        out.logits.resize(len * (choices + items), 0.0);
+        out.values.resize(len, 0.0);
+        out.pool.resize(len * items, 0.0);
+        let rows = out
+            .logits
+            .chunks_exact_mut(choices + items)
+            .zip(out.pool.chunks_exact_mut(items))
+            .zip(&mut out.values);
+        for (b, ((logits, alpha), value)) in rows.enumerate() {
+            *value = pool_items(&out.raw, len, b, choices, alpha, logits);
+        }
+        Ok(trace)
+    }
+
+    fn parameters(&self) -> Vec<&Tensor> {
+        self.net.parameters()
+    }
+
+    fn backward(
+        &self,
+        trace: Trace,
+        out: &mut Outputs,
+        d_logits: &[f64],
+        d_values: &[f64],
+        grads: &ParamGrads,
+    ) {
+        let (choices, items) = (self.choices as usize, self.items as usize);
+        let len = trace.columns() / items;
+        out.d_raw_sized();
+        out.d_pool.resize(items, 0.0);
+        let rows = d_logits.chunks_exact(choices + items).zip(d_values);
+        for (b, (d_logits, &dv)) in rows.enumerate() {
+            pool_gradient(out, len, b, choices, d_logits, dv);
+        }
+        out.backward_mlp(&self.net, trace, grads.slots());
+    }
+}
+
+/// The item scorer's pooling for observation `b` of `len`, from its outputs
+/// `out` (`[1, 3 + choices, len * I]`, flat): the attention weights into
+/// `alpha` (length `I`), the head's logits (moves, then schedule scores) into
+/// `logits`; returns the value.
+fn pool_items(
+    out: &[f32],
+    len: usize,
+    b: usize,
+    choices: usize,
+    alpha: &mut [f64],
+    logits: &mut [f64],
+) -> f64 {
+    let items = alpha.len();
+    let m = len * items;
+    let row = |r: usize| &out[r * m + b * items..r * m + (b + 1) * items];
+    let attention = row(1);
+    let max = attention.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    let mut total = 0.0;
+    for (a, &x) in alpha.iter_mut().zip(attention) {
+        *a = f64::from((x - max).exp());
+        total += *a;
+    }
+    alpha.iter_mut().for_each(|a| *a /= total);
+    for (c, l) in logits[..choices].iter_mut().enumerate() {
+        *l = alpha
+            .iter()
+            .zip(row(3 + c))
+            .map(|(a, &v)| a * f64::from(v))
+            .sum();
+    }
+    for (l, &score) in logits[choices..].iter_mut().zip(row(0)) {
+        *l = f64::from(score);
+    }
+    row(2).iter().map(|&u| f64::from(u)).sum()
+}
+
+/// Observation `b`'s gradient back through the pooling: from the gradient of
+/// its head logits `d_logits` (moves, then schedule scores) and of its value
+/// `dv` to the outputs, into `out.d_raw`, with the forward pass's outputs and
+/// attention weights (`out.raw`, `out.pool`) of a batch of `len`.
+fn pool_gradient(
+    out: &mut Outputs,
+    len: usize,
+    b: usize,
+    choices: usize,
+    d_logits: &[f64],
+    dv: f64,
+) {
+    let Outputs {
+        raw,
+        d_raw,
+        pool,
+        d_pool,
+        ..
+    } = out;
+    let items = d_pool.len();
+    let alpha = &pool[b * items..(b + 1) * items];
+    let m = len * items;
+    let at = |row: usize, i: usize| row * m + b * items + i;
+    let dm = &d_logits[..choices];
+    // d alpha_i = v_i . dm; d a_i = alpha_i (d alpha_i - sum_j alpha_j d alpha_j).
+    let mut mean = 0.0;
+    for (i, (a, d_alpha)) in alpha.iter().zip(d_pool.iter_mut()).enumerate() {
+        *d_alpha = dm
+            .iter()
+            .enumerate()
+            .map(|(c, d)| d * f64::from(raw[at(3 + c, i)]))
+            .sum();
+        mean += a * *d_alpha;
+    }
+    for (i, (a, d_alpha)) in alpha.iter().zip(&*d_pool).enumerate() {
+        d_raw[at(1, i)] = (a * (d_alpha - mean)) as f32;
+        d_raw[at(0, i)] = d_logits[choices + i] as f32;
+        d_raw[at(2, i)] = dv as f32;
+        for (c, d) in dm.iter().enumerate() {
+            d_raw[at(3 + c, i)] = (a * d) as f32;
+        }
     }
 }
 

@@ -65,6 +65,7 @@ mod imitation;
 mod item_scorer;
 mod log;
 mod malloc;
+mod net;
 mod network;
 mod policy;
 mod ppo;

@@ -289,6 +289,11 @@ impl Mlp {
     pub(crate) fn depth(&self) -> usize {
         self.weights.len()
     }
+
+    /// Every variable, layer by layer, input layer first, weight then bias.
+    pub(crate) fn parameters(&self) -> Vec<&Tensor> {
+        self.layers().flat_map(|(w, b)| [w, b]).collect()
+    }
 }
 
 /// A `rows x cols` matrix with orthonormal rows or columns, times `gain`, as

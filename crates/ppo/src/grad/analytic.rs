@@ -1,9 +1,10 @@
-//! The PPO loss differentiated by hand: one forward pass of the agent's network
-//! that keeps the hidden activations ([`backprop::forward_traced`]), the loss
-//! terms and their gradient with respect to the network's outputs, and
+//! The PPO loss differentiated by hand: one graph-free forward pass of the
+//! agent's network that keeps what its backward pass needs
+//! ([`Network::forward_traced`]), the loss terms and their gradient with
+//! respect to the network's logits and values, and the network's
 //! backpropagation written straight into the optimiser's gradient buffer
-//! ([`backprop::backward_into`]). [`Gradients::Analytic`](crate::Gradients),
-//! the default; [`super::autograd`] is the reference.
+//! ([`Network::backward`]). [`Gradients::Analytic`](crate::Gradients), the
+//! default; [`super::autograd`] is the reference.
 //!
 //! It computes the loss autograd computes (tested against it, for both
 //! networks, both heads, masks, value clipping and the entropy bonus) with a
@@ -27,23 +28,23 @@
 //!   `V + clip(v - V)`), the same where the unclipped term is the larger one, else 0;
 //! - imitation `c_im mean(-log p(t_i))` of a teacher's choice `t_i` (samples
 //!   without a teacher contribute 0): `d/d l_j = c_im (p_j - [j = t_i]) / N`
-//!   on the choice's logits;
-//! - the item scorer's move logits `m = sum_i softmax(a)_i v_i` and value
-//!   `V = sum_i u_i`: `d v_i = alpha_i dm`, `d a_i = alpha_i (v_i . dm - sum_j alpha_j v_j . dm)`,
-//!   `d u_i = dV`.
+//!   on the choice's logits.
+//!
+//! From the logits and values on, each network differentiates itself (the item
+//! scorer's pooling included, see its [`Network`] implementation).
 
 use tch::Tensor;
 
-use super::backprop::{self, MlpGrads, Trace};
 use super::{GradientPath, LossCoefs, LossStats};
 use crate::distribution::ActionScore;
-use crate::{ActionHead, Adam, Agent, ItemScorer, Mlp, PolicyAction, PpoError, Rollout};
+use crate::net::{Network, Outputs, ParamGrads};
+use crate::{ActionHead, Adam, Agent, PolicyAction, PpoError, Rollout};
 
 /// The analytic path: the network's gradient views into the optimiser's
 /// buffer, the rollout's layout and the buffers reused between minibatches.
 #[derive(Debug)]
 pub(crate) struct Analytic {
-    grads: MlpGrads,
+    grads: ParamGrads,
     scratch: Scratch,
     /// `[B, obs_len]` observations of the prepared rollout.
     obs: Option<Tensor>,
@@ -58,13 +59,8 @@ impl Analytic {
     /// Adam reads the gradients this path writes, see
     /// [`Adam::gradient_slots`]).
     pub fn new<A: PolicyAction>(agent: &Agent<A>, adam: &mut Adam) -> Result<Self, PpoError> {
-        let slots = adam.gradient_slots();
-        let grads = match agent.analytic_net() {
-            Net::Stacked(mlp) => backprop::gradient_views(mlp, false, slots)?,
-            Net::Items(scorer) => backprop::gradient_views(scorer.mlp(), true, slots)?,
-        };
         Ok(Analytic {
-            grads,
+            grads: ParamGrads::bind(agent.network(), adam)?,
             scratch: Scratch::default(),
             obs: None,
             norm_adv: false,
@@ -83,7 +79,7 @@ impl<A: PolicyAction> GradientPath<A> for Analytic {
     ) -> Result<(), PpoError> {
         let x = Tensor::from_slice(obs).view([values.len() as i64, -1]);
         infer_into(
-            agent.analytic_net(),
+            agent.network(),
             agent.head(),
             &x,
             logits,
@@ -120,7 +116,7 @@ impl<A: PolicyAction> GradientPath<A> for Analytic {
         rows: &[i64],
         coefs: &LossCoefs,
     ) -> Result<LossStats, PpoError> {
-        let net = agent.analytic_net();
+        let net = agent.network();
         if let Some(whole) = self.whole.as_ref().filter(|_| rows.len() == rollout.len()) {
             return step(net, whole, coefs, &mut self.scratch, &self.grads);
         }
@@ -134,16 +130,6 @@ impl<A: PolicyAction> GradientPath<A> for Analytic {
 /// The rollout's observations as one `[B, obs_len]` tensor.
 fn observations(rollout: &Rollout) -> Tensor {
     Tensor::from_slice(&rollout.obs).view([rollout.len() as i64, -1])
-}
-
-/// The agent's network, as the analytic loss sees it.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Net<'a> {
-    /// The stacked policy and value MLPs: logits in member 0, the value in
-    /// member 1's first output.
-    Stacked(&'a Mlp),
-    /// The item scorer.
-    Items(&'a ItemScorer),
 }
 
 /// A minibatch laid out for [`step`]: what stays fixed while the networks
@@ -281,108 +267,54 @@ impl Batch {
 /// Buffers [`step`] and [`infer_into`] reuse between calls.
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
-    out: Vec<f32>,
-    d_out: Vec<f32>,
-    logits: Vec<f64>,
+    out: Outputs,
+    /// The loss's gradient with respect to the logits, laid out as `out.logits`.
     d_logits: Vec<f64>,
-    alpha: Vec<f64>,
-    d_alpha: Vec<f64>,
+    /// The loss's gradient with respect to the values.
+    d_values: Vec<f64>,
     score: ActionScore,
 }
 
-/// The network's pass on `obs` without autograd: its transposed outputs copied
-/// into `out`, their shape, and the trace for backpropagation.
-fn forward_into(
-    net: Net<'_>,
-    obs: &Tensor,
-    out: &mut Vec<f32>,
-) -> Result<(Vec<i64>, Trace), PpoError> {
-    let (out_t, trace) = match net {
-        Net::Stacked(mlp) => backprop::forward_traced(mlp, obs),
-        Net::Items(scorer) => backprop::items_forward_traced(scorer, obs),
-    };
-    let shape = out_t.size();
-    let numel = shape.iter().product::<i64>() as usize;
-    out.resize(numel, 0.0);
-    out_t.f_copy_data(out, numel)?;
-    Ok((shape, trace))
-}
-
-/// Observation `b`'s head logits (into `s.logits`, `width` of them) and value
-/// (returned) from the outputs `s.out` of a batch of `len`, each member having
-/// `rows` output rows; the item scorer's pooling leaves its attention weights
-/// in `s.alpha`.
-fn read_outputs(
-    net: Net<'_>,
-    s: &mut Scratch,
-    width: usize,
-    rows: usize,
-    len: usize,
-    b: usize,
-) -> f64 {
-    s.logits.resize(width, 0.0);
-    match net {
-        Net::Stacked(_) => {
-            for (j, l) in s.logits.iter_mut().enumerate() {
-                *l = f64::from(s.out[j * len + b]);
-            }
-            f64::from(s.out[rows * len + b])
-        }
-        Net::Items(scorer) => {
-            s.alpha.resize(scorer.items(), 0.0);
-            pool_items(
-                &s.out,
-                len,
-                b,
-                scorer.choices(),
-                &mut s.alpha,
-                &mut s.logits,
-            )
-        }
+/// Checks the network gave `width` logits and one value per observation of a
+/// batch of `len`.
+fn check_outputs(out: &Outputs, width: usize, len: usize) -> Result<(), PpoError> {
+    if out.logits.len() != width * len || out.values.len() != len {
+        return Err(PpoError::LengthMismatch {
+            field: "network outputs",
+            got: out.logits.len(),
+            expected: width * len,
+        });
     }
+    Ok(())
 }
 
 /// One minibatch of the loss and its gradient: writes the gradient of
 /// `policy loss + vf_coef value loss - ent_coef entropy + imitation_coef
 /// imitation loss` into `grads` and returns the minibatch's terms.
 fn step(
-    net: Net<'_>,
+    net: &dyn Network,
     batch: &Batch,
     c: &LossCoefs,
     scratch: &mut Scratch,
-    grads: &MlpGrads,
+    grads: &ParamGrads,
 ) -> Result<LossStats, PpoError> {
-    let (shape, trace) = forward_into(net, &batch.obs, &mut scratch.out)?;
-    if scratch.d_out.len() != scratch.out.len() {
-        // Entries outside the logits and the value stay zero.
-        scratch.d_out = vec![0.0; scratch.out.len()];
-    }
+    let trace = net.forward_traced(&batch.obs, &mut scratch.out)?;
+    let (width, len) = (batch.choices + batch.items, batch.len());
+    check_outputs(&scratch.out, width, len)?;
     let mut terms = Terms {
         b: batch,
         c,
         sums: [0.0; 6],
     };
-    let (width, rows, len) = (batch.choices + batch.items, shape[1] as usize, batch.len());
-    scratch.d_logits.resize(width, 0.0);
-    for i in 0..len {
-        let v = read_outputs(net, scratch, width, rows, len, i);
-        let s = &mut *scratch;
-        let dv = terms.sample(i, &s.logits, v, &mut s.score, &mut s.d_logits);
-        match net {
-            Net::Stacked(_) => {
-                for (j, d) in s.d_logits.iter().enumerate() {
-                    s.d_out[j * len + i] = *d as f32;
-                }
-                s.d_out[rows * len + i] = dv as f32;
-            }
-            Net::Items(scorer) => items_gradient(s, len, i, scorer.choices(), dv),
-        }
+    let s = &mut *scratch;
+    s.d_logits.resize(width * len, 0.0);
+    s.d_values.resize(len, 0.0);
+    let samples = s.out.logits.chunks_exact(width).zip(&s.out.values);
+    let grads_out = s.d_logits.chunks_exact_mut(width).zip(&mut s.d_values);
+    for (i, ((logits, &v), (d_logits, dv))) in samples.zip(grads_out).enumerate() {
+        *dv = terms.sample(i, logits, v, &mut s.score, d_logits);
     }
-    let d_out_t = Tensor::from_slice(&scratch.d_out).view(shape.as_slice());
-    match net {
-        Net::Stacked(mlp) => backprop::backward_into(mlp, &trace, &d_out_t, grads),
-        Net::Items(scorer) => backprop::backward_into(scorer.mlp(), &trace, &d_out_t, grads),
-    }
+    net.backward(trace, &mut s.out, &s.d_logits, &s.d_values, grads);
     let n = len as f64;
     let s = terms.sums;
     Ok(LossStats {
@@ -395,79 +327,12 @@ fn step(
     })
 }
 
-/// The gradient of observation `b`'s head logits (`s.d_logits`) and value
-/// (`dv`) back through the item scorer's pooling to its outputs
-/// `[1, 3 + choices, N * I]` (rows: schedule score, attention logit, value
-/// share, move votes) in `s.d_out`, with the attention weights `s.alpha` of the
-/// forward pass.
-fn items_gradient(s: &mut Scratch, len: usize, b: usize, choices: usize, dv: f64) {
-    let items = s.alpha.len();
-    let m = len * items;
-    let at = |row: usize, i: usize| row * m + b * items + i;
-    s.d_alpha.resize(items, 0.0);
-    let dm = &s.d_logits[..choices];
-    // d alpha_i = v_i . dm; d a_i = alpha_i (d alpha_i - sum_j alpha_j d alpha_j).
-    let mut mean = 0.0;
-    for (i, (a, d_alpha)) in s.alpha.iter().zip(s.d_alpha.iter_mut()).enumerate() {
-        *d_alpha = dm
-            .iter()
-            .enumerate()
-            .map(|(c, d)| d * f64::from(s.out[at(3 + c, i)]))
-            .sum();
-        mean += a * *d_alpha;
-    }
-    for (i, (a, d_alpha)) in s.alpha.iter().zip(&s.d_alpha).enumerate() {
-        s.d_out[at(1, i)] = (a * (d_alpha - mean)) as f32;
-        s.d_out[at(0, i)] = s.d_logits[choices + i] as f32;
-        s.d_out[at(2, i)] = dv as f32;
-        for (c, d) in dm.iter().enumerate() {
-            s.d_out[at(3 + c, i)] = (a * d) as f32;
-        }
-    }
-}
-
-/// The item scorer's pooling for observation `b` of `len`, from its outputs
-/// `out` (`[1, 3 + choices, len * I]`, flat): the attention weights into
-/// `alpha` (length `I`), the head's logits (moves, then schedule scores) into
-/// `logits`; returns the value.
-fn pool_items(
-    out: &[f32],
-    len: usize,
-    b: usize,
-    choices: usize,
-    alpha: &mut [f64],
-    logits: &mut [f64],
-) -> f64 {
-    let items = alpha.len();
-    let m = len * items;
-    let row = |r: usize| &out[r * m + b * items..r * m + (b + 1) * items];
-    let attention = row(1);
-    let max = attention.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    let mut total = 0.0;
-    for (a, &x) in alpha.iter_mut().zip(attention) {
-        *a = f64::from((x - max).exp());
-        total += *a;
-    }
-    alpha.iter_mut().for_each(|a| *a /= total);
-    for (c, l) in logits[..choices].iter_mut().enumerate() {
-        *l = alpha
-            .iter()
-            .zip(row(3 + c))
-            .map(|(a, &v)| a * f64::from(v))
-            .sum();
-    }
-    for (l, &score) in logits[choices..].iter_mut().zip(row(0)) {
-        *l = f64::from(score);
-    }
-    row(2).iter().map(|&u| f64::from(u)).sum()
-}
-
 /// Logits `[B, logits_len]` and values `[B]` of observations `[B, obs_len]`
 /// into `logits` and `values`, through the same graph-free pass [`step`]
 /// differentiates: what a run with [`Gradients::Analytic`](crate::Gradients)
 /// acts with, so its rollout and its update evaluate one function.
 pub(crate) fn infer_into(
-    net: Net<'_>,
+    net: &dyn Network,
     head: ActionHead,
     obs: &Tensor,
     logits: &mut [f32],
@@ -482,13 +347,14 @@ pub(crate) fn infer_into(
             expected: len * width,
         });
     }
-    let (shape, _) = forward_into(net, obs, &mut scratch.out)?;
-    for (b, v) in values.iter_mut().enumerate() {
-        *v = read_outputs(net, scratch, width, shape[1] as usize, len, b) as f32;
-        let row = &mut logits[b * width..(b + 1) * width];
-        for (l, &x) in row.iter_mut().zip(&scratch.logits) {
-            *l = x as f32;
-        }
+    // Inference needs no trace: dropped at once.
+    net.forward_traced(obs, &mut scratch.out)?;
+    check_outputs(&scratch.out, width, len)?;
+    for (l, &x) in logits.iter_mut().zip(&scratch.out.logits) {
+        *l = x as f32;
+    }
+    for (v, &x) in values.iter_mut().zip(&scratch.out.values) {
+        *v = x as f32;
     }
     Ok(())
 }
@@ -732,7 +598,7 @@ mod tests {
         fast.var_store_mut().copy(reference.var_store()).unwrap();
         let mut adam = Adam::new(fast.var_store(), 0.9, 0.999, 1e-8);
         let grads = Analytic::new(&fast, &mut adam).unwrap().grads;
-        let slots: HashMap<String, Tensor> = adam.gradient_slots().into_iter().collect();
+        let slots: HashMap<String, Tensor> = adam.gradients_by_name().into_iter().collect();
         let mut scratch = Scratch::default();
         for masked in [false, true] {
             let r = rollout(&reference, masked);
@@ -782,8 +648,7 @@ mod tests {
                 let expected = Vec::<f64>::try_from(expected.to_kind(Kind::Double)).unwrap();
                 let obs = m.obs.shallow_clone();
                 let batch = Batch::new(&r, rows.as_deref(), obs, norm_adv, fast.head()).unwrap();
-                let stats =
-                    step(fast.analytic_net(), &batch, &coefs, &mut scratch, &grads).unwrap();
+                let stats = step(fast.network(), &batch, &coefs, &mut scratch, &grads).unwrap();
                 let case = format!(
                     "{:?} {:?}: masked {masked}, clip_vloss {clip_vloss}, ent {ent_coef}, norm {norm_adv}, imitation {imitation_coef}, rows {rows:?}",
                     shape.arch, shape.action_space
@@ -838,7 +703,7 @@ mod tests {
         let mut values = vec![0.0; 7];
         let mut scratch = Scratch::default();
         infer_into(
-            a.analytic_net(),
+            a.network(),
             head,
             &x,
             &mut logits,
@@ -857,7 +722,7 @@ mod tests {
         }
         // Buffers of the wrong size are an error.
         let err = infer_into(
-            a.analytic_net(),
+            a.network(),
             head,
             &x,
             &mut logits[1..],

@@ -15,11 +15,10 @@
 
 mod analytic;
 mod autograd;
-mod backprop;
 
 use crate::{Adam, Agent, Gradients, PolicyAction, PpoError, Rollout};
 
-pub(crate) use analytic::{Analytic, Net};
+pub(crate) use analytic::Analytic;
 pub(crate) use autograd::Autograd;
 #[cfg(test)]
 pub(crate) use autograd::{loss as autograd_loss, normalised};

@@ -1,31 +1,23 @@
-//! The network's passes without autograd, for the hand-differentiated loss: a
-//! forward pass of an [`Mlp`] that keeps its hidden activations
-//! ([`forward_traced`]) and backpropagation written out ([`backward_into`]),
-//! into gradient views of the optimiser's buffer ([`gradient_views`]).
+//! An [`Mlp`]'s passes without autograd, for the hand-differentiated loss: a
+//! forward pass that keeps its hidden activations ([`forward_traced`]) and
+//! backpropagation written out ([`backward_into`]) into the optimiser's
+//! gradient slots; and [`MlpPair`], the paper's policy and value networks as
+//! one [`Network`].
 
-use tch::{Kind, Tensor};
+use rand::RngCore;
+use tch::{Kind, Tensor, nn};
 
-use crate::agent::{ITEMS_PATH, MLP_PATH};
-use crate::{ItemScorer, Mlp, PpoError};
+use super::{Network, Outputs, ParamGrads, Trace};
+use crate::{Mlp, MlpConfig, PpoError};
 
 /// The hidden activations of a [`forward_traced`] pass, which [`backward_into`]
 /// needs.
 #[derive(Debug)]
-pub(crate) struct Trace {
+pub(crate) struct Activations {
     /// The input, `[S, N, inputs]` (one batch expanded over the members).
     input: Tensor,
     /// `h_k = tanh(z_k)` of every hidden layer, `[S, N, hidden]`.
     hidden: Vec<Tensor>,
-}
-
-/// Where [`backward_into`] writes the gradients: one tensor per layer with the
-/// shape of that layer's weight and bias (views into an optimiser's buffer).
-#[derive(Debug)]
-pub(crate) struct MlpGrads {
-    /// `[S, in, out]` per layer.
-    pub weights: Vec<Tensor>,
-    /// `[S, 1, out]` per layer.
-    pub biases: Vec<Tensor>,
 }
 
 /// Every member of `mlp` on the batch `[N, inputs]`, without autograd, giving
@@ -38,7 +30,7 @@ pub(crate) struct MlpGrads {
 /// with the factor 2 in the matrix product's `alpha` and `beta`, and the output
 /// layer as `W^T h^T`, because libtorch's CPU matrix product is about 5x slower
 /// for a skinny right factor (64 x 2) than for a skinny left one here.
-pub(crate) fn forward_traced(mlp: &Mlp, input: &Tensor) -> (Tensor, Trace) {
+pub(crate) fn forward_traced(mlp: &Mlp, input: &Tensor) -> (Tensor, Activations) {
     let _guard = tch::no_grad_guard();
     let x = mlp.expanded(input);
     let last = mlp.depth() - 1;
@@ -54,32 +46,23 @@ pub(crate) fn forward_traced(mlp: &Mlp, input: &Tensor) -> (Tensor, Trace) {
     let out_t = b_out
         .transpose(1, 2)
         .baddbmm(&w_out.transpose(1, 2), &h.transpose(1, 2), 1.0, 1.0);
-    (out_t, Trace { input: x, hidden })
-}
-
-/// The item scorer's shared network on every item of observations `[B, L]`,
-/// without autograd: its outputs transposed, `[1, 3 + choices, B * I]` (rows:
-/// schedule score, attention logit, value share, move votes; columns item-major
-/// within each observation), and the trace for [`backward_into`] (the pooling
-/// is the loss's, in [`super::analytic`]).
-pub(crate) fn items_forward_traced(scorer: &ItemScorer, obs: &Tensor) -> (Tensor, Trace) {
-    let input = tch::no_grad(|| scorer.inputs(obs));
-    let width = input.size()[2];
-    forward_traced(scorer.mlp(), &input.view([-1, width]))
+    (out_t, Activations { input: x, hidden })
 }
 
 /// The gradient of a loss with respect to every weight and bias of `mlp`,
 /// given the loss's gradient `d_out_t` with respect to the transposed outputs
-/// `[S, outputs, N]` of the traced pass; written into `grads`.
+/// `[S, outputs, N]` of the traced pass; written into `grads` (shaped like
+/// [`Mlp::parameters`]: layer by layer, weight then bias).
 ///
 /// Backpropagation written out: for the output layer `dW = h^T dY`,
 /// `db = sum_n dY`, `dh = dY W^T`; through a hidden layer `dz = dh (1 - h^2)`
 /// (`tanh' = 1 - tanh^2`), then the same for its weights. Tested equal to
 /// libtorch's autograd.
-pub(crate) fn backward_into(mlp: &Mlp, trace: &Trace, d_out_t: &Tensor, grads: &MlpGrads) {
+pub(crate) fn backward_into(mlp: &Mlp, trace: &Activations, d_out_t: &Tensor, grads: &[Tensor]) {
     let _guard = tch::no_grad_guard();
     let weights: Vec<&Tensor> = mlp.layers().map(|(w, _)| w).collect();
     let last = weights.len() - 1;
+    let (grad_w, grad_b) = (|k: usize| &grads[2 * k], |k: usize| &grads[2 * k + 1]);
     let below = |k: usize| {
         if k == 0 {
             &trace.input
@@ -90,68 +73,102 @@ pub(crate) fn backward_into(mlp: &Mlp, trace: &Trace, d_out_t: &Tensor, grads: &
     let (s, out) = (mlp.members(), d_out_t.size()[1]);
     // [S, 1, out] and [S, out, 1] share one memory layout.
     let _ = d_out_t.sum_intlist_out(
-        &grads.biases[last].view([s, out, 1]),
+        &grad_b(last).view([s, out, 1]),
         [2i64].as_slice(),
         true,
         Kind::Float,
     );
     let d_w_t = d_out_t.bmm(below(last));
-    grads.weights[last]
-        .shallow_clone()
-        .copy_(&d_w_t.transpose(1, 2));
+    grad_w(last).shallow_clone().copy_(&d_w_t.transpose(1, 2));
     let mut dh = d_out_t.transpose(1, 2).bmm(&weights[last].transpose(1, 2));
     for k in (0..last).rev() {
         let dz = Tensor::tanh_backward(&dh, &trace.hidden[k]);
-        let _ = dz.sum_intlist_out(&grads.biases[k], [1i64].as_slice(), true, Kind::Float);
-        let _ = below(k).transpose(1, 2).bmm_out(&grads.weights[k], &dz);
+        let _ = dz.sum_intlist_out(grad_b(k), [1i64].as_slice(), true, Kind::Float);
+        let _ = below(k).transpose(1, 2).bmm_out(grad_w(k), &dz);
         if k > 0 {
             dh = dz.bmm(&weights[k].transpose(1, 2));
         }
     }
 }
 
-/// The gradient views of `mlp` (the agent's network; `items`: whether it is the
-/// item scorer's) out of an optimiser's `slots` (by variable name), layer by
-/// layer.
-pub(crate) fn gradient_views(
-    mlp: &Mlp,
-    items: bool,
-    slots: Vec<(String, Tensor)>,
-) -> Result<MlpGrads, PpoError> {
-    let prefix = if items { ITEMS_PATH } else { MLP_PATH };
-    let mut slots: std::collections::HashMap<String, Tensor> = slots.into_iter().collect();
-    let expected = 2 * mlp.depth();
-    let got = slots.len();
-    let mut take = |name: String, shape: &[i64]| {
-        slots
-            .remove(&name)
-            .filter(|t| t.size() == shape)
-            .ok_or(PpoError::LengthMismatch {
-                field: "gradient slots",
-                got,
-                expected,
-            })
-    };
-    let mut grads = MlpGrads {
-        weights: Vec::with_capacity(mlp.depth()),
-        biases: Vec::with_capacity(mlp.depth()),
-    };
-    for (k, (w, b)) in mlp.layers().enumerate() {
-        grads
-            .weights
-            .push(take(format!("{prefix}.l{k}.weight"), &w.size())?);
-        grads
-            .biases
-            .push(take(format!("{prefix}.l{k}.bias"), &b.size())?);
+/// The paper's separate policy and value MLPs, stacked into one [`Mlp`]
+/// (member 0 the policy, member 1 the value): the logits are member 0's
+/// outputs, the value is member 1's first output.
+#[derive(Debug)]
+pub(crate) struct MlpPair {
+    mlp: Mlp,
+    /// The policy's outputs (the logits' width).
+    logits: i64,
+}
+
+impl MlpPair {
+    /// The `[policy, value]` networks stacked under `path` (see
+    /// [`Mlp::stacked_seeded`]); the policy's outputs are the logits.
+    pub(crate) fn new_seeded<R: RngCore + ?Sized>(
+        path: &nn::Path,
+        [policy, value]: &[MlpConfig; 2],
+        rng: &mut R,
+    ) -> Result<Self, PpoError> {
+        let mlp = Mlp::stacked_seeded(path, &[policy.clone(), value.clone()], rng)?;
+        Ok(MlpPair {
+            mlp,
+            logits: policy.outputs,
+        })
     }
-    if !slots.is_empty() {
-        return Err(PpoError::LengthMismatch {
-            field: "gradient slots",
-            got,
-            expected,
-        });
+}
+
+impl Network for MlpPair {
+    fn logits_and_values(&self, obs: &Tensor) -> (Tensor, Tensor) {
+        let out = self.mlp.forward_stacked(obs);
+        (
+            out.get(0).narrow(1, 0, self.logits),
+            out.get(1).select(1, 0),
+        )
     }
-    Ok(grads)
+
+    fn forward_traced(&self, obs: &Tensor, out: &mut Outputs) -> Result<Trace, PpoError> {
+        let trace = out.run_mlp(&self.mlp, obs)?;
+        let (width, rows, len) = (self.logits as usize, trace.rows(), trace.columns());
+        out.logits.resize(len * width, 0.0);
+        out.values.resize(len, 0.0);
+        // Member 0's rows are the logits, member 1's first row the value.
+        for (b, (logits, value)) in out
+            .logits
+            .chunks_exact_mut(width)
+            .zip(&mut out.values)
+            .enumerate()
+        {
+            for (j, l) in logits.iter_mut().enumerate() {
+                *l = f64::from(out.raw[j * len + b]);
+            }
+            *value = f64::from(out.raw[rows * len + b]);
+        }
+        Ok(trace)
+    }
+
+    fn parameters(&self) -> Vec<&Tensor> {
+        self.mlp.parameters()
+    }
+
+    fn backward(
+        &self,
+        trace: Trace,
+        out: &mut Outputs,
+        d_logits: &[f64],
+        d_values: &[f64],
+        grads: &ParamGrads,
+    ) {
+        let (width, rows, len) = (self.logits as usize, trace.rows(), trace.columns());
+        // Entries outside the logits and the value stay zero.
+        let d_raw = out.d_raw_sized();
+        for (i, (d_logits, &dv)) in d_logits.chunks_exact(width).zip(d_values).enumerate() {
+            for (j, d) in d_logits.iter().enumerate() {
+                d_raw[j * len + i] = *d as f32;
+            }
+            d_raw[rows * len + i] = dv as f32;
+        }
+        out.backward_mlp(&self.mlp, trace, grads.slots());
+    }
 }
 
 #[cfg(test)]
@@ -197,13 +214,13 @@ mod tests {
             let g =
                 Tensor::linspace(-1.0, 1.0, 80, (Kind::Float, tch::Device::Cpu)).view([2, 10, 4]);
             (&out * &g).sum(Kind::Float).backward();
-            let grads = MlpGrads {
-                weights: net.layers().map(|(w, _)| w.zeros_like()).collect(),
-                biases: net.layers().map(|(_, b)| b.zeros_like()).collect(),
-            };
+            let grads: Vec<Tensor> = net.parameters().iter().map(|p| p.zeros_like()).collect();
             backward_into(&net, &trace, &g.transpose(1, 2).contiguous(), &grads);
-            let weights = net.layers().map(|(w, _)| w).zip(&grads.weights);
-            let biases = net.layers().map(|(_, b)| b).zip(&grads.biases);
+            let weights = net.layers().map(|(w, _)| w).zip(grads.iter().step_by(2));
+            let biases = net
+                .layers()
+                .map(|(_, b)| b)
+                .zip(grads.iter().skip(1).step_by(2));
             for (k, (var, got)) in weights.chain(biases).enumerate() {
                 let want = var.grad();
                 let diff = (got - &want).abs().max().double_value(&[]);
