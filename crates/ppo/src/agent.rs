@@ -284,27 +284,4 @@ impl<A: PolicyAction> Agent<A> {
         copy.var_store_mut().copy(self.var_store())?;
         Ok(copy)
     }
-
-    /// Share of `demos` where the greedy choice (the most likely allowed
-    /// option) is the teacher's.
-    pub fn agreement(&self, demos: &crate::Demonstrations) -> Result<f64, PpoError> {
-        if demos.is_empty() {
-            return Ok(f64::NAN);
-        }
-        let n = demos.choices;
-        let obs = Tensor::from_slice(&demos.obs).view([demos.len() as i64, demos.obs_len as i64]);
-        let (logits, _) = self.infer(&obs);
-        let logits = Vec::<f32>::try_from(logits.flatten(0, -1))?;
-        let width = self.head.logits_len();
-        let mut agree = 0usize;
-        for (r, &t) in demos.teacher.iter().enumerate() {
-            let row = &logits[r * width..r * width + n];
-            let forbidden = &demos.forbidden[r * n..(r + 1) * n];
-            let best = (0..n)
-                .filter(|&j| !forbidden[j])
-                .max_by(|&a, &b| row[a].total_cmp(&row[b]).then(b.cmp(&a)));
-            agree += usize::from(best == Some(t));
-        }
-        Ok(agree as f64 / demos.len() as f64)
-    }
 }

@@ -14,6 +14,7 @@
 use rand::seq::SliceRandom;
 use rand::{Rng, RngCore};
 use ris_uav_env::{ActionSpace, EnvError, Environment};
+use tch::Tensor;
 
 use crate::grad::LossCoefs;
 use crate::ppo::{Schedule, epochs_of_minibatches};
@@ -199,6 +200,33 @@ pub struct ImitationStats {
     /// Share of the demonstrations where the agent's greedy choice is the
     /// teacher's, after fitting.
     pub agreement: f64,
+}
+
+// Here rather than in `agent.rs`, so the agent does not import the module
+// that imports it.
+impl<A: PolicyAction> Agent<A> {
+    /// Share of `demos` where the greedy choice (the most likely allowed
+    /// option) is the teacher's.
+    pub fn agreement(&self, demos: &Demonstrations) -> Result<f64, PpoError> {
+        if demos.is_empty() {
+            return Ok(f64::NAN);
+        }
+        let n = demos.choices;
+        let obs = Tensor::from_slice(&demos.obs).view([demos.len() as i64, demos.obs_len as i64]);
+        let (logits, _) = self.infer(&obs);
+        let logits = Vec::<f32>::try_from(logits.flatten(0, -1))?;
+        let width = self.head().logits_len();
+        let mut agree = 0usize;
+        for (r, &t) in demos.teacher.iter().enumerate() {
+            let row = &logits[r * width..r * width + n];
+            let forbidden = &demos.forbidden[r * n..(r + 1) * n];
+            let best = (0..n)
+                .filter(|&j| !forbidden[j])
+                .max_by(|&a, &b| row[a].total_cmp(&row[b]).then(b.cmp(&a)));
+            agree += usize::from(best == Some(t));
+        }
+        Ok(agree as f64 / demos.len() as f64)
+    }
 }
 
 impl<E> Ppo<E>
