@@ -35,7 +35,7 @@
 
 use tch::Tensor;
 
-use super::{GradientPath, LossCoefs, LossStats};
+use super::path::{GradientPath, LossCoefs, LossStats};
 use crate::distribution::ActionScore;
 use crate::net::{Network, Outputs, ParamGrads};
 use crate::{ActionHead, Adam, Agent, PolicyAction, PpoError, Rollout};
@@ -449,7 +449,7 @@ mod tests {
     use tch::Kind;
 
     use super::*;
-    use crate::grad::{autograd_loss, normalised};
+    use crate::grad::autograd::{loss as autograd_loss, normalised};
     use crate::{AgentShape, LayoutRecord, PolicyArch, Sample};
 
     const ITEMS: usize = 6;

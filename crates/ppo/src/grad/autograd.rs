@@ -4,7 +4,7 @@
 
 use tch::{Kind, Tensor};
 
-use super::{GradientPath, LossCoefs, LossStats};
+use super::path::{GradientPath, LossCoefs, LossStats};
 use crate::{Adam, Agent, PolicyAction, PpoError, Rollout, RolloutTensors};
 
 /// The autograd path's view of the rollout being learned from.

@@ -12,11 +12,10 @@ mod mlp;
 use std::fmt;
 use std::panic::{RefUnwindSafe, UnwindSafe};
 
-use tch::Tensor;
+use rand::RngCore;
+use tch::{Tensor, nn};
 
-use crate::{Adam, Mlp, PpoError};
-
-pub(crate) use mlp::MlpPair;
+use crate::{Adam, Mlp, MlpConfig, PpoError};
 
 /// A policy-and-value network: policy logits and a value per observation,
 /// through autograd ([`logits_and_values`](Self::logits_and_values)) or
@@ -139,5 +138,85 @@ impl ParamGrads {
     /// The slots, in the network's parameter order.
     pub(crate) fn slots(&self) -> &[Tensor] {
         &self.0
+    }
+}
+
+/// The paper's separate policy and value MLPs, stacked into one [`Mlp`]
+/// (member 0 the policy, member 1 the value): the logits are member 0's
+/// outputs, the value is member 1's first output.
+#[derive(Debug)]
+pub(crate) struct MlpPair {
+    mlp: Mlp,
+    /// The policy's outputs (the logits' width).
+    logits: i64,
+}
+
+impl MlpPair {
+    /// The `[policy, value]` networks stacked under `path` (see
+    /// [`Mlp::stacked_seeded`]); the policy's outputs are the logits.
+    pub(crate) fn new_seeded<R: RngCore + ?Sized>(
+        path: &nn::Path,
+        [policy, value]: &[MlpConfig; 2],
+        rng: &mut R,
+    ) -> Result<Self, PpoError> {
+        let mlp = Mlp::stacked_seeded(path, &[policy.clone(), value.clone()], rng)?;
+        Ok(MlpPair {
+            mlp,
+            logits: policy.outputs,
+        })
+    }
+}
+
+impl Network for MlpPair {
+    fn logits_and_values(&self, obs: &Tensor) -> (Tensor, Tensor) {
+        let out = self.mlp.forward_stacked(obs);
+        (
+            out.get(0).narrow(1, 0, self.logits),
+            out.get(1).select(1, 0),
+        )
+    }
+
+    fn forward_traced(&self, obs: &Tensor, out: &mut Outputs) -> Result<Trace, PpoError> {
+        let trace = out.run_mlp(&self.mlp, obs)?;
+        let (width, rows, len) = (self.logits as usize, trace.rows(), trace.columns());
+        out.logits.resize(len * width, 0.0);
+        out.values.resize(len, 0.0);
+        // Member 0's rows are the logits, member 1's first row the value.
+        for (b, (logits, value)) in out
+            .logits
+            .chunks_exact_mut(width)
+            .zip(&mut out.values)
+            .enumerate()
+        {
+            for (j, l) in logits.iter_mut().enumerate() {
+                *l = f64::from(out.raw[j * len + b]);
+            }
+            *value = f64::from(out.raw[rows * len + b]);
+        }
+        Ok(trace)
+    }
+
+    fn parameters(&self) -> Vec<&Tensor> {
+        self.mlp.parameters()
+    }
+
+    fn backward(
+        &self,
+        trace: Trace,
+        out: &mut Outputs,
+        d_logits: &[f64],
+        d_values: &[f64],
+        grads: &ParamGrads,
+    ) {
+        let (width, rows, len) = (self.logits as usize, trace.rows(), trace.columns());
+        // Entries outside the logits and the value stay zero.
+        let d_raw = out.d_raw_sized();
+        for (i, (d_logits, &dv)) in d_logits.chunks_exact(width).zip(d_values).enumerate() {
+            for (j, d) in d_logits.iter().enumerate() {
+                d_raw[j * len + i] = *d as f32;
+            }
+            d_raw[rows * len + i] = dv as f32;
+        }
+        out.backward_mlp(&self.mlp, trace, grads.slots());
     }
 }
