@@ -149,7 +149,7 @@ impl ChannelBatch {
             return Err(ChannelError::BufferLength {
                 name: "ChannelBatch elements",
                 expected: devices.elements(),
-                actual: m,
+                got: m,
             });
         }
         let uav = uav.checked("uav")?;
@@ -227,14 +227,14 @@ fn check_buffers(
         return Err(ChannelError::BufferLength {
             name: "direct",
             expected: count,
-            actual: direct.len(),
+            got: direct.len(),
         });
     }
     if cascaded.len() != count * elements {
         return Err(ChannelError::BufferLength {
             name: "cascaded",
             expected: count * elements,
-            actual: cascaded.len(),
+            got: cascaded.len(),
         });
     }
     Ok(())

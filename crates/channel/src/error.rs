@@ -3,6 +3,7 @@
 /// Everything that can go wrong in this crate. Each variant names the offending
 /// field or input and carries its value.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ChannelError {
     /// A [`ChannelParams`](crate::ChannelParams) field is out of its domain.
     #[error("channel parameter `{field}` = {value} is invalid: {reason}")]
@@ -45,14 +46,14 @@ pub enum ChannelError {
         limit: usize,
     },
     /// A caller-owned buffer has the wrong length.
-    #[error("buffer `{name}` has length {actual}, expected {expected}")]
+    #[error("buffer `{name}` has length {got}, expected {expected}")]
     BufferLength {
         /// Name of the buffer argument.
         name: &'static str,
         /// Required length.
         expected: usize,
         /// Length passed in.
-        actual: usize,
+        got: usize,
     },
     /// A device index is not in the device set.
     #[error("device index {index} is out of range for {len} devices")]

@@ -27,6 +27,7 @@ pub enum DirectHeight {
 /// Which direct-link gain the model uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum DirectGainModel {
     /// Expected gain over the LoS/NLoS state (eq. 3); deterministic. Paper preset.
     Expected,

@@ -51,7 +51,7 @@ pub fn cascade(
             return Err(ChannelError::BufferLength {
                 name,
                 expected: h_ru.len(),
-                actual: len,
+                got: len,
             });
         }
     }
@@ -191,7 +191,7 @@ mod tests {
             Err(ChannelError::BufferLength {
                 name: "out",
                 expected: 3,
-                actual: 2
+                got: 2
             })
         );
         let mut out = [Complex64::default(); 3];

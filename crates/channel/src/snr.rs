@@ -21,7 +21,7 @@ pub fn received_amplitude(
         return Err(ChannelError::BufferLength {
             name: "theta",
             expected: cascaded.len(),
-            actual: theta.len(),
+            got: theta.len(),
         });
     }
     let mut sum = Complex64::new(direct_gain, 0.0);
@@ -53,7 +53,7 @@ pub fn aligned_phases(
         return Err(ChannelError::BufferLength {
             name: "out",
             expected: cascaded.len(),
-            actual: out.len(),
+            got: out.len(),
         });
     }
     let reference = if direct_gain < 0.0 {

@@ -130,7 +130,7 @@ fn aligned_phases_buffer_of_the_wrong_length_is_refused() {
         Err(ChannelError::BufferLength {
             name: "out",
             expected: 3,
-            actual: 2,
+            got: 2,
         })
     );
 }

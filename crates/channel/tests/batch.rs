@@ -107,7 +107,7 @@ fn bad_batch_input_is_an_error() {
         Err(ChannelError::BufferLength {
             name: "cascaded",
             expected: 4,
-            actual: 3
+            got: 3
         })
     ));
     assert!(matches!(

@@ -59,15 +59,17 @@ pub enum PhasesName {
 }
 
 impl PhasesName {
-    /// The name of an environment method.
-    pub fn from_method(method: PhaseMethod) -> Self {
-        match method {
+    /// The name of an environment method (`None` for a method this command
+    /// line has no name for).
+    pub fn from_method(method: PhaseMethod) -> Option<Self> {
+        Some(match method {
             PhaseMethod::Bcd => PhasesName::Bcd,
             PhaseMethod::Random => PhasesName::Random,
             PhaseMethod::NoRis => PhasesName::None,
             PhaseMethod::ExactSingleUser => PhasesName::Exact,
             PhaseMethod::QuantisedAlignment => PhasesName::Quantised,
-        }
+            _ => return None,
+        })
     }
 
     /// The environment's method.

@@ -31,6 +31,7 @@ use crate::speed::Speed;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum PropulsionConfig {
     /// Zeng, Xu, Zhang 2019, eq. (12), from physical parameters.
     RotaryWing(RotaryWingParams),
@@ -71,6 +72,7 @@ impl PropulsionConfig {
 /// returns). A plain enum rather than a `Box<dyn PropulsionModel>`, so it is
 /// `Copy` and needs no allocation.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub enum Propulsion {
     /// Zeng, Xu, Zhang 2019, eq. (12).
     RotaryWing(RotaryWing),

@@ -13,6 +13,7 @@ use crate::error::{EnergyError, Result, non_negative_finite, positive_finite};
 /// partial uploads of devices that were never completed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum DeliveredBits {
     /// `sum_i s_i Z_i`: the data size `Z_i` of every served device (`s_i = 1`).
     #[default]

@@ -6,6 +6,7 @@ use thiserror::Error;
 /// (or slot, or device) and carries the offending value, so a bad config or a
 /// bad trajectory can be fixed from the message alone.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum EnergyError {
     /// A speed that is negative, not finite, or above [`crate::Speed::MAX_M_S`].
     #[error(

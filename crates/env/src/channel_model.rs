@@ -426,6 +426,13 @@ fn los_best_case_bits(
                             params.beta_2,
                         )?
                     }
+                    other => {
+                        return Err(EnvError::InvalidConfig {
+                            field: "channel.direct_gain",
+                            value: format!("{other:?}"),
+                            expected: "expected or sampled (the direct-gain models whose ceiling this model knows)",
+                        });
+                    }
                 };
                 bits[j] = if ris_scale == 1.0 {
                     channel.bits_per_slot(channel.aligned_snr(h, rows(j)))?

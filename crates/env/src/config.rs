@@ -9,6 +9,7 @@ use crate::{AoiPenalty, ChannelKind, EnvError, ObjectiveKind};
 /// How the RIS phases of each slot are chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum PhaseMethod {
     /// BCD, Algorithm 2 of the paper (the default).
     #[default]

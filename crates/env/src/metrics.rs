@@ -6,6 +6,7 @@ use crate::Move;
 
 /// Per-step details returned in [`Transition::info`](crate::Transition::info).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[non_exhaustive]
 pub struct SlotInfo {
     /// The slot `n` just played (`1..=N`).
     pub slot: u32,
@@ -54,8 +55,10 @@ pub struct SlotRecord {
     pub info: SlotInfo,
 }
 
-/// Metrics of an episode so far (final once the episode ended).
+/// Metrics of an episode so far (final once the episode ended). Non-exhaustive:
+/// metrics grow; outside this crate start from `EpisodeMetrics::default()`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[non_exhaustive]
 pub struct EpisodeMetrics {
     /// Slots played.
     pub slots: u32,

@@ -35,6 +35,7 @@ use crate::{EnvError, EpisodeMetrics};
 /// never arrives adds to its age beyond its window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum AoiPenalty {
     /// Each device's own window length `F_i − T_i` (the default), so a missed
     /// device counts twice its window.
@@ -318,16 +319,23 @@ impl Objective for EnergyEfficiency {
             events.fetched,
             events.completed_at,
         );
-        let before = match self.delivered {
-            DeliveredBits::ServedDevices => {
-                after
-                    - events
-                        .completed()
-                        .map(|i| events.devices[i].data_bits)
-                        .sum::<f64>()
+        // The tally before the slot: this slot's bits and completions undone.
+        let n = events.slot;
+        let before_tally = events.devices.iter().enumerate().map(|(i, d)| {
+            let sent: f64 = events
+                .senders
+                .iter()
+                .zip(events.bits)
+                .filter(|(s, _)| **s == i)
+                .map(|(_, b)| *b)
+                .sum();
+            DeviceBits {
+                required_bits: d.data_bits,
+                received_bits: (events.fetched[i] - sent).max(0.0),
+                served: events.completed_at[i].is_some_and(|c| c < n),
             }
-            DeliveredBits::AllReceived => after - events.bits.iter().sum::<f64>(),
-        };
+        });
+        let before = self.delivered.count_each(before_tally).unwrap_or(0.0);
         let efficiency = |bits: f64, energy: f64| {
             energy_efficiency_bits_per_kj(bits.max(0.0), energy).unwrap_or(0.0)
         };

@@ -68,20 +68,13 @@ impl Player for Bound {
         env.reset(seed, &mut self.obs)?;
         let served = upper_bound(env)?.served;
         let devices = env.scenario().devices.len() as u32;
-        Ok(EpisodeMetrics {
-            slots: env.scenario().config.time.horizon_slots,
-            devices,
-            served,
-            served_share: f64::from(served) / f64::from(devices.max(1)),
-            bits_received: 0.0,
-            bits_served: 0.0,
-            energy_j: 0.0,
-            distance_m: 0.0,
-            energy_efficiency_bits_per_kj: 0.0,
-            mean_aoi_slots: 0.0,
-            peak_aoi_slots: 0,
-            total_reward: f64::from(served),
-        })
+        let mut metrics = EpisodeMetrics::default();
+        metrics.slots = env.scenario().config.time.horizon_slots;
+        metrics.devices = devices;
+        metrics.served = served;
+        metrics.served_share = f64::from(served) / f64::from(devices.max(1));
+        metrics.total_reward = f64::from(served);
+        Ok(metrics)
     }
 }
 

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 /// The error of this crate.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ExperimentError {
     /// The environment rejected a config or an action.
     #[error(transparent)]

@@ -13,6 +13,7 @@ use crate::plot::LineStyle;
 /// environment's [`PhaseMethod`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum Method {
     /// The paper's proposal: PPO trajectory and schedule, BCD phases.
     DrlBcd,

@@ -93,6 +93,7 @@ impl MethodSpec {
 /// The kind of PPO agent a trained method plays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
 pub enum AgentKind {
     /// An agent of the paper's MDP ([`train_agent`](crate::train_agent)),
     /// trained in the world [`TrainingConfig::agent_world`] gives for the

@@ -11,6 +11,7 @@ use crate::{Codebook, PhaseError, ProblemRef, SolveStats, Solver};
 /// Which device the alignment serves.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum AlignTo {
     /// The device with the largest aligned SNR `s_k (|h_d[k]| + sum_m |a[k][m]|)^2`
     /// (ties: lowest index). For `K = 1` this is device 0.

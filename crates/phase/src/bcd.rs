@@ -16,6 +16,7 @@ use crate::{AlignTo, Codebook, PhaseError, ProblemRef, SolveStats, Solver};
 /// Where BCD starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum BcdInit {
     /// Every index 0 (all phases 0).
     Zeros,

@@ -6,6 +6,7 @@ use thiserror::Error;
 /// Everything that can go wrong when building a problem, a codebook or a
 /// solver, or when solving. Each variant names the offending field and value.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum PhaseError {
     /// The codebook resolution `b` is outside `1..=8`.
     #[error("codebook bits must be in 1..=8, got bits = {bits}")]
@@ -25,12 +26,20 @@ pub enum PhaseError {
         devices: usize,
     },
     /// `snr_scale` does not have one entry per device.
-    #[error("snr_scale has length {found}, expected one per device ({expected})")]
+    #[error("snr_scale has length {got}, expected one per device ({expected})")]
     SnrScaleLength {
         /// Number of devices `K`.
         expected: usize,
         /// Length of the `snr_scale` slice.
-        found: usize,
+        got: usize,
+    },
+    /// The rates buffer does not have one entry per device.
+    #[error("rates has length {got}, expected one per device ({expected})")]
+    RatesLength {
+        /// Number of devices `K`.
+        expected: usize,
+        /// Length of the given buffer.
+        got: usize,
     },
     /// A channel coefficient is NaN or infinite.
     #[error("{field}[{index}] = {value} is not finite")]
@@ -51,12 +60,12 @@ pub enum PhaseError {
         value: f64,
     },
     /// The phase-index buffer does not have one entry per RIS element.
-    #[error("indices has length {found}, expected one per RIS element ({expected})")]
+    #[error("indices has length {got}, expected one per RIS element ({expected})")]
     IndicesLength {
         /// Number of RIS elements `M`.
         expected: usize,
         /// Length of the given buffer.
-        found: usize,
+        got: usize,
     },
     /// A phase index is not a codebook level.
     #[error("indices[{element}] = {index} is not a codebook level (Q = {levels})")]

@@ -56,7 +56,7 @@ impl<'a> ProblemRef<'a> {
         if snr_scale.len() != devices {
             return Err(PhaseError::SnrScaleLength {
                 expected: devices,
-                found: snr_scale.len(),
+                got: snr_scale.len(),
             });
         }
         check_finite("direct", direct)?;
@@ -115,7 +115,7 @@ impl<'a> ProblemRef<'a> {
         if indices.len() != self.elements {
             return Err(PhaseError::IndicesLength {
                 expected: self.elements,
-                found: indices.len(),
+                got: indices.len(),
             });
         }
         match indices
@@ -146,7 +146,7 @@ impl<'a> ProblemRef<'a> {
     /// of eq. 8) of configuration `indices`, written into `rates` (length `K`).
     ///
     /// # Errors
-    /// As [`ProblemRef::check_indices`], and [`PhaseError::SnrScaleLength`] if
+    /// As [`ProblemRef::check_indices`], and [`PhaseError::RatesLength`] if
     /// `rates.len() != K`.
     pub fn rates_into(
         &self,
@@ -369,7 +369,7 @@ mod tests {
             ProblemRef::new(&one, &one, &[1.0, 2.0]).unwrap_err(),
             PhaseError::SnrScaleLength {
                 expected: 1,
-                found: 2
+                got: 2
             }
         );
         let bad = [c(0.0, f64::NAN)];
@@ -403,7 +403,7 @@ mod tests {
             p.objective(&cb, &[]).unwrap_err(),
             PhaseError::IndicesLength {
                 expected: 1,
-                found: 0
+                got: 0
             }
         );
         assert_eq!(

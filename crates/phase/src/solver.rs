@@ -66,7 +66,7 @@ pub trait Solver {
     /// instead of summing them again.
     ///
     /// # Errors
-    /// [`PhaseError::SnrScaleLength`] if `rates.len() != K` (checked before
+    /// [`PhaseError::RatesLength`] if `rates.len() != K` (checked before
     /// solving), and as [`Solver::solve_into`].
     fn solve_with_rates(
         &mut self,
@@ -102,9 +102,9 @@ pub(crate) fn check_rates_len(problem: &ProblemRef<'_>, rates: &[f64]) -> Result
     if rates.len() == problem.devices() {
         Ok(())
     } else {
-        Err(PhaseError::SnrScaleLength {
+        Err(PhaseError::RatesLength {
             expected: problem.devices(),
-            found: rates.len(),
+            got: rates.len(),
         })
     }
 }
@@ -116,7 +116,7 @@ pub(crate) fn check_len(problem: &ProblemRef<'_>, indices: &[usize]) -> Result<(
     } else {
         Err(PhaseError::IndicesLength {
             expected: problem.elements(),
-            found: indices.len(),
+            got: indices.len(),
         })
     }
 }

@@ -71,7 +71,7 @@ fn a_short_snr_scale_is_refused() {
         ProblemRef::new(&direct, &cascaded, &[1.0]).unwrap_err(),
         PhaseError::SnrScaleLength {
             expected: 2,
-            found: 1
+            got: 1
         }
     );
 }
@@ -174,7 +174,7 @@ fn an_index_buffer_of_the_wrong_length_is_refused() {
             .unwrap_err(),
         PhaseError::IndicesLength {
             expected: 3,
-            found: 2
+            got: 2
         }
     );
 }
@@ -190,9 +190,9 @@ fn a_rates_buffer_of_the_wrong_length_is_refused() {
         Bcd::default()
             .solve_with_rates(&p, &codebook, &mut indices, &mut rates)
             .unwrap_err(),
-        PhaseError::SnrScaleLength {
+        PhaseError::RatesLength {
             expected: 1,
-            found: 2
+            got: 2
         }
     );
 }

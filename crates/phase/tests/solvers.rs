@@ -330,7 +330,7 @@ fn errors_name_the_bad_input() {
         Bcd::default().solve_into(&p, &cb, &mut short).unwrap_err(),
         PhaseError::IndicesLength {
             expected: 20,
-            found: 19
+            got: 19
         }
     );
     let mut given = [0; 20];
@@ -461,9 +461,9 @@ fn solve_with_rates_gives_the_rates_of_the_chosen_phases() {
         .unwrap_err();
     assert_eq!(
         err,
-        PhaseError::SnrScaleLength {
+        PhaseError::RatesLength {
             expected: 3,
-            found: 2
+            got: 2
         }
     );
     assert_eq!(indices, vec![5; 10]);

@@ -7,6 +7,7 @@ use crate::PpoError;
 /// Which policy network a run trains.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum PolicyArch {
     /// The paper's network (Sec. V): an MLP over the flat observation with one
     /// output per move and per device.
@@ -23,6 +24,7 @@ pub enum PolicyArch {
 /// How an update computes the gradient of the PPO loss.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Gradients {
     /// The hand-derived backward pass (docs/ppo.md, "Performance"): the same
     /// loss and gradient as autograd (tested), in a fraction of the time for

@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// Everything that can go wrong in `ris-uav-ppo`, each naming the bad field and value.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum PpoError {
     /// A network dimension was zero or negative.
     #[error("network field `{field}` must be at least 1, got {value}")]

@@ -80,6 +80,7 @@ impl Default for TimeConfig {
 /// The data size `Z_i` of each device.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
+#[non_exhaustive]
 pub enum DataSize {
     /// Every device has this many bits.
     Fixed(f64),
@@ -95,6 +96,7 @@ pub enum DataSize {
 /// How the activation start `T_i` of each device is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum Activation {
     /// `T_i` uniform over the integers `0..=N - L` (`L` the window length), so each
     /// window `(T_i, T_i + L]` lies inside the horizon (the paper: "their active

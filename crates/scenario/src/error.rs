@@ -58,6 +58,7 @@ impl fmt::Display for FieldErrors {
 
 /// Everything that can go wrong while reading, validating or generating a scenario.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ScenarioError {
     /// A file could not be read.
     #[error("cannot read `{path}`: {source}")]

@@ -8,6 +8,7 @@ use crate::{ScenarioConfig, ScenarioError};
 
 /// A scenario parameter a sweep can vary.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub enum SweepParameter {
     /// `ris.elements` (`M`), an integer.
     #[serde(rename = "ris.elements")]

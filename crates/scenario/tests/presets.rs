@@ -100,8 +100,9 @@ fn sweep_presets_vary_what_they_say() {
                 SweepParameter::DeviceCount => f64::from(config.devices.count),
                 SweepParameter::DataBits => match config.devices.data_bits {
                     DataSize::Fixed(z) => z,
-                    DataSize::Uniform { .. } => panic!("sweep made a uniform size"),
+                    other => panic!("sweep made a size other than fixed: {other:?}"),
                 },
+                other => panic!("unknown sweep parameter {other:?}"),
             };
             assert_eq!(got, value, "{name}");
         }

@@ -355,7 +355,8 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
             Box::new(AgentPolicy::new(agent, !args.sample))
         }
     };
-    let name = PhasesName::from_method(phases);
+    let name = PhasesName::from_method(phases)
+        .ok_or_else(|| format!("the run's phase method {phases:?} has no name here"))?;
     let mut rows = Vec::with_capacity(args.seeds.0.len());
     for &seed in &args.seeds.0 {
         let metrics = run_episode(&mut env, policy.as_mut(), seed)?;
