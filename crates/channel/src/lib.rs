@@ -59,18 +59,27 @@ pub mod ris;
 pub mod snr;
 pub mod units;
 
+#[doc(no_inline)]
 pub use array::{MAX_ELEMENTS, array_response};
+#[doc(no_inline)]
 pub use batch::{ChannelBatch, DeviceRisChannels};
 pub use channel::Channel;
+#[doc(no_inline)]
 pub use direct::{
     DirectGeometry, LinkState, direct_gain_in_state, expected_direct_gain, los_probability,
 };
 pub use error::ChannelError;
+#[doc(no_inline)]
 pub use fading::{add_scattered, standard_complex_normal};
+#[doc(no_inline)]
 pub use geometry::{Point3, distance, horizontal_distance};
+#[doc(no_inline)]
 pub use link_budget::{LinkBudgetRow, LinkBudgetSetup, link_budget};
+#[doc(no_inline)]
 pub use params::{ChannelParams, DirectGainModel, DirectHeight};
+#[doc(no_inline)]
 pub use ris::{RisLink, cascade};
+#[doc(no_inline)]
 pub use snr::{aligned_amplitude, aligned_phases, received_amplitude};
 
 // Re-exported so callers name the same complex type.

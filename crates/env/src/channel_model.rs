@@ -19,7 +19,7 @@
 //!   element (eqs. 4 and 6), drawn each slot from the episode's fading stream.
 //!
 //! A model of one's own implements [`ChannelModel`] (and `Clone`), and is
-//! handed to [`RisUavEnv::set_channel_model`](crate::RisUavEnv::set_channel_model);
+//! handed to [`RisUavEnv::with_channel_model`](crate::RisUavEnv::with_channel_model);
 //! docs/extending.md walks through one.
 
 use std::fmt::Debug;

@@ -71,7 +71,9 @@ mod world;
 
 pub use action::{Move, UavAction};
 pub use bound::{UpperBound, upper_bound};
+#[doc(no_inline)]
 pub use cartpole::CartPole;
+#[doc(no_inline)]
 pub use channel_model::{
     ChannelKind, ChannelModel, CloneChannelModel, LinkRequest, PaperChannel, RateCase, RateScratch,
     RicianChannel, SlotDraws,
@@ -80,12 +82,15 @@ pub use config::{EnvConfig, PhaseMethod, Shaping};
 pub use environment::{ActionSpace, Environment, ItemLayout, Transition};
 pub use error::EnvError;
 pub use metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
+#[doc(no_inline)]
 pub use objective::{
     AgeOfInformation, AoiPenalty, CloneObjective, EnergyEfficiency, Objective, ObjectiveKind,
     Served, SlotEvents,
 };
 pub use phase_solver::PhaseSolver;
+#[doc(no_inline)]
 pub use planner::{Planner, PlannerConfig};
+#[doc(no_inline)]
 pub use policy::{GreedyDeadline, Policy, RandomWalk, RateScheduler, Stationary, run_episode};
 pub use ris_uav::{EnvSnapshot, RisUavEnv, ScenarioSource};
 pub use trajectory_env::{
