@@ -390,6 +390,14 @@ where
     }
 
     fn resume_checked(ckpt: Checkpoint, envs: Vec<E>, config: PpoConfig) -> Result<Self, PpoError> {
+        // A resumed run goes on with the environments it was saved with.
+        if envs.len() != config.num_envs {
+            return Err(PpoError::LengthMismatch {
+                field: "envs",
+                got: envs.len(),
+                expected: config.num_envs,
+            });
+        }
         let shape = Self::shape_of(&config, &envs)?;
         ckpt.check_env(shape.observation_len, shape.action_space)?;
         let stored = ckpt.shape();

@@ -124,10 +124,17 @@ where
     E: Environment + Send + 'static,
     E::Action: PolicyAction,
 {
-    /// A fresh run: builds the networks from `config.seed` (and seeds libtorch's
-    /// global generator with it, though nothing here draws from it), and
-    /// resets `config.num_envs` environments from `envs` (exactly that many).
+    /// A fresh run on the environments `envs`: builds the networks from
+    /// `config.seed` (and seeds libtorch's global generator with it, though
+    /// nothing here draws from it) and resets them. The run's
+    /// [`PpoConfig::num_envs`] is `envs.len()` (what
+    /// [`config`](Self::config) reports and checkpoints record), checked
+    /// against its limits like any config value.
     pub fn new(config: PpoConfig, envs: Vec<E>) -> Result<Self, PpoError> {
+        let config = PpoConfig {
+            num_envs: envs.len(),
+            ..config
+        };
         config.validate()?;
         tch::set_num_threads(config.torch_threads);
         tch::manual_seed(config.seed as i64);
@@ -139,13 +146,6 @@ where
     }
 
     pub(crate) fn shape_of(config: &PpoConfig, envs: &[E]) -> Result<AgentShape, PpoError> {
-        if envs.len() != config.num_envs {
-            return Err(PpoError::LengthMismatch {
-                field: "envs",
-                got: envs.len(),
-                expected: config.num_envs,
-            });
-        }
         let first = envs.first().ok_or(PpoError::LengthMismatch {
             field: "envs",
             got: 0,

@@ -245,3 +245,24 @@ fn analytic_and_autograd_iterations_agree_on_the_paper_preset() {
         );
     }
 }
+
+/// The run plays the environments it is given: their count is the run's
+/// `num_envs`, whatever the config said, and a rollout holds
+/// `envs × n_steps` transitions.
+#[test]
+fn the_environments_given_set_the_run_width() {
+    let config = PpoConfig {
+        num_envs: 8,
+        ..PpoConfig::cartpole_zoo()
+    };
+    let envs = (0..3).map(|_| CartPole::new()).collect();
+    let mut ppo = Ppo::new(config.clone(), envs).unwrap();
+    assert_eq!(ppo.config().num_envs, 3);
+    ppo.train_iteration().unwrap();
+    assert_eq!(ppo.env_steps(), 3 * config.n_steps as u64);
+    let none: Vec<CartPole> = Vec::new();
+    assert!(
+        Ppo::new(config, none).is_err(),
+        "no environments is refused"
+    );
+}
