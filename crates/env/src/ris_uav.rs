@@ -464,7 +464,7 @@ impl RisUavEnv {
         let request = LinkRequest {
             uav,
             devices: &self.senders,
-            ris: self.config.phases != PhaseMethod::NoRis,
+            ris: self.uses_ris(),
         };
         let direct = &mut self.direct[..k];
         let cascaded = &mut self.cascaded[..k * m];
