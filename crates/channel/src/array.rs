@@ -47,6 +47,16 @@ pub fn array_response(phase_step: f64, out: &mut [Complex64]) -> Result<(), Chan
 }
 
 /// Errors with [`ChannelError::TooManyElements`] if `elements > MAX_ELEMENTS`.
+///
+/// ```
+/// use ris_uav_channel::{ChannelError, MAX_ELEMENTS, array::check_elements};
+/// check_elements(MAX_ELEMENTS)?;
+/// assert_eq!(
+///     check_elements(MAX_ELEMENTS + 1),
+///     Err(ChannelError::TooManyElements { elements: MAX_ELEMENTS + 1, limit: MAX_ELEMENTS })
+/// );
+/// # Ok::<(), ChannelError>(())
+/// ```
 pub fn check_elements(elements: usize) -> Result<(), ChannelError> {
     if elements > MAX_ELEMENTS {
         Err(ChannelError::TooManyElements {

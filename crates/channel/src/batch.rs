@@ -19,6 +19,18 @@ use crate::{Channel, ChannelError, Point3};
 /// RIS-device channels `h_Ri` (eq. 6) of a fixed device set, precomputed once.
 /// Holds the [`Channel`] they were computed with, so they cannot be mixed with
 /// another parameter set.
+///
+/// ```
+/// use ris_uav_channel::{Channel, DeviceRisChannels, Point3};
+/// let (channel, ris) = (Channel::paper(), Point3::new(150.0, 0.0, 1.0));
+/// let devices = [Point3::new(140.0, 40.0, 1.0), Point3::new(60.0, 200.0, 1.0)];
+/// let cache = DeviceRisChannels::new(&channel, ris, &devices, 64)?;
+/// assert_eq!((cache.len(), cache.elements(), cache.ris()), (2, 64, ris));
+/// assert_eq!((cache.channel(), cache.devices()), (&channel, &devices[..]));
+/// assert!(!cache.is_empty());
+/// assert!(DeviceRisChannels::new(&channel, ris, &[], 64)?.is_empty());
+/// # Ok::<(), ris_uav_channel::ChannelError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct DeviceRisChannels {
     channel: Channel,
@@ -93,6 +105,18 @@ impl DeviceRisChannels {
     }
 
     /// `h_Ri` of device `device` (length `M`), or `None` if out of range.
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, Complex64, DeviceRisChannels, Point3};
+    /// let channel = Channel::paper();
+    /// let (ris, device) = (Point3::new(150.0, 0.0, 1.0), Point3::new(140.0, 40.0, 1.0));
+    /// let cache = DeviceRisChannels::new(&channel, ris, &[device], 8)?;
+    /// let mut h_ri = [Complex64::default(); 8];
+    /// channel.ris_device_channel(ris, device, &mut h_ri)?; // eq. 6
+    /// assert_eq!(cache.h_ri(0), Some(&h_ri[..])); // bit for bit
+    /// assert_eq!(cache.h_ri(1), None);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     #[must_use]
     pub fn h_ri(&self, device: usize) -> Option<&[Complex64]> {
         (device < self.len())
@@ -116,12 +140,35 @@ impl ChannelBatch {
     }
 
     /// Number of RIS elements `M`.
+    ///
+    /// ```
+    /// use ris_uav_channel::{ChannelBatch, MAX_ELEMENTS};
+    /// assert_eq!(ChannelBatch::new(100)?.elements(), 100);
+    /// assert!(ChannelBatch::new(MAX_ELEMENTS + 1).is_err());
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     #[must_use]
     pub fn elements(&self) -> usize {
         self.h_ru.len()
     }
 
     /// The UAV-RIS channel `h_RU` (eq. 4) of the last successful fill.
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, ChannelBatch, Complex64, DeviceRisChannels, Point3};
+    /// use rand::SeedableRng;
+    /// let channel = Channel::paper();
+    /// let (ris, uav) = (Point3::new(150.0, 0.0, 1.0), Point3::new(150.0, 20.0, 50.0));
+    /// let cache = DeviceRisChannels::new(&channel, ris, &[Point3::new(140.0, 40.0, 1.0)], 8)?;
+    /// let mut batch = ChannelBatch::new(8)?;
+    /// let (mut direct, mut cascaded) = ([0.0], [Complex64::default(); 8]);
+    /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    /// batch.fill(&cache, uav, &[0], &mut rng, &mut direct, &mut cascaded)?;
+    /// let mut h_ru = [Complex64::default(); 8];
+    /// channel.ris_uav_channel(ris, uav, &mut h_ru)?;
+    /// assert_eq!(batch.h_ru(), &h_ru[..]);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     #[must_use]
     pub fn h_ru(&self) -> &[Complex64] {
         &self.h_ru
@@ -179,6 +226,23 @@ impl ChannelBatch {
 
     /// As [`fill`](Self::fill), but from raw device positions, computing each
     /// `h_Ri` on the fly (no precomputed [`DeviceRisChannels`]).
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, ChannelBatch, Complex64, Point3};
+    /// use rand::SeedableRng;
+    /// let channel = Channel::paper();
+    /// let (ris, uav) = (Point3::new(150.0, 0.0, 1.0), Point3::new(150.0, 20.0, 50.0));
+    /// let devices = [Point3::new(140.0, 40.0, 1.0), Point3::new(60.0, 200.0, 1.0)];
+    /// let mut batch = ChannelBatch::new(16)?;
+    /// let (mut direct, mut cascaded) = ([0.0; 2], [Complex64::default(); 32]);
+    /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1); // not drawn from: eq. 3
+    /// let (h_d, a) = (&mut direct[..], &mut cascaded[..]);
+    /// batch.fill_from_positions(&channel, ris, uav, &devices, &mut rng, h_d, a)?;
+    /// // Bit for bit the one-link functions' values.
+    /// assert_eq!(direct[1], channel.expected_direct_gain(uav, devices[1])?);
+    /// assert_eq!(cascaded[16..], channel.cascaded_coefficients(ris, uav, devices[1], 16)?[..]);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     #[allow(clippy::too_many_arguments)]
     pub fn fill_from_positions<R: Rng + ?Sized>(
         &mut self,

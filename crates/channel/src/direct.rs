@@ -58,6 +58,17 @@ pub fn los_probability(elevation_deg: f64, eta_1: f64, eta_2: f64) -> Result<f64
 /// Direct-link gain in a given state (eq. 2): `D^{-β1}` in LoS, `β2 D^{-β1}` in NLoS.
 ///
 /// Errors unless `distance_m` is finite and > 0, `β1` finite and `β2` finite.
+///
+/// ```
+/// use ris_uav_channel::{direct_gain_in_state, LinkState};
+/// // D = 100 m, β1 = 3: 100^-3 = 1e-6 in LoS, β2 = 0.1 times that in NLoS.
+/// let los = direct_gain_in_state(100.0, LinkState::Los, 3.0, 0.1)?;
+/// let nlos = direct_gain_in_state(100.0, LinkState::Nlos, 3.0, 0.1)?;
+/// assert!((los / 1e-6 - 1.0).abs() < 1e-14);
+/// assert_eq!(nlos, 0.1 * los);
+/// assert!(direct_gain_in_state(0.0, LinkState::Los, 3.0, 0.1).is_err());
+/// # Ok::<(), ris_uav_channel::ChannelError>(())
+/// ```
 pub fn direct_gain_in_state(
     distance_m: f64,
     state: LinkState,
@@ -78,6 +89,17 @@ pub fn direct_gain_in_state(
 ///
 /// Errors unless `distance_m` is finite and > 0, `p_los` in [0, 1], and the
 /// exponents finite.
+///
+/// ```
+/// use ris_uav_channel::{direct_gain_in_state, expected_direct_gain, LinkState};
+/// // The mean of eq. 2's two states, weighted by P_LoS = 0.25: 3.25e-7.
+/// let mean = expected_direct_gain(100.0, 0.25, 3.0, 0.1)?;
+/// let los = direct_gain_in_state(100.0, LinkState::Los, 3.0, 0.1)?;
+/// let nlos = direct_gain_in_state(100.0, LinkState::Nlos, 3.0, 0.1)?;
+/// assert!((mean - (0.25 * los + 0.75 * nlos)).abs() < 1e-21);
+/// assert!(expected_direct_gain(100.0, 1.5, 3.0, 0.1).is_err());
+/// # Ok::<(), ris_uav_channel::ChannelError>(())
+/// ```
 pub fn expected_direct_gain(
     distance_m: f64,
     p_los: f64,
@@ -134,6 +156,17 @@ fn check_distance(distance_m: f64) -> Result<(), ChannelError> {
 
 impl Channel {
     /// Geometry of the direct link between `uav` and `device`.
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, Point3};
+    /// let (uav, device) = (Point3::new(0.0, 0.0, 50.0), Point3::new(50.0, 0.0, 1.0));
+    /// let g = Channel::paper().direct_geometry(uav, device)?;
+    /// // The paper's z_U, not z_U − z_i, is the vertical separation.
+    /// assert_eq!((g.horizontal_m, g.vertical_m), (50.0, 50.0));
+    /// assert!((g.distance_m - 50.0 * 2f64.sqrt()).abs() < 1e-12);
+    /// assert!((g.elevation_deg - 45.0).abs() < 1e-12);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn direct_geometry(
         &self,
         uav: Point3,
@@ -145,6 +178,17 @@ impl Channel {
     }
 
     /// LoS probability of the `uav`-`device` link (eq. 1).
+    ///
+    /// ```
+    /// use ris_uav_channel::{los_probability, Channel, Point3};
+    /// let channel = Channel::paper();
+    /// let (uav, device) = (Point3::new(0.0, 0.0, 50.0), Point3::new(50.0, 0.0, 1.0)); // θ = 45°
+    /// let p = channel.los_probability(uav, device)?;
+    /// let (eta_1, eta_2) = (channel.params().eta_1, channel.params().eta_2);
+    /// assert!((p - los_probability(45.0, eta_1, eta_2)?).abs() < 1e-12);
+    /// assert!((p - 0.882_266).abs() < 1e-6); // 1 / (1 + 11.95 exp(−0.136 · 33.05))
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn los_probability(&self, uav: Point3, device: Point3) -> Result<f64, ChannelError> {
         let g = self.direct_geometry(uav, device)?;
         Ok(self.los_probability_at(g.elevation_deg))
@@ -152,6 +196,18 @@ impl Channel {
 
     /// Expected direct gain of the `uav`-`device` link (eq. 3), the real
     /// amplitude `h_{U,i}` that enters eq. 8.
+    ///
+    /// ```
+    /// use ris_uav_channel::{expected_direct_gain, Channel, Point3};
+    /// let channel = Channel::paper();
+    /// let (uav, device) = (Point3::new(0.0, 0.0, 50.0), Point3::new(50.0, 0.0, 1.0));
+    /// let h = channel.expected_direct_gain(uav, device)?;
+    /// let (p, p_los) = (channel.params(), channel.los_probability(uav, device)?);
+    /// let want = expected_direct_gain(50.0 * 2f64.sqrt(), p_los, p.beta_1, p.beta_2)?;
+    /// assert!((h - want).abs() <= 1e-12 * want);
+    /// assert!((h - 2.528_73e-6).abs() < 1e-10); // D^-3 (P + 0.1 (1 − P)), D = 70.71 m
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn expected_direct_gain(&self, uav: Point3, device: Point3) -> Result<f64, ChannelError> {
         let g = self.direct_geometry(uav, device)?;
         Ok(self.expected_gain_at(&g))
@@ -159,6 +215,23 @@ impl Channel {
 
     /// Direct gain with a LoS/NLoS state drawn from `rng` (eq. 2): LoS with the
     /// probability of eq. 1. Draws exactly one `f64` from `rng`.
+    ///
+    /// ```
+    /// use ris_uav_channel::{direct_gain_in_state, Channel, LinkState, Point3};
+    /// use rand::SeedableRng;
+    /// let channel = Channel::paper();
+    /// let p = channel.params();
+    /// // θ = 45°: P_LoS = 0.882.
+    /// let (uav, device) = (Point3::new(0.0, 0.0, 50.0), Point3::new(50.0, 0.0, 1.0));
+    /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    /// let (gain, state) = channel.sampled_direct_gain(uav, device, &mut rng)?;
+    /// let d = channel.direct_geometry(uav, device)?.distance_m;
+    /// assert_eq!(gain, direct_gain_in_state(d, state, p.beta_1, p.beta_2)?); // eq. 2
+    /// let draws = (0..10_000).map(|_| channel.sampled_direct_gain(uav, device, &mut rng));
+    /// let los = draws.filter(|g| matches!(g, Ok((_, LinkState::Los)))).count();
+    /// assert!((los as f64 / 1e4 - 0.882).abs() < 0.02);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn sampled_direct_gain<R: Rng + ?Sized>(
         &self,
         uav: Point3,
@@ -171,6 +244,24 @@ impl Channel {
 
     /// Direct gain as the parameters choose ([`DirectGainModel`]): eq. 3
     /// (draws nothing from `rng`) or eq. 2 (draws one `f64`).
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, ChannelParams, DirectGainModel, Point3};
+    /// use rand::SeedableRng;
+    /// use rand_chacha::ChaCha8Rng;
+    /// let (uav, device) = (Point3::new(0.0, 0.0, 50.0), Point3::new(50.0, 0.0, 1.0));
+    /// let (channel, mut rng) = (Channel::paper(), ChaCha8Rng::seed_from_u64(3)); // eq. 3
+    /// let gain = channel.direct_gain(uav, device, &mut rng)?;
+    /// assert_eq!(gain, channel.expected_direct_gain(uav, device)?);
+    /// assert_eq!(rng, ChaCha8Rng::seed_from_u64(3)); // nothing drawn
+    /// let sampled = Channel::new(ChannelParams {
+    ///     direct_gain: DirectGainModel::Sampled, // eq. 2
+    ///     ..ChannelParams::paper()
+    /// })?;
+    /// let gain = sampled.direct_gain(uav, device, &mut rng.clone())?;
+    /// assert_eq!(gain, sampled.sampled_direct_gain(uav, device, &mut rng)?.0);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn direct_gain<R: Rng + ?Sized>(
         &self,
         uav: Point3,

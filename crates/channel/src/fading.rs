@@ -31,6 +31,18 @@ use crate::{Channel, RisLink};
 impl Channel {
     /// The scattered part's amplitude of a RIS link, `sqrt(ρ D^{-α} / (1 + K))`
     /// (eqs. 4, 6): the standard deviation of each complex entry it adds.
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, Point3};
+    /// let channel = Channel::paper();
+    /// let link = channel.ris_link(Point3::new(0.0, 0.0, 10.0), Point3::new(30.0, 40.0, 10.0))?;
+    /// let scattered = channel.scattered_amplitude(&link);
+    /// // LoS to scattered power is K = 10 dB, and together they carry ρ D^-α.
+    /// assert!((link.amplitude.powi(2) / scattered.powi(2) - 10.0).abs() < 1e-12);
+    /// let total = link.amplitude.powi(2) + scattered.powi(2);
+    /// assert!((total / (0.1 * 50f64.powi(-4)) - 1.0).abs() < 1e-12);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     #[must_use]
     pub fn scattered_amplitude(&self, link: &RisLink) -> f64 {
         let p = self.params();
@@ -41,6 +53,16 @@ impl Channel {
 /// One `CN(0, 1)` draw (circularly symmetric, `E|z|² = 1`), from two uniform
 /// `f64`s by the Box-Muller transform: `|z|² = −ln u₁` is exponential with
 /// mean 1 and the phase `2π u₂` uniform.
+///
+/// ```
+/// use ris_uav_channel::{standard_complex_normal, Complex64};
+/// use rand::SeedableRng;
+/// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+/// let z: Vec<Complex64> = (0..10_000).map(|_| standard_complex_normal(&mut rng)).collect();
+/// let power = z.iter().map(|z| z.norm_sqr()).sum::<f64>() / 1e4;
+/// let mean = z.iter().sum::<Complex64>() / 1e4;
+/// assert!((power - 1.0).abs() < 0.05 && mean.norm() < 0.05); // E|z|² = 1, E z = 0
+/// ```
 pub fn standard_complex_normal<R: Rng + ?Sized>(rng: &mut R) -> Complex64 {
     // `1 − u` lies in (0, 1], so the logarithm is finite.
     let u1: f64 = 1.0 - rng.random::<f64>();

@@ -25,6 +25,15 @@ impl Point3 {
 
     /// Returns `Ok(self)` if every coordinate is finite, otherwise a
     /// [`ChannelError::NonFinitePosition`] naming the point as `name`.
+    ///
+    /// ```
+    /// use ris_uav_channel::{ChannelError, Point3};
+    /// let uav = Point3::new(150.0, 20.0, 50.0);
+    /// assert_eq!(uav.checked("uav")?, uav);
+    /// let lost = Point3::new(f64::NAN, 0.0, 50.0).checked("uav");
+    /// assert!(matches!(lost, Err(ChannelError::NonFinitePosition { name: "uav", .. })));
+    /// # Ok::<(), ChannelError>(())
+    /// ```
     pub fn checked(self, name: &'static str) -> Result<Self, ChannelError> {
         if self.x.is_finite() && self.y.is_finite() && self.z.is_finite() {
             Ok(self)
@@ -40,6 +49,13 @@ impl Point3 {
 }
 
 /// Euclidean distance between two points, metres.
+///
+/// ```
+/// use ris_uav_channel::{distance, Point3};
+/// let (uav, device) = (Point3::new(0.0, 0.0, 13.0), Point3::new(3.0, 4.0, 1.0));
+/// assert_eq!(distance(uav, device), 13.0); // sqrt(9 + 16 + 144)
+/// assert_eq!(distance(device, uav), distance(uav, device));
+/// ```
 #[must_use]
 pub fn distance(a: Point3, b: Point3) -> f64 {
     let (dx, dy, dz) = (a.x - b.x, a.y - b.y, a.z - b.z);
@@ -48,6 +64,14 @@ pub fn distance(a: Point3, b: Point3) -> f64 {
 
 /// Horizontal (ground-plane) distance between two points, metres: the paper's
 /// `D̂_{U→i}`.
+///
+/// ```
+/// use ris_uav_channel::{distance, horizontal_distance, Point3};
+/// let (uav, device) = (Point3::new(0.0, 0.0, 50.0), Point3::new(3.0, 4.0, 1.0));
+/// assert_eq!(horizontal_distance(uav, device), 5.0); // heights ignored
+/// let d = distance(uav, device);
+/// assert!((d * d - (5.0 * 5.0 + 49.0 * 49.0)).abs() < 1e-9);
+/// ```
 #[must_use]
 pub fn horizontal_distance(a: Point3, b: Point3) -> f64 {
     // sqrt of the sum of squares rather than `hypot`: several times faster, and

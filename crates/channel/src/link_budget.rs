@@ -39,6 +39,16 @@ impl LinkBudgetSetup {
     /// 50 m, devices at 1 m height moving into the area (+y), `M = 100`,
     /// `d = 0, 10, ..., 300` m. With the UAV above the RIS this is the best case
     /// for the RIS link.
+    ///
+    /// ```
+    /// use ris_uav_channel::LinkBudgetSetup;
+    /// let setup = LinkBudgetSetup::paper_uav_above_ris();
+    /// setup.validate()?;
+    /// assert_eq!((setup.elements, setup.distances_m.len()), (100, 31));
+    /// assert_eq!(setup.distances_m.last(), Some(&300.0));
+    /// assert_eq!((setup.uav.x, setup.uav.y), (setup.ris.x, setup.ris.y)); // right above the RIS
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     #[must_use]
     pub fn paper_uav_above_ris() -> Self {
         Self {
@@ -52,6 +62,16 @@ impl LinkBudgetSetup {
     }
 
     /// Checks positions, height, bearing, distances (finite, ≥ 0) and `M`.
+    ///
+    /// ```
+    /// use ris_uav_channel::{ChannelError, LinkBudgetSetup};
+    /// let mut setup = LinkBudgetSetup::paper_uav_above_ris();
+    /// setup.distances_m.push(-10.0);
+    /// assert!(matches!(
+    ///     setup.validate(),
+    ///     Err(ChannelError::InvalidInput { name: "distances_m", .. })
+    /// ));
+    /// ```
     pub fn validate(&self) -> Result<(), ChannelError> {
         self.uav.checked("uav")?;
         self.ris.checked("ris")?;
@@ -125,6 +145,24 @@ pub struct LinkBudgetRow {
 /// The direct gain is always the expected one (eq. 3), so the table is
 /// deterministic; the RIS part uses the aligned continuous phases (the
 /// single-device optimum of eq. 8).
+///
+/// ```
+/// use ris_uav_channel::{link_budget, Channel, LinkBudgetSetup};
+/// let setup = LinkBudgetSetup {
+///     distances_m: vec![0.0, 100.0, 300.0],
+///     ..LinkBudgetSetup::paper_uav_above_ris()
+/// };
+/// let rows = link_budget(&Channel::paper(), &setup)?;
+/// for row in &rows {
+///     // Aligned phases add the amplitudes: sqrt(Γ) = sqrt(Γ_direct) + sqrt(Γ_RIS).
+///     let amplitude = row.direct_snr.sqrt() + row.ris_snr.sqrt();
+///     assert!((row.total_snr - amplitude * amplitude).abs() <= 1e-12 * row.total_snr);
+///     assert!(row.random_phase_snr <= row.total_snr);
+///     assert!((row.total_bits - (1.0 + row.total_snr).log2()).abs() < 1e-12); // eq. 10, B τ = 1
+/// }
+/// assert!(rows[0].total_bits > rows[1].total_bits && rows[1].total_bits > rows[2].total_bits);
+/// # Ok::<(), ris_uav_channel::ChannelError>(())
+/// ```
 pub fn link_budget(
     channel: &Channel,
     setup: &LinkBudgetSetup,

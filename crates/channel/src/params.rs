@@ -110,6 +110,17 @@ impl ChannelParams {
     /// | `min_distance_m` | 1 m | paper's reference distance D0 |
     /// | `direct_height` | `UavAltitude` | paper (literal `z_U`) |
     /// | `direct_gain` | `Expected` | paper (eq. 3) |
+    ///
+    /// ```
+    /// use ris_uav_channel::ChannelParams;
+    /// let p = ChannelParams::paper();
+    /// p.validate()?;
+    /// assert_eq!((p.eta_1, p.eta_2, p.alpha), (11.95, 0.136, 4.0)); // the paper's values
+    /// assert_eq!((p.tx_power_dbm, p.noise_dbm), (20.0, -110.0));
+    /// assert_eq!(p.element_spacing_m, p.wavelength_m / 2.0);
+    /// assert_eq!(ChannelParams::default(), p);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     #[must_use]
     pub fn paper() -> Self {
         let wavelength_m = SPEED_OF_LIGHT_M_PER_S / PAPER_CARRIER_HZ;
@@ -134,6 +145,17 @@ impl ChannelParams {
     }
 
     /// Checks every field; the error names the first bad field and its value.
+    ///
+    /// ```
+    /// use ris_uav_channel::{ChannelError, ChannelParams};
+    /// ChannelParams::paper().validate()?;
+    /// let amplifying = ChannelParams { beta_2: 1.5, ..ChannelParams::paper() };
+    /// assert!(matches!(
+    ///     amplifying.validate(),
+    ///     Err(ChannelError::InvalidParameter { field: "beta_2", value, .. }) if value == 1.5
+    /// ));
+    /// # Ok::<(), ChannelError>(())
+    /// ```
     pub fn validate(&self) -> Result<(), ChannelError> {
         let finite = |field, value: f64| -> Result<(), ChannelError> {
             if value.is_finite() {
@@ -226,18 +248,39 @@ impl ChannelParams {
     }
 
     /// `ρ` as a linear power gain.
+    ///
+    /// ```
+    /// use ris_uav_channel::ChannelParams;
+    /// let p = ChannelParams { rho_db: -30.0, ..ChannelParams::paper() };
+    /// assert!((p.rho() - 1e-3).abs() < 1e-18);
+    /// assert!((ChannelParams::paper().rho() - 0.1).abs() < 1e-15); // −10 dB
+    /// ```
     #[must_use]
     pub fn rho(&self) -> f64 {
         db_to_linear(self.rho_db)
     }
 
     /// Rician factor `K`, linear.
+    ///
+    /// ```
+    /// use ris_uav_channel::ChannelParams;
+    /// assert!((ChannelParams::paper().rician_k() - 10.0).abs() < 1e-14); // 10 dB
+    /// assert_eq!(ChannelParams { rician_k_db: 0.0, ..ChannelParams::paper() }.rician_k(), 1.0);
+    /// ```
     #[must_use]
     pub fn rician_k(&self) -> f64 {
         db_to_linear(self.rician_k_db)
     }
 
     /// The Rician LoS power fraction `K / (1 + K)` (eqs. 4, 6).
+    ///
+    /// ```
+    /// use ris_uav_channel::ChannelParams;
+    /// assert!((ChannelParams::paper().rician_los_fraction() - 10.0 / 11.0).abs() < 1e-15);
+    /// // K = 0 dB: LoS and scattered parts carry equal power.
+    /// let equal = ChannelParams { rician_k_db: 0.0, ..ChannelParams::paper() };
+    /// assert_eq!(equal.rician_los_fraction(), 0.5);
+    /// ```
     #[must_use]
     pub fn rician_los_fraction(&self) -> f64 {
         let k = self.rician_k();
@@ -245,30 +288,62 @@ impl ChannelParams {
     }
 
     /// Transmit power `P`, watts.
+    ///
+    /// ```
+    /// use ris_uav_channel::ChannelParams;
+    /// assert!((ChannelParams::paper().tx_power_w() - 0.1).abs() < 1e-15); // 20 dBm
+    /// ```
     #[must_use]
     pub fn tx_power_w(&self) -> f64 {
         dbm_to_watts(self.tx_power_dbm)
     }
 
     /// Noise power `σ²`, watts.
+    ///
+    /// ```
+    /// use ris_uav_channel::ChannelParams;
+    /// assert!((ChannelParams::paper().noise_w() / 1e-14 - 1.0).abs() < 1e-12); // −110 dBm
+    /// ```
     #[must_use]
     pub fn noise_w(&self) -> f64 {
         dbm_to_watts(self.noise_dbm)
     }
 
     /// `P / σ²`, the factor that turns `|amplitude|²` into the SNR (eq. 8).
+    ///
+    /// ```
+    /// use ris_uav_channel::{ChannelParams, units::linear_to_db};
+    /// let p = ChannelParams::paper();
+    /// assert_eq!(p.snr_scale(), p.tx_power_w() / p.noise_w());
+    /// assert!((linear_to_db(p.snr_scale()) - 130.0).abs() < 1e-9); // 20 dBm − (−110 dBm)
+    /// ```
     #[must_use]
     pub fn snr_scale(&self) -> f64 {
         self.tx_power_w() / self.noise_w()
     }
 
     /// `B · τ`, the factor in front of `log2(1 + Γ)` (eq. 10).
+    ///
+    /// ```
+    /// use ris_uav_channel::ChannelParams;
+    /// assert_eq!(ChannelParams::paper().bandwidth_slot_product(), 1.0); // l = log2(1 + Γ)
+    /// let p = ChannelParams { bandwidth_hz: 1e6, slot_s: 0.1, ..ChannelParams::paper() };
+    /// assert!((p.bandwidth_slot_product() - 1e5).abs() < 1e-9);
+    /// ```
     #[must_use]
     pub fn bandwidth_slot_product(&self) -> f64 {
         self.bandwidth_hz * self.slot_s
     }
 
     /// Array phase step per unit direction cosine, `2π ζ / λ` (eqs. 5, 7).
+    ///
+    /// ```
+    /// use ris_uav_channel::ChannelParams;
+    /// let half_wave = ChannelParams::paper(); // ζ = λ/2: ψ = π φ
+    /// assert!((half_wave.array_wavenumber_spacing() - std::f64::consts::PI).abs() < 1e-15);
+    /// let p = ChannelParams { element_spacing_m: half_wave.wavelength_m / 4.0, ..half_wave };
+    /// assert!((p.array_wavenumber_spacing() - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    /// ```
     #[must_use]
     pub fn array_wavenumber_spacing(&self) -> f64 {
         std::f64::consts::TAU * self.element_spacing_m / self.wavelength_m

@@ -41,6 +41,17 @@ impl RisLink {
 /// `h_RU^H Θ h_Ri` in eq. 8, without the phase shifts).
 ///
 /// Errors if the three slices differ in length.
+///
+/// ```
+/// use ris_uav_channel::{cascade, Complex64 as C};
+/// let h_ru = [C::new(1.0, 1.0), C::new(0.0, 2.0)];
+/// let h_ri = [C::new(1.0, 1.0), C::new(3.0, 0.0)];
+/// let mut a = [C::default(); 2];
+/// cascade(&h_ru, &h_ri, &mut a)?;
+/// assert_eq!(a, [C::new(2.0, 0.0), C::new(0.0, -6.0)]); // |1 + j|², conj(2j) · 3
+/// assert!(cascade(&h_ru, &h_ri[..1], &mut a).is_err());
+/// # Ok::<(), ris_uav_channel::ChannelError>(())
+/// ```
 pub fn cascade(
     h_ru: &[Complex64],
     h_ri: &[Complex64],
@@ -97,6 +108,20 @@ impl Channel {
     }
 
     /// Fills `out` with the UAV-RIS channel `h_RU` (eq. 4), `M = out.len()`.
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, Complex64, Point3};
+    /// let (ris, uav) = (Point3::new(150.0, 0.0, 1.0), Point3::new(120.0, 40.0, 50.0));
+    /// let mut h = [Complex64::default(); 4];
+    /// Channel::paper().ris_uav_channel(ris, uav, &mut h)?;
+    /// let d = 4901f64.sqrt(); // |(30, −40, −49)|
+    /// let amplitude = (0.1 * d.powi(-4) * 10.0 / 11.0).sqrt(); // sqrt(ρ D^-α K/(1+K))
+    /// assert!(h.iter().all(|x| (x.norm() - amplitude).abs() < 1e-12 * amplitude));
+    /// // Array response (eq. 5): step exp(−jψ), ψ = π φ for ζ = λ/2, φ = 30 / D.
+    /// let psi = std::f64::consts::PI * 30.0 / d;
+    /// assert!((h[1] / h[0] - Complex64::cis(-psi)).norm() < 1e-12);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn ris_uav_channel(
         &self,
         ris: Point3,
@@ -108,6 +133,18 @@ impl Channel {
     }
 
     /// Fills `out` with the RIS-device channel `h_Ri` (eq. 6), `M = out.len()`.
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, Complex64, Point3};
+    /// let ris = Point3::new(150.0, 0.0, 1.0);
+    /// let device = Point3::new(150.0, 30.0, 41.0); // D = 50 m, broadside: φ = 0
+    /// let mut h = [Complex64::default(); 4];
+    /// Channel::paper().ris_device_channel(ris, device, &mut h)?;
+    /// // No phase progression across the array (eq. 7): every entry is sqrt(ρ D^-α K/(1+K)).
+    /// let amplitude = (0.1 * 50f64.powi(-4) * 10.0 / 11.0).sqrt();
+    /// assert!(h.iter().all(|x| (x - amplitude).norm() < 1e-12 * amplitude));
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn ris_device_channel(
         &self,
         ris: Point3,
@@ -121,6 +158,18 @@ impl Channel {
     /// The `M = elements` cascaded coefficients `a_m = conj(h_RU[m]) h_Ri[m]` of
     /// one UAV-RIS-device path (eqs. 4-8). Allocates; the per-slot path is
     /// [`ChannelBatch`](crate::ChannelBatch), which gives bit-identical values.
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, Point3};
+    /// let ris = Point3::new(150.0, 0.0, 1.0);
+    /// let (uav, device) = (Point3::new(120.0, 40.0, 50.0), Point3::new(150.0, 30.0, 41.0));
+    /// let a = Channel::paper().cascaded_coefficients(ris, uav, device, 8)?;
+    /// // |a_m| = ρ K/(K+1) / (sqrt(D_Ri^α) sqrt(D_RU^α)), the coefficient of eq. 9.
+    /// let magnitude = 0.1 * (10.0 / 11.0) / (50f64.powi(2) * 4901.0);
+    /// assert_eq!(a.len(), 8);
+    /// assert!(a.iter().all(|x| (x.norm() - magnitude).abs() < 1e-12 * magnitude));
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn cascaded_coefficients(
         &self,
         ris: Point3,

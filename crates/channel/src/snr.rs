@@ -12,6 +12,17 @@ use crate::{Channel, ChannelError, Point3};
 /// `theta` (radians).
 ///
 /// Errors if `theta.len() != cascaded.len()` or a phase is not finite.
+///
+/// ```
+/// use ris_uav_channel::{received_amplitude, Complex64 as C};
+/// use std::f64::consts::{FRAC_PI_2, PI};
+/// let a = [C::new(0.0, 1.0), C::new(-1.0, 0.0)];
+/// assert_eq!(received_amplitude(1.0, &a, &[0.0, 0.0])?, C::new(0.0, 1.0)); // 1 + j − 1
+/// let turned = received_amplitude(1.0, &a, &[-FRAC_PI_2, PI])?; // both paths onto h_d
+/// assert!((turned - C::new(3.0, 0.0)).norm() < 1e-15);
+/// assert!(received_amplitude(1.0, &a, &[0.0]).is_err());
+/// # Ok::<(), ris_uav_channel::ChannelError>(())
+/// ```
 pub fn received_amplitude(
     direct_gain: f64,
     cascaded: &[Complex64],
@@ -68,6 +79,17 @@ pub fn aligned_phases(
 }
 
 /// The received amplitude under [`aligned_phases`]: `|h_d| + Σ_m |a_m|`.
+///
+/// ```
+/// use ris_uav_channel::{aligned_amplitude, received_amplitude, Complex64 as C};
+/// let a = [C::new(3.0, 4.0), C::new(0.0, -1.0)];
+/// assert_eq!(aligned_amplitude(-2.0, &a), 8.0); // 2 + 5 + 1
+/// // No phase vector does better (triangle inequality).
+/// for t in [0.0, 1.0, 2.5, 4.0] {
+///     assert!(received_amplitude(-2.0, &a, &[t, 2.0 * t])?.norm() <= 8.0);
+/// }
+/// # Ok::<(), ris_uav_channel::ChannelError>(())
+/// ```
 #[must_use]
 pub fn aligned_amplitude(direct_gain: f64, cascaded: &[Complex64]) -> f64 {
     direct_gain.abs() + cascaded.iter().map(|a| a.norm()).sum::<f64>()
@@ -110,6 +132,20 @@ impl Channel {
     /// The exponent's sign is the one eq. 8 implies through `h_RU^H` (the paper
     /// prints the opposite; see `docs/model.md`). The direct term is the expected
     /// gain of eq. 3, as eq. 9 writes it. `M = theta.len()`.
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, Point3};
+    /// let channel = Channel::paper();
+    /// let (ris, uav) = (Point3::new(150.0, 0.0, 1.0), Point3::new(150.0, 20.0, 50.0));
+    /// let device = Point3::new(140.0, 40.0, 1.0);
+    /// let theta: Vec<f64> = (0..32).map(|m| 0.1 * f64::from(m)).collect();
+    /// // Eq. 9 from the geometry agrees with eq. 8 from the channel vectors.
+    /// let a = channel.cascaded_coefficients(ris, uav, device, theta.len())?;
+    /// let eq8 = channel.snr(channel.expected_direct_gain(uav, device)?, &a, &theta)?;
+    /// let eq9 = channel.snr_expanded(ris, uav, device, &theta)?;
+    /// assert!((eq9 - eq8).abs() <= 1e-9 * eq8);
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn snr_expanded(
         &self,
         ris: Point3,
@@ -156,6 +192,17 @@ impl Channel {
     /// (the scheduling indicator `δ` is the caller's).
     ///
     /// Errors unless `snr` is ≥ 0 (and not NaN).
+    ///
+    /// ```
+    /// use ris_uav_channel::{Channel, ChannelParams};
+    /// let channel = Channel::paper(); // B τ = 1: l = log2(1 + Γ)
+    /// assert!((channel.bits_per_slot(1023.0)? - 10.0).abs() < 1e-12);
+    /// assert!((channel.bits_per_slot(37.5)? - 38.5f64.log2()).abs() < 1e-12);
+    /// let wide = Channel::new(ChannelParams { bandwidth_hz: 2.0, ..ChannelParams::paper() })?;
+    /// assert!((wide.bits_per_slot(1023.0)? - 20.0).abs() < 1e-12); // B τ = 2
+    /// assert!(channel.bits_per_slot(-1.0).is_err());
+    /// # Ok::<(), ris_uav_channel::ChannelError>(())
+    /// ```
     pub fn bits_per_slot(&self, snr: f64) -> Result<f64, ChannelError> {
         if snr >= 0.0 {
             Ok(self.bandwidth_slot_product() * snr.ln_1p() / std::f64::consts::LN_2)

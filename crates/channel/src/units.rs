@@ -17,6 +17,15 @@ pub fn db_to_linear(db: f64) -> f64 {
 /// Converts a linear power ratio to decibels: `10 log10(linear)`.
 ///
 /// Zero maps to `-inf`; negative or NaN input gives NaN.
+///
+/// ```
+/// use ris_uav_channel::units::{db_to_linear, linear_to_db};
+/// assert!((linear_to_db(100.0) - 20.0).abs() < 1e-12);
+/// for x in [1e-14, 0.5, 3.0, 1e13] {
+///     assert!((db_to_linear(linear_to_db(x)) - x).abs() <= 1e-12 * x);
+/// }
+/// assert_eq!(linear_to_db(0.0), f64::NEG_INFINITY);
+/// ```
 #[must_use]
 pub fn linear_to_db(linear: f64) -> f64 {
     10.0 * linear.log10()
@@ -36,6 +45,12 @@ pub fn dbm_to_watts(dbm: f64) -> f64 {
 /// Converts a power in watts to dBm.
 ///
 /// Zero maps to `-inf`; negative or NaN input gives NaN.
+///
+/// ```
+/// use ris_uav_channel::units::{dbm_to_watts, watts_to_dbm};
+/// assert!((watts_to_dbm(1.0) - 30.0).abs() < 1e-12); // 1 W = 1000 mW
+/// assert!((watts_to_dbm(dbm_to_watts(-110.0)) + 110.0).abs() < 1e-12);
+/// ```
 #[must_use]
 pub fn watts_to_dbm(watts: f64) -> f64 {
     linear_to_db(watts * 1e3)

@@ -50,6 +50,18 @@ impl SpeedSearch {
 
     /// Checks the search settings.
     ///
+    /// ```
+    /// use ris_uav_energy::{EnergyError, SpeedSearch};
+    /// SpeedSearch::default().validate()?;
+    /// // Two grid points cannot bracket an interior minimum.
+    /// let coarse = SpeedSearch { grid_points: 2, ..SpeedSearch::default() };
+    /// assert!(matches!(
+    ///     coarse.validate(),
+    ///     Err(EnergyError::InvalidParameter { field: "grid_points", .. })
+    /// ));
+    /// # Ok::<(), EnergyError>(())
+    /// ```
+    ///
     /// # Errors
     /// [`EnergyError::InvalidParameter`] naming `upper_m_s` (must be positive
     /// and at most [`Speed::MAX_M_S`]), `grid_points`
@@ -117,6 +129,16 @@ pub fn characteristic_speeds<M: PropulsionModel>(
 /// The minimum-power (maximum-endurance) speed: the minimiser of `P(v)` on
 /// `[0, upper_m_s]` (zero if power only grows with speed).
 ///
+/// ```
+/// use ris_uav_energy::{min_power_speed, PropulsionModel, RotaryWing, SpeedSearch};
+/// let uav = RotaryWing::zeng2019();
+/// let v = min_power_speed(&uav, &SpeedSearch::default())?.get();
+/// assert!((v - 10.2).abs() < 0.05); // Zeng, Xu, Zhang 2019 report 10.2 m/s
+/// let p = uav.power(v)?;
+/// assert!(p < uav.power(v - 0.5)? && p < uav.power(v + 0.5)? && p < uav.hover_power());
+/// # Ok::<(), ris_uav_energy::EnergyError>(())
+/// ```
+///
 /// # Errors
 /// [`SpeedSearch::validate`]'s errors; [`EnergyError::NoInteriorMinimum`] if
 /// the best grid point is `upper_m_s`.
@@ -127,6 +149,20 @@ pub fn min_power_speed<M: PropulsionModel>(model: &M, search: &SpeedSearch) -> R
 
 /// The maximum-range speed: the minimiser of the energy per metre `P(v) / v`
 /// on `(0, upper_m_s]`.
+///
+/// ```
+/// use ris_uav_energy::{
+///     max_range_speed, min_power_speed, PropulsionModel, RotaryWing, SpeedSearch,
+/// };
+/// let (uav, search) = (RotaryWing::zeng2019(), SpeedSearch::default());
+/// let v = max_range_speed(&uav, &search)?.get();
+/// assert!((v - 18.3).abs() < 0.05); // Zeng, Xu, Zhang 2019 report 18.3 m/s
+/// assert!(v > min_power_speed(&uav, &search)?.get()); // v_mp < v_mr
+/// // The tangent to P(v) at v_mr passes through the origin: P'(v_mr) = P(v_mr) / v_mr.
+/// let slope = (uav.power(v + 1e-3)? - uav.power(v - 1e-3)?) / 2e-3;
+/// assert!((slope - uav.power(v)? / v).abs() < 1e-4);
+/// # Ok::<(), ris_uav_energy::EnergyError>(())
+/// ```
 ///
 /// # Errors
 /// [`SpeedSearch::validate`]'s errors; [`EnergyError::NoInteriorMinimum`] if

@@ -48,6 +48,20 @@ impl Default for PropulsionConfig {
 impl PropulsionConfig {
     /// Checks the parameters of the selected model.
     ///
+    /// ```
+    /// use ris_uav_energy::{EnergyError, PropulsionConfig, RotaryWingParams};
+    /// PropulsionConfig::default().validate()?;
+    /// let bad = PropulsionConfig::RotaryWing(RotaryWingParams {
+    ///     weight_n: -20.0,
+    ///     ..RotaryWingParams::zeng2019()
+    /// });
+    /// assert!(matches!(
+    ///     bad.validate(),
+    ///     Err(EnergyError::InvalidParameter { field: "weight_n", .. })
+    /// ));
+    /// # Ok::<(), EnergyError>(())
+    /// ```
+    ///
     /// # Errors
     /// The selected model's validation error ([`RotaryWingParams::validate`],
     /// [`PaperEq13Params::validate`]).

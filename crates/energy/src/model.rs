@@ -25,6 +25,18 @@ pub trait PropulsionModel {
     }
 
     /// Hover power `P(0)` in watts.
+    ///
+    /// ```
+    /// use ris_uav_energy::{PropulsionModel, RotaryWing, Speed};
+    /// let uav = RotaryWing::zeng2019();
+    /// assert_eq!(uav.hover_power(), uav.power(0.0)?);
+    /// assert_eq!(uav.hover_power(), uav.power_at(Speed::ZERO));
+    /// // Zeng, Xu, Zhang 2019, Table I: P(0) = P0 + Pi = 168.49 W.
+    /// let p0_plus_pi = uav.blade_profile_power_w() + uav.induced_power_w();
+    /// assert!((uav.hover_power() - p0_plus_pi).abs() < 1e-12);
+    /// assert!((p0_plus_pi - 168.49).abs() < 0.01);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     fn hover_power(&self) -> f64 {
         self.power_at(Speed::ZERO)
     }
@@ -56,6 +68,16 @@ pub struct PowerTerms {
 
 impl PowerTerms {
     /// The total power in watts.
+    ///
+    /// ```
+    /// use ris_uav_energy::{PropulsionModel, RotaryWing, Speed};
+    /// let uav = RotaryWing::zeng2019();
+    /// let v = Speed::new(10.0)?;
+    /// let terms = uav.terms(v);
+    /// assert_eq!(terms.total_w(), terms.blade_profile_w + terms.parasite_w + terms.induced_w);
+    /// assert_eq!(terms.total_w(), uav.power_at(v));
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn total_w(&self) -> f64 {
         self.blade_profile_w + self.parasite_w + self.induced_w
     }

@@ -50,6 +50,16 @@ impl PaperEq13Params {
     /// `M_tip = Omega R`, `π = rho`, `H = d0 s A`, `m_U = W / g` with standard
     /// gravity, `A = A`. Zeng's induced-power correction `k` has no place in
     /// eq. 13 and is dropped; see [`PaperEq13`] for what that changes.
+    ///
+    /// ```
+    /// use ris_uav_energy::{PaperEq13Params, RotaryWing};
+    /// let zeng = RotaryWing::zeng2019();
+    /// let p = PaperEq13Params::from_rotary_wing(&zeng);
+    /// assert_eq!(p.blade_profile_power_w, zeng.blade_profile_power_w()); // G = P0
+    /// assert_eq!(p.tip_speed_m_s, zeng.tip_speed_m_s()); // M_tip = Omega R = 120 m/s
+    /// assert!((p.mass_kg * p.gravity_m_s2 - 20.0).abs() < 1e-12); // m_U g = W = 20 N
+    /// assert!((p.parasite_area_m2 - 0.6 * 0.05 * 0.503).abs() < 1e-15); // H = d0 s A
+    /// ```
     pub fn from_rotary_wing(model: &RotaryWing) -> Self {
         let p = model.params();
         PaperEq13Params {
@@ -64,6 +74,17 @@ impl PaperEq13Params {
     }
 
     /// Checks that every parameter is positive and finite.
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyError, PaperEq13Params};
+    /// PaperEq13Params::default().validate()?;
+    /// let bad = PaperEq13Params { disc_area_m2: 0.0, ..PaperEq13Params::default() };
+    /// assert!(matches!(
+    ///     bad.validate(),
+    ///     Err(EnergyError::InvalidParameter { field: "disc_area_m2", .. })
+    /// ));
+    /// # Ok::<(), EnergyError>(())
+    /// ```
     ///
     /// # Errors
     /// [`EnergyError::InvalidParameter`] naming the first bad field;
@@ -141,6 +162,17 @@ pub struct PaperEq13 {
 impl PaperEq13 {
     /// Builds the model from validated parameters.
     ///
+    /// ```
+    /// use ris_uav_energy::{PaperEq13, PaperEq13Params, PropulsionModel};
+    /// let paper = PaperEq13::new(PaperEq13Params::default())?;
+    /// // In hover eq. 13 is G + m_U g v_h, with v_h = sqrt(m_U g / (2 π A)).
+    /// let p = paper.params();
+    /// let weight = p.mass_kg * p.gravity_m_s2;
+    /// let v_h = (weight / (2.0 * p.air_density_kg_m3 * p.disc_area_m2)).sqrt();
+    /// assert!((paper.hover_power() - (p.blade_profile_power_w + weight * v_h)).abs() < 1e-9);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
+    ///
     /// # Errors
     /// See [`PaperEq13Params::validate`].
     pub fn new(params: PaperEq13Params) -> Result<Self> {
@@ -190,12 +222,31 @@ impl PaperEq13 {
     }
 
     /// The parameters the model was built from.
+    ///
+    /// ```
+    /// use ris_uav_energy::{PaperEq13, PaperEq13Params};
+    /// let params = PaperEq13Params { mass_kg: 3.0, ..PaperEq13Params::default() };
+    /// assert_eq!(PaperEq13::new(params)?.params(), &params);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn params(&self) -> &PaperEq13Params {
         &self.params
     }
 
     /// Momentum-theory induced velocity `v_i` at horizontal speed `v`, in m/s:
     /// `sqrt((-v^2 + sqrt(v^4 + (m_U g / (π A))^2)) / 2)`.
+    ///
+    /// ```
+    /// use ris_uav_energy::{PaperEq13, RotaryWing, Speed};
+    /// let zeng = RotaryWing::zeng2019();
+    /// let paper = PaperEq13::consistent_with(&zeng);
+    /// let v_h = zeng.hover_induced_velocity_m_s(); // v_h = Zeng's v0
+    /// assert!((paper.induced_velocity_m_s(Speed::ZERO) - v_h).abs() < 1e-12);
+    /// // Momentum theory: v_i^4 + v^2 v_i^2 = v_h^4 at every speed.
+    /// let (v, v_i) = (15.0, paper.induced_velocity_m_s(Speed::new(15.0)?));
+    /// assert!((v_i.powi(4) + v * v * v_i * v_i - v_h.powi(4)).abs() < 1e-9);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn induced_velocity_m_s(&self, speed: Speed) -> f64 {
         let v2 = speed.get() * speed.get();
         let c = self.hover_disc_loading;
@@ -206,6 +257,18 @@ impl PaperEq13 {
     }
 
     /// The three terms of eq. 13 at speed `v`.
+    ///
+    /// ```
+    /// use ris_uav_energy::{PaperEq13, RotaryWing, Speed};
+    /// let zeng = RotaryWing::zeng2019();
+    /// let (v, paper) = (Speed::new(12.0)?, PaperEq13::consistent_with(&zeng));
+    /// let (a, b) = (zeng.terms(v), paper.terms(v));
+    /// assert!((a.blade_profile_w - b.blade_profile_w).abs() < 1e-9);
+    /// assert!((a.parasite_w - b.parasite_w).abs() < 1e-9);
+    /// // Eq. 13 lacks Zeng's correction k = 0.1: its induced power is Zeng's / (1 + k).
+    /// assert!((a.induced_w / 1.1 - b.induced_w).abs() < 1e-9);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn terms(&self, speed: Speed) -> PowerTerms {
         let v = speed.get();
         let p = &self.params;

@@ -57,6 +57,19 @@ impl RotaryWingParams {
     /// Checks every parameter: all positive and finite, except
     /// `induced_power_correction`, which may be zero.
     ///
+    /// ```
+    /// use ris_uav_energy::{EnergyError, RotaryWingParams};
+    /// let table_i = RotaryWingParams::zeng2019();
+    /// table_i.validate()?;
+    /// RotaryWingParams { induced_power_correction: 0.0, ..table_i }.validate()?;
+    /// let bad = RotaryWingParams { rotor_radius_m: f64::NAN, ..table_i };
+    /// assert!(matches!(
+    ///     bad.validate(),
+    ///     Err(EnergyError::InvalidParameter { field: "rotor_radius_m", .. })
+    /// ));
+    /// # Ok::<(), EnergyError>(())
+    /// ```
+    ///
     /// # Errors
     /// [`EnergyError::InvalidParameter`] naming the first bad field;
     /// [`EnergyError::PowerOverflow`] if the parameters are so large that the
@@ -177,37 +190,97 @@ impl RotaryWing {
     }
 
     /// The parameters the model was built from.
+    ///
+    /// ```
+    /// use ris_uav_energy::{RotaryWing, RotaryWingParams};
+    /// assert_eq!(RotaryWing::zeng2019().params(), &RotaryWingParams::zeng2019());
+    /// ```
     pub fn params(&self) -> &RotaryWingParams {
         &self.params
     }
 
     /// Blade profile power in hover `P0 = delta/8 rho s A Omega^3 R^3`, in W.
+    ///
+    /// ```
+    /// use ris_uav_energy::RotaryWing;
+    /// // Table I: delta = 0.012, rho = 1.225, s = 0.05, A = 0.503, Omega R = 120 m/s.
+    /// let p0 = 0.012 / 8.0 * 1.225 * 0.05 * 0.503 * 120f64.powi(3);
+    /// assert!((RotaryWing::zeng2019().blade_profile_power_w() - p0).abs() < 1e-9);
+    /// assert!((p0 - 79.86).abs() < 0.01);
+    /// ```
     pub fn blade_profile_power_w(&self) -> f64 {
         self.p0
     }
 
     /// Induced power in hover `Pi = (1 + k) W^(3/2) / sqrt(2 rho A)`, in W.
+    ///
+    /// ```
+    /// use ris_uav_energy::RotaryWing;
+    /// let uav = RotaryWing::zeng2019();
+    /// // Table I: k = 0.1, W = 20 N; Pi = (1 + k) W v0.
+    /// let pi = 1.1 * 20.0 * uav.hover_induced_velocity_m_s();
+    /// assert!((uav.induced_power_w() - pi).abs() < 1e-9);
+    /// assert!((pi - 88.63).abs() < 0.01);
+    /// ```
     pub fn induced_power_w(&self) -> f64 {
         self.pi
     }
 
     /// Mean rotor induced velocity in hover `v0 = sqrt(W / (2 rho A))`, in m/s.
+    ///
+    /// ```
+    /// use ris_uav_energy::RotaryWing;
+    /// let v0 = (20.0f64 / (2.0 * 1.225 * 0.503)).sqrt(); // Table I
+    /// assert!((RotaryWing::zeng2019().hover_induced_velocity_m_s() - v0).abs() < 1e-12);
+    /// assert!((v0 - 4.03).abs() < 0.005);
+    /// ```
     pub fn hover_induced_velocity_m_s(&self) -> f64 {
         self.v0
     }
 
     /// Rotor blade tip speed `U_tip = Omega R`, in m/s.
+    ///
+    /// ```
+    /// use ris_uav_energy::RotaryWing;
+    /// // Table I: Omega = 300 rad/s, R = 0.4 m.
+    /// assert!((RotaryWing::zeng2019().tip_speed_m_s() - 120.0).abs() < 1e-12);
+    /// ```
     pub fn tip_speed_m_s(&self) -> f64 {
         self.u_tip
     }
 
     /// Parasite-power coefficient `1/2 d0 rho s A`, in W s^3 / m^3
     /// (parasite power is this times `v^3`).
+    ///
+    /// ```
+    /// use ris_uav_energy::{RotaryWing, Speed};
+    /// let uav = RotaryWing::zeng2019();
+    /// // Table I: d0 = 0.6, rho = 1.225, s = 0.05, A = 0.503.
+    /// assert!((uav.parasite_coefficient() - 0.5 * 0.6 * 1.225 * 0.05 * 0.503).abs() < 1e-15);
+    /// let parasite = uav.terms(Speed::new(20.0)?).parasite_w;
+    /// assert!((parasite - uav.parasite_coefficient() * 8000.0).abs() < 1e-9);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn parasite_coefficient(&self) -> f64 {
         self.parasite_coefficient
     }
 
     /// The three terms of eq. (12) at speed `v`.
+    ///
+    /// ```
+    /// use ris_uav_energy::{RotaryWing, Speed};
+    /// let uav = RotaryWing::zeng2019();
+    /// // In hover: P0, no parasite power, and Pi.
+    /// let hover = uav.terms(Speed::ZERO);
+    /// assert_eq!(hover.blade_profile_w, uav.blade_profile_power_w());
+    /// assert_eq!(hover.parasite_w, 0.0);
+    /// assert!((hover.induced_w - uav.induced_power_w()).abs() < 1e-12);
+    /// // Forward flight: more blade-profile drag, less induced power.
+    /// let cruise = uav.terms(Speed::new(15.0)?);
+    /// assert!(cruise.blade_profile_w > hover.blade_profile_w);
+    /// assert!(cruise.induced_w < hover.induced_w);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn terms(&self, speed: Speed) -> PowerTerms {
         let v = speed.get();
         let v2 = v * v;

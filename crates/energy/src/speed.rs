@@ -47,6 +47,14 @@ impl Speed {
     }
 
     /// True for hovering (zero speed).
+    ///
+    /// ```
+    /// use ris_uav_energy::Speed;
+    /// assert!(Speed::ZERO.is_hover());
+    /// assert!(Speed::new(-0.0)?.is_hover()); // -0 is stored as +0: one hover value
+    /// assert!(!Speed::new(1e-9)?.is_hover());
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn is_hover(self) -> bool {
         self.0 == 0.0
     }

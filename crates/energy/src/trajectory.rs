@@ -67,6 +67,18 @@ impl<M: PropulsionModel> EnergyMeter<M> {
     }
 
     /// Adds one slot flown at a validated speed; returns its energy in J.
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, PropulsionModel, RotaryWing, Speed};
+    /// let uav = RotaryWing::zeng2019();
+    /// let mut meter = EnergyMeter::new(uav, 2.0)?;
+    /// let v = Speed::new(10.0)?;
+    /// assert_eq!(meter.add_speed_at(v), uav.power_at(v) * 2.0); // P(v) tau
+    /// meter.add_speed_at(Speed::ZERO); // zero speed: a hover slot
+    /// assert_eq!((meter.slots(), meter.hover_slots()), (2, 1));
+    /// assert_eq!(meter.distance_m(), 20.0);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn add_speed_at(&mut self, speed: Speed) -> f64 {
         if speed.is_hover() {
             return self.add_hover();
@@ -80,6 +92,17 @@ impl<M: PropulsionModel> EnergyMeter<M> {
 
     /// Adds one slot flown at `speed_m_s`; returns its energy in J.
     ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, PropulsionModel, RotaryWing};
+    /// let uav = RotaryWing::zeng2019();
+    /// let mut meter = EnergyMeter::new(uav, 1.0)?;
+    /// let energy = meter.add_speed(15.0)?;
+    /// assert_eq!(energy, uav.power(15.0)?);
+    /// assert!(meter.add_speed(-1.0).is_err());
+    /// assert_eq!((meter.energy_j(), meter.slots()), (energy, 1)); // unchanged by the error
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
+    ///
     /// # Errors
     /// [`EnergyError::InvalidSpeed`]; the meter is unchanged on error.
     pub fn add_speed(&mut self, speed_m_s: f64) -> Result<f64> {
@@ -87,6 +110,16 @@ impl<M: PropulsionModel> EnergyMeter<M> {
     }
 
     /// Adds one slot covering `distance_m` metres; returns its energy in J.
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, PropulsionModel, RotaryWing};
+    /// let uav = RotaryWing::zeng2019();
+    /// let mut meter = EnergyMeter::new(uav, 2.0)?;
+    /// // 30 m in a 2 s slot is 15 m/s for 2 s.
+    /// assert!((meter.add_distance(30.0)? - 2.0 * uav.power(15.0)?).abs() < 1e-12);
+    /// assert_eq!(meter.add_distance(0.0)?, 2.0 * uav.hover_power()); // no move: hover
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     ///
     /// # Errors
     /// [`EnergyError::InvalidParameter`] (`distance_m`) if the distance is
@@ -122,31 +155,88 @@ impl<M: PropulsionModel> EnergyMeter<M> {
     }
 
     /// Number of hover (zero-speed) slots added.
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, RotaryWing};
+    /// let mut meter = EnergyMeter::new(RotaryWing::zeng2019(), 1.0)?;
+    /// meter.add_hover();
+    /// meter.add_move(&[5.0, 5.0], &[5.0, 5.0])?; // no displacement
+    /// meter.add_speed(8.0)?;
+    /// assert_eq!((meter.hover_slots(), meter.slots()), (2, 3));
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn hover_slots(&self) -> u64 {
         self.hover_slots
     }
 
     /// Distance flown so far, in m.
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, RotaryWing};
+    /// let mut meter = EnergyMeter::new(RotaryWing::zeng2019(), 0.5)?;
+    /// meter.add_move(&[0.0, 0.0, 50.0], &[3.0, 4.0, 50.0])?; // 5 m
+    /// meter.add_speed(10.0)?; // 10 m/s for 0.5 s
+    /// meter.add_hover();
+    /// assert_eq!(meter.distance_m(), 10.0);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn distance_m(&self) -> f64 {
         self.distance_m
     }
 
     /// Flight time so far, `slots * tau`, in s.
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, RotaryWing};
+    /// let mut meter = EnergyMeter::new(RotaryWing::zeng2019(), 0.5)?;
+    /// meter.add_hover();
+    /// meter.add_speed(12.0)?;
+    /// meter.add_hover();
+    /// assert_eq!(meter.duration_s(), 1.5);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn duration_s(&self) -> f64 {
         self.slots() as f64 * self.tau_s
     }
 
     /// The slot length tau, in s.
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, RotaryWing};
+    /// assert_eq!(EnergyMeter::new(RotaryWing::zeng2019(), 0.5)?.tau_s(), 0.5);
+    /// assert!(EnergyMeter::new(RotaryWing::zeng2019(), 0.0).is_err());
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn tau_s(&self) -> f64 {
         self.tau_s
     }
 
     /// The propulsion model.
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, PropulsionModel, RotaryWing};
+    /// let uav = RotaryWing::zeng2019();
+    /// let mut meter = EnergyMeter::new(uav, 1.0)?;
+    /// assert_eq!(meter.model(), &uav);
+    /// assert_eq!(meter.add_hover(), meter.model().hover_power()); // P(0) tau, tau = 1 s
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn model(&self) -> &M {
         &self.model
     }
 
     /// Back to zero energy and zero slots (same model and tau).
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, RotaryWing};
+    /// let mut meter = EnergyMeter::new(RotaryWing::zeng2019(), 2.0)?;
+    /// meter.add_hover();
+    /// meter.add_speed(10.0)?;
+    /// meter.reset();
+    /// assert_eq!((meter.energy_j(), meter.slots(), meter.distance_m()), (0.0, 0, 0.0));
+    /// assert_eq!(meter.tau_s(), 2.0);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
     pub fn reset(&mut self) {
         self.hover_slots = 0;
         self.moving_slots = 0;
@@ -186,6 +276,17 @@ pub fn trajectory_energy<M: PropulsionModel, const D: usize>(
 /// Energy in J of one slot per entry of `speeds_m_s` (each slot flown at that
 /// speed for `tau_s`).
 ///
+/// ```
+/// use ris_uav_energy::{speeds_energy, EnergyError, PropulsionModel, RotaryWing};
+/// let uav = RotaryWing::zeng2019();
+/// let energy = speeds_energy(&uav, &[0.0, 10.0, 10.0], 0.5)?;
+/// let expected = 0.5 * (uav.hover_power() + 2.0 * uav.power(10.0)?); // sum_n P(v^n) tau
+/// assert!((energy - expected).abs() < 1e-9);
+/// let bad = speeds_energy(&uav, &[5.0, -1.0], 1.0);
+/// assert_eq!(bad, Err(EnergyError::InvalidSlotSpeed { slot: 1, value: -1.0 }));
+/// # Ok::<(), EnergyError>(())
+/// ```
+///
 /// # Errors
 /// [`EnergyError::InvalidParameter`] (`tau_s`), [`EnergyError::InvalidSlotSpeed`]
 /// naming the first bad slot.
@@ -200,6 +301,15 @@ pub fn speeds_energy<M: PropulsionModel>(model: &M, speeds_m_s: &[f64], tau_s: f
 
 /// Energy in J of hovering for `slots` slots of `tau_s`: `slots * (P(0) * tau)`.
 ///
+/// ```
+/// use ris_uav_energy::{hover_energy, PropulsionModel, RotaryWing};
+/// let uav = RotaryWing::zeng2019();
+/// let minute = hover_energy(&uav, 60, 1.0)?;
+/// assert_eq!(minute, 60.0 * uav.hover_power());
+/// assert!((minute - 60.0 * 168.49).abs() < 1.0); // about 10.1 kJ
+/// # Ok::<(), ris_uav_energy::EnergyError>(())
+/// ```
+///
 /// # Errors
 /// [`EnergyError::InvalidParameter`] (`tau_s`).
 pub fn hover_energy<M: PropulsionModel>(model: &M, slots: u64, tau_s: f64) -> Result<f64> {
@@ -210,6 +320,17 @@ pub fn hover_energy<M: PropulsionModel>(model: &M, slots: u64, tau_s: f64) -> Re
 /// Energy in J of a straight flight over `distance_m` at constant speed
 /// `speed_m_s`: `P(v) d / v`, the paper's closing formula after eq. 13
 /// (`E = integral_0^{d/v} P(v) dt`).
+///
+/// ```
+/// use ris_uav_energy::{constant_speed_energy, speeds_energy, RotaryWing};
+/// let uav = RotaryWing::zeng2019();
+/// // 100 m at 10 m/s: ten 1 s slots at 10 m/s.
+/// let energy = constant_speed_energy(&uav, 100.0, 10.0)?;
+/// assert!((energy - speeds_energy(&uav, &[10.0; 10], 1.0)?).abs() < 1e-9);
+/// assert_eq!(constant_speed_energy(&uav, 0.0, 0.0)?, 0.0);
+/// assert!(constant_speed_energy(&uav, 100.0, 0.0).is_err()); // never arrives
+/// # Ok::<(), ris_uav_energy::EnergyError>(())
+/// ```
 ///
 /// # Errors
 /// [`EnergyError::InvalidParameter`] for a negative or non-finite distance,

@@ -23,6 +23,20 @@ pub enum AlignTo {
 impl AlignTo {
     /// The device index this target picks in `problem`.
     ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{AlignTo, PhaseError, ProblemRef};
+    /// // One element; aligned SNRs (1 + 0.5)^2 = 2.25 and (0.1 + 2)^2 = 4.41.
+    /// let direct = [C::new(1.0, 0.0), C::new(0.1, 0.0)];
+    /// let cascaded = [C::new(0.5, 0.0), C::new(0.0, 2.0)];
+    /// let problem = ProblemRef::new(&direct, &cascaded, &[1.0, 1.0])?;
+    /// assert_eq!(AlignTo::Strongest.resolve(&problem)?, 1);
+    /// assert_eq!(AlignTo::Device(0).resolve(&problem)?, 0);
+    /// let missing = AlignTo::Device(2).resolve(&problem);
+    /// assert_eq!(missing, Err(PhaseError::DeviceOutOfRange { device: 2, devices: 2 }));
+    /// # Ok::<(), PhaseError>(())
+    /// ```
+    ///
     /// # Errors
     /// [`PhaseError::DeviceOutOfRange`] for `Device(k)` with `k >= K`.
     pub fn resolve(self, problem: &ProblemRef<'_>) -> Result<usize, PhaseError> {
@@ -114,6 +128,20 @@ pub struct QuantisedAlignment {
 
 impl QuantisedAlignment {
     /// Aligns for `target`.
+    ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{AlignTo, Codebook, ProblemRef, QuantisedAlignment, Solver};
+    /// let direct = [C::new(1.0, 0.0)];
+    /// let cascaded = [C::from_polar(1.0, 0.3), C::from_polar(2.0, -2.0), C::from_polar(0.5, 1.0)];
+    /// let problem = ProblemRef::new(&direct, &cascaded, &[1.0])?;
+    /// let mut align = QuantisedAlignment::new(AlignTo::Device(0));
+    /// let solution = align.solve(&problem, &Codebook::new(2)?)?;
+    /// // Within cos^2(pi/Q) of the continuous optimum |h_d| + sum |a_m| = 4.5 (eq. 8).
+    /// let bound = (std::f64::consts::PI / 4.0).cos().powi(2) * 4.5f64.powi(2);
+    /// assert!(solution.stats.objective >= (1.0 + bound).log2());
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn new(target: AlignTo) -> Self {
         Self { target }
     }

@@ -72,6 +72,17 @@ impl BcdConfig {
     /// Checks the ranges: `max_sweeps >= 1`, `min_relative_gain` finite in
     /// `[0, 1)`.
     ///
+    /// ```
+    /// use ris_uav_phase::{BcdConfig, PhaseError};
+    /// BcdConfig::default().validate()?;
+    /// let no_sweeps = BcdConfig { max_sweeps: 0, ..BcdConfig::default() };
+    /// assert!(matches!(
+    ///     no_sweeps.validate(),
+    ///     Err(PhaseError::InvalidConfig { field: "max_sweeps", .. })
+    /// ));
+    /// # Ok::<(), PhaseError>(())
+    /// ```
+    ///
     /// # Errors
     /// [`PhaseError::InvalidConfig`] naming the field.
     pub fn validate(&self) -> Result<(), PhaseError> {
@@ -616,6 +627,24 @@ fn change(
 impl Bcd {
     /// A BCD solver with a validated configuration.
     ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use rand::SeedableRng;
+    /// use ris_uav_phase::{Bcd, BcdConfig, BcdInit, Codebook, ProblemRef, RandomPhases, Solver};
+    /// let direct = [C::new(0.2, 0.1), C::new(-0.3, 0.0)]; // two devices, three elements
+    /// let cascaded = [C::new(0.5, 0.2), C::new(-0.1, 0.4), C::new(0.3, -0.3),
+    ///                 C::new(0.2, 0.2), C::new(0.4, -0.1), C::new(-0.2, 0.1)];
+    /// let problem = ProblemRef::new(&direct, &cascaded, &[10.0, 10.0])?;
+    /// let codebook = Codebook::new(2)?;
+    /// let mut indices = [0; 3];
+    /// let mut random = RandomPhases::new(rand_chacha::ChaCha8Rng::seed_from_u64(7));
+    /// let start = random.solve_into(&problem, &codebook, &mut indices)?;
+    /// // Warm-started from the random phases, BCD only accepts improving flips of eq. 16.
+    /// let mut bcd = Bcd::new(BcdConfig { init: BcdInit::Given, ..BcdConfig::default() })?;
+    /// assert!(bcd.solve_into(&problem, &codebook, &mut indices)?.objective >= start.objective);
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
+    ///
     /// # Errors
     /// As [`BcdConfig::validate`].
     pub fn new(config: BcdConfig) -> Result<Self, PhaseError> {
@@ -627,6 +656,14 @@ impl Bcd {
     }
 
     /// The configuration.
+    ///
+    /// ```
+    /// use ris_uav_phase::{Bcd, BcdConfig, BcdInit};
+    /// let config = BcdConfig { init: BcdInit::Zeros, max_sweeps: 5, ..BcdConfig::default() };
+    /// assert_eq!(Bcd::new(config)?.config(), &config);
+    /// assert_eq!(Bcd::default().config(), &BcdConfig::default());
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn config(&self) -> &BcdConfig {
         &self.config
     }

@@ -62,33 +62,89 @@ impl Codebook {
     }
 
     /// Resolution `b` in bits.
+    ///
+    /// ```
+    /// use ris_uav_phase::Codebook;
+    /// assert_eq!(Codebook::new(3)?.bits(), 3);
+    /// assert!(Codebook::new(0).is_err() && Codebook::new(9).is_err());
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn bits(&self) -> u32 {
         self.bits
     }
 
     /// Number of levels `Q = 2^b`.
+    ///
+    /// ```
+    /// use ris_uav_phase::Codebook;
+    /// for b in 1..=8 {
+    ///     assert_eq!(Codebook::new(b)?.levels(), 1 << b);
+    /// }
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn levels(&self) -> usize {
         self.weights.len()
     }
 
     /// Whether `index` is a level of this codebook (`index < Q`).
+    ///
+    /// ```
+    /// use ris_uav_phase::Codebook;
+    /// let codebook = Codebook::new(3)?; // Q = 8
+    /// assert!(codebook.contains(0) && codebook.contains(7));
+    /// assert!(!codebook.contains(8));
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn contains(&self, index: usize) -> bool {
         index < self.levels()
     }
 
     /// Phase `theta_q = 2 pi q / Q` of level `q`, in radians, or `None` if
     /// `q >= Q`.
+    ///
+    /// ```
+    /// use std::f64::consts::{FRAC_PI_2, PI};
+    /// use ris_uav_phase::Codebook;
+    /// let codebook = Codebook::new(3)?; // theta_q = 2 pi q / 8
+    /// assert_eq!(codebook.phase(0), Some(0.0));
+    /// assert_eq!(codebook.phase(2), Some(FRAC_PI_2));
+    /// assert_eq!(codebook.phase(4), Some(PI));
+    /// assert_eq!(codebook.phase(8), None);
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn phase(&self, q: usize) -> Option<f64> {
         self.contains(q)
             .then(|| std::f64::consts::TAU * q as f64 / self.levels() as f64)
     }
 
     /// Reflection coefficient `w_q = exp(j theta_q)`, or `None` if `q >= Q`.
+    ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::Codebook;
+    /// let codebook = Codebook::new(3)?;
+    /// let (w, theta) = (codebook.weight(3), codebook.phase(3));
+    /// assert!(w.zip(theta).is_some_and(|(w, t)| (w - C::cis(t)).norm() < 1e-15));
+    /// assert_eq!(Codebook::new(2)?.weight(1), Some(C::new(0.0, 1.0))); // exactly j
+    /// assert_eq!(codebook.weight(8), None);
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn weight(&self, q: usize) -> Option<Complex64> {
         self.weights.get(q).copied()
     }
 
     /// All `Q` reflection coefficients, indexed by level.
+    ///
+    /// ```
+    /// use ris_uav_phase::Codebook;
+    /// let codebook = Codebook::new(4)?;
+    /// let w = codebook.weights();
+    /// assert_eq!(w.len(), 16);
+    /// // Unit modulus, and the half-turn symmetry w_{q + Q/2} = -w_q bit for bit.
+    /// assert!(w.iter().all(|w| (w.norm() - 1.0).abs() < 1e-15));
+    /// assert!((0..8).all(|q| w[q + 8] == -w[q]));
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn weights(&self) -> &[Complex64] {
         &self.weights
     }
@@ -103,6 +159,18 @@ impl Codebook {
     /// `argmax_q Re(c w_q)`; ties go to the lowest level. For `c = a conj(r)`
     /// this is the level that best aligns the term `a w_q` with direction `r`:
     /// its phase error is at most `pi / Q`.
+    ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::Codebook;
+    /// // 2 bits: j is turned onto +1 by w_3 = -j.
+    /// assert_eq!(Codebook::new(2)?.best_rotation(C::new(0.0, 1.0)), 3);
+    /// let codebook = Codebook::new(3)?;
+    /// let c = C::from_polar(0.7, 2.0);
+    /// let rotated = c * codebook.weights()[codebook.best_rotation(c)];
+    /// assert!(rotated.arg().abs() <= std::f64::consts::PI / 8.0);
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn best_rotation(&self, c: Complex64) -> usize {
         match self.levels() {
             // w = {1, -1} and {1, j, -1, -j}: Re(c w_q) without multiplying.

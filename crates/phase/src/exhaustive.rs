@@ -37,6 +37,16 @@ impl ExhaustiveConfig {
 
     /// Checks `1 <= max_configurations <= MAX_CONFIGURATIONS`.
     ///
+    /// ```
+    /// use ris_uav_phase::{ExhaustiveConfig, PhaseError};
+    /// ExhaustiveConfig::default().validate()?;
+    /// let limit = ExhaustiveConfig::MAX_CONFIGURATIONS;
+    /// let huge = ExhaustiveConfig { max_configurations: limit + 1 };
+    /// assert!(huge.validate().is_err());
+    /// assert!(ExhaustiveConfig { max_configurations: 0 }.validate().is_err());
+    /// # Ok::<(), PhaseError>(())
+    /// ```
+    ///
     /// # Errors
     /// [`PhaseError::InvalidConfig`].
     pub fn validate(&self) -> Result<(), PhaseError> {
@@ -79,6 +89,23 @@ pub struct Exhaustive {
 impl Exhaustive {
     /// An exhaustive solver with a validated configuration.
     ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{Bcd, Codebook, Exhaustive, ExhaustiveConfig, ProblemRef, Solver};
+    /// let direct = [C::new(0.2, 0.1), C::new(-0.3, 0.0)]; // two devices, three elements
+    /// let cascaded = [C::new(0.5, 0.2), C::new(-0.1, 0.4), C::new(0.3, -0.3),
+    ///                 C::new(0.2, 0.2), C::new(0.4, -0.1), C::new(-0.2, 0.1)];
+    /// let problem = ProblemRef::new(&direct, &cascaded, &[10.0, 10.0])?;
+    /// let codebook = Codebook::new(2)?;
+    /// let mut exhaustive = Exhaustive::new(ExhaustiveConfig { max_configurations: 64 })?;
+    /// let best = exhaustive.solve(&problem, &codebook)?;
+    /// assert_eq!(best.stats.evaluations, 64); // Q^M = 4^3
+    /// // The global optimum of eq. 16 is at least BCD's 1-flip local one.
+    /// let local = Bcd::default().solve(&problem, &codebook)?;
+    /// assert!(best.stats.objective >= local.stats.objective - 1e-12);
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
+    ///
     /// # Errors
     /// As [`ExhaustiveConfig::validate`].
     pub fn new(config: ExhaustiveConfig) -> Result<Self, PhaseError> {
@@ -90,6 +117,13 @@ impl Exhaustive {
     }
 
     /// The configuration.
+    ///
+    /// ```
+    /// use ris_uav_phase::{Exhaustive, ExhaustiveConfig};
+    /// let config = ExhaustiveConfig { max_configurations: 1 << 10 };
+    /// assert_eq!(Exhaustive::new(config)?.config(), &config);
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     pub fn config(&self) -> &ExhaustiveConfig {
         &self.config
     }

@@ -22,6 +22,22 @@ use crate::{Codebook, PhaseError};
 /// It borrows the caller's buffers, so a simulator that refills them every
 /// slot builds a view without copying. Construction checks lengths and
 /// finiteness in `O(K M)`.
+///
+/// ```
+/// use num_complex::Complex64 as C;
+/// use ris_uav_phase::ProblemRef;
+/// let direct = [C::new(1.0, 0.0), C::new(0.0, 2.0)];
+/// let cascaded = [C::new(0.1, 0.0), C::new(0.2, 0.0), C::new(0.3, 0.0),
+///                 C::new(0.0, 0.4), C::new(0.0, 0.5), C::new(0.0, 0.6)];
+/// let snr = [100.0, 50.0];
+/// let problem = ProblemRef::new(&direct, &cascaded, &snr)?;
+/// assert_eq!((problem.devices(), problem.elements()), (2, 3)); // M = 6 / K
+/// assert_eq!((problem.direct(), problem.snr_scale()), (&direct[..], &snr[..]));
+/// assert_eq!(problem.cascaded(), &cascaded[..]);
+/// assert_eq!(problem.cascaded_row(1), Some(&cascaded[3..]));
+/// assert_eq!(problem.cascaded_row(2), None);
+/// # Ok::<(), ris_uav_phase::PhaseError>(())
+/// ```
 #[derive(Debug, Clone, Copy)]
 pub struct ProblemRef<'a> {
     direct: &'a [Complex64],
@@ -109,6 +125,20 @@ impl<'a> ProblemRef<'a> {
     /// Checks that `indices` is a configuration of this problem under
     /// `codebook`: one index per element, each below `Q`.
     ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{Codebook, PhaseError, ProblemRef};
+    /// let cascaded = [C::new(0.0, 1.0); 3];
+    /// let direct = [C::new(1.0, 0.0)];
+    /// let problem = ProblemRef::new(&direct, &cascaded, &[1.0])?;
+    /// let codebook = Codebook::new(1)?; // Q = 2
+    /// problem.check_indices(&codebook, &[0, 1, 1])?;
+    /// let wrong = problem.check_indices(&codebook, &[0, 2, 1]);
+    /// assert_eq!(wrong, Err(PhaseError::IndexOutOfRange { element: 1, index: 2, levels: 2 }));
+    /// assert!(problem.check_indices(&codebook, &[0, 1]).is_err()); // one index per element
+    /// # Ok::<(), PhaseError>(())
+    /// ```
+    ///
     /// # Errors
     /// [`PhaseError::IndicesLength`], [`PhaseError::IndexOutOfRange`].
     pub fn check_indices(&self, codebook: &Codebook, indices: &[usize]) -> Result<(), PhaseError> {
@@ -135,6 +165,20 @@ impl<'a> ProblemRef<'a> {
     /// The objective `f(q)` of eq. 16 in bit/s/Hz, computed from
     /// scratch.
     ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{Codebook, ProblemRef};
+    /// // h_d = 1 and terms j, -1, -j; w = 1, j, -1, -j.
+    /// let cascaded = [C::new(0.0, 1.0), C::new(-1.0, 0.0), C::new(0.0, -1.0)];
+    /// let direct = [C::new(1.0, 0.0)];
+    /// let problem = ProblemRef::new(&direct, &cascaded, &[1.0])?;
+    /// let codebook = Codebook::new(2)?;
+    /// assert_eq!(problem.objective(&codebook, &[0, 0, 0])?, 0.0); // 1 + j - 1 - j = 0
+    /// let aligned = problem.objective(&codebook, &[3, 2, 1])?; // |1 + 1 + 1 + 1|^2 = 16
+    /// assert!((aligned - 17f64.log2()).abs() < 1e-12);
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
+    ///
     /// # Errors
     /// As [`ProblemRef::check_indices`].
     pub fn objective(&self, codebook: &Codebook, indices: &[usize]) -> Result<f64, PhaseError> {
@@ -144,6 +188,21 @@ impl<'a> ProblemRef<'a> {
 
     /// Per-device rates `log2(1 + Gamma_k)` (eq. 10 with `B tau = 1`; `Gamma_k`
     /// of eq. 8) of configuration `indices`, written into `rates` (length `K`).
+    ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{Codebook, ProblemRef};
+    /// // Two devices, one element: sums 1 + 1 = 2 and 0 + 1 = 1 at w_0 = 1.
+    /// let direct = [C::new(1.0, 0.0), C::new(0.0, 0.0)];
+    /// let cascaded = [C::new(1.0, 0.0), C::new(1.0, 0.0)];
+    /// let problem = ProblemRef::new(&direct, &cascaded, &[1.0, 3.0])?;
+    /// let codebook = Codebook::new(1)?;
+    /// let mut rates = [0.0; 2];
+    /// problem.rates_into(&codebook, &[0], &mut rates)?;
+    /// assert!((rates[0] - 5f64.log2()).abs() < 1e-12 && (rates[1] - 2.0).abs() < 1e-12);
+    /// assert!((rates[0] + rates[1] - problem.objective(&codebook, &[0])?).abs() < 1e-12);
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     ///
     /// # Errors
     /// As [`ProblemRef::check_indices`], and [`PhaseError::SnrScaleLength`] if
@@ -288,6 +347,15 @@ pub struct Problem {
 impl Problem {
     /// Builds and validates an owned problem.
     ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{PhaseError, Problem};
+    /// let problem = Problem::new(vec![C::new(1.0, 0.0)], vec![C::new(0.0, 1.0); 4], vec![1e3])?;
+    /// assert_eq!(problem.cascaded.len(), 4);
+    /// assert_eq!(Problem::new(vec![], vec![], vec![]), Err(PhaseError::NoDevices));
+    /// # Ok::<(), PhaseError>(())
+    /// ```
+    ///
     /// # Errors
     /// As [`ProblemRef::new`].
     pub fn new(
@@ -306,6 +374,16 @@ impl Problem {
 
     /// Checks lengths and values (the rules of [`ProblemRef::new`]).
     ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{PhaseError, Problem};
+    /// let mut problem = Problem::new(vec![C::new(1.0, 0.0)], vec![C::new(0.0, 1.0)], vec![1.0])?;
+    /// problem.validate()?;
+    /// problem.snr_scale[0] = -1.0; // the fields are public: re-check after editing
+    /// assert_eq!(problem.validate(), Err(PhaseError::SnrScale { index: 0, value: -1.0 }));
+    /// # Ok::<(), PhaseError>(())
+    /// ```
+    ///
     /// # Errors
     /// As [`ProblemRef::new`].
     pub fn validate(&self) -> Result<(), PhaseError> {
@@ -313,6 +391,18 @@ impl Problem {
     }
 
     /// A validated borrowed view, for the solvers.
+    ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{Codebook, ExactSingleUser, Problem, Solver};
+    /// let problem = Problem::new(vec![C::new(1.0, 0.0)], vec![C::new(-1.0, 0.0); 2], vec![1.0])?;
+    /// let view = problem.view()?;
+    /// assert_eq!((view.devices(), view.elements()), (1, 2));
+    /// let best = ExactSingleUser::new().solve(&view, &Codebook::new(1)?)?;
+    /// assert_eq!(best.indices, vec![1, 1]); // w = -1 turns both terms onto h_d: |3|^2 = 9
+    /// assert!((best.stats.objective - 10f64.log2()).abs() < 1e-12);
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     ///
     /// # Errors
     /// As [`ProblemRef::new`].

@@ -68,6 +68,25 @@ pub trait Solver {
     /// # Errors
     /// [`PhaseError::SnrScaleLength`] if `rates.len() != K` (checked before
     /// solving), and as [`Solver::solve_into`].
+    ///
+    /// ```
+    /// use num_complex::Complex64 as C;
+    /// use ris_uav_phase::{Bcd, Codebook, Exhaustive, ProblemRef, Solver};
+    /// let direct = [C::new(0.2, 0.1), C::new(-0.3, 0.0)]; // two devices, three elements
+    /// let cascaded = [C::new(0.5, 0.2), C::new(-0.1, 0.4), C::new(0.3, -0.3),
+    ///                 C::new(0.2, 0.2), C::new(0.4, -0.1), C::new(-0.2, 0.1)];
+    /// let problem = ProblemRef::new(&direct, &cascaded, &[10.0, 10.0])?;
+    /// let codebook = Codebook::new(2)?;
+    /// let bcd: Box<dyn Solver> = Box::new(Bcd::default());
+    /// for mut solver in [bcd, Box::new(Exhaustive::default())] {
+    ///     let (mut indices, mut rates, mut check) = ([0; 3], [0.0; 2], [0.0; 2]);
+    ///     let stats = solver.solve_with_rates(&problem, &codebook, &mut indices, &mut rates)?;
+    ///     problem.rates_into(&codebook, &indices, &mut check)?;
+    ///     assert_eq!(rates, check, "{}", solver.name()); // bit for bit
+    ///     assert!((rates[0] + rates[1] - stats.objective).abs() < 1e-12); // eq. 16 sums the rates
+    /// }
+    /// # Ok::<(), ris_uav_phase::PhaseError>(())
+    /// ```
     fn solve_with_rates(
         &mut self,
         problem: &ProblemRef<'_>,
