@@ -49,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         m,
     )?;
     let mut batch = ChannelBatch::new(m)?;
-    let mut gains = vec![0.0; awake.len()];
+    let mut direct = vec![Complex64::default(); awake.len()];
     let mut cascaded = vec![Complex64::default(); awake.len() * m];
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
     batch.fill(
@@ -57,10 +57,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         scenario.uav_start(),
         &awake,
         &mut rng,
-        &mut gains,
+        &mut direct,
         &mut cascaded,
     )?;
-    let direct: Vec<Complex64> = gains.iter().map(|&g| Complex64::new(g, 0.0)).collect();
     let scale = vec![channel.snr_scale(); awake.len()];
     let problem = ProblemRef::new(&direct, &cascaded, &scale)?;
     let codebook = Codebook::new(config.ris.bits)?;

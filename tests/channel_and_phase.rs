@@ -14,7 +14,10 @@ fn coefficients(uav: Point3, devices: &[Point3], m: usize) -> (Vec<Complex64>, V
     let cache = DeviceRisChannels::new(&channel, ris, devices, m).unwrap();
     let mut batch = ChannelBatch::new(m).unwrap();
     let k = devices.len();
-    let (mut gains, mut cascaded) = (vec![0.0; k], vec![Complex64::default(); k * m]);
+    let (mut direct, mut cascaded) = (
+        vec![Complex64::default(); k],
+        vec![Complex64::default(); k * m],
+    );
     let all: Vec<usize> = (0..k).collect();
     batch
         .fill(
@@ -22,14 +25,11 @@ fn coefficients(uav: Point3, devices: &[Point3], m: usize) -> (Vec<Complex64>, V
             uav,
             &all,
             &mut ChaCha8Rng::seed_from_u64(0),
-            &mut gains,
+            &mut direct,
             &mut cascaded,
         )
         .unwrap();
-    (
-        gains.into_iter().map(|g| Complex64::new(g, 0.0)).collect(),
-        cascaded,
-    )
+    (direct, cascaded)
 }
 
 fn point(x: f64, y: f64, z: f64) -> Point3 {

@@ -32,7 +32,8 @@ fn slot(c: &mut Criterion) {
     let indices: Vec<usize> = (0..DEVICES).collect();
     let cache = DeviceRisChannels::new(&channel, ris, &devices, ELEMENTS).unwrap();
     let mut batch = ChannelBatch::new(ELEMENTS).unwrap();
-    let mut direct = vec![0.0; DEVICES];
+    let mut direct = vec![Complex64::default(); DEVICES];
+    let mut gains = vec![0.0; DEVICES];
     let mut cascaded = vec![Complex64::default(); DEVICES * ELEMENTS];
 
     c.bench_function("slot_cached_i50_m100", |b| {
@@ -70,12 +71,12 @@ fn slot(c: &mut Criterion) {
     // Breakdown of the cached slot: the two halves alone.
     c.bench_function("direct_gains_i50", |b| {
         b.iter(|| {
-            for (d, &device) in direct.iter_mut().zip(&devices) {
+            for (d, &device) in gains.iter_mut().zip(&devices) {
                 *d = channel
                     .direct_gain(black_box(uav), device, &mut rng)
                     .unwrap();
             }
-            black_box(&direct);
+            black_box(&gains);
         });
     });
     let h_ru = batch.h_ru().to_vec();

@@ -161,7 +161,7 @@ impl ChannelBatch {
     /// let (ris, uav) = (Point3::new(150.0, 0.0, 1.0), Point3::new(150.0, 20.0, 50.0));
     /// let cache = DeviceRisChannels::new(&channel, ris, &[Point3::new(140.0, 40.0, 1.0)], 8)?;
     /// let mut batch = ChannelBatch::new(8)?;
-    /// let (mut direct, mut cascaded) = ([0.0], [Complex64::default(); 8]);
+    /// let (mut direct, mut cascaded) = ([Complex64::default()], [Complex64::default(); 8]);
     /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     /// batch.fill(&cache, uav, &[0], &mut rng, &mut direct, &mut cascaded)?;
     /// let mut h_ru = [Complex64::default(); 8];
@@ -174,11 +174,13 @@ impl ChannelBatch {
         &self.h_ru
     }
 
-    /// For the UAV at `uav`, writes the direct gain (eq. 2 or 3, as the channel's
-    /// [`DirectGainModel`](crate::DirectGainModel) says) of each device in
-    /// `indices` into `direct[k]` and its cascaded coefficients `a_m` into row `k`
-    /// of the row-major `cascaded` (`indices.len() × M`). In sampled mode one
-    /// `f64` is drawn from `rng` per device, in `indices` order.
+    /// For the UAV at `uav`, writes the direct coefficient of each device in
+    /// `indices` into `direct[k]` (the real gain of eq. 2 or 3, as the
+    /// channel's [`DirectGainModel`](crate::DirectGainModel) says, as the
+    /// complex `h_d` of eq. 8 that the phase optimisers take) and its cascaded
+    /// coefficients `a_m` into row `k` of the row-major `cascaded`
+    /// (`indices.len() × M`). In sampled mode one `f64` is drawn from `rng`
+    /// per device, in `indices` order.
     ///
     /// Errors (before writing anything) on a non-finite UAV position, an index
     /// out of range, wrong buffer lengths, or a cache with a different `M`.
@@ -188,7 +190,7 @@ impl ChannelBatch {
         uav: Point3,
         indices: &[usize],
         rng: &mut R,
-        direct: &mut [f64],
+        direct: &mut [Complex64],
         cascaded: &mut [Complex64],
     ) -> Result<(), ChannelError> {
         let m = self.elements();
@@ -214,7 +216,7 @@ impl ChannelBatch {
             .fill_channel_unchecked(&mut self.h_ru);
         for (d, &i) in direct.iter_mut().zip(indices) {
             let g = channel.direct_geometry_unchecked(uav, devices.devices[i]);
-            *d = channel.direct_gain_at(&g, rng);
+            *d = Complex64::new(channel.direct_gain_at(&g, rng), 0.0);
         }
         if m > 0 {
             for (row, &i) in cascaded.chunks_exact_mut(m).zip(indices) {
@@ -234,12 +236,12 @@ impl ChannelBatch {
     /// let (ris, uav) = (Point3::new(150.0, 0.0, 1.0), Point3::new(150.0, 20.0, 50.0));
     /// let devices = [Point3::new(140.0, 40.0, 1.0), Point3::new(60.0, 200.0, 1.0)];
     /// let mut batch = ChannelBatch::new(16)?;
-    /// let (mut direct, mut cascaded) = ([0.0; 2], [Complex64::default(); 32]);
+    /// let (mut direct, mut cascaded) = ([Complex64::default(); 2], [Complex64::default(); 32]);
     /// let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1); // not drawn from: eq. 3
     /// let (h_d, a) = (&mut direct[..], &mut cascaded[..]);
     /// batch.fill_from_positions(&channel, ris, uav, &devices, &mut rng, h_d, a)?;
     /// // Bit for bit the one-link functions' values.
-    /// assert_eq!(direct[1], channel.expected_direct_gain(uav, devices[1])?);
+    /// assert_eq!(direct[1].re, channel.expected_direct_gain(uav, devices[1])?);
     /// assert_eq!(cascaded[16..], channel.cascaded_coefficients(ris, uav, devices[1], 16)?[..]);
     /// # Ok::<(), ris_uav_channel::ChannelError>(())
     /// ```
@@ -251,7 +253,7 @@ impl ChannelBatch {
         uav: Point3,
         devices: &[Point3],
         rng: &mut R,
-        direct: &mut [f64],
+        direct: &mut [Complex64],
         cascaded: &mut [Complex64],
     ) -> Result<(), ChannelError> {
         let m = self.elements();
@@ -267,7 +269,7 @@ impl ChannelBatch {
             .fill_channel_unchecked(&mut self.h_ru);
         for (d, &device) in direct.iter_mut().zip(devices) {
             let g = channel.direct_geometry_unchecked(uav, device);
-            *d = channel.direct_gain_at(&g, rng);
+            *d = Complex64::new(channel.direct_gain_at(&g, rng), 0.0);
         }
         if m > 0 {
             for (row, &device) in cascaded.chunks_exact_mut(m).zip(devices) {
@@ -284,7 +286,7 @@ impl ChannelBatch {
 fn check_buffers(
     count: usize,
     elements: usize,
-    direct: &[f64],
+    direct: &[Complex64],
     cascaded: &[Complex64],
 ) -> Result<(), ChannelError> {
     if direct.len() != count {

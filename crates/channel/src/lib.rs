@@ -8,7 +8,7 @@
 //! a slot carries `B τ log2(1 + Γ)` bits (eq. 10).
 //!
 //! ```
-//! use ris_uav_channel::{Channel, ChannelBatch, DeviceRisChannels, Point3, aligned_phases};
+//! use ris_uav_channel::{Channel, ChannelBatch, Complex64, DeviceRisChannels, Point3, aligned_phases};
 //! use rand::SeedableRng;
 //!
 //! let channel = Channel::paper();
@@ -21,7 +21,7 @@
 //! let cache = DeviceRisChannels::new(&channel, ris, &devices, m)?;
 //! // Once per slot: direct gains and cascaded coefficients, no allocation.
 //! let mut batch = ChannelBatch::new(m)?;
-//! let mut direct = [0.0; 2];
+//! let mut direct = [Complex64::default(); 2];
 //! let mut cascaded = vec![Default::default(); 2 * m];
 //! let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1); // used only by sampled LoS states
 //! batch.fill(&cache, uav, &[0, 1], &mut rng, &mut direct, &mut cascaded)?;
@@ -29,9 +29,10 @@
 //! // Device 0 with the RIS phases aligned to it versus all phases zero.
 //! let a0 = &cascaded[..m];
 //! let mut theta = vec![0.0; m];
-//! let unaligned = channel.snr(direct[0], a0, &theta)?;
-//! aligned_phases(direct[0], a0, &mut theta)?;
-//! let aligned = channel.snr(direct[0], a0, &theta)?;
+//! let h_d = direct[0].re; // the paper's direct gain is real (eqs. 2-3)
+//! let unaligned = channel.snr(h_d, a0, &theta)?;
+//! aligned_phases(h_d, a0, &mut theta)?;
+//! let aligned = channel.snr(h_d, a0, &theta)?;
 //! assert!(aligned > unaligned);
 //! assert!((aligned - channel.aligned_snr(direct[0], a0)).abs() <= 1e-12 * aligned);
 //! // The near device gets several bits per slot, the far one almost none.

@@ -46,11 +46,12 @@ proptest! {
 
         let cache = DeviceRisChannels::new(&ch, ris, &devices, m).unwrap();
         let mut batch = ChannelBatch::new(m).unwrap();
-        let mut direct = vec![f64::NAN; k];
+        let mut direct = vec![Complex64::new(f64::NAN, f64::NAN); k];
         let mut cascaded = vec![Complex64::new(f64::NAN, f64::NAN); k * m];
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         batch.fill(&cache, uav, &indices, &mut rng, &mut direct, &mut cascaded).unwrap();
-        prop_assert_eq!(direct.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), want_direct.clone());
+        prop_assert_eq!(direct.iter().map(|x| x.re.to_bits()).collect::<Vec<_>>(), want_direct.clone());
+        prop_assert!(direct.iter().all(|x| x.im == 0.0), "the paper's direct gains are real");
         prop_assert_eq!(bits(&cascaded), bits(&want_cascaded));
 
         // h_RU of the workspace equals the one-link eq. 4 vector.
@@ -60,11 +61,11 @@ proptest! {
 
         // The uncached path from positions, too.
         let picked: Vec<Point3> = indices.iter().map(|&i| devices[i]).collect();
-        let mut direct2 = vec![f64::NAN; k];
+        let mut direct2 = vec![Complex64::new(f64::NAN, f64::NAN); k];
         let mut cascaded2 = vec![Complex64::new(f64::NAN, f64::NAN); k * m];
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         batch.fill_from_positions(&ch, ris, uav, &picked, &mut rng, &mut direct2, &mut cascaded2).unwrap();
-        prop_assert_eq!(direct2.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), want_direct);
+        prop_assert_eq!(direct2.iter().map(|x| x.re.to_bits()).collect::<Vec<_>>(), want_direct);
         prop_assert_eq!(bits(&cascaded2), bits(&want_cascaded));
     }
 }
@@ -95,7 +96,7 @@ fn bad_batch_input_is_an_error() {
     let cache = DeviceRisChannels::new(&ch, ris, &devices, 4).unwrap();
     let mut batch = ChannelBatch::new(4).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let mut direct = [0.0; 1];
+    let mut direct = [Complex64::default(); 1];
     let mut cascaded = [Complex64::default(); 4];
 
     assert_eq!(

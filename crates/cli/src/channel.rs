@@ -120,14 +120,17 @@ impl Coefficients {
         let world = self.world.as_ref().ok_or("internal: no world")?;
         let uav = Point3::new(uav.0, uav.1, self.config.uav.altitude_m);
         let k = indices.len();
-        let (mut gains, mut cascaded) = (vec![0.0; k], vec![Complex64::default(); k * m]);
+        let (mut direct, mut cascaded) = (
+            vec![Complex64::default(); k],
+            vec![Complex64::default(); k * m],
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         self.batch.fill(
             &world.cache,
             uav,
             indices,
             &mut rng,
-            &mut gains,
+            &mut direct,
             &mut cascaded,
         )?;
         let devices = indices
@@ -138,7 +141,8 @@ impl Coefficients {
                 DeviceChannel {
                     index: i,
                     position_m: [p.x, p.y, p.z],
-                    direct_gain: gains[row],
+                    // The paper's direct gain is real (eqs. 2-3).
+                    direct_gain: direct[row].re,
                     cascaded: cascaded[row * m..(row + 1) * m]
                         .iter()
                         .map(|a| [a.re, a.im])

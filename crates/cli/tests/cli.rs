@@ -105,7 +105,7 @@ fn channel_matches_the_library() {
     )
     .unwrap();
     let mut batch = ChannelBatch::new(50).unwrap();
-    let (mut g, mut a) = ([0.0; 2], vec![Complex64::default(); 100]);
+    let (mut g, mut a) = ([Complex64::default(); 2], vec![Complex64::default(); 100]);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     batch
         .fill(
@@ -119,7 +119,7 @@ fn channel_matches_the_library() {
         .unwrap();
     let devices = out["devices"].as_array().unwrap();
     assert_eq!(devices[1]["index"], 5);
-    assert_eq!(devices[1]["direct_gain"].as_f64().unwrap(), g[1]);
+    assert_eq!(devices[1]["direct_gain"].as_f64().unwrap(), g[1].re);
     let c = &devices[1]["cascaded"][7];
     assert_eq!(
         (c[0].as_f64().unwrap(), c[1].as_f64().unwrap()),

@@ -127,18 +127,18 @@ pub enum RateCase {
 pub struct RateScratch {
     /// A batch workspace (`h_RU`); models resize it to their `M`.
     pub batch: ChannelBatch,
-    /// Real scratch.
-    pub real: Vec<f64>,
-    /// Complex scratch.
-    pub complex: Vec<Complex64>,
+    /// Direct coefficients, one per link.
+    pub direct: Vec<Complex64>,
+    /// Cascaded coefficients, `links × M`.
+    pub cascaded: Vec<Complex64>,
 }
 
 impl Default for RateScratch {
     fn default() -> Self {
         RateScratch {
             batch: ChannelBatch::new(0).expect("M = 0 is a valid element count"),
-            real: Vec::new(),
-            complex: Vec::new(),
+            direct: Vec::new(),
+            cascaded: Vec::new(),
         }
     }
 }
@@ -148,8 +148,8 @@ impl RateScratch {
     pub fn new(elements: usize) -> Result<Self, EnvError> {
         Ok(RateScratch {
             batch: ChannelBatch::new(elements)?,
-            real: Vec::new(),
-            complex: Vec::new(),
+            direct: Vec::new(),
+            cascaded: Vec::new(),
         })
     }
 }
@@ -245,8 +245,6 @@ fn unprepared() -> EnvError {
 pub struct PaperChannel {
     prepared: Option<Prepared>,
     batch: ChannelBatch,
-    /// Real direct gains of the batch, per link.
-    gains: Vec<f64>,
 }
 
 impl Default for PaperChannel {
@@ -254,7 +252,6 @@ impl Default for PaperChannel {
         PaperChannel {
             prepared: None,
             batch: ChannelBatch::new(0).expect("M = 0 is a valid element count"),
-            gains: Vec::new(),
         }
     }
 }
@@ -269,16 +266,15 @@ impl PaperChannel {
         self.prepared.as_ref().ok_or_else(unprepared)
     }
 
-    /// The cascaded rows of `request` into `cascaded` with the LoS part only,
-    /// and the direct gains (eq. 2 or 3) into `self.gains`.
+    /// The direct coefficients (eq. 2 or 3) of `request` into `direct` and,
+    /// with the RIS, the cascaded rows with the LoS part only into `cascaded`.
     fn fill_los(
         &mut self,
         request: &LinkRequest<'_>,
         los: &mut ChaCha8Rng,
+        direct: &mut [Complex64],
         cascaded: &mut [Complex64],
     ) -> Result<(), EnvError> {
-        let k = request.devices.len();
-        self.gains.resize(k, 0.0);
         let p = self.prepared.as_ref().ok_or_else(unprepared)?;
         if request.ris {
             self.batch.fill(
@@ -286,14 +282,14 @@ impl PaperChannel {
                 request.uav,
                 request.devices,
                 los,
-                &mut self.gains,
+                direct,
                 cascaded,
             )?;
         } else {
             // Only the direct gains: the cascade would be thrown away. Same code
             // and the same draws (one per link, in order) as the batch.
-            for (g, &i) in self.gains.iter_mut().zip(request.devices) {
-                *g = p.channel.direct_gain(request.uav, p.devices[i], los)?;
+            for (d, &i) in direct.iter_mut().zip(request.devices) {
+                *d = Complex64::new(p.channel.direct_gain(request.uav, p.devices[i], los)?, 0.0);
             }
         }
         Ok(())
@@ -332,11 +328,7 @@ impl ChannelModel for PaperChannel {
         direct: &mut [Complex64],
         cascaded: &mut [Complex64],
     ) -> Result<(), EnvError> {
-        self.fill_los(request, draws.los, cascaded)?;
-        for (d, &g) in direct.iter_mut().zip(&self.gains) {
-            *d = Complex64::new(g, 0.0);
-        }
-        Ok(())
+        self.fill_los(request, draws.los, direct, cascaded)
     }
 
     fn best_case_bits(
@@ -364,16 +356,16 @@ fn los_best_case_bits(
     let m = p.cache.elements();
     let at = request.uav;
     let channel = &p.channel;
-    scratch.real.resize(k, 0.0);
+    scratch.direct.resize(k, Complex64::default());
     if request.ris && k > 0 {
-        scratch.complex.resize(k * m, Complex64::default());
+        scratch.cascaded.resize(k * m, Complex64::default());
         // The batch's direct gains are replaced below: only the cascaded part
         // is used, and it is deterministic, so any RNG will do.
         let mut rng = <ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
         let RateScratch {
             batch,
-            real,
-            complex,
+            direct,
+            cascaded,
         } = scratch;
         if batch.elements() != m {
             *batch = ChannelBatch::new(m)?;
@@ -383,13 +375,13 @@ fn los_best_case_bits(
             at,
             request.devices,
             &mut rng,
-            &mut real[..k],
-            &mut complex[..k * m],
+            &mut direct[..k],
+            &mut cascaded[..k * m],
         )?;
     }
     let rows = |j: usize| -> &[Complex64] {
         if request.ris {
-            &scratch.complex[j * m..(j + 1) * m]
+            &scratch.cascaded[j * m..(j + 1) * m]
         } else {
             &[]
         }
@@ -520,10 +512,7 @@ impl ChannelModel for RicianChannel {
             ris: false,
             ..*request
         };
-        self.los.fill_los(&paper, draws.los, &mut [])?;
-        for (d, &g) in direct.iter_mut().zip(&self.los.gains) {
-            *d = Complex64::new(g, 0.0);
-        }
+        self.los.fill_los(&paper, draws.los, direct, &mut [])?;
         if !request.ris {
             return Ok(());
         }

@@ -290,11 +290,14 @@ pub(crate) fn channel_coefficients<'py>(
         .map_err(invalid)?;
         let at = Point3::new(uav.0, uav.1, config.uav.altitude_m);
         let k = devices.len();
-        let (mut gains, mut cascaded) = (vec![0.0; k], vec![Complex64::default(); k * m]);
+        let (mut direct, mut cascaded) = (
+            vec![Complex64::default(); k],
+            vec![Complex64::default(); k * m],
+        );
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         ChannelBatch::new(m)
             .map_err(invalid)?
-            .fill(&cache, at, &devices, &mut rng, &mut gains, &mut cascaded)
+            .fill(&cache, at, &devices, &mut rng, &mut direct, &mut cascaded)
             .map_err(invalid)?;
         let positions = devices
             .iter()
@@ -304,7 +307,8 @@ pub(crate) fn channel_coefficients<'py>(
             })
             .collect();
         Ok(Out {
-            gains,
+            // The paper's direct gains are real (eqs. 2-3).
+            gains: direct.iter().map(|d| d.re).collect(),
             cascaded,
             positions,
             uav: at,

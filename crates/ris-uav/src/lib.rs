@@ -32,10 +32,9 @@
 //! let devices = scenario.device_positions();
 //! let cache = DeviceRisChannels::new(&channel, scenario.ris_position(), &devices, m)?;
 //! let mut batch = ChannelBatch::new(m)?;
-//! let (mut gains, mut cascaded) = ([0.0; 3], vec![Complex64::default(); 3 * m]);
+//! let (mut direct, mut cascaded) = ([Complex64::default(); 3], vec![Complex64::default(); 3 * m]);
 //! let mut rng = ChaCha8Rng::seed_from_u64(0); // drawn from only with sampled LoS states
-//! batch.fill(&cache, scenario.uav_start(), &[0, 1, 2], &mut rng, &mut gains, &mut cascaded)?;
-//! let direct: Vec<Complex64> = gains.iter().map(|&g| Complex64::new(g, 0.0)).collect();
+//! batch.fill(&cache, scenario.uav_start(), &[0, 1, 2], &mut rng, &mut direct, &mut cascaded)?;
 //! let snr = [channel.snr_scale(); 3];
 //! let problem = ProblemRef::new(&direct, &cascaded, &snr)?;
 //! let bcd = Bcd::default().solve(&problem, &Codebook::new(config.ris.bits)?)?;
