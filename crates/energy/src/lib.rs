@@ -37,7 +37,8 @@
 //!   parameters ([`RotaryWingParams`], preset = their Table I).
 //! * [`PaperEq13`]: the paper's eq. 13 as printed, with its lost speed in the
 //!   blade-profile term restored ([`PaperEq13Params`]); how and why it differs
-//!   from [`RotaryWing`] is documented there and in `docs/energy.md`.
+//!   from [`RotaryWing`] is documented there and in
+//!   [docs/energy.md](https://github.com/ris-uav/ris-uav/blob/main/docs/energy.md).
 //! * [`PropulsionConfig`] / [`Propulsion`]: selecting either model from a
 //!   config file.
 //! * [`trajectory_energy`], [`speeds_energy`], [`hover_energy`],

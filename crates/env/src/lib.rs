@@ -34,10 +34,11 @@
 //! - [`RisUavEnv`]: state (eq. 14), action ([`UavAction`]: one of 5
 //!   [`Move`]s and a schedule of at most `C` devices), reward (devices completed
 //!   in the slot), [`EpisodeMetrics`] (served devices, bits, propulsion energy,
-//!   energy efficiency P2) and an optional per-slot trace. docs/env.md walks one
-//!   slot through the code.
+//!   energy efficiency P2) and an optional per-slot trace.
+//!   [docs/env.md](https://github.com/ris-uav/ris-uav/blob/main/docs/env.md) walks one slot through the code.
 //! - The world's seams, each with the paper's behaviour as the default and
-//!   open to an implementation from your own crate (docs/extending.md):
+//!   open to an implementation from your own crate
+//!   ([docs/extending.md](https://github.com/ris-uav/ris-uav/blob/main/docs/extending.md)):
 //!   [`ChannelModel`] (the paper's [`PaperChannel`], Rician fading
 //!   [`RicianChannel`]), [`Objective`] (served devices, Age of Information,
 //!   energy efficiency), any phase [`Solver`](ris_uav_phase::Solver) as a

@@ -49,7 +49,8 @@
 //!   ([`TrainingConfig`] says why); figures show the mean over training seeds ×
 //!   test scenarios with a 95 % confidence interval ([`PointSummary`]).
 //!
-//! docs/reproduction.md reports the results against the paper's claims.
+//! [docs/reproduction.md](https://github.com/ris-uav/ris-uav/blob/main/docs/reproduction.md) reports the results
+//! against the paper's claims.
 
 mod agents;
 mod builtin;

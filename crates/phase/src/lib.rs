@@ -49,7 +49,8 @@
 //! | [`QuantisedAlignment`] | within `cos^2(pi/Q)` of the continuous SNR, one device | `O(M Q)` |
 //! | [`RandomPhases`] (the paper's "Random Theta") | none | `O(M + K M)` |
 //!
-//! `docs/phase-optimisation.md` reports how far BCD is from the optimum.
+//! [docs/phase-optimisation.md](https://github.com/ris-uav/ris-uav/blob/main/docs/phase-optimisation.md) reports how
+//! far BCD is from the optimum.
 
 mod alignment;
 mod bcd;

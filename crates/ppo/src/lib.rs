@@ -46,9 +46,11 @@
 //! - [`reexec_with_malloc_tuning`]: restarts a training program with glibc's
 //!   malloc tuned for libtorch ([`MALLOC_TUNING`]).
 //!
-//! `docs/ppo.md` describes the algorithm, the hyperparameters and the formats.
-//! Building needs libtorch: run `scripts/libtorch.sh` once at the repository root
-//! (see the README).
+//! [docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md) describes the algorithm, the
+//! hyperparameters and the formats. Building needs libtorch 2.13 (what tch 0.26
+//! links): set `LIBTORCH` to it, or run
+//! [scripts/libtorch.sh](https://github.com/ris-uav/ris-uav/blob/main/scripts/libtorch.sh) once at the root of a checkout
+//! (see the [README](https://github.com/ris-uav/ris-uav#readme)).
 
 mod action;
 mod adam;

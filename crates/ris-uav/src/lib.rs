@@ -89,7 +89,7 @@
 //! "DRL + BCD (ours)": the network flies the UAV, the earliest-deadline rule
 //! schedules, BCD sets the phases; it starts by imitating the full-information
 //! [`Planner`](crate::env::Planner) and is then trained by PPO
-//! (docs/ppo.md says why). `ControllerConfig::ours()` is the full setup
+//! ([docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md) says why). `ControllerConfig::ours()` is the full setup
 //! (about five minutes on two cores); here a tiny one:
 //!
 //! ```
