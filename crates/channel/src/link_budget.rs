@@ -1,7 +1,7 @@
 //! The link budget: SNR and bits per slot against the horizontal UAV-device
 //! distance, for the direct link alone, the RIS link alone with ideally aligned
 //! phases, and both together. It shows which regime a parameter set puts the
-//! system in (see `docs/parameters.md`).
+//! system in (see [docs/parameters.md](https://github.com/ris-uav/ris-uav/blob/main/docs/parameters.md)).
 
 use serde::{Deserialize, Serialize};
 
@@ -34,7 +34,7 @@ pub struct LinkBudgetSetup {
 }
 
 impl LinkBudgetSetup {
-    /// The table of `docs/parameters.md`: RIS at (150, 0, 1) (middle of the
+    /// The table of [docs/parameters.md](https://github.com/ris-uav/ris-uav/blob/main/docs/parameters.md): RIS at (150, 0, 1) (middle of the
     /// southern edge of the 300 m × 300 m area), UAV hovering right above it at
     /// 50 m, devices at 1 m height moving into the area (+y), `M = 100`,
     /// `d = 0, 10, ..., 300` m. With the UAV above the RIS this is the best case

@@ -94,7 +94,7 @@ impl Default for ChannelParams {
 impl ChannelParams {
     /// The paper preset: every value the paper's Table of simulation parameters
     /// gives, and a documented choice for each value it leaves open (see
-    /// `docs/parameters.md` for the reason behind each):
+    /// [docs/parameters.md](https://github.com/ris-uav/ris-uav/blob/main/docs/parameters.md) for the reason behind each):
     ///
     /// | field | value | source |
     /// |---|---|---|

@@ -130,7 +130,7 @@ impl Channel {
     /// `Γ = P |h|² / σ²`.
     ///
     /// The exponent's sign is the one eq. 8 implies through `h_RU^H` (the paper
-    /// prints the opposite; see `docs/model.md`). The direct term is the expected
+    /// prints the opposite; see [docs/model.md](https://github.com/ris-uav/ris-uav/blob/main/docs/model.md)). The direct term is the expected
     /// gain of eq. 3, as eq. 9 writes it. `M = theta.len()`.
     ///
     /// ```

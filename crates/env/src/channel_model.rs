@@ -20,7 +20,7 @@
 //!
 //! A model of one's own implements [`ChannelModel`] (and `Clone`), and is
 //! handed to [`RisUavEnv::with_channel_model`](crate::RisUavEnv::with_channel_model);
-//! docs/extending.md walks through one.
+//! [docs/extending.md](https://github.com/ris-uav/ris-uav/blob/main/docs/extending.md) walks through one.
 
 use std::fmt::Debug;
 

@@ -18,8 +18,8 @@ use crate::{EnvError, EpisodeMetrics, Move, RateCase, RateScratch};
 /// that is also an [`Environment`](crate::Environment) with
 /// [`UavAction`](crate::UavAction)s.
 ///
-/// A wrapper implements the required methods by delegation (docs/extending.md
-/// and `examples/extend.rs` show one).
+/// A wrapper implements the required methods by delegation ([docs/extending.md](https://github.com/ris-uav/ris-uav/blob/main/docs/extending.md)
+/// and [examples/extend.rs](https://github.com/ris-uav/ris-uav/blob/main/examples/extend.rs) show one).
 pub trait WorldView {
     /// The world's scenario (devices, windows, data, the area and the radio).
     fn scenario(&self) -> &Scenario;

@@ -76,7 +76,7 @@ impl Figure {
 }
 
 /// The scenario presets a reproduction covers: the paper's literal parameters,
-/// and the regime where the RIS decides the outcome (docs/reproduction.md).
+/// and the regime where the RIS decides the outcome ([docs/reproduction.md](https://github.com/ris-uav/ris-uav/blob/main/docs/reproduction.md)).
 pub const REGIMES: [&str; 2] = ["paper", "ris-regime"];
 
 /// The settings of a reproduction: the regime, how many test scenarios, how

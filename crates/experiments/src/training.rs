@@ -47,7 +47,7 @@ pub const MAX_TRAINING_SEEDS: usize = 1_000;
 
 impl TrainingConfig {
     /// A short budget for `reproduce --quick`: [`PpoConfig::ris_uav`] (the item
-    /// scorer and the setup that beats the paper's baselines in docs/ppo.md) with
+    /// scorer and the setup that beats the paper's baselines in [docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md)) with
     /// 400 000 env steps (500 iterations of 8 x 100 steps) per agent, progress
     /// shaping 0.5, one agent per point shared by the DRL phase methods, one
     /// training seed; the controller imitates 150 planner episodes and then
@@ -96,7 +96,7 @@ impl TrainingConfig {
     /// 2-core machine: [`PpoConfig::ris_uav`] with 500 000 env steps (625
     /// iterations of 8 x 100 steps; the paper's Fig. 3 converges after about
     /// 500 iterations of its own size; `PpoConfig::ris_uav`'s own 1.5 M steps
-    /// serve more, docs/ppo.md, at three times the cost), progress shaping 0.5,
+    /// serve more, [docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md), at three times the cost), progress shaping 0.5,
     /// one agent per point and seed shared by the DRL phase methods, three
     /// training seeds; the controller at [`TrainingConfig::full_controller`].
     pub fn full() -> Self {

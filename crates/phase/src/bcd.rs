@@ -31,7 +31,7 @@ pub enum BcdInit {
 impl Default for BcdInit {
     /// [`BcdInit::Align`] to the strongest device. It costs `O(K M + M Q)`
     /// (less than one sweep) and lands within `cos^2(pi/Q)` of the continuous
-    /// optimum for the dominant link. In `docs/phase-optimisation.md` it takes
+    /// optimum for the dominant link. In [docs/phase-optimisation.md](https://github.com/ris-uav/ris-uav/blob/main/docs/phase-optimisation.md) it takes
     /// the fewest sweeps in every scenario, and it has the best mean objective
     /// in all but two of them (where a random start is ahead by at most
     /// 0.05 %).
@@ -150,7 +150,7 @@ impl BcdConfig {
 /// plain scalar code. No `target-cpu` flag is needed; [`simd_kernel`] says
 /// which one this machine runs. What remains sequential is the chain from
 /// one change to the next block's verdict, so the solve time is set mostly
-/// by how many elements move (see `docs/phase-optimisation.md`).
+/// by how many elements move (see [docs/phase-optimisation.md](https://github.com/ris-uav/ris-uav/blob/main/docs/phase-optimisation.md)).
 ///
 /// Owns its scratch (the coefficients re-laid device-major, one row per
 /// field, padded by a block, and buffers of size `K`): no allocation once

@@ -26,7 +26,7 @@ pub enum PolicyArch {
 #[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum Gradients {
-    /// The hand-derived backward pass (docs/ppo.md, "Performance"): the same
+    /// The hand-derived backward pass ([docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md), "Performance"): the same
     /// loss and gradient as autograd (tested), in a fraction of the time for
     /// networks this small. What `ris-uav train` and `reproduce` use.
     #[default]
@@ -76,7 +76,7 @@ pub const MAX_THREADS: usize = 1024;
 /// Three presets: [`Default`] (CleanRL's standard values, with the paper's learning
 /// rate 0.002), [`PpoConfig::paper`] (the paper's literal numbers, Sec. V) and
 /// [`PpoConfig::cartpole_zoo`] (rl-baselines3-zoo's tuned CartPole-v1 values).
-/// `docs/ppo.md` tabulates all three.
+/// [docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md) tabulates all three.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PpoConfig {
@@ -229,7 +229,7 @@ impl PpoConfig {
         }
     }
 
-    /// The setup that learns the RIS-UAV task best in our runs (docs/ppo.md): the
+    /// The setup that learns the RIS-UAV task best in our runs ([docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md)): the
     /// item scorer ([`PolicyArch::ItemScorer`]), 8 envs x 100 steps (one episode
     /// each), minibatches of 400, 4 epochs, short-horizon credit (gamma = lambda
     /// = 0.9), no entropy bonus, gradient norm clipped at 5, 1.5 M steps; the rest

@@ -4,7 +4,7 @@
 //! imitating the full-information [`Planner`] and then, optionally, improved by
 //! PPO on the paper's reward.
 //!
-//! Why (docs/ppo.md gives the measurements): on the paper's joint
+//! Why ([docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md) gives the measurements): on the paper's joint
 //! move + schedule action, PPO from scratch serves about as many devices as
 //! the naive baselines; on the trajectory formulation it learns quickly but
 //! stays below GreedyDeadline; imitating the planner, which serves about 1.7x
@@ -71,7 +71,7 @@ pub struct ControllerConfig {
 }
 
 impl ControllerConfig {
-    /// The setup docs/ppo.md reports: 2 000 fast-planner episodes, 40 epochs
+    /// The setup [docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md) reports: 2 000 fast-planner episodes, 40 epochs
     /// of imitation, the paper's MLP shape with 128 units, then 2.5 M steps of
     /// PPO with a small learning rate.
     pub fn ours() -> Self {

@@ -4,7 +4,7 @@
 //! libtorch frees and re-allocates activation-sized buffers (128 KiB and up)
 //! every minibatch. With glibc's defaults those are served by `mmap`, or the
 //! heap's top is handed back to the kernel, so every update pays page faults.
-//! Raising the mmap and trim thresholds keeps them on the heap (docs/ppo.md,
+//! Raising the mmap and trim thresholds keeps them on the heap ([docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md),
 //! "Performance", has the measured speed-up). glibc reads the variables only
 //! when a process starts, so a program that wants them re-executes itself.
 

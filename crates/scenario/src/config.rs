@@ -153,7 +153,7 @@ pub struct RisConfig {
 impl Default for RisConfig {
     /// `M = 100`, `b = 2`, `z_R = 1 m` (paper) at the middle of the area's
     /// southern edge, `(150, 0)` (the paper does not place it; see
-    /// docs/parameters.md).
+    /// [docs/parameters.md](https://github.com/ris-uav/ris-uav/blob/main/docs/parameters.md)).
     fn default() -> Self {
         RisConfig {
             x_m: 150.0,
@@ -213,7 +213,7 @@ impl Default for RadioConfig {
 
 impl ScenarioConfig {
     /// The paper preset: its simulation-parameter table plus the documented
-    /// choices for what it leaves open (docs/parameters.md).
+    /// choices for what it leaves open ([docs/parameters.md](https://github.com/ris-uav/ris-uav/blob/main/docs/parameters.md)).
     pub fn paper() -> Self {
         ScenarioConfig::default()
     }
