@@ -180,10 +180,9 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let metrics = run_episode(&mut ours, &mut nearest, 1)?;
     println!(
-        "one episode, {} on {} with {}: {} served, early-completion value {:.2}, mean AoI {:.1} slots",
+        "one episode, {} on {} with common-level phases: {} served, early-completion value {:.2}, mean AoI {:.1} slots",
         Policy::<RisUavEnv>::name(&nearest),
         ours.channel_model().name(),
-        "common-level phases",
         metrics.served,
         ours.objective().summary(&metrics),
         metrics.mean_aoi_slots,
