@@ -85,3 +85,8 @@ pub use snr::{aligned_amplitude, aligned_phases, received_amplitude};
 
 // Re-exported so callers name the same complex type.
 pub use num_complex::Complex64;
+
+/// The crate README's example, compiled and run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

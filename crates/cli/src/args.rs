@@ -58,20 +58,21 @@ pub enum ObjectiveName {
 }
 
 /// The world's channel model and objective (shared by `simulate` and
-/// `evaluate`).
+/// `evaluate`). A flag not given keeps the environment config's setting (the
+/// defaults for `simulate`, the trained run's for `evaluate`).
 #[derive(Debug, Clone, clap::Args)]
 pub struct WorldArgs {
-    /// The channel model.
-    #[arg(long, value_enum, default_value = "paper")]
-    pub channel: ChannelName,
+    /// The channel model [default: paper].
+    #[arg(long, value_enum)]
+    pub channel: Option<ChannelName>,
     /// Rician factor K of the RIS links in dB (default: the scenario's; the
     /// paper preset's is 10 dB).
     #[arg(long, value_name = "DB", allow_negative_numbers = true)]
     pub rician_k_db: Option<f64>,
-    /// The reward. Every row reports served devices, energy efficiency and
-    /// the mean and peak AoI whatever it is.
-    #[arg(long, value_enum, default_value = "served")]
-    pub objective: ObjectiveName,
+    /// The reward [default: served]. Every row reports served devices,
+    /// energy efficiency and the mean and peak AoI whatever it is.
+    #[arg(long, value_enum)]
+    pub objective: Option<ObjectiveName>,
     /// AoI miss penalty in slots for a device whose data never arrives
     /// (default: each device's window length).
     #[arg(long, value_name = "SLOTS")]
@@ -79,25 +80,30 @@ pub struct WorldArgs {
 }
 
 impl WorldArgs {
-    /// Applies the flags to a scenario config (checked again) and an
-    /// environment config.
+    /// Applies the flags given to a scenario config and an environment
+    /// config, and checks both again.
     pub fn apply(&self, scenario: &mut ScenarioConfig, env: &mut EnvConfig) -> Result<(), Error> {
         if let Some(k) = self.rician_k_db {
             scenario.channel.rician_k_db = k;
             scenario.validate()?;
         }
-        env.channel = match self.channel {
-            ChannelName::Paper => ChannelKind::Paper,
-            ChannelName::Rician => ChannelKind::Rician,
-        };
-        env.objective = match self.objective {
-            ObjectiveName::Served => ObjectiveKind::Served,
-            ObjectiveName::Aoi => ObjectiveKind::Aoi,
-            ObjectiveName::EnergyEfficiency => ObjectiveKind::EnergyEfficiency,
-        };
-        env.aoi_penalty = self
-            .aoi_miss_penalty
-            .map_or(AoiPenalty::WindowLength, AoiPenalty::Slots);
+        if let Some(channel) = self.channel {
+            env.channel = match channel {
+                ChannelName::Paper => ChannelKind::Paper,
+                ChannelName::Rician => ChannelKind::Rician,
+            };
+        }
+        if let Some(objective) = self.objective {
+            env.objective = match objective {
+                ObjectiveName::Served => ObjectiveKind::Served,
+                ObjectiveName::Aoi => ObjectiveKind::Aoi,
+                ObjectiveName::EnergyEfficiency => ObjectiveKind::EnergyEfficiency,
+            };
+        }
+        if let Some(p) = self.aoi_miss_penalty {
+            env.aoi_penalty = AoiPenalty::Slots(p);
+        }
+        env.validate()?;
         Ok(())
     }
 }

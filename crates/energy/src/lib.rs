@@ -74,3 +74,8 @@ pub use speed::Speed;
 pub use trajectory::{
     EnergyMeter, constant_speed_energy, hover_energy, speeds_energy, trajectory_energy,
 };
+
+/// The crate README's example, compiled and run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

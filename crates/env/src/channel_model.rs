@@ -15,8 +15,9 @@
 //!   expected (eq. 3) or sampled (eq. 2) LoS state, and the LoS part of the
 //!   Rician RIS links.
 //! - [`RicianChannel`]: the paper's model plus the scattered part of the RIS
-//!   links that the paper drops, `sqrt(1/(1+K))` times `CN(0, 1)` entries per
-//!   element (eqs. 4 and 6), drawn each slot from the episode's fading stream.
+//!   links that the paper drops, `sqrt(ρ D^{-α}) sqrt(1/(1+K))` times
+//!   `CN(0, 1)` entries per element (eqs. 4 and 6), drawn each slot from the
+//!   episode's fading stream.
 //!
 //! A model of one's own implements [`ChannelModel`] (and `Clone`), and is
 //! handed to [`RisUavEnv::with_channel_model`](crate::RisUavEnv::with_channel_model);
@@ -228,6 +229,42 @@ struct Prepared {
     devices: Vec<Point3>,
 }
 
+/// Checks a request against the prepared scenario and the buffers' lengths
+/// (`per_link` is `direct` of [`ChannelModel::fill`] or `bits` of
+/// [`ChannelModel::best_case_bits`]; `cascaded` only for a fill), so the
+/// built-ins never index out of range.
+fn check_request(
+    p: &Prepared,
+    request: &LinkRequest<'_>,
+    (name, per_link): (&'static str, usize),
+    cascaded: Option<usize>,
+) -> Result<(), EnvError> {
+    let count = p.devices.len();
+    if let Some(&index) = request.devices.iter().find(|&&i| i >= count) {
+        return Err(EnvError::UnknownDevice {
+            index,
+            devices: count,
+        });
+    }
+    let k = request.devices.len();
+    let m = if request.ris { p.cache.elements() } else { 0 };
+    if per_link != k {
+        return Err(EnvError::BufferLength {
+            name,
+            expected: k,
+            got: per_link,
+        });
+    }
+    match cascaded {
+        Some(got) if got != k * m => Err(EnvError::BufferLength {
+            name: "cascaded",
+            expected: k * m,
+            got,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// A built-in model used before [`ChannelModel::prepare`].
 fn unprepared() -> EnvError {
     EnvError::Seam {
@@ -276,6 +313,7 @@ impl PaperChannel {
         cascaded: &mut [Complex64],
     ) -> Result<(), EnvError> {
         let p = self.prepared.as_ref().ok_or_else(unprepared)?;
+        check_request(p, request, ("direct", direct.len()), Some(cascaded.len()))?;
         if request.ris {
             self.batch.fill(
                 &p.cache,
@@ -352,6 +390,7 @@ fn los_best_case_bits(
     scratch: &mut RateScratch,
     bits: &mut [f64],
 ) -> Result<(), EnvError> {
+    check_request(p, request, ("bits", bits.len()), None)?;
     let k = request.devices.len();
     let m = p.cache.elements();
     let at = request.uav;
@@ -455,6 +494,10 @@ fn ris_scaled_amplitude(direct: f64, row: &[Complex64], scale: f64) -> f64 {
 /// LoS part [`PaperChannel`] uses; `K` is the scenario's `rician_k_db`. The
 /// direct link is the paper's (with the same LoS draws).
 ///
+/// Draws: per slot, `M` entries for `h_RU`, then `M` per sender in schedule
+/// order, from the fading stream; so a device's fading in a slot depends on
+/// who else sends (the stream is the episode's, not the device's).
+///
 /// Best-case rates: [`RateCase::Planning`] is the mean channel (the LoS part,
 /// as [`PaperChannel`]); [`RateCase::Ceiling`] takes each element at its mean
 /// power, `Σ_m |a_m| (1+K)/K`. Fading has no finite ceiling, so under this
@@ -507,6 +550,12 @@ impl ChannelModel for RicianChannel {
         direct: &mut [Complex64],
         cascaded: &mut [Complex64],
     ) -> Result<(), EnvError> {
+        check_request(
+            self.los.prepared()?,
+            request,
+            ("direct", direct.len()),
+            Some(cascaded.len()),
+        )?;
         // The direct link and its LoS draws exactly as the paper's model.
         let paper = LinkRequest {
             ris: false,

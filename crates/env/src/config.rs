@@ -4,6 +4,7 @@ use ris_uav_energy::DeliveredBits;
 use ris_uav_phase::BcdConfig;
 use serde::{Deserialize, Serialize};
 
+use crate::objective::MAX_AOI_PENALTY_SLOTS;
 use crate::{AoiPenalty, ChannelKind, EnvError, ObjectiveKind};
 
 /// How the RIS phases of each slot are chosen.
@@ -72,6 +73,15 @@ impl EnvConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), EnvError> {
         self.bcd.validate()?;
+        if let AoiPenalty::Slots(p) = self.aoi_penalty {
+            if p > MAX_AOI_PENALTY_SLOTS {
+                return Err(EnvError::InvalidConfig {
+                    field: "aoi_penalty.slots",
+                    value: p.to_string(),
+                    expected: "at most 1000000 slots (MAX_AOI_PENALTY_SLOTS)",
+                });
+            }
+        }
         let w = self.shaping.progress_weight;
         if !(w.is_finite() && w >= 0.0) {
             return Err(EnvError::InvalidConfig {

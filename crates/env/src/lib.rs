@@ -85,8 +85,8 @@ pub use error::EnvError;
 pub use metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
 #[doc(no_inline)]
 pub use objective::{
-    AgeOfInformation, AoiPenalty, CloneObjective, EnergyEfficiency, Objective, ObjectiveKind,
-    Served, SlotEvents,
+    AgeOfInformation, AoiPenalty, CloneObjective, EnergyEfficiency, MAX_AOI_PENALTY_SLOTS,
+    Objective, ObjectiveKind, Served, SlotEvents,
 };
 pub use phase_solver::PhaseSolver;
 #[doc(no_inline)]
@@ -99,3 +99,8 @@ pub use trajectory_env::{
 };
 pub use vec_env::{EnvStep, EpisodeSummary, VecEnv, episode_seed};
 pub use world::WorldView;
+
+/// The crate README's example, compiled and run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -31,6 +31,11 @@ use serde::{Deserialize, Serialize};
 
 use crate::{EnvError, EpisodeMetrics};
 
+/// Largest [`AoiPenalty::Slots`]: the longest horizon a scenario may have
+/// ([`ris_uav_scenario::MAX_HORIZON_SLOTS`]), so every age `F_i − T_i + P`
+/// fits a `u32`.
+pub const MAX_AOI_PENALTY_SLOTS: u32 = ris_uav_scenario::MAX_HORIZON_SLOTS;
+
 /// The miss penalty `P` of the Age of Information: what a device whose data
 /// never arrives adds to its age beyond its window.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -41,7 +46,8 @@ pub enum AoiPenalty {
     /// device counts twice its window.
     #[default]
     WindowLength,
-    /// The same number of slots for every device.
+    /// The same number of slots for every device (at most
+    /// [`MAX_AOI_PENALTY_SLOTS`]).
     Slots(u32),
 }
 
@@ -123,11 +129,14 @@ pub struct SlotEvents<'a> {
     pub(crate) devices: &'a [Device],
     pub(crate) senders: &'a [usize],
     pub(crate) bits: &'a [f64],
+    /// `U_i` of each sender before the slot, in `senders` order.
+    pub(crate) fetched_before: &'a [f64],
     pub(crate) fetched: &'a [f64],
     pub(crate) completed_at: &'a [Option<u32>],
     pub(crate) served_now: u32,
     pub(crate) energy_j: f64,
     pub(crate) episode_energy_j: f64,
+    pub(crate) episode_energy_before_j: f64,
 }
 
 impl<'a> SlotEvents<'a> {
@@ -202,6 +211,21 @@ impl<'a> SlotEvents<'a> {
     /// Propulsion energy of the episode so far, this slot's included, joules.
     pub fn episode_energy_j(&self) -> f64 {
         self.episode_energy_j
+    }
+
+    /// Propulsion energy of the episode before this slot, joules (exactly what
+    /// the metrics reported after the previous slot).
+    pub fn episode_energy_before_j(&self) -> f64 {
+        self.episode_energy_before_j
+    }
+
+    /// Bits received from device `i` before this slot (`U_i^{n−1}`), exactly
+    /// as they stood.
+    pub fn fetched_before(&self, i: usize) -> f64 {
+        self.senders
+            .iter()
+            .position(|&s| s == i)
+            .map_or(self.fetched[i], |k| self.fetched_before[k])
     }
 }
 
@@ -289,6 +313,9 @@ impl Objective for AgeOfInformation {
         -((events.waiting() as f64 + missed as f64) / count)
     }
 
+    /// The episode's mean AoI as [`EpisodeMetrics`] reports it, with the
+    /// world's [`EnvConfig::aoi_penalty`](crate::EnvConfig::aoi_penalty):
+    /// give this objective the same penalty.
     fn summary(&self, metrics: &EpisodeMetrics) -> f64 {
         metrics.mean_aoi_slots
     }
@@ -298,9 +325,10 @@ impl Objective for AgeOfInformation {
     }
 }
 
-/// The change of problem P2's energy efficiency (bits per kJ) in the slot, so
-/// an episode sums to its final energy efficiency (0 before any energy is
-/// spent).
+/// The change of problem P2's energy efficiency (bits per kJ) in the slot:
+/// `EE_n − EE_{n−1}`, each exactly the efficiency the metrics report after
+/// slots `n` and `n − 1`, so an episode sums to its final energy efficiency
+/// up to the rounding of the sum (0 before any energy is spent).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct EnergyEfficiency {
     /// What counts as delivered.
@@ -319,30 +347,26 @@ impl Objective for EnergyEfficiency {
             events.fetched,
             events.completed_at,
         );
-        // The tally before the slot: this slot's bits and completions undone.
+        // The tally before the slot, exactly as it stood: each device's bits
+        // then, and the completions of earlier slots.
         let n = events.slot;
-        let before_tally = events.devices.iter().enumerate().map(|(i, d)| {
-            let sent: f64 = events
-                .senders
-                .iter()
-                .zip(events.bits)
-                .filter(|(s, _)| **s == i)
-                .map(|(_, b)| *b)
-                .sum();
-            DeviceBits {
-                required_bits: d.data_bits,
-                received_bits: (events.fetched[i] - sent).max(0.0),
-                served: events.completed_at[i].is_some_and(|c| c < n),
-            }
+        let before_tally = events.devices.iter().enumerate().map(|(i, d)| DeviceBits {
+            required_bits: d.data_bits,
+            received_bits: events.fetched_before(i),
+            served: events.completed_at[i].is_some_and(|c| c < n),
         });
         let before = self.delivered.count_each(before_tally).unwrap_or(0.0);
         let efficiency = |bits: f64, energy: f64| {
             energy_efficiency_bits_per_kj(bits.max(0.0), energy).unwrap_or(0.0)
         };
         efficiency(after, events.episode_energy_j)
-            - efficiency(before, events.episode_energy_j - events.energy_j)
+            - efficiency(before, events.episode_energy_before_j)
     }
 
+    /// The episode's efficiency as [`EpisodeMetrics`] reports it, counting
+    /// what the world's
+    /// [`EnvConfig::delivered_bits`](crate::EnvConfig::delivered_bits) says:
+    /// give this objective the same rule.
     fn summary(&self, metrics: &EpisodeMetrics) -> f64 {
         metrics.energy_efficiency_bits_per_kj
     }

@@ -101,6 +101,7 @@ pub struct RisUavEnv {
     // Per-slot scratch, sized C (and C × M) once.
     senders: Vec<usize>,
     bits: Vec<f64>,
+    fetched_before: Vec<f64>,
     direct: Vec<Complex64>,
     cascaded: Vec<Complex64>,
     snr_scale: Vec<f64>,
@@ -124,7 +125,6 @@ pub struct RisUavEnv {
 struct Custom {
     channel: bool,
     objective: bool,
-    solver: bool,
 }
 
 impl RisUavEnv {
@@ -180,6 +180,7 @@ impl RisUavEnv {
             custom: Custom::default(),
             senders: Vec::with_capacity(c),
             bits: vec![0.0; c],
+            fetched_before: vec![0.0; c],
             direct: vec![Complex64::default(); c],
             cascaded: vec![Complex64::default(); c * m],
             snr_scale: vec![channel.snr_scale(); c],
@@ -233,7 +234,6 @@ impl RisUavEnv {
     /// deterministic, for episodes that replay.
     pub fn with_solver(mut self, solver: Box<dyn PhaseSolver>) -> Result<Self, EnvError> {
         self.solver = Some(solver);
-        self.custom.solver = true;
         Ok(self)
     }
 
@@ -525,7 +525,11 @@ impl RisUavEnv {
         if m == 0 {
             problem.rates_into(&self.codebook, indices, rates)?;
         } else if let Some(solver) = self.solver.as_mut() {
-            solver.solve_with_rates(&problem, &self.codebook, indices, rates)?;
+            // A user's solver: its refusal (e.g. an index outside the codebook
+            // caught by the phase crate) is the seam's failure in this slot.
+            if let Err(e) = solver.solve_with_rates(&problem, &self.codebook, indices, rates) {
+                return Err(seam_error("phase solver", n, e.to_string()));
+            }
             let q = self.codebook.levels();
             if let Some(e) = indices.iter().position(|&i| i >= q) {
                 return Err(seam_error(
@@ -710,7 +714,23 @@ impl WorldView for RisUavEnv {
             devices,
             ris: self.uses_ris(),
         };
-        self.model.best_case_bits(&request, case, scratch, bits)
+        if !self.custom.channel {
+            return self.model.best_case_bits(&request, case, scratch, bits);
+        }
+        // Unwritten entries stay NaN and are caught below.
+        bits.fill(f64::NAN);
+        self.model.best_case_bits(&request, case, scratch, bits)?;
+        match bits.iter().position(|b| !(b.is_finite() && *b >= 0.0)) {
+            Some(j) => Err(seam_error(
+                "channel model",
+                self.slot,
+                format!(
+                    "best-case rate of device {} is {} bits (non-finite, negative or not written)",
+                    devices[j], bits[j]
+                ),
+            )),
+            None => Ok(()),
+        }
     }
 }
 
@@ -732,6 +752,8 @@ impl Environment for RisUavEnv {
 
     fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), EnvError> {
         check_len("observation", observation.len(), self.observation_len())?;
+        // Nothing of the old episode may be stepped if the new one fails to start.
+        self.running = false;
         if let ScenarioSource::Generate(config) = &self.source {
             self.scenario = Scenario::generate(config, seed)?;
             self.z_max = largest_data_size(&self.scenario);
@@ -764,6 +786,7 @@ impl Environment for RisUavEnv {
         self.check_schedule(&action.schedule)?;
         let n = self.slot + 1;
 
+        let energy_before_j = self.meter.energy_j();
         // The move (Algorithm 1: a move out of the area keeps the UAV in place).
         let target = self.target_of(action.movement);
         let blocked_move = target.is_none() && action.movement != crate::Move::Hover;
@@ -804,6 +827,7 @@ impl Environment for RisUavEnv {
         for (slot_k, &i) in self.senders.iter().enumerate() {
             let l = bits_scale * self.rates[slot_k];
             self.bits[slot_k] = l;
+            self.fetched_before[slot_k] = self.fetched[i];
             let z = self.scenario.devices[i].data_bits;
             progress += l.min(z - self.fetched[i]) / z;
             self.fetched[i] += l;
@@ -821,11 +845,13 @@ impl Environment for RisUavEnv {
             devices: &self.scenario.devices,
             senders: &self.senders,
             bits: &self.bits[..k],
+            fetched_before: &self.fetched_before[..k],
             fetched: &self.fetched,
             completed_at: &self.completed_at,
             served_now,
             energy_j,
             episode_energy_j: self.meter.energy_j(),
+            episode_energy_before_j: energy_before_j,
         };
         let value = self.objective.reward(&events);
         if self.custom.objective && !value.is_finite() {

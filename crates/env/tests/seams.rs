@@ -609,3 +609,226 @@ fn built_in_names_round_trip_and_unknown_names_are_errors() {
     );
     assert!(ChannelKind::from_name("rayleigh").is_err());
 }
+
+/// A model whose best-case rates are NaN: the policy asking for them gets a
+/// seam error, not a silently wrong ranking.
+#[derive(Debug, Clone, Default)]
+struct NanRates(PaperChannel);
+
+impl ChannelModel for NanRates {
+    fn name(&self) -> &str {
+        "nan-rates"
+    }
+    fn prepare(&mut self, scenario: &Scenario) -> Result<(), EnvError> {
+        self.0.prepare(scenario)
+    }
+    fn fill(
+        &mut self,
+        request: &LinkRequest<'_>,
+        draws: SlotDraws<'_>,
+        direct: &mut [Complex64],
+        cascaded: &mut [Complex64],
+    ) -> Result<(), EnvError> {
+        self.0.fill(request, draws, direct, cascaded)
+    }
+    fn best_case_bits(
+        &self,
+        _request: &LinkRequest<'_>,
+        _case: RateCase,
+        _scratch: &mut RateScratch,
+        bits: &mut [f64],
+    ) -> Result<(), EnvError> {
+        bits.fill(f64::NAN);
+        Ok(())
+    }
+}
+
+#[test]
+fn a_users_nan_best_case_rates_are_a_seam_error() {
+    let mut env = RisUavEnv::new(paper(10, 8), EnvConfig::default())
+        .unwrap()
+        .with_channel_model(Box::new(NanRates::default()))
+        .unwrap();
+    let e = run_episode(&mut env, &mut GreedyDeadline::new(), 0).unwrap_err();
+    assert!(
+        matches!(&e, EnvError::Seam { seam: "channel model", problem, .. } if problem.contains("best-case rate")),
+        "{e}"
+    );
+    assert!(upper_bound(&env).is_err());
+}
+
+/// A solver that picks a level outside the codebook and leaves the rates to
+/// the phase crate: its refusal is the seam's error, naming the slot.
+#[derive(Debug, Clone)]
+struct OffTheCodebook;
+
+impl Solver for OffTheCodebook {
+    fn name(&self) -> &'static str {
+        "off-the-codebook"
+    }
+    fn solve_into(
+        &mut self,
+        _problem: &ProblemRef<'_>,
+        codebook: &Codebook,
+        indices: &mut [usize],
+    ) -> Result<SolveStats, PhaseError> {
+        indices.fill(codebook.levels());
+        Ok(SolveStats {
+            objective: 0.0,
+            sweeps: 0,
+            evaluations: 0,
+            converged: true,
+        })
+    }
+}
+
+#[test]
+fn a_users_solver_off_the_codebook_is_a_seam_error() {
+    let mut env = RisUavEnv::new(paper(20, 8), EnvConfig::default())
+        .unwrap()
+        .with_solver(Box::new(OffTheCodebook))
+        .unwrap();
+    let (n, e) = first_error(&mut env);
+    assert!(
+        matches!(&e, EnvError::Seam { seam: "phase solver", slot, .. } if *slot == n),
+        "{e}"
+    );
+}
+
+/// A model that cannot prepare the next scenario: the reset fails and the
+/// old episode cannot be stepped on the new world.
+#[derive(Debug, Clone, Default)]
+struct PreparesOnce(PaperChannel, u32);
+
+impl ChannelModel for PreparesOnce {
+    fn name(&self) -> &str {
+        "prepares-once"
+    }
+    fn prepare(&mut self, scenario: &Scenario) -> Result<(), EnvError> {
+        self.1 += 1;
+        if self.1 > 1 {
+            return Err(EnvError::user(std::io::Error::other(
+                "no table for this world",
+            )));
+        }
+        self.0.prepare(scenario)
+    }
+    fn fill(
+        &mut self,
+        request: &LinkRequest<'_>,
+        draws: SlotDraws<'_>,
+        direct: &mut [Complex64],
+        cascaded: &mut [Complex64],
+    ) -> Result<(), EnvError> {
+        self.0.fill(request, draws, direct, cascaded)
+    }
+    fn best_case_bits(
+        &self,
+        request: &LinkRequest<'_>,
+        case: RateCase,
+        scratch: &mut RateScratch,
+        bits: &mut [f64],
+    ) -> Result<(), EnvError> {
+        self.0.best_case_bits(request, case, scratch, bits)
+    }
+}
+
+#[test]
+fn a_failed_reset_leaves_no_episode_to_step() {
+    let mut env = RisUavEnv::new(paper(10, 8), EnvConfig::default())
+        .unwrap()
+        .with_channel_model(Box::new(PreparesOnce::default()))
+        .unwrap();
+    let mut obs = vec![0.0; env.observation_len()];
+    let e = env.reset(3, &mut obs).unwrap_err();
+    assert_eq!(e.to_string(), "no table for this world");
+    assert!(std::error::Error::source(&e).is_some());
+    assert!(!env.is_running());
+    let step = env.step(&UavAction::new(Move::Hover, vec![]), &mut obs);
+    assert!(matches!(step, Err(EnvError::EpisodeOver)));
+}
+
+#[test]
+fn the_built_in_models_refuse_bad_requests() {
+    let scenario = Scenario::generate(&paper(4, 8), 0).unwrap();
+    let mut model = PaperChannel::new();
+    model.prepare(&scenario).unwrap();
+    let mut rng = [0u64, 1].map(rand::SeedableRng::seed_from_u64);
+    let [los, fading] = &mut rng;
+    let mut fill = |devices: &[usize], direct: usize, cascaded: usize| {
+        let request = LinkRequest {
+            uav: Point3::new(10.0, 10.0, 50.0),
+            devices,
+            ris: true,
+        };
+        model.fill(
+            &request,
+            SlotDraws { los, fading },
+            &mut vec![Complex64::default(); direct],
+            &mut vec![Complex64::default(); cascaded],
+        )
+    };
+    assert!(fill(&[1, 2], 2, 16).is_ok());
+    assert!(matches!(
+        fill(&[9], 1, 8),
+        Err(EnvError::UnknownDevice {
+            index: 9,
+            devices: 4
+        })
+    ));
+    assert!(matches!(
+        fill(&[0], 2, 8),
+        Err(EnvError::BufferLength {
+            name: "direct",
+            expected: 1,
+            got: 2
+        })
+    ));
+    assert!(matches!(
+        fill(&[0], 1, 7),
+        Err(EnvError::BufferLength {
+            name: "cascaded",
+            expected: 8,
+            got: 7
+        })
+    ));
+    let mut scratch = RateScratch::default();
+    let request = LinkRequest {
+        uav: Point3::new(10.0, 10.0, 50.0),
+        devices: &[0, 1],
+        ris: true,
+    };
+    let short = model.best_case_bits(&request, RateCase::Planning, &mut scratch, &mut [0.0]);
+    assert!(matches!(
+        short,
+        Err(EnvError::BufferLength {
+            name: "bits",
+            expected: 2,
+            got: 1
+        })
+    ));
+}
+
+#[test]
+fn an_aoi_penalty_past_the_longest_horizon_is_refused() {
+    let config = EnvConfig {
+        aoi_penalty: AoiPenalty::Slots(ris_uav_env::MAX_AOI_PENALTY_SLOTS + 1),
+        ..EnvConfig::default()
+    };
+    let e = RisUavEnv::new(paper(4, 8), config).unwrap_err();
+    assert!(
+        matches!(
+            &e,
+            EnvError::InvalidConfig {
+                field: "aoi_penalty.slots",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let at_limit = EnvConfig {
+        aoi_penalty: AoiPenalty::Slots(ris_uav_env::MAX_AOI_PENALTY_SLOTS),
+        ..EnvConfig::default()
+    };
+    assert!(RisUavEnv::new(paper(4, 8), at_limit).is_ok());
+}

@@ -91,3 +91,8 @@ pub use training::{
     MAX_TRAINING_SEEDS, TrainedAgent, TrainingConfig, train_agent, train_controller_agent,
 };
 pub use trajectory::{Panel, TrajectoryExperiment, TrajectoryResult};
+
+/// The crate README's example, compiled and run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

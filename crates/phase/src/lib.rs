@@ -72,3 +72,8 @@ pub use exhaustive::{Exhaustive, ExhaustiveConfig};
 pub use problem::{Problem, ProblemRef};
 pub use random::RandomPhases;
 pub use solver::{Solution, SolveStats, Solver};
+
+/// The crate README's example, compiled and run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

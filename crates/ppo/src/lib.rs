@@ -96,3 +96,8 @@ pub use network::{Mlp, MlpConfig};
 pub use policy::{AgentPolicy, ControllerPolicy};
 pub use ppo::{GoalReached, IterationStats, Ppo, ROLLING_EPISODES};
 pub use rollout::{Rollout, RolloutTensors};
+
+/// The crate README's example, compiled and run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

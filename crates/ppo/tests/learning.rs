@@ -5,7 +5,7 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{ActionSpace, CartPole, EnvError, Environment, Transition, UavAction};
-use ris_uav_ppo::{Ppo, PpoConfig};
+use ris_uav_ppo::{Ppo, PpoConfig, PpoError};
 
 /// A random policy scores about 22 on CartPole; the zoo hyperparameters pass
 /// 150 well before 20k steps (about 300 at 18k for seed 1 in the example). A
@@ -247,22 +247,26 @@ fn analytic_and_autograd_iterations_agree_on_the_paper_preset() {
 }
 
 /// The run plays the environments it is given: their count is the run's
-/// `num_envs`, whatever the config said, and a rollout holds
-/// `envs × n_steps` transitions.
+/// `num_envs`, whatever the config said, checked like any config value, and
+/// a rollout holds `envs × n_steps` transitions.
 #[test]
 fn the_environments_given_set_the_run_width() {
     let config = PpoConfig {
-        num_envs: 8,
+        num_envs: 16,
         ..PpoConfig::cartpole_zoo()
     };
-    let envs = (0..3).map(|_| CartPole::new()).collect();
+    let envs = (0..8).map(|_| CartPole::new()).collect();
     let mut ppo = Ppo::new(config.clone(), envs).unwrap();
-    assert_eq!(ppo.config().num_envs, 3);
+    assert_eq!(ppo.config().num_envs, 8);
     ppo.train_iteration().unwrap();
-    assert_eq!(ppo.env_steps(), 3 * config.n_steps as u64);
-    let none: Vec<CartPole> = Vec::new();
+    assert_eq!(ppo.env_steps(), 8 * config.n_steps as u64);
+    // 3 environments make a batch the minibatches do not divide.
+    let three = (0..3).map(|_| CartPole::new()).collect();
+    let e = Ppo::new(config.clone(), three).err().unwrap();
     assert!(
-        Ppo::new(config, none).is_err(),
-        "no environments is refused"
+        matches!(e, PpoError::InvalidCount { field: "minibatch_size", .. }),
+        "{e}"
     );
+    let none: Vec<CartPole> = Vec::new();
+    assert!(Ppo::new(config, none).is_err(), "no environments is refused");
 }

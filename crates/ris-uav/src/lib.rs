@@ -146,3 +146,8 @@ pub mod prelude {
     pub use rand::SeedableRng;
     pub use rand_chacha::ChaCha8Rng;
 }
+
+/// The crate README's example, compiled and run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

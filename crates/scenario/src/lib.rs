@@ -86,3 +86,8 @@ impl ScenarioConfig {
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
 }
+
+/// The crate README's example, compiled and run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -331,9 +331,13 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
         run.scenario
     };
     let phases = args.phases.map_or(run.env.phases, PhasesName::method);
-    // The objective's reward and the metrics: no shaping in evaluation.
+    // The trained world's channel, objective and AoI penalty unless a flag
+    // says otherwise; no shaping in evaluation.
     let mut env_config = EnvConfig {
         phases,
+        channel: run.env.channel,
+        objective: run.env.objective,
+        aoi_penalty: run.env.aoi_penalty,
         ..Default::default()
     };
     args.world.apply(&mut scenario, &mut env_config)?;
