@@ -73,14 +73,14 @@ impl EnvConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), EnvError> {
         self.bcd.validate()?;
-        if let AoiPenalty::Slots(p) = self.aoi_penalty {
-            if p > MAX_AOI_PENALTY_SLOTS {
-                return Err(EnvError::InvalidConfig {
-                    field: "aoi_penalty.slots",
-                    value: p.to_string(),
-                    expected: "at most 1000000 slots (MAX_AOI_PENALTY_SLOTS)",
-                });
-            }
+        if let AoiPenalty::Slots(p) = self.aoi_penalty
+            && p > MAX_AOI_PENALTY_SLOTS
+        {
+            return Err(EnvError::InvalidConfig {
+                field: "aoi_penalty.slots",
+                value: p.to_string(),
+                expected: "at most 1000000 slots (MAX_AOI_PENALTY_SLOTS)",
+            });
         }
         let w = self.shaping.progress_weight;
         if !(w.is_finite() && w >= 0.0) {

@@ -264,9 +264,18 @@ fn the_environments_given_set_the_run_width() {
     let three = (0..3).map(|_| CartPole::new()).collect();
     let e = Ppo::new(config.clone(), three).err().unwrap();
     assert!(
-        matches!(e, PpoError::InvalidCount { field: "minibatch_size", .. }),
+        matches!(
+            e,
+            PpoError::InvalidCount {
+                field: "minibatch_size",
+                ..
+            }
+        ),
         "{e}"
     );
     let none: Vec<CartPole> = Vec::new();
-    assert!(Ppo::new(config, none).is_err(), "no environments is refused");
+    assert!(
+        Ppo::new(config, none).is_err(),
+        "no environments is refused"
+    );
 }
