@@ -34,10 +34,10 @@
 //! aligned_phases(h_d, a0, &mut theta)?;
 //! let aligned = channel.snr(h_d, a0, &theta)?;
 //! assert!(aligned > unaligned);
-//! assert!((aligned - channel.aligned_snr(direct[0], a0)).abs() <= 1e-12 * aligned);
+//! assert!((aligned - channel.aligned_snr(h_d, a0)).abs() <= 1e-12 * aligned);
 //! // The near device gets several bits per slot, the far one almost none.
 //! assert!(channel.bits_per_slot(aligned)? > 5.0);
-//! assert!(channel.bits_per_slot(channel.snr_of_amplitude(direct[1].into()))? < 0.1);
+//! assert!(channel.bits_per_slot(channel.snr_of_amplitude(direct[1]))? < 0.1);
 //! # Ok::<(), ris_uav_channel::ChannelError>(())
 //! ```
 //!
