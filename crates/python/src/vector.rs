@@ -49,6 +49,7 @@ struct Columns {
     wasted_channels: Vec<i64>,
     blocked_move: Vec<bool>,
     phase_objective: Vec<f64>,
+    energy_j: Vec<f64>,
     episode_return: Vec<f64>,
     episode_length: Vec<i64>,
     /// `METRICS.len()` columns of `n`, zero where no episode ended.
@@ -70,6 +71,7 @@ impl Columns {
             wasted_channels: vec![0; n],
             blocked_move: vec![false; n],
             phase_objective: vec![0.0; n],
+            energy_j: vec![0.0; n],
             episode_return: vec![0.0; n],
             episode_length: vec![0; n],
             metrics: vec![vec![0.0; n]; METRICS.len()],
@@ -83,6 +85,7 @@ impl Columns {
             &mut self.reward,
             &mut self.bits,
             &mut self.phase_objective,
+            &mut self.energy_j,
             &mut self.episode_return,
         ] {
             column.fill(0.0);
@@ -260,7 +263,8 @@ impl NativeVecEnv {
     /// `action_len`), resetting those whose episode ended. Returns a dict of
     /// arrays: `obs`, `reward`, `terminated`, `truncated`, `action_mask`,
     /// the slot info columns (`slot`, `served_now`, `bits`,
-    /// `wasted_channels`, `blocked_move`, `phase_objective`), `ended`, and for
+    /// `wasted_channels`, `blocked_move`, `phase_objective`, `energy_j`),
+    /// `ended`, and for
     /// the environments whose episode ended `final_obs` (rows), the episode's
     /// `episode_return`, `episode_length`, its metrics (`metrics`, a dict
     /// of columns) and its last action mask (`final_action_mask`).
@@ -301,6 +305,7 @@ impl NativeVecEnv {
                     c.wasted_channels[i] = i64::from(s.wasted_channels);
                     c.blocked_move[i] = s.blocked_move;
                     c.phase_objective[i] = s.phase_objective;
+                    c.energy_j[i] = s.energy_j;
                     if let Some(done) = &r.finished {
                         c.ended[i] = true;
                         c.episode_return[i] = done.episode_return;
@@ -346,6 +351,7 @@ impl NativeVecEnv {
             intern!(py, "phase_objective"),
             array(py, &cols.phase_objective),
         )?;
+        d.set_item(intern!(py, "energy_j"), array(py, &cols.energy_j))?;
         d.set_item(intern!(py, "ended"), array(py, &cols.ended))?;
         if cols.ended.iter().any(|&e| e) {
             d.set_item(

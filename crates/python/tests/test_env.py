@@ -296,7 +296,7 @@ def test_state_scenario_and_metrics():
 def test_the_aoi_objective_sums_to_minus_the_mean_aoi(channel):
     env = gym.make(
         "RisUav-v0", config=SMALL, channel=channel, rician_k_db=3.0, objective="aoi"
-    ).unwrap()
+    )
     env.action_space.seed(0)
     for seed in range(3):
         env.reset(seed=seed)
@@ -309,8 +309,8 @@ def test_the_aoi_objective_sums_to_minus_the_mean_aoi(channel):
         metrics = info["metrics"]
         assert abs(total + metrics["mean_aoi_slots"]) < 1e-9
         assert metrics["peak_aoi_slots"] >= metrics["mean_aoi_slots"]
-    assert env.env_config["objective"] == "aoi"
-    assert env.env_config["channel"] == channel
+    assert env.unwrapped.env_config["objective"] == "aoi"
+    assert env.unwrapped.env_config["channel"] == channel
 
 
 def test_energy_efficiency_objective_and_fixed_miss_penalty():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import operator
 import os
 from typing import Any, Mapping, Optional, Union
@@ -87,13 +88,19 @@ def with_rician_k(config: Optional[Mapping[str, Any]], rician_k_db: Optional[flo
     """``config`` with the RIS links' Rician factor set, when given."""
     if rician_k_db is None:
         return config
+    try:
+        k = float(rician_k_db)
+    except (TypeError, ValueError):
+        raise ValueError(f"`rician_k_db` = {rician_k_db!r}: expected a finite number of dB") from None
+    if not math.isfinite(k):
+        raise ValueError(f"`rician_k_db` = {rician_k_db!r}: expected a finite number of dB")
     if config is not None and not isinstance(config, Mapping):
         raise ValueError(f"`config` must be a dict, got {type(config).__name__}")
     merged = dict(config or {})
     channel = merged.get("channel", {})
     if not isinstance(channel, Mapping):
         raise ValueError(f"`config[\"channel\"]` must be a dict, got {type(channel).__name__}")
-    merged["channel"] = {**dict(channel), "rician_k_db": rician_k_db}
+    merged["channel"] = {**dict(channel), "rician_k_db": k}
     return merged
 
 

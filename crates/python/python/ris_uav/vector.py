@@ -23,6 +23,7 @@ SLOT_INFO = (
     ("wasted_channels", np.int64),
     ("blocked_move", np.bool_),
     ("phase_objective", np.float64),
+    ("energy_j", np.float64),
 )
 
 
