@@ -29,7 +29,7 @@ use num_complex::Complex64;
 use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::{
     Channel, ChannelBatch, DeviceRisChannels, DirectGainModel, LinkState, Point3, add_scattered,
-    aligned_amplitude, direct_gain_in_state,
+    direct_gain_in_state,
 };
 use ris_uav_scenario::Scenario;
 use serde::{Deserialize, Serialize};
@@ -144,17 +144,6 @@ impl Default for RateScratch {
     }
 }
 
-impl RateScratch {
-    /// Scratch with room for `M = elements` (it grows as needed anyway).
-    pub fn new(elements: usize) -> Result<Self, EnvError> {
-        Ok(RateScratch {
-            batch: ChannelBatch::new(elements)?,
-            direct: Vec::new(),
-            cascaded: Vec::new(),
-        })
-    }
-}
-
 /// A radio channel for the world: fills the coefficients of the links a slot
 /// uses and answers best-case rates. Implement it (and `Clone`; the
 /// [`CloneChannelModel`] supertrait then comes for free) to try another model
@@ -223,10 +212,8 @@ impl Clone for Box<dyn ChannelModel> {
 #[derive(Debug, Clone)]
 struct Prepared {
     channel: Channel,
-    /// `h_Ri` of every device (eq. 6).
+    /// `h_Ri` of every device (eq. 6), and the device positions.
     cache: DeviceRisChannels,
-    /// Device positions.
-    devices: Vec<Point3>,
 }
 
 /// Checks a request against the prepared scenario and the buffers' lengths
@@ -239,7 +226,7 @@ fn check_request(
     (name, per_link): (&'static str, usize),
     cascaded: Option<usize>,
 ) -> Result<(), EnvError> {
-    let count = p.devices.len();
+    let count = p.cache.len();
     if let Some(&index) = request.devices.iter().find(|&&i| i >= count) {
         return Err(EnvError::UnknownDevice {
             index,
@@ -327,7 +314,11 @@ impl PaperChannel {
             // Only the direct gains: the cascade would be thrown away. Same code
             // and the same draws (one per link, in order) as the batch.
             for (d, &i) in direct.iter_mut().zip(request.devices) {
-                *d = Complex64::new(p.channel.direct_gain(request.uav, p.devices[i], los)?, 0.0);
+                *d = Complex64::new(
+                    p.channel
+                        .direct_gain(request.uav, p.cache.devices()[i], los)?,
+                    0.0,
+                );
             }
         }
         Ok(())
@@ -351,11 +342,7 @@ impl ChannelModel for PaperChannel {
         if self.batch.elements() != m {
             self.batch = ChannelBatch::new(m)?;
         }
-        self.prepared = Some(Prepared {
-            channel,
-            cache,
-            devices,
-        });
+        self.prepared = Some(Prepared { channel, cache });
         Ok(())
     }
 
@@ -431,7 +418,7 @@ fn los_best_case_bits(
             // samples, so ranking never draws randomness) plus, with the RIS,
             // the cascaded amplitude with ideally aligned phases.
             for (j, &i) in request.devices.iter().enumerate() {
-                let gain = channel.expected_direct_gain(at, p.devices[i])?;
+                let gain = channel.expected_direct_gain(at, p.cache.devices()[i])?;
                 let amplitude = if request.ris {
                     ris_scaled_amplitude(gain, rows(j), ris_scale)
                 } else {
@@ -445,7 +432,7 @@ fn los_best_case_bits(
             // The larger of the two direct states when they are sampled.
             let params = channel.params();
             for (j, &i) in request.devices.iter().enumerate() {
-                let device = p.devices[i];
+                let device = p.cache.devices()[i];
                 let h = match params.direct_gain {
                     DirectGainModel::Expected => channel.expected_direct_gain(at, device)?,
                     DirectGainModel::Sampled => {
@@ -465,26 +452,20 @@ fn los_best_case_bits(
                         });
                     }
                 };
-                bits[j] = if ris_scale == 1.0 {
-                    channel.bits_per_slot(channel.aligned_snr(h, rows(j)))?
-                } else {
-                    let amplitude = ris_scaled_amplitude(h, rows(j), ris_scale);
-                    channel.bits_per_slot(channel.snr_scale() * (amplitude * amplitude))?
-                };
+                // `P (|h_d| + scale Σ|a_m|)² / σ²`: for scale 1 bit for bit
+                // `Channel::aligned_snr`.
+                let amplitude = ris_scaled_amplitude(h, rows(j), ris_scale);
+                bits[j] = channel.bits_per_slot(channel.snr_scale() * (amplitude * amplitude))?;
             }
         }
     }
     Ok(())
 }
 
-/// `|h_d| + scale · Σ_m |a_m|` (the aligned amplitude when `scale` is 1, bit
-/// for bit).
+/// `|h_d| + scale · Σ_m |a_m|`: for `scale` 1 bit for bit
+/// [`aligned_amplitude`](ris_uav_channel::aligned_amplitude) (multiplying by 1 is exact).
 fn ris_scaled_amplitude(direct: f64, row: &[Complex64], scale: f64) -> f64 {
-    if scale == 1.0 {
-        aligned_amplitude(direct, row)
-    } else {
-        direct.abs() + scale * row.iter().map(|a| a.norm()).sum::<f64>()
-    }
+    direct.abs() + scale * row.iter().map(|a| a.norm()).sum::<f64>()
 }
 
 /// The paper's channel with Rician fading on the RIS links (eqs. 4 and 6 in
@@ -531,7 +512,7 @@ impl ChannelModel for RicianChannel {
         let p = self.los.prepared()?;
         let ris = scenario.ris_position();
         self.device_scatter.clear();
-        for &d in &p.devices {
+        for &d in p.cache.devices() {
             let link = p.channel.ris_link(ris, d)?;
             self.device_scatter
                 .push(p.channel.scattered_amplitude(&link));
@@ -578,7 +559,7 @@ impl ChannelModel for RicianChannel {
         for (row, &i) in cascaded.chunks_exact_mut(m.max(1)).zip(request.devices) {
             let los = p.cache.h_ri(i).ok_or(EnvError::UnknownDevice {
                 index: i,
-                devices: p.devices.len(),
+                devices: p.cache.len(),
             })?;
             row.copy_from_slice(los);
             add_scattered(self.device_scatter[i], draws.fading, row);
