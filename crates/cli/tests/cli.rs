@@ -327,14 +327,57 @@ fn train_then_evaluate_matches_the_library() {
     ]);
     assert_eq!(other.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&other.stderr).contains("observation_len"));
+    // The command the run was started with, plus --resume (and a longer
+    // --steps), goes on; a setting that differs from the run's is named.
     let resumed = ris_uav(&[
-        "train", "--preset", "fig4", "--steps", "2048", "--out", out, "--resume", "--quiet",
+        "train",
+        "--formulation",
+        "paper",
+        "--preset",
+        "fig4",
+        "--steps",
+        "2048",
+        "--seed",
+        "3",
+        "--out",
+        out,
+        "--quiet",
+        "--resume",
     ]);
     assert!(
         resumed.status.success(),
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
+    assert!(String::from_utf8_lossy(&resumed.stderr).contains("exactly"));
+    let run: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["resumes"][0]["from_iteration"], 2);
+    assert_eq!(run["resumes"][0]["episodes"], "exact");
+    let differing = ris_uav(&[
+        "train",
+        "--formulation",
+        "ours",
+        "--preset",
+        "paper",
+        "--seed",
+        "4",
+        "--phases",
+        "random",
+        "--out",
+        out,
+        "--resume",
+    ]);
+    assert_eq!(differing.status.code(), Some(1));
+    let message = String::from_utf8_lossy(&differing.stderr);
+    for named in [
+        "--formulation: the run has paper, this command ours",
+        "--seed: the run has 3, this command 4",
+        "--phases: the run has bcd, this command random",
+        "--preset paper: `devices.count`",
+    ] {
+        assert!(message.contains(named), "`{named}` not in: {message}");
+    }
 }
 
 /// The default formulation (ours) with a small controller config: the run file

@@ -72,7 +72,8 @@ pub use paper_eq13::{PaperEq13, PaperEq13Params, STANDARD_GRAVITY_M_S2};
 pub use rotary_wing::{RotaryWing, RotaryWingParams};
 pub use speed::Speed;
 pub use trajectory::{
-    EnergyMeter, constant_speed_energy, hover_energy, speeds_energy, trajectory_energy,
+    EnergyMeter, MeterReading, constant_speed_energy, hover_energy, speeds_energy,
+    trajectory_energy,
 };
 
 /// The crate README's example, compiled and run as a doctest so it stays true.

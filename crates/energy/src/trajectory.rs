@@ -11,6 +11,23 @@
 use crate::error::{EnergyError, Result, non_negative_finite, positive_finite};
 use crate::model::PropulsionModel;
 use crate::speed::Speed;
+use serde::{Deserialize, Serialize};
+
+/// What an [`EnergyMeter`] has counted: enough to put a meter back exactly
+/// where it was ([`EnergyMeter::reading`], [`EnergyMeter::resume_from`]), for
+/// environments whose episodes are checkpointed mid-flight.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeterReading {
+    /// Hover (zero-speed) slots.
+    pub hover_slots: u64,
+    /// Slots flown at a positive speed.
+    pub moving_slots: u64,
+    /// Energy of the moving slots, J (their sum, in the order added).
+    pub moving_energy_j: f64,
+    /// Distance flown, m.
+    pub distance_m: f64,
+}
 
 /// Accumulates propulsion energy one slot at a time, without allocating: the
 /// per-slot counterpart of [`trajectory_energy`], for an environment that
@@ -242,6 +259,44 @@ impl<M: PropulsionModel> EnergyMeter<M> {
         self.moving_slots = 0;
         self.moving_energy_j = 0.0;
         self.distance_m = 0.0;
+    }
+
+    /// What the meter has counted so far.
+    pub fn reading(&self) -> MeterReading {
+        MeterReading {
+            hover_slots: self.hover_slots,
+            moving_slots: self.moving_slots,
+            moving_energy_j: self.moving_energy_j,
+            distance_m: self.distance_m,
+        }
+    }
+
+    /// Puts back the counts of `reading` (same model and tau): the meter then
+    /// goes on exactly as the one the reading was taken from.
+    ///
+    /// ```
+    /// use ris_uav_energy::{EnergyMeter, RotaryWing};
+    /// let mut meter = EnergyMeter::new(RotaryWing::zeng2019(), 1.0)?;
+    /// meter.add_hover();
+    /// meter.add_speed(10.0)?;
+    /// let mut copy = EnergyMeter::new(RotaryWing::zeng2019(), 1.0)?;
+    /// copy.resume_from(meter.reading())?;
+    /// assert_eq!(copy.add_speed(5.0)?, meter.add_speed(5.0)?);
+    /// assert_eq!(copy, meter);
+    /// # Ok::<(), ris_uav_energy::EnergyError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`EnergyError::InvalidParameter`] (`moving_energy_j` or `distance_m`)
+    /// for a negative or non-finite value; the meter is unchanged on error.
+    pub fn resume_from(&mut self, reading: MeterReading) -> Result<()> {
+        non_negative_finite("moving_energy_j", reading.moving_energy_j)?;
+        non_negative_finite("distance_m", reading.distance_m)?;
+        self.hover_slots = reading.hover_slots;
+        self.moving_slots = reading.moving_slots;
+        self.moving_energy_j = reading.moving_energy_j;
+        self.distance_m = reading.distance_m;
+        Ok(())
     }
 }
 

@@ -10,7 +10,10 @@ use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use serde::{Deserialize, Serialize};
+
 use crate::environment::check_len;
+use crate::episode_state::{bad_state, from_bytes, to_bytes};
 use crate::{ActionSpace, EnvError, Environment, Transition};
 
 const GRAVITY: f64 = 9.8;
@@ -142,4 +145,50 @@ impl Environment for CartPole {
             info: (),
         })
     }
+
+    /// The state, the step count and whether the episode runs, as JSON.
+    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, EnvError> {
+        let state = CartPoleState {
+            state: self.state,
+            steps: self.steps,
+            max_steps: self.max_steps,
+            running: self.running,
+        };
+        to_bytes(STATE_KIND, state).map(Some)
+    }
+
+    /// Puts back a state of a CartPole with the same step limit (finite
+    /// numbers, at most that many steps taken).
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
+        let s: CartPoleState = from_bytes(STATE_KIND, state)?;
+        if s.max_steps != self.max_steps {
+            return Err(bad_state(format!(
+                "a CartPole limited to {} steps, restored into one limited to {}",
+                s.max_steps, self.max_steps
+            )));
+        }
+        if s.steps > s.max_steps || s.state.iter().any(|v| !v.is_finite()) {
+            return Err(bad_state(format!(
+                "state {:?} after {} steps",
+                s.state, s.steps
+            )));
+        }
+        self.state = s.state;
+        self.steps = s.steps;
+        self.running = s.running;
+        Ok(())
+    }
+}
+
+/// The tag of a [`CartPole`]'s episode states.
+const STATE_KIND: &str = "cartpole";
+
+/// A [`CartPole`]'s episode state.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CartPoleState {
+    state: [f64; 4],
+    steps: u32,
+    max_steps: u32,
+    running: bool,
 }

@@ -110,6 +110,50 @@ pub trait Environment {
     fn item_layout(&self) -> Option<ItemLayout> {
         None
     }
+
+    /// The running episode's complete state as bytes, in a format of the
+    /// environment's choosing, or `Ok(None)` if this environment cannot
+    /// snapshot (the default).
+    ///
+    /// What it must hold: everything that the next [`step`](Self::step)s
+    /// depend on and that a fresh environment built the same way does not
+    /// already have (the episode's counters and random streams; the world, or
+    /// what regenerates it), so that [`restore_state`](Self::restore_state) on
+    /// such an environment continues the episode exactly: the same
+    /// observations, rewards and infos, bit for bit. A learner's checkpoint
+    /// holds these states, which is how a resumed training run equals one
+    /// never interrupted; without them a resume restarts the episodes in
+    /// flight (reproducible, not identical).
+    ///
+    /// ```
+    /// use ris_uav_env::{CartPole, Environment};
+    ///
+    /// let (mut env, mut obs) = (CartPole::new(), [0.0f32; 4]);
+    /// env.reset(7, &mut obs)?;
+    /// env.step(&1, &mut obs)?;
+    /// let state = env.snapshot_state()?.expect("CartPole snapshots");
+    /// let mut copy = CartPole::new();
+    /// copy.restore_state(&state)?;
+    /// let (mut a, mut b) = ([0.0f32; 4], [0.0f32; 4]);
+    /// assert_eq!(env.step(&0, &mut a)?, copy.step(&0, &mut b)?);
+    /// assert_eq!(a, b);
+    /// # Ok::<(), ris_uav_env::EnvError>(())
+    /// ```
+    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, EnvError> {
+        Ok(None)
+    }
+
+    /// Puts back the episode state `state` written by
+    /// [`snapshot_state`](Self::snapshot_state) of this environment or of one
+    /// built the same way, and writes nothing else: the next
+    /// [`step`](Self::step) continues the episode exactly. A state this
+    /// environment cannot use (unreadable, of another kind of environment or
+    /// another world) is an error and changes nothing. The default refuses
+    /// with [`EnvError::SnapshotUnsupported`].
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
+        let _ = state;
+        Err(EnvError::SnapshotUnsupported)
+    }
 }
 
 /// Checks that a caller's buffer has the length the environment needs.

@@ -88,6 +88,18 @@ pub enum EnvError {
         /// The environment's scenario.
         env: String,
     },
+    /// The environment cannot put back an episode state
+    /// ([`Environment::restore_state`](crate::Environment::restore_state)'s
+    /// default).
+    #[error("this environment cannot restore an episode state (it does not snapshot)")]
+    SnapshotUnsupported,
+    /// An episode state that cannot be restored here: unreadable, written by
+    /// another kind of environment, or inconsistent with this one's world.
+    #[error("episode state cannot be restored: {reason}")]
+    BadSnapshot {
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A seam filled by a user (channel model, objective, phase solver)
     /// answered something the world cannot use; the episode ends there.
     #[error("the {seam} failed in slot {slot}: {problem}")]

@@ -58,6 +58,7 @@ pub mod cartpole;
 pub mod channel_model;
 mod config;
 mod environment;
+mod episode_state;
 mod error;
 mod metrics;
 pub mod objective;
@@ -97,7 +98,7 @@ pub use ris_uav::{EnvSnapshot, RisUavEnv, ScenarioSource};
 pub use trajectory_env::{
     DEVICE_FEATURES, MAX_OBSERVED_DEVICES, TrajectoryConfig, TrajectoryEnv, TrajectoryView,
 };
-pub use vec_env::{EnvStep, EpisodeSummary, VecEnv, episode_seed};
+pub use vec_env::{EnvStep, EpisodeInFlight, EpisodeSummary, VecEnv, VecEnvState, episode_seed};
 pub use world::WorldView;
 
 /// The crate README's example, compiled and run as a doctest so it stays true.

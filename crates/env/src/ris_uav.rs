@@ -4,13 +4,15 @@ use num_complex::Complex64;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::{Channel, Point3};
-use ris_uav_energy::{EnergyMeter, Propulsion, Speed, energy_efficiency_bits_per_kj};
+use ris_uav_energy::{EnergyMeter, MeterReading, Propulsion, Speed, energy_efficiency_bits_per_kj};
 use ris_uav_phase::{
     AlignTo, Bcd, Codebook, ExactSingleUser, ProblemRef, QuantisedAlignment, RandomPhases, Solver,
 };
 use ris_uav_scenario::{Scenario, ScenarioConfig};
+use serde::{Deserialize, Serialize};
 
 use crate::environment::check_len;
+use crate::episode_state::{RngState, bad_state, from_bytes, to_bytes};
 use crate::metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
 use crate::objective::{SlotEvents, aoi_summary, delivered_bits};
 use crate::{
@@ -644,6 +646,100 @@ impl EnvSnapshot {
     }
 }
 
+/// The byte form of an [`EnvSnapshot`]
+/// ([`Environment::snapshot_state`]): the snapshot's fields, the energy meter
+/// as its counts and the random streams as their positions.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EpisodeState {
+    scenario_seed: Option<u64>,
+    devices: usize,
+    slot: u32,
+    position: Point3,
+    fetched: Vec<f64>,
+    completed_at: Vec<Option<u32>>,
+    meter: MeterReading,
+    total_reward: f64,
+    running: bool,
+    los_rng: RngState,
+    fading_rng: RngState,
+    phase_rng: RngState,
+    trace: Vec<SlotRecord>,
+}
+
+/// The tag of a [`RisUavEnv`]'s episode states.
+const STATE_KIND: &str = "ris-uav";
+
+impl EpisodeState {
+    fn of(s: &EnvSnapshot) -> Self {
+        EpisodeState {
+            scenario_seed: s.scenario_seed,
+            devices: s.devices,
+            slot: s.slot,
+            position: s.position,
+            fetched: s.fetched.clone(),
+            completed_at: s.completed_at.clone(),
+            meter: s.meter.reading(),
+            total_reward: s.total_reward,
+            running: s.running,
+            los_rng: RngState::of(&s.los_rng),
+            fading_rng: RngState::of(&s.fading_rng),
+            phase_rng: RngState::of(&s.phase_rng),
+            trace: s.trace.clone(),
+        }
+    }
+
+    /// The snapshot, checked for consistency (lengths, finite numbers,
+    /// completions before the slot); `meter` is the environment's, to be set
+    /// to the stored counts.
+    fn into_snapshot(self, mut meter: EnergyMeter<Propulsion>) -> Result<EnvSnapshot, EnvError> {
+        let per_device = [
+            ("fetched", self.fetched.len()),
+            ("completed_at", self.completed_at.len()),
+        ];
+        for (field, len) in per_device {
+            if len != self.devices {
+                return Err(bad_state(format!(
+                    "`{field}` has {len} entries for {} devices",
+                    self.devices
+                )));
+            }
+        }
+        if let Some(u) = self.fetched.iter().find(|u| !(u.is_finite() && **u >= 0.0)) {
+            return Err(bad_state(format!("bits received {u}")));
+        }
+        if let Some(c) = self.completed_at.iter().flatten().find(|&&c| c > self.slot) {
+            return Err(bad_state(format!(
+                "a device completed in slot {c}, after the last slot played {}",
+                self.slot
+            )));
+        }
+        let p = self.position;
+        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+            return Err(bad_state(format!("UAV position {p:?}")));
+        }
+        if !self.total_reward.is_finite() {
+            return Err(bad_state(format!("total reward {}", self.total_reward)));
+        }
+        meter.resume_from(self.meter)?;
+        Ok(EnvSnapshot {
+            scenario_seed: self.scenario_seed,
+            devices: self.devices,
+            slot: self.slot,
+            position: self.position,
+            fetched: self.fetched,
+            completed_at: self.completed_at,
+            meter,
+            total_reward: self.total_reward,
+            running: self.running,
+            los_rng: self.los_rng.rng()?,
+            fading_rng: self.fading_rng.rng()?,
+            phase_rng: self.phase_rng.rng()?,
+            trace: self.trace,
+        })
+    }
+}
+
 fn describe_scenario(seed: Option<u64>, devices: usize) -> String {
     match seed {
         Some(s) => format!("seed {s}, {devices} devices"),
@@ -922,5 +1018,41 @@ impl Environment for RisUavEnv {
             *m = self.running && self.can_send(i, next);
         }
         Ok(())
+    }
+
+    /// [`snapshot`](RisUavEnv::snapshot) as JSON. The scenario is named by
+    /// its seed: an environment drawing its scenarios regenerates it, one
+    /// playing a fixed world must play the same one.
+    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, EnvError> {
+        to_bytes(STATE_KIND, EpisodeState::of(&self.snapshot())).map(Some)
+    }
+
+    /// Puts back a state of [`snapshot_state`](Environment::snapshot_state):
+    /// an environment drawing its scenarios first regenerates the state's
+    /// scenario from its seed (and prepares the channel model for it), then
+    /// [`restore`](RisUavEnv::restore)s. A state of another world or an
+    /// inconsistent one is an error; when the scenario had to be regenerated
+    /// and preparing the channel model for it fails, no episode is left
+    /// running.
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
+        let state: EpisodeState = from_bytes(STATE_KIND, state)?;
+        let snapshot = state.into_snapshot(self.meter.clone())?;
+        if let (ScenarioSource::Generate(config), Some(seed)) =
+            (&self.source, snapshot.scenario_seed)
+            && self.scenario.seed != Some(seed)
+        {
+            let scenario = Scenario::generate(config, seed)?;
+            if scenario.devices.len() != snapshot.devices {
+                return Err(EnvError::SnapshotMismatch {
+                    snapshot: describe_scenario(Some(seed), snapshot.devices),
+                    env: describe_scenario(Some(seed), scenario.devices.len()),
+                });
+            }
+            self.running = false;
+            self.model.prepare(&scenario)?;
+            self.z_max = largest_data_size(&scenario);
+            self.scenario = scenario;
+        }
+        self.restore(&snapshot)
     }
 }

@@ -298,4 +298,18 @@ impl Environment for TrajectoryEnv {
     fn action_mask(&self, mask: &mut [bool]) -> Result<(), EnvError> {
         self.view.action_mask(&self.env, mask)
     }
+
+    /// The wrapped environment's state: the view holds only what it derives
+    /// from the world again.
+    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, EnvError> {
+        self.env.snapshot_state()
+    }
+
+    /// Restores the wrapped environment, and the view recomputes its
+    /// per-episode rates for the restored world.
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
+        self.env.restore_state(state)?;
+        self.view.reset();
+        Ok(())
+    }
 }

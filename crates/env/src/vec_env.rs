@@ -58,6 +58,30 @@ pub fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The state of a [`VecEnv`]: its seed and, for each environment, the running
+/// episode ([`VecEnv::snapshot`]), to be put back with [`VecEnv::restore`]
+/// into a vector of environments built the same way.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VecEnvState {
+    /// The seed of the episode streams ([`VecEnv::seed`]).
+    pub seed: u64,
+    /// The environments, in order.
+    pub envs: Vec<EpisodeInFlight>,
+}
+
+/// One environment's running episode in a [`VecEnvState`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeInFlight {
+    /// Which episode of the environment's stream it is (0 for the first).
+    pub episode: u64,
+    /// Its return so far.
+    pub episode_return: f64,
+    /// Its steps so far.
+    pub length: u32,
+    /// The environment's state ([`Environment::snapshot_state`]).
+    pub state: Vec<u8>,
+}
+
 /// Per-environment bookkeeping of the running episode.
 struct Slot<E> {
     env: E,
@@ -484,6 +508,103 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// `i` is out of range.
     pub fn with_env<R>(&self, i: usize, f: impl FnOnce(&E) -> R) -> Option<R> {
         self.with_slot(i, |slot| f(&slot.env))
+    }
+
+    /// `f` of environment `i`'s slot, mutable, wherever its share lives.
+    fn with_slot_mut<R>(&mut self, i: usize, f: impl FnOnce(&mut Slot<E>) -> R) -> Option<R> {
+        if i < self.own.slots.len() {
+            return Some(f(&mut self.own.slots[i]));
+        }
+        for worker in &self.workers {
+            let mut share = worker.sync.lock();
+            let first = share.first;
+            if let Some(slot) = i.checked_sub(first).and_then(|j| share.slots.get_mut(j)) {
+                return Some(f(slot));
+            }
+        }
+        None
+    }
+
+    /// The running episode of every environment and the seed, or `Ok(None)`
+    /// if some environment cannot snapshot
+    /// ([`Environment::snapshot_state`]). Taken between steps, it is all a
+    /// vector of environments built the same way needs to go on exactly
+    /// ([`restore`](Self::restore)), together with the observations of the
+    /// latest step, which the caller holds.
+    pub fn snapshot(&self) -> Result<Option<VecEnvState>, EnvError> {
+        let mut envs = Vec::with_capacity(self.len);
+        for i in 0..self.len {
+            let episode = self
+                .with_slot(i, |slot| {
+                    Ok::<_, EnvError>(slot.env.snapshot_state()?.map(|state| EpisodeInFlight {
+                        episode: slot.episode,
+                        episode_return: slot.episode_return,
+                        length: slot.length,
+                        state,
+                    }))
+                })
+                .unwrap_or(Ok(None))?;
+            match episode {
+                Some(e) => envs.push(e),
+                None => return Ok(None),
+            }
+        }
+        Ok(Some(VecEnvState {
+            seed: self.seed,
+            envs,
+        }))
+    }
+
+    /// Puts back a [`snapshot`](Self::snapshot): the seed, and every
+    /// environment's episode ([`Environment::restore_state`]) and counters,
+    /// so the next [`step`](Self::step) continues as the snapshotted vector's
+    /// would have. A state of another number of environments is an error
+    /// that changes nothing; an environment refusing its state is an error
+    /// naming it (the environments before it are restored already).
+    ///
+    /// ```
+    /// use ris_uav_env::{CartPole, EnvStep, VecEnv};
+    ///
+    /// let envs = || (0..3).map(|_| CartPole::new()).collect::<Vec<_>>();
+    /// let mut a = VecEnv::new(envs(), 7, 1)?;
+    /// let (mut obs, mut out) = (vec![0.0; 12], vec![EnvStep::default(); 3]);
+    /// a.reset(&mut obs)?;
+    /// a.step(&[1, 0, 1], &mut obs, &mut out)?;
+    /// let state = a.snapshot()?.expect("CartPole snapshots");
+    /// let mut b = VecEnv::new(envs(), 0, 2)?;
+    /// b.restore(&state)?;
+    /// let (mut obs_b, mut out_b) = (obs.clone(), out.clone());
+    /// a.step(&[0, 0, 1], &mut obs, &mut out)?;
+    /// b.step(&[0, 0, 1], &mut obs_b, &mut out_b)?;
+    /// assert_eq!((obs, out), (obs_b, out_b));
+    /// # Ok::<(), ris_uav_env::EnvError>(())
+    /// ```
+    pub fn restore(&mut self, state: &VecEnvState) -> Result<(), EnvError> {
+        if state.envs.len() != self.len {
+            return Err(EnvError::BadSnapshot {
+                reason: format!(
+                    "a state of {} environments, restored into a vector of {}",
+                    state.envs.len(),
+                    self.len
+                ),
+            });
+        }
+        self.seed = state.seed;
+        for (i, episode) in state.envs.iter().enumerate() {
+            self.with_slot_mut(i, |slot| {
+                slot.env.restore_state(&episode.state)?;
+                slot.episode = episode.episode;
+                slot.episode_return = episode.episode_return;
+                slot.length = episode.length;
+                slot.ended = false;
+                Ok::<_, EnvError>(())
+            })
+            .unwrap_or(Ok(()))
+            .map_err(|e| EnvError::BadSnapshot {
+                reason: format!("environment {i}: {e}"),
+            })?;
+        }
+        Ok(())
     }
 
     /// `f` of environment `i`'s slot, wherever its share lives.

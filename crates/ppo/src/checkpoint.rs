@@ -11,7 +11,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{ActionSpace, Environment};
+use ris_uav_env::{ActionSpace, Environment, EpisodeInFlight, VecEnvState};
 use serde::{Deserialize, Serialize};
 use tch::Tensor;
 
@@ -72,7 +72,59 @@ pub struct CheckpointMeta {
     pub recent_episodes: Vec<(f64, u32)>,
     /// The sampling RNG.
     pub rng: RngRecord,
+    /// The episodes in flight, when every environment could snapshot
+    /// ([`Environment::snapshot_state`]): a resume then continues them
+    /// exactly. Absent: a resume restarts them (and in checkpoints written
+    /// before environments snapshotted).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub in_flight: Option<EpisodesRecord>,
 }
+
+/// The episodes in flight at a checkpoint: the vector's seed and each
+/// environment's counters. Their states and the current observations are in
+/// the weights file, as the tensors `episodes/state/<i>` (bytes) and
+/// `episodes/observations`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EpisodesRecord {
+    /// The seed of the environments' episode streams.
+    pub seed: u64,
+    /// Each environment's episode: which one of its stream, its return and
+    /// length so far.
+    pub envs: Vec<EpisodeCounters>,
+}
+
+/// One environment's running episode in an [`EpisodesRecord`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EpisodeCounters {
+    /// Which episode of the environment's stream (0 for the first).
+    pub episode: u64,
+    /// Its return so far.
+    pub episode_return: f64,
+    /// Its steps so far.
+    pub length: u32,
+}
+
+/// How a resumed run continued the episodes that were in flight at its
+/// checkpoint ([`Ppo::resumed`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resumed {
+    /// Restored: the run goes on exactly as the uninterrupted run would.
+    Exactly,
+    /// Restarted from a vector seeded from the run seed and the iteration,
+    /// because some environment cannot snapshot (or the checkpoint predates
+    /// snapshots): reproducible, not identical to an uninterrupted run.
+    EpisodesRestarted,
+}
+
+/// Name of environment `i`'s state tensor in the weights file.
+fn state_tensor(i: usize) -> String {
+    format!("episodes/state/{i:05}")
+}
+
+/// Name of the current observations' tensor in the weights file.
+const OBSERVATIONS: &str = "episodes/observations";
 
 fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
@@ -304,6 +356,27 @@ where
         named.sort_by(|a, b| a.0.cmp(&b.0));
         let tensors = named.iter().map(|(n, t)| (n.clone(), t.size())).collect();
         named.extend(self.adam.state());
+        let in_flight = self.envs.snapshot()?;
+        if let Some(state) = &in_flight {
+            for (i, e) in state.envs.iter().enumerate() {
+                named.push((state_tensor(i), Tensor::from_slice(&e.state)));
+            }
+            let obs_len = self.agent.shape().observation_len as i64;
+            let obs = Tensor::from_slice(&self.obs).view([-1, obs_len]);
+            named.push((OBSERVATIONS.to_string(), obs));
+        }
+        let in_flight = in_flight.map(|state| EpisodesRecord {
+            seed: state.seed,
+            envs: state
+                .envs
+                .iter()
+                .map(|e| EpisodeCounters {
+                    episode: e.episode,
+                    episode_return: e.episode_return,
+                    length: e.length,
+                })
+                .collect(),
+        });
         let weights_file = format!("weights-{:08}.safetensors", self.progress.iteration);
         let tmp = dir.join(format!(".{weights_file}.tmp"));
         Tensor::write_safetensors(&named, &tmp).map_err(|e| PpoError::Checkpoint {
@@ -340,6 +413,7 @@ where
                 stream: self.rng.get_stream(),
                 word_pos: self.rng.get_word_pos().to_string(),
             },
+            in_flight,
         };
         let json = serde_json::to_vec_pretty(&meta).map_err(|e| PpoError::Checkpoint {
             path: dir.join(SIDECAR).display().to_string(),
@@ -368,10 +442,15 @@ where
     /// `envs` (which must match its observation length and action space).
     ///
     /// Restored exactly: weights, Adam moments and step, counters, the rolling
-    /// episode window and the sampling RNG. Episodes in flight at save time are not
-    /// (the `Environment` trait has no state snapshot): the environments restart
-    /// from a `VecEnv` seeded from the run seed and the iteration, so a resumed run
-    /// is reproducible but not bit-identical to one never interrupted.
+    /// episode window, the sampling RNG and, when the environments snapshot
+    /// ([`Environment::snapshot_state`]; every built-in one does), the
+    /// episodes in flight and their observations: the run then goes on
+    /// exactly as the uninterrupted run, bit for bit
+    /// ([`Resumed::Exactly`]). `envs` must be built as the saved run's were.
+    /// A checkpoint without episode states (some environment cannot
+    /// snapshot) restarts the episodes from a `VecEnv` seeded from the run
+    /// seed and the iteration: reproducible, not identical
+    /// ([`Resumed::EpisodesRestarted`]). [`Ppo::resumed`] says which.
     pub fn resume(dir: &Path, envs: Vec<E>) -> Result<Self, PpoError> {
         let ckpt = Checkpoint::read(dir)?;
         let config = ckpt.meta.config.clone();
@@ -431,14 +510,76 @@ where
             wall_seconds: m.wall_seconds,
             recent: m.recent_episodes.iter().copied().collect::<VecDeque<_>>(),
         };
-        let env_seed = config_seed_env(&config, m.iteration);
+        let env_seed = match &m.in_flight {
+            Some(episodes) => episodes.seed,
+            None => config_seed_env(&config, m.iteration),
+        };
         let mut ppo = Self::assemble(config, agent, envs, rng, progress, env_seed)?;
         ppo.adam.load_state(
             &ckpt.tensors,
             m.adam_steps,
             &ckpt.weights_path.display().to_string(),
         )?;
+        ppo.resumed = Some(match &m.in_flight {
+            Some(episodes) => {
+                ckpt.restore_episodes(episodes, &mut ppo)?;
+                Resumed::Exactly
+            }
+            None => Resumed::EpisodesRestarted,
+        });
         Ok(ppo)
+    }
+}
+
+impl Checkpoint {
+    /// Puts the episodes in flight and their observations back into `ppo`'s
+    /// environments.
+    fn restore_episodes<E>(
+        &self,
+        episodes: &EpisodesRecord,
+        ppo: &mut Ppo<E>,
+    ) -> Result<(), PpoError>
+    where
+        E: Environment + Send + 'static,
+        E::Action: PolicyAction,
+    {
+        let path = self.weights_path.display().to_string();
+        let missing = |name: &str| PpoError::Checkpoint {
+            path: path.clone(),
+            reason: format!("tensor `{name}` is missing (the sidecar lists episodes in flight)"),
+        };
+        if episodes.envs.len() != ppo.envs.len() {
+            return Err(mismatch(
+                "environments in flight",
+                episodes.envs.len(),
+                ppo.envs.len(),
+            ));
+        }
+        let mut envs = Vec::with_capacity(episodes.envs.len());
+        for (i, c) in episodes.envs.iter().enumerate() {
+            let name = state_tensor(i);
+            let t = self.tensors.get(&name).ok_or_else(|| missing(&name))?;
+            envs.push(EpisodeInFlight {
+                episode: c.episode,
+                episode_return: c.episode_return,
+                length: c.length,
+                state: Vec::<u8>::try_from(t)?,
+            });
+        }
+        let obs = self
+            .tensors
+            .get(OBSERVATIONS)
+            .ok_or_else(|| missing(OBSERVATIONS))?;
+        let obs = Vec::<f32>::try_from(&obs.flatten(0, -1))?;
+        if obs.len() != ppo.obs.len() {
+            return Err(mismatch("observations in flight", obs.len(), ppo.obs.len()));
+        }
+        ppo.envs.restore(&VecEnvState {
+            seed: episodes.seed,
+            envs,
+        })?;
+        ppo.obs.copy_from_slice(&obs);
+        Ok(())
     }
 }
 

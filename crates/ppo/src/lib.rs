@@ -76,7 +76,9 @@ mod rollout;
 pub use action::PolicyAction;
 pub use adam::Adam;
 pub use agent::{Agent, AgentShape};
-pub use checkpoint::{Checkpoint, CheckpointMeta, RngRecord, SIDECAR};
+pub use checkpoint::{
+    Checkpoint, CheckpointMeta, EpisodeCounters, EpisodesRecord, Resumed, RngRecord, SIDECAR,
+};
 pub use config::{
     Gradients, MAX_BATCH_SIZE, MAX_HIDDEN, MAX_HIDDEN_LAYERS, MAX_N_STEPS, MAX_NUM_ENVS,
     MAX_THREADS, MAX_UPDATE_EPOCHS, PolicyArch, PpoConfig,

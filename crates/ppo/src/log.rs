@@ -35,6 +35,22 @@ pub fn csv_row(s: &IterationStats) -> String {
     )
 }
 
+/// A bar over `total_steps` environment steps, hidden when `quiet` or when
+/// stderr is not a terminal.
+fn progress_bar(quiet: bool, total_steps: u64) -> ProgressBar {
+    let target = if quiet || !std::io::stderr().is_terminal() {
+        ProgressDrawTarget::hidden()
+    } else {
+        ProgressDrawTarget::stderr()
+    };
+    let bar = ProgressBar::with_draw_target(Some(total_steps), target);
+    let style =
+        ProgressStyle::with_template("{bar:30} {pos}/{len} steps ({per_sec}, eta {eta}) {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style);
+    bar
+}
+
 /// Writes the curve to a CSV file (if given) and drives a progress bar over the
 /// run's environment steps, showing steps/s and the rolling mean return. The bar
 /// is hidden when `quiet` or when stderr is not a terminal.
@@ -61,17 +77,70 @@ impl TrainLog {
             }
             None => None,
         };
-        let target = if quiet || !std::io::stderr().is_terminal() {
-            ProgressDrawTarget::hidden()
-        } else {
-            ProgressDrawTarget::stderr()
+        Ok(TrainLog {
+            csv,
+            bar: progress_bar(quiet, total_steps),
+        })
+    }
+
+    /// Goes on with the curve of a run resumed at `iteration`: keeps the
+    /// header and the rows of iterations `1..=iteration` of the CSV at `csv`
+    /// (a run killed after its last checkpoint may have written later rows,
+    /// or half of one), rewrites the file atomically and appends from there,
+    /// so the finished file is the one an uninterrupted run writes (wall
+    /// times aside). A missing file is started afresh; one with another
+    /// header is an error naming it.
+    pub fn resume(
+        csv: &Path,
+        iteration: u64,
+        quiet: bool,
+        total_steps: u64,
+    ) -> Result<Self, PpoError> {
+        let name = csv.display().to_string();
+        let err = |reason: String| PpoError::Log {
+            path: name.clone(),
+            reason,
         };
-        let bar = ProgressBar::with_draw_target(Some(total_steps), target);
-        let style =
-            ProgressStyle::with_template("{bar:30} {pos}/{len} steps ({per_sec}, eta {eta}) {msg}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar());
-        bar.set_style(style);
-        Ok(TrainLog { csv, bar })
+        let text = match std::fs::read_to_string(csv) {
+            Ok(text) => text,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Self::new(Some(csv), quiet, total_steps);
+            }
+            Err(e) => return Err(err(e.to_string())),
+        };
+        let mut lines = text.split_inclusive('\n');
+        match lines.next() {
+            Some(header) if header.trim_end() == CSV_HEADER => {}
+            _ => {
+                return Err(err(
+                    "not a training curve of this version (its header differs)".into(),
+                ));
+            }
+        }
+        let mut kept = format!("{CSV_HEADER}\n");
+        for line in lines.take_while(|line| {
+            line.ends_with('\n')
+                && line
+                    .split(',')
+                    .next()
+                    .and_then(|i| i.parse::<u64>().ok())
+                    .is_some_and(|i| i <= iteration)
+        }) {
+            kept.push_str(line);
+        }
+        let tmp = csv.with_extension("csv.tmp");
+        let write = || -> std::io::Result<File> {
+            let mut f = File::create(&tmp)?;
+            f.write_all(kept.as_bytes())?;
+            f.sync_all()?;
+            std::fs::rename(&tmp, csv)?;
+            std::fs::OpenOptions::new().append(true).open(csv)
+        };
+        let file = write().map_err(|e| err(e.to_string()))?;
+        Ok(TrainLog {
+            csv: Some((BufWriter::new(file), name.clone())),
+            bar: progress_bar(quiet, total_steps),
+        })
     }
 
     /// Appends one iteration (flushing the CSV so a crash loses nothing written).

@@ -15,7 +15,8 @@ use ris_uav_env::{EnvStep, Environment, EpisodeSummary, VecEnv};
 use crate::grad::{GradientPath, LossCoefs, LossStats, gradient_path};
 use crate::rollout::Rollout;
 use crate::{
-    ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PolicyArch, PpoConfig, PpoError, Sample,
+    ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PolicyArch, PpoConfig, PpoError,
+    Resumed, Sample,
 };
 
 /// Episodes in the rolling mean of [`Ppo::rolling_return`] (SB3's 20).
@@ -92,15 +93,17 @@ where
     pub(crate) adam: Adam,
     /// How the loss's gradient is computed (and the policy evaluated).
     pub(crate) grad: Box<dyn GradientPath<E::Action>>,
-    envs: VecEnv<E>,
+    pub(crate) envs: VecEnv<E>,
     pub(crate) rng: ChaCha8Rng,
     pub(crate) progress: Progress,
+    /// How this run continued its episodes, if it is a resumed one.
+    pub(crate) resumed: Option<Resumed>,
     started: Instant,
     wall_offset: f64,
     goal: Option<f64>,
     reached: Option<GoalReached>,
     phase_seconds: [f64; 2],
-    obs: Vec<f32>,
+    pub(crate) obs: Vec<f32>,
     masks: Vec<bool>,
     actions: Vec<E::Action>,
     out: Vec<EnvStep<E::Info>>,
@@ -204,6 +207,7 @@ where
             envs,
             rng,
             progress,
+            resumed: None,
             started: Instant::now(),
             goal: None,
             reached: None,
@@ -256,6 +260,13 @@ where
     /// Whether the run has taken `total_timesteps` steps.
     pub fn is_done(&self) -> bool {
         self.progress.env_steps >= self.config.total_timesteps
+    }
+
+    /// `None` for a run started with [`new`](Self::new); for a resumed one,
+    /// whether its episodes in flight were restored exactly or restarted
+    /// ([`Resumed`]).
+    pub fn resumed(&self) -> Option<Resumed> {
+        self.resumed
     }
 
     /// Wall seconds of the run (across resumes).

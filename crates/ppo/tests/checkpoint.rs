@@ -1,12 +1,16 @@
-//! Checkpoints: save -> load gives identical outputs, resume continues the run
-//! reproducibly, and missing, truncated or mismatched checkpoints are errors
+//! Checkpoints: save -> load gives identical outputs, a resumed run equals the
+//! uninterrupted one bit for bit (reproducibly, where the environments cannot
+//! snapshot), and missing, truncated or mismatched checkpoints are errors
 //! naming what is wrong.
 
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use ris_uav_env::{ActionSpace, CartPole};
-use ris_uav_ppo::{Agent, Ppo, PpoConfig, PpoError, SIDECAR};
+use ris_uav_env::{
+    ActionSpace, CartPole, EnvConfig, EnvError, Environment, RisUavEnv, TrajectoryEnv, Transition,
+};
+use ris_uav_ppo::{Agent, Checkpoint, Ppo, PpoConfig, PpoError, Resumed, SIDECAR};
+use ris_uav_scenario::ScenarioConfig;
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("ris-uav-ppo-test-{}-{name}", std::process::id()));
@@ -61,30 +65,134 @@ fn save_load_gives_identical_outputs() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Every network variable's values, by name.
+fn weights<A: ris_uav_ppo::PolicyAction>(agent: &Agent<A>) -> Vec<(String, Vec<f32>)> {
+    let mut vars: Vec<_> = agent
+        .var_store()
+        .variables()
+        .into_iter()
+        .map(|(name, t)| (name, Vec::<f32>::try_from(&t.flatten(0, -1)).unwrap()))
+        .collect();
+    vars.sort_by(|a, b| a.0.cmp(&b.0));
+    vars
+}
+
+/// The iterations' statistics, wall time aside.
+fn curve<E>(ppo: &mut Ppo<E>, iterations: usize) -> Vec<ris_uav_ppo::IterationStats>
+where
+    E: ris_uav_env::Environment + Send + 'static,
+    E::Action: ris_uav_ppo::PolicyAction,
+{
+    (0..iterations)
+        .map(|_| {
+            let mut s = ppo.train_iteration().unwrap();
+            s.wall_seconds = 0.0;
+            s
+        })
+        .collect()
+}
+
 #[test]
-fn resume_continues_reproducibly() {
+fn a_resumed_run_equals_the_uninterrupted_one() {
     let dir = scratch("resume");
-    let ppo = trained(&dir);
-    let mut a = Ppo::resume(&dir, envs(2)).unwrap();
-    let mut b = Ppo::resume(&dir, envs(2)).unwrap();
+    let mut ppo = trained(&dir);
+    let mut resumed = Ppo::resume(&dir, envs(2)).unwrap();
+    assert_eq!(resumed.resumed(), Some(Resumed::Exactly));
+    assert_eq!(ppo.resumed(), None);
     assert_eq!(
-        (a.iteration(), a.env_steps(), a.episodes()),
+        (resumed.iteration(), resumed.env_steps(), resumed.episodes()),
         (3, 96, ppo.episodes())
     );
-    assert_eq!(a.rolling_return(), ppo.rolling_return());
-    let obs = [0.01f32, 0.0, 0.02, 0.0];
-    assert_eq!(
-        a.agent().evaluate_one(&obs).unwrap(),
-        ppo.agent().evaluate_one(&obs).unwrap()
-    );
-    let (mut sa, mut sb) = (a.train_iteration().unwrap(), b.train_iteration().unwrap());
-    sa.wall_seconds = 0.0;
-    sb.wall_seconds = 0.0;
-    assert_eq!(sa, sb);
-    assert_eq!((sa.iteration, sa.env_steps), (4, 128));
+    assert_eq!(resumed.rolling_return(), ppo.rolling_return());
+    // The episodes in flight go on (CartPole's run past 16 steps, so most of
+    // them span the checkpoint): the same iterations, bit for bit.
+    let (a, b) = (curve(&mut ppo, 3), curve(&mut resumed, 3));
+    assert_eq!(a, b);
+    assert_eq!((a[0].iteration, a[0].env_steps), (4, 128));
+    assert_eq!(weights(ppo.agent()), weights(resumed.agent()));
     // Annealing continues from the stored iteration, not from scratch.
     let frac = 1.0 - 3.0 / config().num_iterations() as f64;
-    assert!((sa.learning_rate - 1e-3 * frac).abs() < 1e-15);
+    assert!((a[0].learning_rate - 1e-3 * frac).abs() < 1e-15);
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The paper's MDP and the trajectory formulation resume exactly too: their
+/// episodes (100 slots) are always in flight at a checkpoint.
+#[test]
+fn ris_uav_runs_resume_exactly() {
+    let mut world = ScenarioConfig::paper();
+    world.devices.count = 12;
+    world.ris.elements = 8;
+    let config = PpoConfig {
+        num_envs: 2,
+        n_steps: 24,
+        minibatch_size: 24,
+        update_epochs: 2,
+        ..PpoConfig::default()
+    };
+    let dir = scratch("ris-uav-resume");
+    let paper = || {
+        (0..2)
+            .map(|_| RisUavEnv::new(world.clone(), EnvConfig::default()).unwrap())
+            .collect::<Vec<_>>()
+    };
+    let mut ppo = Ppo::new(config.clone(), paper()).unwrap();
+    curve(&mut ppo, 2);
+    ppo.save(&dir).unwrap();
+    let mut resumed = Ppo::resume(&dir, paper()).unwrap();
+    assert_eq!(resumed.resumed(), Some(Resumed::Exactly));
+    assert_eq!(curve(&mut ppo, 2), curve(&mut resumed, 2));
+    assert_eq!(weights(ppo.agent()), weights(resumed.agent()));
+
+    let trajectory = || {
+        (0..2)
+            .map(|_| {
+                TrajectoryEnv::generate(world.clone(), EnvConfig::default(), Default::default())
+                    .unwrap()
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut ppo = Ppo::new(config, trajectory()).unwrap();
+    curve(&mut ppo, 2);
+    ppo.save(&dir).unwrap();
+    let mut resumed = Ppo::resume(&dir, trajectory()).unwrap();
+    assert_eq!(curve(&mut ppo, 2), curve(&mut resumed, 2));
+    assert_eq!(weights(ppo.agent()), weights(resumed.agent()));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Environments that cannot snapshot resume as before: the episodes restart
+/// (the same way on every resume) and the run says so.
+#[test]
+fn environments_without_snapshots_restart_their_episodes() {
+    /// CartPole behind a wrapper that keeps the trait's defaults.
+    struct Opaque(CartPole);
+    impl Environment for Opaque {
+        type Action = usize;
+        type Info = ();
+        fn observation_len(&self) -> usize {
+            4
+        }
+        fn action_space(&self) -> ActionSpace {
+            ActionSpace::Discrete { n: 2 }
+        }
+        fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
+            self.0.reset(seed, obs)
+        }
+        fn step(&mut self, a: &usize, obs: &mut [f32]) -> Result<Transition<()>, EnvError> {
+            self.0.step(a, obs)
+        }
+    }
+    let opaque = || (0..2).map(|_| Opaque(CartPole::new())).collect::<Vec<_>>();
+    let dir = scratch("opaque");
+    let mut ppo = Ppo::new(config(), opaque()).unwrap();
+    curve(&mut ppo, 2);
+    ppo.save(&dir).unwrap();
+    assert_eq!(Checkpoint::read(&dir).unwrap().meta.in_flight, None);
+    let mut a = Ppo::resume(&dir, opaque()).unwrap();
+    let mut b = Ppo::resume(&dir, opaque()).unwrap();
+    assert_eq!(a.resumed(), Some(Resumed::EpisodesRestarted));
+    assert_eq!(curve(&mut a, 2), curve(&mut b, 2));
     fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -8,8 +8,8 @@ use ris_uav::env::{
     EnvConfig, Environment, Policy, RisUavEnv, Shaping, TrajectoryEnv, TrajectoryView, run_episode,
 };
 use ris_uav::ppo::{
-    Agent, AgentPolicy, ControllerConfig, ControllerPolicy, PolicyAction, Ppo, PpoConfig, TrainLog,
-    controller_envs, imitate_planner,
+    Agent, AgentPolicy, ControllerConfig, ControllerPolicy, PolicyAction, Ppo, PpoConfig, Resumed,
+    TrainLog, controller_envs, imitate_planner,
 };
 use ris_uav::scenario::ScenarioConfig;
 use ris_uav_experiments::io::{read_json, write_json_atomic};
@@ -44,6 +44,29 @@ struct RunFile {
     /// The trajectory formulation's observation (`ours` only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     controller: Option<ControllerConfig>,
+    /// Every resume of the run, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    resumes: Vec<ResumeRecord>,
+}
+
+/// One resume of a run, as `run.json` records it.
+#[derive(Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ResumeRecord {
+    /// The checkpoint's iteration the run went on from.
+    from_iteration: u64,
+    /// `exact`: the episodes in flight were restored, so the run goes on as
+    /// the uninterrupted one; `episodes-restarted`: reproducible, not
+    /// identical.
+    episodes: ResumedEpisodes,
+}
+
+/// How a resume continued the episodes in flight.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum ResumedEpisodes {
+    Exact,
+    EpisodesRestarted,
 }
 
 const RUN_FILE: &str = "run.json";
@@ -56,36 +79,43 @@ pub struct TrainArgs {
     /// The formulation: `ours` (the learned controller: trajectory by the
     /// network, schedule by rule, started by imitating the planner) or `paper`
     /// (the joint action and the paper's MLP, PPO from scratch).
-    #[arg(long, value_enum, default_value = "ours", conflicts_with = "resume")]
-    formulation: Formulation,
+    /// [default: ours]
+    #[arg(long, value_enum)]
+    formulation: Option<Formulation>,
     /// PPO hyperparameters as TOML or JSON (all fields of `PpoConfig`; default:
     /// `ControllerConfig::ours().ppo` for `ours`, the library's defaults for
     /// `paper`).
-    #[arg(long, value_name = "FILE", conflicts_with = "resume")]
+    #[arg(long, value_name = "FILE")]
     ppo_config: Option<PathBuf>,
     /// The learned controller's settings as TOML or JSON (all fields of
     /// `ControllerConfig`: teacher episodes, imitation, PPO; default:
     /// `ControllerConfig::ours()`). Only with `--formulation ours`.
-    #[arg(long, value_name = "FILE", conflicts_with_all = ["resume", "ppo_config"])]
+    #[arg(long, value_name = "FILE", conflicts_with = "ppo_config")]
     controller_config: Option<PathBuf>,
     /// PPO environment steps (overrides the PPO config's `total_timesteps`;
-    /// for `ours`, the steps after imitation).
+    /// for `ours`, the steps after imitation). With `--resume`, a new total
+    /// lengthens or shortens the run.
     #[arg(long)]
     steps: Option<u64>,
     /// Run seed (overrides the PPO config's `seed`).
-    #[arg(long, conflicts_with = "resume")]
+    #[arg(long)]
     seed: Option<u64>,
-    /// How the RIS phases are set each slot during training.
-    #[arg(long, value_enum, default_value = "bcd", conflicts_with = "resume")]
-    phases: PhasesName,
-    /// Reward shaping weight for partial uploads (0 = the paper's reward).
-    #[arg(long, default_value_t = 0.0, conflicts_with = "resume")]
-    shaping: f64,
+    /// How the RIS phases are set each slot during training [default: bcd].
+    #[arg(long, value_enum)]
+    phases: Option<PhasesName>,
+    /// Reward shaping weight for partial uploads (0 = the paper's reward)
+    /// [default: 0].
+    #[arg(long)]
+    shaping: Option<f64>,
     /// Output directory: checkpoint, `run.json`, `train.csv`.
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// Continue the run checkpointed in `--out` with its stored settings (only
-    /// `--steps` may change them).
+    /// Continue the run checkpointed in `--out` exactly where its checkpoint
+    /// left it (the same curve, weights and evaluations as a run never
+    /// interrupted). Accepts the command the run was started with: every
+    /// setting given must equal the run's (a setting left out keeps the
+    /// run's), only `--steps` may change. With no run in `--out` yet (killed
+    /// before its first checkpoint), the run starts.
     #[arg(long)]
     resume: bool,
     /// Save a checkpoint every this many iterations (and at the end), >= 1.
@@ -136,34 +166,31 @@ fn config_file<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, Error> 
 /// Trains (or resumes) and checkpoints into `--out`.
 pub fn train(args: &TrainArgs) -> Result<(), Error> {
     let run_path = args.out.join(RUN_FILE);
-    if args.resume {
-        let run: RunFile = read_json(&run_path)?;
-        let meta: serde_json::Value = read_json(&args.out.join(ris_uav::ppo::SIDECAR))?;
-        let mut config: PpoConfig = serde_json::from_value(meta["config"].clone())
-            .map_err(|e| format!("checkpoint in `{}`: {e}", args.out.display()))?;
-        if let Some(steps) = args.steps {
-            config.total_timesteps = steps;
-        }
-        return match (run.formulation, &run.controller) {
-            (Formulation::Ours, Some(controller)) => {
-                resume(trajectory_envs(&run, controller)?, config, args)
-            }
-            (Formulation::Ours, None) => Err(format!(
-                "`{}` names the formulation `ours` but holds no controller settings",
-                run_path.display()
+    if run_path.exists() {
+        if !args.resume {
+            return Err(format!(
+                "`{}` holds a run already: add --resume to continue it, or use another --out",
+                args.out.display()
             )
-            .into()),
-            (Formulation::Paper, _) => resume(envs(&run, config.num_envs)?, config, args),
-        };
+            .into());
+        }
+        return resume_run(args, &run_path);
     }
-    if args.controller_config.is_some() && args.formulation == Formulation::Paper {
+    if args.resume {
+        eprintln!(
+            "nothing to resume in `{}` (no checkpoint yet): starting the run",
+            args.out.display()
+        );
+    }
+    let formulation = args.formulation.unwrap_or(Formulation::Ours);
+    if args.controller_config.is_some() && formulation == Formulation::Paper {
         return Err("--controller-config is for --formulation ours".into());
     }
     let base = match &args.controller_config {
         Some(path) => controller_config(path)?,
         None => ControllerConfig::ours(),
     };
-    let mut config = match (&args.ppo_config, args.formulation) {
+    let mut config = match (&args.ppo_config, formulation) {
         (Some(path), _) => ppo_config(path)?,
         (None, Formulation::Ours) => base.ppo.clone(),
         (None, Formulation::Paper) => PpoConfig::default(),
@@ -175,30 +202,24 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         config.seed = seed;
     }
     let env = EnvConfig {
-        phases: args.phases.method(),
+        phases: args.phases.unwrap_or(PhasesName::Bcd).method(),
         shaping: Shaping {
-            progress_weight: args.shaping,
+            progress_weight: args.shaping.unwrap_or(0.0),
         },
         ..Default::default()
     };
     env.validate()?;
-    let controller = (args.formulation == Formulation::Ours).then(|| ControllerConfig {
+    let controller = (formulation == Formulation::Ours).then(|| ControllerConfig {
         ppo: config.clone(),
         ..base
     });
     let run = RunFile {
         scenario: args.source.load()?,
         env,
-        formulation: args.formulation,
+        formulation,
         controller,
+        resumes: Vec::new(),
     };
-    if run_path.exists() {
-        return Err(format!(
-            "`{}` holds a run already: use --resume or another --out",
-            args.out.display()
-        )
-        .into());
-    }
     let csv = args.out.join("train.csv");
     // Everything is checked before anything is written, so a refused run
     // leaves no directory behind that looks like a run; and `run.json`, which
@@ -226,13 +247,173 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
             // continues after the imitation, never repeats or skips it.
             ppo.save(&args.out)?;
             write_run(&run_path, &run)?;
-            run_ppo(ppo, args, &csv, None)
+            let log = TrainLog::new(Some(&csv), args.quiet, ppo.config().total_timesteps)?;
+            run_ppo(ppo, args, log, &csv, None)
         }
         None => {
             let ppo = Ppo::new(config.clone(), envs(&run, config.num_envs)?)?;
             create_dir()?;
-            run_ppo(ppo, args, &csv, Some((&run_path, &run)))
+            let log = TrainLog::new(Some(&csv), args.quiet, ppo.config().total_timesteps)?;
+            run_ppo(ppo, args, log, &csv, Some((&run_path, &run)))
         }
+    }
+}
+
+/// Continues the run in `--out` after checking the command's settings
+/// against it.
+fn resume_run(args: &TrainArgs, run_path: &Path) -> Result<(), Error> {
+    let mut run: RunFile = read_json(run_path)?;
+    let checkpoint = ris_uav::ppo::Checkpoint::read(&args.out)?;
+    let mut config = checkpoint.meta.config.clone();
+    drop(checkpoint);
+    let differences = differences_from_run(args, &run, &config)?;
+    if !differences.is_empty() {
+        return Err(format!(
+            "`{}` holds a run started with other settings; resume it with the settings it was started with (or leave them out):\n  {}",
+            args.out.display(),
+            differences.join("\n  ")
+        )
+        .into());
+    }
+    if let Some(steps) = args.steps {
+        config.total_timesteps = steps;
+    }
+    match (run.formulation, run.controller.clone()) {
+        (Formulation::Ours, Some(controller)) => {
+            let envs = trajectory_envs(&run, &controller)?;
+            resume(
+                Ppo::resume_with_config(&args.out, envs, config)?,
+                args,
+                &mut run,
+                run_path,
+            )
+        }
+        (Formulation::Ours, None) => Err(format!(
+            "`{}` names the formulation `ours` but holds no controller settings",
+            run_path.display()
+        )
+        .into()),
+        (Formulation::Paper, _) => {
+            let envs = envs(&run, config.num_envs)?;
+            resume(
+                Ppo::resume_with_config(&args.out, envs, config)?,
+                args,
+                &mut run,
+                run_path,
+            )
+        }
+    }
+}
+
+/// Each setting the command gives that differs from the run's, as
+/// `flag: the run has X, this command Y`; settings left out are the run's.
+fn differences_from_run(
+    args: &TrainArgs,
+    run: &RunFile,
+    config: &PpoConfig,
+) -> Result<Vec<String>, Error> {
+    let mut out = Vec::new();
+    let mut differ = |flag: &str, run: String, here: String| {
+        if run != here {
+            out.push(format!("{flag}: the run has {run}, this command {here}"));
+        }
+    };
+    if let Some(f) = args.formulation {
+        differ("--formulation", json(&run.formulation), json(&f));
+    }
+    if let Some(p) = args.phases {
+        let run_phases = PhasesName::from_method(run.env.phases)
+            .map_or_else(|| format!("{:?}", run.env.phases), |n| json(&n));
+        differ("--phases", run_phases, json(&p));
+    }
+    if let Some(w) = args.shaping {
+        differ(
+            "--shaping",
+            run.env.shaping.progress_weight.to_string(),
+            w.to_string(),
+        );
+    }
+    if let Some(seed) = args.seed {
+        differ("--seed", config.seed.to_string(), seed.to_string());
+    }
+    let mut fields = Vec::new();
+    let source = match (&args.source.config, &args.source.preset) {
+        (Some(path), _) => Some(format!("--config `{}`", path.display())),
+        (None, Some(name)) => Some(format!("--preset {name}")),
+        (None, None) => None,
+    };
+    if let Some(flag) = source {
+        let here = serde_json::to_value(args.source.load()?).map_err(|e| e.to_string())?;
+        let stored = serde_json::to_value(&run.scenario).map_err(|e| e.to_string())?;
+        value_differences(&flag, "", &stored, &here, &mut fields);
+    }
+    // A config file is compared field by field, with the command's --seed
+    // applied as a fresh run would; the total steps are --steps' to change.
+    let with_flags = |mut ppo: PpoConfig| {
+        ppo.seed = args.seed.unwrap_or(ppo.seed);
+        ppo.total_timesteps = config.total_timesteps;
+        ppo
+    };
+    if let Some(path) = &args.ppo_config {
+        let flag = format!("--ppo-config `{}`", path.display());
+        let here =
+            serde_json::to_value(with_flags(ppo_config(path)?)).map_err(|e| e.to_string())?;
+        let stored = serde_json::to_value(config).map_err(|e| e.to_string())?;
+        value_differences(&flag, "", &stored, &here, &mut fields);
+    }
+    if let Some(path) = &args.controller_config {
+        let flag = format!("--controller-config `{}`", path.display());
+        let mut here = controller_config(path)?;
+        here.ppo = with_flags(here.ppo);
+        let here = serde_json::to_value(here).map_err(|e| e.to_string())?;
+        let mut stored = run.controller.clone();
+        if let Some(c) = &mut stored {
+            c.ppo.total_timesteps = config.total_timesteps;
+        }
+        let stored = serde_json::to_value(stored).map_err(|e| e.to_string())?;
+        value_differences(&flag, "", &stored, &here, &mut fields);
+    }
+    out.extend(fields);
+    Ok(out)
+}
+
+/// `value` as compact JSON (a name without quotes).
+fn json<T: Serialize>(value: &T) -> String {
+    match serde_json::to_value(value) {
+        Ok(serde_json::Value::String(s)) => s,
+        Ok(v) => v.to_string(),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// Each leaf where `here` differs from `stored`, as
+/// `flag: field: the run has X, this command Y`.
+fn value_differences(
+    flag: &str,
+    path: &str,
+    stored: &serde_json::Value,
+    here: &serde_json::Value,
+    out: &mut Vec<String>,
+) {
+    use serde_json::Value;
+    match (stored, here) {
+        (Value::Object(a), Value::Object(b)) => {
+            let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+            for key in keys {
+                let field = if path.is_empty() {
+                    key.clone()
+                } else {
+                    format!("{path}.{key}")
+                };
+                let none = Value::Null;
+                let (x, y) = (a.get(key).unwrap_or(&none), b.get(key).unwrap_or(&none));
+                value_differences(flag, &field, x, y, out);
+            }
+        }
+        (a, b) if a != b => out.push(format!(
+            "{flag}: `{path}`: the run has {a}, this command {b}"
+        )),
+        _ => {}
     }
 }
 
@@ -241,15 +422,37 @@ fn write_run(path: &Path, run: &RunFile) -> Result<(), Error> {
     Ok(write_json_atomic(path, run)?)
 }
 
-/// Continues the run checkpointed in `--out` on `envs`, its curve in a new CSV.
-fn resume<E>(envs: Vec<E>, config: PpoConfig, args: &TrainArgs) -> Result<(), Error>
+/// Continues `ppo`, resumed from the checkpoint in `--out`: the curve goes on
+/// in `train.csv` from the checkpoint's iteration, and `run.json` records the
+/// resume and whether it is exact.
+fn resume<E>(ppo: Ppo<E>, args: &TrainArgs, run: &mut RunFile, run_path: &Path) -> Result<(), Error>
 where
     E: Environment + Send + 'static,
     E::Action: PolicyAction,
 {
-    let ppo = Ppo::resume_with_config(&args.out, envs, config)?;
-    let csv = args.out.join(format!("train-from-{}.csv", ppo.iteration()));
-    run_ppo(ppo, args, &csv, None)
+    let from = ppo.iteration();
+    let episodes = match ppo.resumed() {
+        Some(Resumed::EpisodesRestarted) => {
+            eprintln!(
+                "resuming at iteration {from}: the environments cannot snapshot, so the episodes in flight restart (reproducible, not identical to an uninterrupted run)"
+            );
+            ResumedEpisodes::EpisodesRestarted
+        }
+        _ => {
+            eprintln!(
+                "resuming at iteration {from}: episodes in flight restored, the run goes on exactly as an uninterrupted one"
+            );
+            ResumedEpisodes::Exact
+        }
+    };
+    run.resumes.push(ResumeRecord {
+        from_iteration: from,
+        episodes,
+    });
+    write_run(run_path, run)?;
+    let csv = args.out.join("train.csv");
+    let log = TrainLog::resume(&csv, from, args.quiet, ppo.config().total_timesteps)?;
+    run_ppo(ppo, args, log, &csv, None)
 }
 
 /// The PPO iterations of a run, with checkpoints and the CSV curve; `run`, if
@@ -257,6 +460,7 @@ where
 fn run_ppo<E>(
     mut ppo: Ppo<E>,
     args: &TrainArgs,
+    mut log: TrainLog,
     csv: &Path,
     mut run: Option<(&Path, &RunFile)>,
 ) -> Result<(), Error>
@@ -264,7 +468,6 @@ where
     E: Environment + Send + 'static,
     E::Action: PolicyAction,
 {
-    let mut log = TrainLog::new(Some(csv), args.quiet, ppo.config().total_timesteps)?;
     let every = args.checkpoint_every;
     let mut save = |ppo: &Ppo<E>| -> Result<(), Error> {
         ppo.save(&args.out)?;

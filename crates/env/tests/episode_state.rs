@@ -1,0 +1,285 @@
+//! Episode states as bytes (`Environment::snapshot_state` / `restore_state`):
+//! a fresh environment built the same way continues a restored episode
+//! exactly, for every built-in environment and through a `VecEnv`; states it
+//! cannot use are typed errors that change nothing.
+
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use ris_uav_env::{
+    ActionSpace, CartPole, ChannelKind, EnvConfig, EnvError, EnvStep, Environment, Move,
+    PhaseMethod, RisUavEnv, TrajectoryConfig, TrajectoryEnv, Transition, UavAction, VecEnv,
+};
+use ris_uav_scenario::{Scenario, ScenarioConfig};
+
+fn small(devices: u32, horizon: u32) -> ScenarioConfig {
+    let mut c = ScenarioConfig::paper();
+    c.devices.count = devices;
+    c.ris.elements = 8;
+    c.time.horizon_slots = horizon;
+    c.devices.window_slots = c.devices.window_slots.min(horizon);
+    c
+}
+
+/// Every stochastic part on: sampled LoS states, Rician fading, random
+/// phases, and the trace recorded.
+fn stochastic() -> EnvConfig {
+    EnvConfig {
+        channel: ChannelKind::Rician,
+        phases: PhaseMethod::Random,
+        record_trace: true,
+        ..Default::default()
+    }
+}
+
+/// A random move and a random schedule of the allowed devices.
+fn random_action(env: &RisUavEnv, rng: &mut ChaCha8Rng) -> UavAction {
+    let mut mask = vec![false; env.scenario().devices.len()];
+    env.action_mask(&mut mask).unwrap();
+    let mut allowed: Vec<usize> = (0..mask.len()).filter(|&i| mask[i]).collect();
+    let c = env.scenario().config.radio.channels as usize;
+    let mut schedule = Vec::new();
+    while schedule.len() < c && !allowed.is_empty() {
+        schedule.push(allowed.swap_remove(rng.random_range(0..allowed.len())));
+    }
+    UavAction::new(Move::ALL[rng.random_range(0..5)], schedule)
+}
+
+/// Steps `env` with `actions` to the end of the episode (or of the actions),
+/// returning every observation and transition.
+fn play<E: Environment>(
+    env: &mut E,
+    actions: &[E::Action],
+) -> Vec<(Vec<f32>, Transition<E::Info>)> {
+    let mut out = Vec::new();
+    for a in actions {
+        let mut obs = vec![0.0; env.observation_len()];
+        let t = env.step(a, &mut obs).unwrap();
+        let done = t.done();
+        out.push((obs, t));
+        if done {
+            break;
+        }
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    /// A world drawing its scenarios: the fresh copy is built on another
+    /// scenario (seed 0's) and regenerates the state's from its seed.
+    #[test]
+    fn a_restored_world_continues_exactly(seed in 0u64..1_000, at in 0usize..12, fixed: bool) {
+        let config = small(12, 16);
+        let build = || if fixed {
+            RisUavEnv::with_scenario(Scenario::generate(&config, 3).unwrap(), stochastic()).unwrap()
+        } else {
+            RisUavEnv::new(config.clone(), stochastic()).unwrap()
+        };
+        let mut env = build();
+        let mut obs = vec![0.0; env.observation_len()];
+        env.reset(seed, &mut obs).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for _ in 0..at {
+            let a = random_action(&env, &mut rng);
+            env.step(&a, &mut obs).unwrap();
+        }
+        let state = env.snapshot_state().unwrap().unwrap();
+        let mut copy = build();
+        copy.restore_state(&state).unwrap();
+        prop_assert!(copy.snapshot().same_state(&env.snapshot()));
+        prop_assert_eq!(copy.scenario(), env.scenario());
+        let (mut a, mut b) = (vec![0.0; obs.len()], vec![0.0; obs.len()]);
+        env.observe(&mut a).unwrap();
+        copy.observe(&mut b).unwrap();
+        prop_assert_eq!(&a, &b);
+        let actions: Vec<UavAction> = (0..16).map(|_| random_action(&env, &mut rng)).collect();
+        prop_assert_eq!(play(&mut env, &actions), play(&mut copy, &actions));
+        prop_assert_eq!(env.metrics(), copy.metrics());
+        prop_assert_eq!(env.trace(), copy.trace());
+    }
+}
+
+#[test]
+fn the_trajectory_formulation_continues_exactly() {
+    let build = || {
+        TrajectoryEnv::generate(
+            small(20, 24),
+            EnvConfig::default(),
+            TrajectoryConfig::default(),
+        )
+        .unwrap()
+    };
+    let mut env = build();
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(11, &mut obs).unwrap();
+    for k in 0..9 {
+        env.step(&(k % 5), &mut obs).unwrap();
+    }
+    let mut copy = build();
+    copy.restore_state(&env.snapshot_state().unwrap().unwrap())
+        .unwrap();
+    let moves: Vec<usize> = (0..24).map(|k| (k * 3) % 5).collect();
+    let (first, second) = (play(&mut env, &moves), play(&mut copy, &moves));
+    assert_eq!(first.len(), 24 - 9);
+    assert_eq!(first, second);
+    assert_eq!(env.inner().metrics(), copy.inner().metrics());
+}
+
+#[test]
+fn cartpole_continues_exactly_and_keeps_its_step_limit() {
+    let mut env = CartPole::with_max_steps(40);
+    let mut obs = [0.0f32; 4];
+    env.reset(5, &mut obs).unwrap();
+    play(&mut env, &[1, 0, 1, 1]);
+    let state = env.snapshot_state().unwrap().unwrap();
+    let mut copy = CartPole::with_max_steps(40);
+    copy.restore_state(&state).unwrap();
+    let actions: Vec<usize> = (0..50).map(|k| k % 2).collect();
+    assert_eq!(play(&mut env, &actions), play(&mut copy, &actions));
+    assert!(matches!(
+        CartPole::new().restore_state(&state),
+        Err(EnvError::BadSnapshot { .. })
+    ));
+}
+
+/// A vector restored from a snapshot, on another thread count, goes on as
+/// the original across episode ends (the horizon is 6 slots).
+#[test]
+fn a_restored_vector_continues_exactly() {
+    let envs = || {
+        (0..5)
+            .map(|_| {
+                TrajectoryEnv::generate(small(8, 6), stochastic(), TrajectoryConfig::default())
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .unwrap()
+    };
+    let mut a = VecEnv::new(envs(), 21, 2).unwrap();
+    let len = 5 * a.observation_len();
+    let (mut obs, mut out) = (vec![0.0; len], vec![EnvStep::default(); 5]);
+    a.reset(&mut obs).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    let mut moves = || {
+        (0..5)
+            .map(|_| rng.random_range(0..5))
+            .collect::<Vec<usize>>()
+    };
+    for _ in 0..8 {
+        a.step(&moves(), &mut obs, &mut out).unwrap();
+    }
+    let state = a.snapshot().unwrap().unwrap();
+    assert_eq!(state.seed, 21);
+    assert!(state.envs.iter().all(|e| e.episode == 1));
+    let mut b = VecEnv::new(envs(), 0, 1).unwrap();
+    b.restore(&state).unwrap();
+    let mut obs_b = obs.clone();
+    let mut out_b = out.clone();
+    let mut ended = 0;
+    for _ in 0..10 {
+        let m = moves();
+        a.step(&m, &mut obs, &mut out).unwrap();
+        b.step(&m, &mut obs_b, &mut out_b).unwrap();
+        assert_eq!((&obs, &out), (&obs_b, &out_b));
+        ended += out.iter().filter(|s| s.finished.is_some()).count();
+    }
+    assert_eq!(
+        ended, 10,
+        "two more episode ends in each of the 5 environments"
+    );
+    assert_eq!(a.snapshot().unwrap(), b.snapshot().unwrap());
+    let short = VecEnv::new(envs().into_iter().take(2).collect(), 0, 1);
+    assert!(matches!(
+        short.unwrap().restore(&state),
+        Err(EnvError::BadSnapshot { .. })
+    ));
+}
+
+/// States an environment cannot use are refused, and leave it as it was.
+#[test]
+fn unusable_states_are_typed_errors_that_change_nothing() {
+    let config = small(10, 12);
+    let mut env = RisUavEnv::with_scenario(
+        Scenario::generate(&config, 1).unwrap(),
+        EnvConfig::default(),
+    )
+    .unwrap();
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(2, &mut obs).unwrap();
+    env.step(&UavAction::new(Move::Right, vec![]), &mut obs)
+        .unwrap();
+    let before = env.snapshot();
+    // Another fixed world's state.
+    let mut other = RisUavEnv::with_scenario(
+        Scenario::generate(&config, 9).unwrap(),
+        EnvConfig::default(),
+    )
+    .unwrap();
+    other.reset(2, &mut obs).unwrap();
+    let foreign = other.snapshot_state().unwrap().unwrap();
+    assert!(matches!(
+        env.restore_state(&foreign),
+        Err(EnvError::SnapshotMismatch { .. })
+    ));
+    // Another kind of environment's, garbage, a truncated one, and one whose
+    // lengths disagree with its device count.
+    let mut pole = CartPole::new();
+    pole.reset(0, &mut [0.0; 4]).unwrap();
+    let own = env.snapshot_state().unwrap().unwrap();
+    let text = String::from_utf8(own.clone()).unwrap();
+    let inconsistent = text.replacen("\"devices\":10", "\"devices\":11", 1);
+    assert_ne!(inconsistent, text);
+    for bad in [
+        pole.snapshot_state().unwrap().unwrap(),
+        b"not json".to_vec(),
+        own[..own.len() / 2].to_vec(),
+        inconsistent.into_bytes(),
+    ] {
+        let e = env.restore_state(&bad).unwrap_err();
+        assert!(matches!(e, EnvError::BadSnapshot { .. }), "{e}");
+    }
+    assert!(env.snapshot().same_state(&before));
+    env.restore_state(&own).unwrap();
+    assert!(env.snapshot().same_state(&before));
+}
+
+/// An environment of a user's that does not snapshot says so, and refuses
+/// a state; a vector of them has no snapshot.
+#[test]
+fn environments_without_snapshots_say_so() {
+    struct Counter(u32);
+    impl Environment for Counter {
+        type Action = usize;
+        type Info = ();
+        fn observation_len(&self) -> usize {
+            1
+        }
+        fn action_space(&self) -> ActionSpace {
+            ActionSpace::Discrete { n: 2 }
+        }
+        fn reset(&mut self, _seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
+            self.0 = 0;
+            obs[0] = 0.0;
+            Ok(())
+        }
+        fn step(&mut self, _a: &usize, obs: &mut [f32]) -> Result<Transition<()>, EnvError> {
+            self.0 += 1;
+            obs[0] = self.0 as f32;
+            Ok(Transition {
+                reward: 1.0,
+                terminated: self.0 == 3,
+                truncated: false,
+                info: (),
+            })
+        }
+    }
+    let mut env = Counter(0);
+    assert_eq!(env.snapshot_state().unwrap(), None);
+    assert!(matches!(
+        env.restore_state(b"{}"),
+        Err(EnvError::SnapshotUnsupported)
+    ));
+    let vec = VecEnv::new(vec![Counter(0), Counter(0)], 1, 1).unwrap();
+    assert_eq!(vec.snapshot().unwrap(), None);
+}
