@@ -293,4 +293,18 @@ impl Environment for CoreEnv {
             CoreEnv::Trajectory(env) => env.action_mask(mask),
         }
     }
+
+    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, EnvError> {
+        match self {
+            CoreEnv::Paper(env) => env.snapshot_state(),
+            CoreEnv::Trajectory(env) => env.snapshot_state(),
+        }
+    }
+
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
+        match self {
+            CoreEnv::Paper(env) => env.restore_state(state),
+            CoreEnv::Trajectory(env) => env.restore_state(state),
+        }
+    }
 }
