@@ -596,15 +596,17 @@ fn bad_inputs_fail_with_a_readable_message() {
             1,
             "/nonexistent/run",
         ),
+        // No run to resume: the run starts, and the directory it needs
+        // cannot be made below a file.
         (
             vec![
                 "train".into(),
                 "--out".into(),
-                "/nonexistent/run".into(),
+                format!("{}/run", path(&bad_toml)),
                 "--resume".into(),
             ],
             1,
-            "/nonexistent/run",
+            "bad.toml/run",
         ),
     ];
     assert!(cases.len() >= 10);

@@ -4,7 +4,7 @@
 //! past it.
 
 use ris_uav_energy::{
-    DeliveredBits, DeviceBits, EnergyError, EnergyMeter, PaperEq13, PaperEq13Params,
+    DeliveredBits, DeviceBits, EnergyError, EnergyMeter, MeterReading, PaperEq13, PaperEq13Params,
     PropulsionConfig, RotaryWing, RotaryWingParams, Speed, SpeedSearch, constant_speed_energy,
     energy_efficiency_bits_per_kj, hover_energy, speeds_energy, trajectory_energy,
 };
@@ -277,4 +277,27 @@ fn a_zero_search_tolerance_is_refused() {
 fn an_unknown_propulsion_model_is_a_parse_error() {
     let err = serde_json::from_str::<PropulsionConfig>(r#"{"model": "fixed_wing"}"#).unwrap_err();
     assert!(err.to_string().contains("fixed_wing"), "{err}");
+}
+
+#[test]
+fn a_negative_or_nan_meter_reading_is_refused_and_changes_nothing() {
+    let mut meter = EnergyMeter::new(RotaryWing::zeng2019(), 1.0).unwrap();
+    meter.add_speed(10.0).unwrap();
+    let before = meter.clone();
+    let good = meter.reading();
+    let negative = MeterReading {
+        moving_energy_j: -1.0,
+        ..good
+    };
+    assert_invalid(meter.resume_from(negative), "moving_energy_j", -1.0);
+    let nan = MeterReading {
+        distance_m: f64::NAN,
+        ..good
+    };
+    let err = meter.resume_from(nan).unwrap_err();
+    assert!(
+        matches!(err, EnergyError::InvalidParameter { field: "distance_m", value, .. } if value.is_nan()),
+        "{err}"
+    );
+    assert_eq!(meter, before);
 }

@@ -176,12 +176,6 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         }
         return resume_run(args, &run_path);
     }
-    if args.resume {
-        eprintln!(
-            "nothing to resume in `{}` (no checkpoint yet): starting the run",
-            args.out.display()
-        );
-    }
     let formulation = args.formulation.unwrap_or(Formulation::Ours);
     if args.controller_config.is_some() && formulation == Formulation::Paper {
         return Err("--controller-config is for --formulation ours".into());
@@ -228,7 +222,14 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
     // between "holds a run already" and nothing to resume.
     let create_dir = || -> Result<(), Error> {
         std::fs::create_dir_all(&args.out)
-            .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()).into())
+            .map_err(|e| format!("cannot create `{}`: {e}", args.out.display()))?;
+        if args.resume {
+            eprintln!(
+                "nothing to resume in `{}` (no checkpoint yet): starting the run",
+                args.out.display()
+            );
+        }
+        Ok(())
     };
     match &run.controller {
         Some(controller) => {
