@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use ris_uav_env::{AoiPenalty, ChannelKind, EnvConfig, ObjectiveKind};
+use ris_uav_env::{AoiPenalty, ChannelKind, EnvConfig, ObjectiveKind, SeparationMode};
 use ris_uav_scenario::ScenarioConfig;
 
 /// The error type of every subcommand: printed as one line, exit code 1.
@@ -77,6 +77,31 @@ pub struct WorldArgs {
     /// (default: each device's window length).
     #[arg(long, value_name = "SLOTS")]
     pub aoi_miss_penalty: Option<u32>,
+    /// Number of UAVs U (default: the scenario's; 1 in the paper). Each has
+    /// its own C channels and energy; a different count drops the
+    /// scenario's fleet start positions for the default spread.
+    #[arg(long, value_name = "N")]
+    pub uavs: Option<u32>,
+    /// Minimum separation between two UAVs, metres (default: the
+    /// scenario's).
+    #[arg(long, value_name = "METRES", allow_negative_numbers = true)]
+    pub min_separation: Option<f64>,
+    /// How the UAVs keep apart [default: shield].
+    #[arg(long, value_enum)]
+    pub separation: Option<SeparationName>,
+    /// Reward lost per pair of UAVs too close in a slot, with
+    /// `--separation penalty` [default: 1].
+    #[arg(long, value_name = "REWARD", allow_negative_numbers = true)]
+    pub separation_penalty: Option<f64>,
+}
+
+/// A separation mode by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SeparationName {
+    /// A move that breaks the separation becomes hovering.
+    Shield,
+    /// Moves happen; each pair too close costs reward.
+    Penalty,
 }
 
 impl WorldArgs {
@@ -102,6 +127,27 @@ impl WorldArgs {
         }
         if let Some(p) = self.aoi_miss_penalty {
             env.aoi_penalty = AoiPenalty::Slots(p);
+        }
+        if let Some(u) = self.uavs
+            && u != scenario.fleet.uavs
+        {
+            scenario.fleet.uavs = u;
+            scenario.fleet.starts.clear();
+        }
+        if let Some(d) = self.min_separation {
+            scenario.fleet.min_separation_m = d;
+        }
+        if self.uavs.is_some() || self.min_separation.is_some() {
+            scenario.validate()?;
+        }
+        if let Some(mode) = self.separation {
+            env.separation = match mode {
+                SeparationName::Shield => SeparationMode::Shield,
+                SeparationName::Penalty => SeparationMode::Penalty,
+            };
+        }
+        if let Some(p) = self.separation_penalty {
+            env.separation_penalty = p;
         }
         env.validate()?;
         Ok(())

@@ -2,8 +2,8 @@
 //! metrics, optionally against the planner and the upper bound.
 
 use ris_uav_env::{
-    EnvConfig, EpisodeMetrics, GreedyDeadline, PhaseMethod, Planner, PlannerConfig, Policy,
-    RandomWalk, RisUavEnv, SlotRecord, Stationary, run_episode, upper_bound,
+    EnvConfig, EpisodeMetrics, FleetMetrics, GreedyDeadline, PhaseMethod, Planner, PlannerConfig,
+    Policy, RandomWalk, RisUavEnv, SlotRecord, Stationary, run_episode, upper_bound,
 };
 use serde::Serialize;
 
@@ -134,9 +134,41 @@ pub struct Row {
     /// The planner and the bound on the same scenario, with `--reference`.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub reference: Option<Reference>,
+    /// With several UAVs: the smallest separation, blocked moves,
+    /// violations, contested channels and each UAV's energy.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub fleet: Option<FleetColumns>,
     /// Per-slot trace, with `--trace`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trace: Option<Vec<SlotRecord>>,
+}
+
+/// A fleet's episode as row columns: `min_separation_m`, `blocked_moves`,
+/// `separation_violations`, `contested_channels`, then `energy_j_uav_<u>`
+/// for each UAV.
+pub struct FleetColumns(pub FleetMetrics);
+
+impl FleetColumns {
+    /// The columns of `env`'s episode, for a fleet of several UAVs.
+    pub fn of(env: &RisUavEnv) -> Option<Self> {
+        (env.uav_count() > 1).then(|| FleetColumns(env.fleet_metrics()))
+    }
+}
+
+impl Serialize for FleetColumns {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let f = &self.0;
+        let mut map = serializer.serialize_map(Some(4 + f.energy_j.len()))?;
+        map.serialize_entry("min_separation_m", &f.min_separation_m)?;
+        map.serialize_entry("blocked_moves", &f.blocked_moves)?;
+        map.serialize_entry("separation_violations", &f.separation_violations)?;
+        map.serialize_entry("contested_channels", &f.contested_channels)?;
+        for (u, e) in f.energy_j.iter().enumerate() {
+            map.serialize_entry(&format!("energy_j_uav_{u}"), e)?;
+        }
+        map.end()
+    }
 }
 
 /// Reference levels of one scenario (`--reference`).
@@ -212,6 +244,7 @@ pub fn run(args: &Args) -> Result<(), Error> {
             phases: args.phases,
             metrics,
             reference: levels,
+            fleet: FleetColumns::of(&env),
             trace: args.trace.then(|| env.trace().to_vec()),
         });
     }

@@ -698,3 +698,80 @@ fn training_restarts_with_the_malloc_tuning_harmlessly() {
     assert!(curve.len() > 2);
     assert_eq!(curve, reference);
 }
+
+/// `simulate` flies a fleet: the `multi-uav` preset keeps its UAVs 20 m
+/// apart in every episode (shield), rows carry the fleet's columns, and the
+/// fleet flags are checked.
+#[test]
+fn simulate_flies_a_fleet_that_keeps_apart() {
+    let rows = ok_json(&[
+        "simulate",
+        "--preset",
+        "multi-uav",
+        "--policy",
+        "greedy",
+        "--seeds",
+        "0..100",
+        "--format",
+        "json",
+    ]);
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 100);
+    for row in rows {
+        let d = row["min_separation_m"].as_f64().unwrap();
+        assert!(d >= 20.0, "seed {}: {d} m", row["seed"]);
+        assert_eq!(row["separation_violations"], 0);
+        let energies: f64 = (0..3)
+            .map(|u| row[format!("energy_j_uav_{u}")].as_f64().unwrap())
+            .sum();
+        let total = row["energy_j"].as_f64().unwrap();
+        assert!((energies - total).abs() <= 1e-9 * total);
+    }
+    // One UAV: no fleet columns; penalty mode: the moves happen.
+    let one = ok_json(&[
+        "simulate",
+        "--preset",
+        "multi-uav",
+        "--uavs",
+        "1",
+        "--seeds",
+        "0",
+        "--format",
+        "json",
+    ]);
+    assert!(one[0].get("min_separation_m").is_none());
+    let penalty = ok_json(&[
+        "simulate",
+        "--preset",
+        "multi-uav",
+        "--policy",
+        "random-walk",
+        "--min-separation",
+        "145",
+        "--uavs",
+        "2",
+        "--separation",
+        "penalty",
+        "--seeds",
+        "0",
+        "--format",
+        "json",
+    ]);
+    assert!(penalty[0]["separation_violations"].as_u64().unwrap() > 0);
+    for (args, needle) in [
+        (vec!["--uavs", "0"], "fleet.uavs"),
+        (vec!["--uavs", "17"], "fleet.uavs"),
+        (vec!["--min-separation", "-1"], "fleet.min_separation_m"),
+        (vec!["--min-separation", "500"], "fleet.starts"),
+        (vec!["--separation-penalty", "-2"], "separation_penalty"),
+        (vec!["--policy", "planner"], "fleet.uavs"),
+        (vec!["--reference"], "fleet.uavs"),
+    ] {
+        let mut all = vec!["simulate", "--preset", "multi-uav", "--seeds", "0"];
+        all.extend(args.iter().copied());
+        let out = ris_uav(&all);
+        assert_eq!(out.status.code(), Some(1), "{all:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(needle), "{all:?}: {stderr}");
+    }
+}

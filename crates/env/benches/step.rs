@@ -3,6 +3,9 @@
 //! vector step includes the action masks and writing the actions, in place,
 //! on the caller's thread).
 //!
+//! `fleet/step_u1` and `fleet/step_u4`: one slot of a fleet of 1 and 4 UAVs
+//! with 3 channels each on the same world.
+//!
 //! `cargo bench -p ris-uav-env --bench step`
 
 // criterion_group! generates an undocumented `pub fn`.
@@ -85,5 +88,45 @@ fn bench_vec_env(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_step, bench_vec_env);
+/// One slot of a fleet of `U` UAVs on the paper preset (`I = 50`, `M = 100`,
+/// `C = 3` per UAV, 20 m apart, shielded): each UAV cycles through the moves
+/// (offset by its index) and schedules its own 3 of the devices the mask
+/// allows, so BCD runs on up to `3 U` links every slot. `fleet/step_u1` is
+/// the same rule for one UAV, the baseline of the `U = 4` ratio.
+fn bench_fleet(c: &mut Criterion) {
+    let mut group = c.benchmark_group("fleet");
+    group.throughput(Throughput::Elements(1));
+    for uavs in [1usize, 4] {
+        let mut config = ScenarioConfig::paper();
+        config.fleet.uavs = uavs as u32;
+        config.fleet.min_separation_m = 20.0;
+        let mut env = RisUavEnv::new(config, EnvConfig::default()).expect("fleet preset");
+        let mut obs = vec![0.0; env.observation_len()];
+        let mut mask = vec![false; 50];
+        let mut actions: Vec<UavAction> = (0..uavs).map(|_| action(&[], 0)).collect();
+        let (mut k, mut seed) = (0usize, 0u64);
+        env.reset(seed, &mut obs).unwrap();
+        group.bench_function(format!("step_u{uavs}"), |b| {
+            b.iter(|| {
+                env.action_mask(&mut mask).unwrap();
+                let mut allowed = (0..mask.len()).filter(|&i| mask[i]);
+                for (u, a) in actions.iter_mut().enumerate() {
+                    a.movement = Move::ALL[(k + u) % 5];
+                    a.schedule.clear();
+                    a.schedule.extend(allowed.by_ref().take(3));
+                }
+                let t = env.step_joint(&actions, &mut obs).unwrap();
+                k += 1;
+                if t.done() {
+                    seed += 1;
+                    env.reset(seed, &mut obs).unwrap();
+                }
+                t.reward
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_step, bench_vec_env, bench_fleet);
 criterion_main!(benches);

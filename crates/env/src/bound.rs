@@ -87,6 +87,7 @@ fn axis(start: f64, v: f64, size: f64) -> (i64, usize) {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn upper_bound<W: WorldView + ?Sized>(env: &W) -> Result<UpperBound, EnvError> {
+    one_uav(env, "the upper bound")?;
     let mut relaxation = Relaxation::new(env)?;
     Ok(relaxation.solve(ITERATIONS))
 }
@@ -399,4 +400,16 @@ impl Relaxation {
 fn window<W: WorldView + ?Sized>(env: &W, i: usize, horizon: usize) -> std::ops::Range<usize> {
     let d = &env.scenario().devices[i];
     (d.window_start as usize).min(horizon)..(d.deadline as usize).min(horizon)
+}
+
+/// Refuses a world of several UAVs for `what`, which plans one UAV.
+pub(crate) fn one_uav<W: WorldView + ?Sized>(env: &W, what: &'static str) -> Result<(), EnvError> {
+    match env.uav_count() {
+        1 => Ok(()),
+        u => Err(EnvError::InvalidConfig {
+            field: "fleet.uavs",
+            value: format!("{u} (for {what})"),
+            expected: "1: the planner, the upper bound and the trajectory formulation fly one UAV",
+        }),
+    }
 }

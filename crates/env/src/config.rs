@@ -40,8 +40,27 @@ pub struct Shaping {
     pub progress_weight: f64,
 }
 
+/// How a fleet keeps the scenario's minimum separation `d_min`
+/// ([`FleetConfig::min_separation_m`](ris_uav_scenario::FleetConfig)),
+/// checked on the positions after every move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum SeparationMode {
+    /// After all UAVs choose, any UAV whose move would break the separation
+    /// hovers instead, repeated until no pair breaks it (hovering everywhere
+    /// is safe, so this ends); each such UAV is a blocked move. No two UAVs
+    /// are ever closer than `d_min` (the default).
+    #[default]
+    Shield,
+    /// The moves happen; each pair closer than `d_min` after a slot's moves
+    /// is a separation violation and costs
+    /// [`EnvConfig::separation_penalty`] of the reward.
+    Penalty,
+}
+
 /// Settings of [`RisUavEnv`](crate::RisUavEnv) beyond the scenario itself.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EnvConfig {
     /// Phase optimisation per slot (the built-ins; a solver of your own goes
@@ -67,6 +86,32 @@ pub struct EnvConfig {
     pub delivered_bits: DeliveredBits,
     /// Record a per-slot trace (allocates per slot; off for training).
     pub record_trace: bool,
+    /// How several UAVs keep their minimum separation (shield by default;
+    /// nothing to keep with one UAV).
+    pub separation: SeparationMode,
+    /// Reward lost per pair of UAVs closer than the minimum separation in a
+    /// slot, in [`SeparationMode::Penalty`] (default 1, one device's worth
+    /// of the paper's reward).
+    pub separation_penalty: f64,
+}
+
+impl Default for EnvConfig {
+    /// The paper's MDP: BCD phases, the paper's channel and reward, no
+    /// shaping, no trace; a fleet is shielded, a penalty costs 1.
+    fn default() -> Self {
+        EnvConfig {
+            phases: PhaseMethod::default(),
+            channel: ChannelKind::default(),
+            objective: ObjectiveKind::default(),
+            aoi_penalty: AoiPenalty::default(),
+            bcd: BcdConfig::default(),
+            shaping: Shaping::default(),
+            delivered_bits: DeliveredBits::default(),
+            record_trace: false,
+            separation: SeparationMode::default(),
+            separation_penalty: 1.0,
+        }
+    }
 }
 
 impl EnvConfig {
@@ -80,6 +125,14 @@ impl EnvConfig {
                 field: "aoi_penalty.slots",
                 value: p.to_string(),
                 expected: "at most 1000000 slots (MAX_AOI_PENALTY_SLOTS)",
+            });
+        }
+        let p = self.separation_penalty;
+        if !(p.is_finite() && p >= 0.0) {
+            return Err(EnvError::InvalidConfig {
+                field: "separation_penalty",
+                value: p.to_string(),
+                expected: "a finite number >= 0",
             });
         }
         let w = self.shaping.progress_weight;

@@ -96,6 +96,30 @@ pub trait Environment {
         observation: &mut [f32],
     ) -> Result<Transition<Self::Info>, EnvError>;
 
+    /// How many agents act in each step (1, the default; a world of `U`
+    /// UAVs has `U`).
+    fn agents(&self) -> usize {
+        1
+    }
+
+    /// One step of all [`agents`](Self::agents) together, `actions[a]` for
+    /// agent `a`: the joint step of a multi-agent world. The default, for
+    /// one agent, is [`step`](Self::step) with the one action; another
+    /// number of actions is [`EnvError::ActionCount`].
+    fn step_joint(
+        &mut self,
+        actions: &[Self::Action],
+        observation: &mut [f32],
+    ) -> Result<Transition<Self::Info>, EnvError> {
+        match actions {
+            [action] => self.step(action, observation),
+            _ => Err(EnvError::ActionCount {
+                got: actions.len(),
+                expected: 1,
+            }),
+        }
+    }
+
     /// Writes which subset items can usefully be chosen now (`true` = allowed)
     /// into `mask`, of length `items` for [`ActionSpace::ChoiceAndSubset`]; for
     /// [`ActionSpace::Discrete`] `mask` has length `n` and marks allowed choices.

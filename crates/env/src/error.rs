@@ -29,6 +29,15 @@ pub enum EnvError {
     /// `step` was called before `reset`, or after the episode ended.
     #[error("the episode is over (or was never started): call reset first")]
     EpisodeOver,
+    /// A joint step with another number of actions than the world has
+    /// agents (UAVs).
+    #[error("{got} actions for a world of {expected} agents: one action per UAV")]
+    ActionCount {
+        /// Actions given.
+        got: usize,
+        /// Agents of the world.
+        expected: usize,
+    },
     /// A discrete choice outside `0..n`.
     #[error("action choice {choice} is out of range 0..{n}")]
     UnknownChoice {

@@ -80,10 +80,10 @@ pub use channel_model::{
     ChannelKind, ChannelModel, CloneChannelModel, LinkRequest, PaperChannel, RateCase, RateScratch,
     RicianChannel, SlotDraws,
 };
-pub use config::{EnvConfig, PhaseMethod, Shaping};
+pub use config::{EnvConfig, PhaseMethod, SeparationMode, Shaping};
 pub use environment::{ActionSpace, Environment, ItemLayout, Transition};
 pub use error::EnvError;
-pub use metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
+pub use metrics::{DeviceSlot, EpisodeMetrics, FleetMetrics, FleetSlot, SlotInfo, SlotRecord};
 #[doc(no_inline)]
 pub use objective::{
     AgeOfInformation, AoiPenalty, CloneObjective, EnergyEfficiency, MAX_AOI_PENALTY_SLOTS,
@@ -99,7 +99,7 @@ pub use trajectory_env::{
     DEVICE_FEATURES, MAX_OBSERVED_DEVICES, TrajectoryConfig, TrajectoryEnv, TrajectoryView,
 };
 pub use vec_env::{EnvStep, EpisodeInFlight, EpisodeSummary, VecEnv, VecEnvState, episode_seed};
-pub use world::WorldView;
+pub use world::{UavView, WorldView};
 
 /// The crate README's example, compiled and run as a doctest so it stays true.
 #[cfg(doctest)]

@@ -21,8 +21,16 @@ pub struct SlotInfo {
     pub blocked_move: bool,
     /// The phase objective `Σ_k log2(1 + Γ_k)` of the slot's scheduled devices.
     pub phase_objective: f64,
-    /// Propulsion energy of the slot, joules (eq. 13 over `τ`).
+    /// Propulsion energy of the slot, joules (eq. 13 over `τ`), all UAVs.
     pub energy_j: f64,
+    /// UAVs whose move the separation shield turned into hovering.
+    pub blocked_moves: u32,
+    /// Pairs of UAVs closer than the minimum separation after the moves
+    /// ([`SeparationMode::Penalty`](crate::SeparationMode::Penalty)).
+    pub separation_violations: u32,
+    /// Channels wasted on a device that an earlier UAV (in UAV order)
+    /// scheduled in the same slot (also counted in `wasted_channels`).
+    pub contested_channels: u32,
 }
 
 /// One scheduled device's share of a slot.
@@ -53,6 +61,44 @@ pub struct SlotRecord {
     pub completed: Vec<usize>,
     /// The step's summary.
     pub info: SlotInfo,
+    /// With several UAVs, each UAV's position after the move, move and
+    /// schedule, in UAV order (`position`, `movement` and `schedule` above
+    /// are the first UAV's); empty for one UAV.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fleet: Vec<FleetSlot>,
+}
+
+/// One UAV's part of a slot in a [`SlotRecord`] of a fleet.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FleetSlot {
+    /// Its position `(x_u^n, y_u^n)` after the move, metres.
+    pub position: [f64; 2],
+    /// The move asked for.
+    pub movement: Move,
+    /// The schedule as given.
+    pub schedule: Vec<usize>,
+}
+
+/// What a fleet of UAVs did in an episode so far
+/// ([`RisUavEnv::fleet_metrics`](crate::RisUavEnv::fleet_metrics)).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[non_exhaustive]
+pub struct FleetMetrics {
+    /// Number of UAVs `U`.
+    pub uavs: u32,
+    /// The smallest horizontal distance between two UAVs at any slot
+    /// boundary of the episode, the start included, metres (`None` for one
+    /// UAV).
+    pub min_separation_m: Option<f64>,
+    /// Moves the separation shield turned into hovering.
+    pub blocked_moves: u32,
+    /// Pairs of UAVs closer than the minimum separation, summed over the
+    /// slots (penalty mode).
+    pub separation_violations: u32,
+    /// Channels wasted on devices an earlier UAV scheduled in the same slot.
+    pub contested_channels: u32,
+    /// Each UAV's propulsion energy, joules, in UAV order.
+    pub energy_j: Vec<f64>,
 }
 
 /// Metrics of an episode so far (final once the episode ended). Non-exhaustive:

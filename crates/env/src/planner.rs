@@ -397,6 +397,7 @@ impl Policy for Planner {
     }
 
     fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
+        crate::bound::one_uav(env, "the planner")?;
         self.prepare(env)?;
         let now = env.snapshot();
         let on_plan = self.plan.last().is_some_and(|(_, s)| s.same_state(&now));

@@ -19,7 +19,7 @@ use ris_uav_channel::{Point3, horizontal_distance};
 use crate::world::{landing, toward};
 use crate::{
     EnvError, Environment, EpisodeMetrics, Move, RateCase, RateScratch, RisUavEnv, UavAction,
-    WorldView,
+    UavView, WorldView,
 };
 
 /// A decision rule for the RIS-UAV MDP over worlds of type `W` (by default
@@ -36,11 +36,45 @@ pub trait Policy<W: ?Sized = RisUavEnv> {
 
     /// The action for the next slot of `env`.
     fn act(&mut self, env: &W) -> Result<UavAction, EnvError>;
+
+    /// The actions of every UAV of `env` for the next slot, in UAV order,
+    /// into `actions` (cleared first). The default is one action, from
+    /// [`act`](Self::act): a policy that flies one UAV. The baselines fly any
+    /// fleet.
+    fn act_all(&mut self, env: &W, actions: &mut Vec<UavAction>) -> Result<(), EnvError> {
+        actions.clear();
+        actions.push(self.act(env)?);
+        Ok(())
+    }
+}
+
+/// The actions of each UAV of `env` by `one`, a single-UAV rule applied to
+/// each UAV's [`UavView`] in UAV order; the devices a UAV schedules are taken
+/// for the UAVs after it.
+fn per_uav<W: WorldView + ?Sized>(
+    env: &W,
+    actions: &mut Vec<UavAction>,
+    mut one: impl FnMut(usize, &UavView<'_, W>) -> Result<UavAction, EnvError>,
+) -> Result<(), EnvError> {
+    actions.clear();
+    let mut taken = vec![false; env.scenario().devices.len()];
+    for u in 0..env.uav_count() {
+        let action = one(u, &UavView::new(env, u, &taken)?)?;
+        for &i in &action.schedule {
+            if let Some(t) = taken.get_mut(i) {
+                *t = true;
+            }
+        }
+        actions.push(action);
+    }
+    Ok(())
 }
 
 /// Plays one whole episode of `policy` on `env`, reset with `seed` (the policy is
 /// reset with the same seed), and returns its metrics. `env` is any world
-/// that shows its state ([`WorldView`]) and steps with [`UavAction`]s.
+/// that shows its state ([`WorldView`]) and steps with [`UavAction`]s; each
+/// slot the policy acts for every UAV ([`Policy::act_all`]) and the world
+/// steps them together ([`Environment::step_joint`]).
 pub fn run_episode<W>(
     env: &mut W,
     policy: &mut dyn Policy<W>,
@@ -52,9 +86,10 @@ where
     let mut obs = vec![0.0; env.observation_len()];
     env.reset(seed, &mut obs)?;
     policy.reset(seed);
+    let mut actions = Vec::with_capacity(env.uav_count());
     while env.is_running() {
-        let action = policy.act(env)?;
-        env.step(&action, &mut obs)?;
+        policy.act_all(env, &mut actions)?;
+        env.step_joint(&actions, &mut obs)?;
     }
     Ok(env.metrics())
 }
@@ -248,6 +283,17 @@ impl<W: WorldView + ?Sized> Policy<W> for RandomWalk {
         let schedule = self.scheduler.schedule(env, landing(env, movement))?;
         Ok(UavAction::new(movement, schedule))
     }
+
+    /// Each UAV walks at random (in UAV order from the one stream) and takes
+    /// the best rates among the devices the UAVs before it left.
+    fn act_all(&mut self, env: &W, actions: &mut Vec<UavAction>) -> Result<(), EnvError> {
+        if env.uav_count() == 1 {
+            actions.clear();
+            actions.push(Policy::<W>::act(self, env)?);
+            return Ok(());
+        }
+        per_uav(env, actions, |_, view| Policy::act(self, view))
+    }
 }
 
 /// The paper's "Stationary UAV": it stays at the middle of the area (flying there
@@ -294,7 +340,29 @@ impl<W: WorldView + ?Sized> Policy<W> for Stationary {
     fn act(&mut self, env: &W) -> Result<UavAction, EnvError> {
         let area = &env.scenario().config.area;
         let centre = Point3::new(area.size_x_m / 2.0, area.size_y_m / 2.0, env.position().z);
-        let movement = toward(env, centre);
+        self.hold(env, centre)
+    }
+
+    /// Each UAV holds its own start (the fleet's spread) and takes the best
+    /// rates among the devices the UAVs before it left.
+    fn act_all(&mut self, env: &W, actions: &mut Vec<UavAction>) -> Result<(), EnvError> {
+        if env.uav_count() == 1 {
+            actions.clear();
+            actions.push(Policy::<W>::act(self, env)?);
+            return Ok(());
+        }
+        let starts = env.scenario().uav_starts();
+        per_uav(env, actions, |u, view| {
+            let at = starts.get(u).copied().unwrap_or(view.position());
+            self.hold(view, at)
+        })
+    }
+}
+
+impl Stationary {
+    /// Flies toward `at` and hovers there, scheduling by rate.
+    fn hold<W: WorldView + ?Sized>(&mut self, env: &W, at: Point3) -> Result<UavAction, EnvError> {
+        let movement = toward(env, at);
         let schedule = self.scheduler.schedule(env, landing(env, movement))?;
         Ok(UavAction::new(movement, schedule))
     }
@@ -394,10 +462,16 @@ impl GreedyDeadline {
     /// The feasible device with the earliest deadline (ties: the nearer one),
     /// steps 1-2 above.
     pub(crate) fn most_urgent<W: WorldView + ?Sized>(&self, env: &W) -> Option<usize> {
+        self.most_urgent_but(env, &[])
+    }
+
+    /// [`most_urgent`](Self::most_urgent) among the devices not marked in
+    /// `claimed` (shorter than the device count: the rest unmarked).
+    fn most_urgent_but<W: WorldView + ?Sized>(&self, env: &W, claimed: &[bool]) -> Option<usize> {
         let devices = &env.scenario().devices;
         let mut goal: Option<(u32, f64, usize)> = None;
         for (i, d) in devices.iter().enumerate() {
-            if !self.can_still_finish(env, i) {
+            if claimed.get(i).copied().unwrap_or(false) || !self.can_still_finish(env, i) {
                 continue;
             }
             let dist = horizontal_distance(env.position(), d.position);
@@ -471,5 +545,26 @@ impl<W: WorldView + ?Sized> Policy<W> for GreedyDeadline {
         self.refresh_rates(env)?;
         let goal = self.most_urgent(env);
         self.act_toward(env, goal)
+    }
+
+    /// The urgent devices split between the UAVs: in UAV order, each heads
+    /// for the most urgent device (as from where it is) that no UAV before
+    /// it claimed, and schedules earliest deadline first among the devices
+    /// the UAVs before it left.
+    fn act_all(&mut self, env: &W, actions: &mut Vec<UavAction>) -> Result<(), EnvError> {
+        if env.uav_count() == 1 {
+            actions.clear();
+            actions.push(Policy::<W>::act(self, env)?);
+            return Ok(());
+        }
+        self.refresh_rates(env)?;
+        let mut claimed = vec![false; env.scenario().devices.len()];
+        per_uav(env, actions, |_, view| {
+            let goal = self.most_urgent_but(view, &claimed);
+            if let Some(g) = goal {
+                claimed[g] = true;
+            }
+            self.act_toward(view, goal)
+        })
     }
 }

@@ -13,12 +13,12 @@ use serde::{Deserialize, Serialize};
 
 use crate::environment::check_len;
 use crate::episode_state::{RngState, bad_state, from_bytes, to_bytes};
-use crate::metrics::{DeviceSlot, EpisodeMetrics, SlotInfo, SlotRecord};
+use crate::metrics::{DeviceSlot, EpisodeMetrics, FleetMetrics, FleetSlot, SlotInfo, SlotRecord};
 use crate::objective::{SlotEvents, aoi_summary, delivered_bits};
 use crate::{
     ActionSpace, ChannelModel, EnvConfig, EnvError, Environment, ItemLayout, LinkRequest,
-    Objective, PhaseMethod, PhaseSolver, RateCase, RateScratch, SlotDraws, Transition, UavAction,
-    WorldView,
+    Objective, PhaseMethod, PhaseSolver, RateCase, RateScratch, SeparationMode, SlotDraws,
+    Transition, UavAction, WorldView,
 };
 
 /// Where each episode's world comes from.
@@ -109,17 +109,37 @@ pub struct RisUavEnv {
     snr_scale: Vec<f64>,
     rates: Vec<f64>,
     indices: Vec<usize>,
+    /// Per-slot fleet scratch: the UAVs' targets, whether each moves, its
+    /// links' count, and which devices a UAV took this slot.
+    targets: Vec<Point3>,
+    moving: Vec<bool>,
+    links: Vec<usize>,
+    taken: Vec<bool>,
     // Episode state.
     slot: u32,
-    position: Point3,
+    /// Each UAV's position `(x_u^n, y_u^n, z_U)`.
+    positions: Vec<Point3>,
     fetched: Vec<f64>,
     completed_at: Vec<Option<u32>>,
     /// Largest data size of the scenario (observation scale), set with the scenario.
     z_max: f64,
-    meter: EnergyMeter<Propulsion>,
+    meters: Vec<EnergyMeter<Propulsion>>,
     total_reward: f64,
     running: bool,
+    fleet: FleetCounts,
     trace: Vec<SlotRecord>,
+}
+
+/// What a fleet's episode counted so far (all zero for one UAV).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FleetCounts {
+    blocked_moves: u32,
+    separation_violations: u32,
+    contested_channels: u32,
+    /// Smallest distance between two UAVs so far, metres (infinite for one
+    /// UAV; JSON writes it as null).
+    min_separation_m: Option<f64>,
 }
 
 /// Which seams of a [`RisUavEnv`] hold a user's implementation.
@@ -169,6 +189,9 @@ impl RisUavEnv {
         let meter = EnergyMeter::new(propulsion, sc.channel.slot_s)?;
         let devices = scenario.devices.len();
         let z_max = largest_data_size(&scenario);
+        let starts = scenario.uav_starts();
+        let u = starts.len();
+        let links = c * u;
         Ok(RisUavEnv {
             bcd: Bcd::new(config.bcd)?,
             exact: ExactSingleUser::new(),
@@ -180,22 +203,27 @@ impl RisUavEnv {
             objective,
             solver: None,
             custom: Custom::default(),
-            senders: Vec::with_capacity(c),
-            bits: vec![0.0; c],
-            fetched_before: vec![0.0; c],
-            direct: vec![Complex64::default(); c],
-            cascaded: vec![Complex64::default(); c * m],
-            snr_scale: vec![channel.snr_scale(); c],
-            rates: vec![0.0; c],
+            senders: Vec::with_capacity(links),
+            bits: vec![0.0; links],
+            fetched_before: vec![0.0; links],
+            direct: vec![Complex64::default(); links],
+            cascaded: vec![Complex64::default(); links * m],
+            snr_scale: vec![channel.snr_scale(); links],
+            rates: vec![0.0; links],
             indices: vec![0; m],
+            targets: starts.clone(),
+            moving: vec![false; u],
+            links: vec![0; u],
+            taken: vec![false; devices],
             slot: 0,
-            position: scenario.uav_start(),
+            positions: starts,
             fetched: vec![0.0; devices],
             completed_at: vec![None; devices],
             z_max,
-            meter,
+            meters: vec![meter; u],
             total_reward: 0.0,
             running: false,
+            fleet: FleetCounts::default(),
             trace: Vec::new(),
             source,
             config,
@@ -279,9 +307,43 @@ impl RisUavEnv {
         self.slot
     }
 
-    /// The UAV position `(x_U^n, y_U^n, z_U)`.
+    /// The (first) UAV's position `(x_U^n, y_U^n, z_U)`.
     pub fn position(&self) -> Point3 {
-        self.position
+        self.positions[0]
+    }
+
+    /// Number of UAVs `U` (1 in the paper).
+    pub fn uav_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Every UAV's position, in UAV order.
+    pub fn positions(&self) -> &[Point3] {
+        &self.positions
+    }
+
+    /// Every UAV's propulsion energy so far, joules, in UAV order.
+    pub fn uav_energies_j(&self) -> Vec<f64> {
+        self.meters.iter().map(EnergyMeter::energy_j).collect()
+    }
+
+    /// What the fleet's episode counted so far: blocked moves, separation
+    /// violations, contested channels, the smallest separation, each UAV's
+    /// energy.
+    pub fn fleet_metrics(&self) -> FleetMetrics {
+        FleetMetrics {
+            uavs: self.positions.len() as u32,
+            min_separation_m: self.fleet.min_separation_m,
+            blocked_moves: self.fleet.blocked_moves,
+            separation_violations: self.fleet.separation_violations,
+            contested_channels: self.fleet.contested_channels,
+            energy_j: self.uav_energies_j(),
+        }
+    }
+
+    /// Propulsion energy of the whole fleet so far, joules.
+    fn fleet_energy_j(&self) -> f64 {
+        self.meters.iter().fold(0.0, |e, m| e + m.energy_j())
     }
 
     /// Bits received so far from each device (`U_i^n`).
@@ -330,12 +392,13 @@ impl RisUavEnv {
             scenario_seed: self.scenario.seed,
             devices: self.scenario.devices.len(),
             slot: self.slot,
-            position: self.position,
+            positions: self.positions.clone(),
             fetched: self.fetched.clone(),
             completed_at: self.completed_at.clone(),
-            meter: self.meter.clone(),
+            meters: self.meters.clone(),
             total_reward: self.total_reward,
             running: self.running,
+            fleet: self.fleet,
             los_rng: self.los_rng.clone(),
             fading_rng: self.fading_rng.clone(),
             phase_rng: self.random.rng().clone(),
@@ -353,6 +416,7 @@ impl RisUavEnv {
     pub fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
         if snapshot.scenario_seed != self.scenario.seed
             || snapshot.devices != self.scenario.devices.len()
+            || snapshot.positions.len() != self.positions.len()
         {
             return Err(EnvError::SnapshotMismatch {
                 snapshot: describe_scenario(snapshot.scenario_seed, snapshot.devices),
@@ -360,12 +424,13 @@ impl RisUavEnv {
             });
         }
         self.slot = snapshot.slot;
-        self.position = snapshot.position;
+        self.positions.copy_from_slice(&snapshot.positions);
         self.fetched.copy_from_slice(&snapshot.fetched);
         self.completed_at.copy_from_slice(&snapshot.completed_at);
-        self.meter.clone_from(&snapshot.meter);
+        self.meters.clone_from(&snapshot.meters);
         self.total_reward = snapshot.total_reward;
         self.running = snapshot.running;
+        self.fleet = snapshot.fleet;
         self.los_rng.clone_from(&snapshot.los_rng);
         self.fading_rng.clone_from(&snapshot.fading_rng);
         self.random.rng_mut().clone_from(&snapshot.phase_rng);
@@ -397,7 +462,7 @@ impl RisUavEnv {
             .zip(&self.completed_at)
             .filter(|(_, c)| c.is_some())
             .fold(0.0, |a, (d, _)| a + d.data_bits);
-        let energy_j = self.meter.energy_j();
+        let energy_j = self.fleet_energy_j();
         let delivered = delivered_bits(
             self.config.delivered_bits,
             devices,
@@ -420,7 +485,7 @@ impl RisUavEnv {
             bits_received,
             bits_served,
             energy_j,
-            distance_m: self.meter.distance_m(),
+            distance_m: self.meters.iter().fold(0.0, |d, m| d + m.distance_m()),
             energy_efficiency_bits_per_kj,
             mean_aoi_slots,
             peak_aoi_slots,
@@ -458,18 +523,38 @@ impl RisUavEnv {
         }
     }
 
-    /// Asks the channel model for the senders' coefficients at `uav` (into the
-    /// scratch buffers); a user's model's answer is checked.
-    fn fill_links(&mut self, n: u32, uav: Point3) -> Result<(), EnvError> {
-        let k = self.senders.len();
+    /// Asks the channel model for the senders' coefficients (into the scratch
+    /// buffers), UAV by UAV: each UAV's links, in UAV order, are the rows of
+    /// the slot's one phase problem. A user's model's answer is checked.
+    fn fill_links(&mut self, n: u32) -> Result<(), EnvError> {
         let m = self.problem_elements();
+        let mut first = 0;
+        for u in 0..self.positions.len() {
+            let k = self.links[u];
+            if k > 0 {
+                self.fill_uav_links(n, u, first..first + k, m)?;
+            }
+            first += k;
+        }
+        Ok(())
+    }
+
+    /// The coefficients of UAV `u`'s links, rows `rows` of the slot's problem.
+    fn fill_uav_links(
+        &mut self,
+        n: u32,
+        u: usize,
+        rows: std::ops::Range<usize>,
+        m: usize,
+    ) -> Result<(), EnvError> {
+        let senders = &self.senders[rows.clone()];
         let request = LinkRequest {
-            uav,
-            devices: &self.senders,
-            ris: self.uses_ris(),
+            uav: self.positions[u],
+            devices: senders,
+            ris: self.config.phases != PhaseMethod::NoRis,
         };
-        let direct = &mut self.direct[..k];
-        let cascaded = &mut self.cascaded[..k * m];
+        let direct = &mut self.direct[rows.clone()];
+        let cascaded = &mut self.cascaded[rows.start * m..rows.end * m];
         if self.custom.channel {
             // Unwritten entries stay NaN and are caught below.
             direct.fill(Complex64::new(f64::NAN, f64::NAN));
@@ -491,7 +576,7 @@ impl RisUavEnv {
                     n,
                     format!(
                         "direct coefficient of device {} is {} (non-finite or not written)",
-                        self.senders[j], direct[j]
+                        senders[j], direct[j]
                     ),
                 ));
             }
@@ -501,15 +586,102 @@ impl RisUavEnv {
                     n,
                     format!(
                         "cascaded coefficient a[{}][{}] (device {}) is {} (non-finite or not written)",
-                        j / m.max(1),
+                        rows.start + j / m.max(1),
                         j % m.max(1),
-                        self.senders[j / m.max(1)],
+                        senders[j / m.max(1)],
                         cascaded[j]
                     ),
                 ));
             }
         }
         Ok(())
+    }
+
+    /// Applies the separation rule to the slot's moves (`targets`, `moving`):
+    /// in shield mode a moving UAV of a pair closer than `d_min` hovers
+    /// instead, until no pair is; in penalty mode the pairs closer than
+    /// `d_min` are counted. Returns (blocked moves, violations).
+    fn keep_apart(&mut self) -> (u32, u32) {
+        let d_min = self.scenario.config.fleet.min_separation_m;
+        let u = self.positions.len();
+        if u < 2 || d_min <= 0.0 {
+            return (0, 0);
+        }
+        let close = |p: &Point3, q: &Point3| (p.x - q.x).hypot(p.y - q.y) < d_min;
+        match self.config.separation {
+            SeparationMode::Penalty => {
+                let mut violations = 0;
+                for a in 0..u {
+                    for b in a + 1..u {
+                        violations += u32::from(close(&self.targets[a], &self.targets[b]));
+                    }
+                }
+                (0, violations)
+            }
+            _ => {
+                let mut blocked = 0;
+                loop {
+                    let mut changed = false;
+                    for a in 0..u {
+                        for b in a + 1..u {
+                            if !close(&self.targets[a], &self.targets[b]) {
+                                continue;
+                            }
+                            for v in [a, b] {
+                                if self.moving[v] {
+                                    self.moving[v] = false;
+                                    self.targets[v] = self.positions[v];
+                                    blocked += 1;
+                                    changed = true;
+                                }
+                            }
+                        }
+                    }
+                    if !changed {
+                        return (blocked, 0);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Appends slot `n` to the trace.
+    fn record(&mut self, n: u32, actions: &[UavAction], completed: &[usize], info: SlotInfo) {
+        let bits_scale = self.channel.bandwidth_slot_product();
+        let sent = self
+            .senders
+            .iter()
+            .zip(&self.rates)
+            .map(|(&device, &rate)| DeviceSlot {
+                device,
+                snr: (rate * std::f64::consts::LN_2).exp_m1(),
+                bits: bits_scale * rate,
+            })
+            .collect();
+        let fleet = if actions.len() > 1 {
+            actions
+                .iter()
+                .zip(&self.positions)
+                .map(|(a, p)| FleetSlot {
+                    position: [p.x, p.y],
+                    movement: a.movement,
+                    schedule: a.schedule.clone(),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let first = &self.positions[0];
+        self.trace.push(SlotRecord {
+            slot: n,
+            position: [first.x, first.y],
+            movement: actions[0].movement,
+            schedule: actions[0].schedule.clone(),
+            sent,
+            completed: completed.to_vec(),
+            info,
+            fleet,
+        });
     }
 
     /// Chooses the phases for the senders' coefficients (already in the scratch
@@ -578,9 +750,12 @@ impl RisUavEnv {
         let devices = &self.scenario.devices;
         let count = devices.len();
         let z_max = self.z_max;
-        obs[0] = (self.position.x / x_max) as f32;
-        obs[1] = (self.position.y / y_max) as f32;
-        let blocks = &mut obs[2..2 + 6 * count];
+        let u = self.positions.len();
+        for (o, p) in obs.chunks_exact_mut(2).zip(&self.positions) {
+            o[0] = (p.x / x_max) as f32;
+            o[1] = (p.y / y_max) as f32;
+        }
+        let blocks = &mut obs[2 * u..2 * u + 6 * count];
         for (i, (d, &u)) in devices.iter().zip(&self.fetched).enumerate() {
             blocks[i] = (d.position.x / x_max) as f32;
             blocks[count + i] = (d.position.y / y_max) as f32;
@@ -589,7 +764,7 @@ impl RisUavEnv {
             blocks[4 * count + i] = (u.min(d.data_bits) / z_max) as f32;
             blocks[5 * count + i] = ((d.data_bits - u).max(0.0) / z_max) as f32;
         }
-        obs[2 + 6 * count] = (n / horizon) as f32;
+        obs[2 * u + 6 * count] = (n / horizon) as f32;
     }
 }
 
@@ -609,12 +784,13 @@ pub struct EnvSnapshot {
     scenario_seed: Option<u64>,
     devices: usize,
     slot: u32,
-    position: Point3,
+    positions: Vec<Point3>,
     fetched: Vec<f64>,
     completed_at: Vec<Option<u32>>,
-    meter: EnergyMeter<Propulsion>,
+    meters: Vec<EnergyMeter<Propulsion>>,
     total_reward: f64,
     running: bool,
+    fleet: FleetCounts,
     los_rng: ChaCha8Rng,
     fading_rng: ChaCha8Rng,
     phase_rng: ChaCha8Rng,
@@ -634,12 +810,13 @@ impl EnvSnapshot {
         self.scenario_seed == other.scenario_seed
             && self.devices == other.devices
             && self.slot == other.slot
-            && self.position == other.position
+            && self.positions == other.positions
             && self.fetched == other.fetched
             && self.completed_at == other.completed_at
-            && self.meter == other.meter
+            && self.meters == other.meters
             && self.total_reward == other.total_reward
             && self.running == other.running
+            && self.fleet == other.fleet
             && self.los_rng == other.los_rng
             && self.fading_rng == other.fading_rng
             && self.phase_rng == other.phase_rng
@@ -655,12 +832,13 @@ struct EpisodeState {
     scenario_seed: Option<u64>,
     devices: usize,
     slot: u32,
-    position: Point3,
+    positions: Vec<Point3>,
     fetched: Vec<f64>,
     completed_at: Vec<Option<u32>>,
-    meter: MeterReading,
+    meters: Vec<MeterReading>,
     total_reward: f64,
     running: bool,
+    fleet: FleetCounts,
     los_rng: RngState,
     fading_rng: RngState,
     phase_rng: RngState,
@@ -676,12 +854,13 @@ impl EpisodeState {
             scenario_seed: s.scenario_seed,
             devices: s.devices,
             slot: s.slot,
-            position: s.position,
+            positions: s.positions.clone(),
             fetched: s.fetched.clone(),
             completed_at: s.completed_at.clone(),
-            meter: s.meter.reading(),
+            meters: s.meters.iter().map(EnergyMeter::reading).collect(),
             total_reward: s.total_reward,
             running: s.running,
+            fleet: s.fleet,
             los_rng: RngState::of(&s.los_rng),
             fading_rng: RngState::of(&s.fading_rng),
             phase_rng: RngState::of(&s.phase_rng),
@@ -692,7 +871,7 @@ impl EpisodeState {
     /// The snapshot, checked for consistency (lengths, finite numbers,
     /// completions before the slot); `meter` is the environment's, to be set
     /// to the stored counts.
-    fn into_snapshot(self, mut meter: EnergyMeter<Propulsion>) -> Result<EnvSnapshot, EnvError> {
+    fn into_snapshot(self, meter: &EnergyMeter<Propulsion>) -> Result<EnvSnapshot, EnvError> {
         let per_device = [
             ("fetched", self.fetched.len()),
             ("completed_at", self.completed_at.len()),
@@ -714,30 +893,59 @@ impl EpisodeState {
                 self.slot
             )));
         }
-        let p = self.position;
-        if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+        if self.meters.len() != self.positions.len() || self.positions.is_empty() {
+            return Err(bad_state(format!(
+                "{} energy meters for {} UAVs",
+                self.meters.len(),
+                self.positions.len()
+            )));
+        }
+        if let Some(p) = self
+            .positions
+            .iter()
+            .find(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()))
+        {
             return Err(bad_state(format!("UAV position {p:?}")));
         }
         if !self.total_reward.is_finite() {
             return Err(bad_state(format!("total reward {}", self.total_reward)));
         }
-        meter.resume_from(self.meter)?;
+        let mut meters = Vec::with_capacity(self.meters.len());
+        for reading in &self.meters {
+            let mut m = meter.clone();
+            m.resume_from(*reading)?;
+            meters.push(m);
+        }
         Ok(EnvSnapshot {
             scenario_seed: self.scenario_seed,
             devices: self.devices,
             slot: self.slot,
-            position: self.position,
+            positions: self.positions,
             fetched: self.fetched,
             completed_at: self.completed_at,
-            meter,
+            meters,
             total_reward: self.total_reward,
             running: self.running,
+            fleet: self.fleet,
             los_rng: self.los_rng.rng()?,
             fading_rng: self.fading_rng.rng()?,
             phase_rng: self.phase_rng.rng()?,
             trace: self.trace,
         })
     }
+}
+
+/// The smallest horizontal distance between two of `positions`, metres;
+/// `None` for fewer than two.
+fn closest_pair_m(positions: &[Point3]) -> Option<f64> {
+    let mut closest: Option<f64> = None;
+    for (a, p) in positions.iter().enumerate() {
+        for q in &positions[a + 1..] {
+            let d = (p.x - q.x).hypot(p.y - q.y);
+            closest = Some(closest.map_or(d, |c| c.min(d)));
+        }
+    }
+    closest
 }
 
 fn describe_scenario(seed: Option<u64>, devices: usize) -> String {
@@ -766,7 +974,15 @@ impl WorldView for RisUavEnv {
     }
 
     fn position(&self) -> Point3 {
-        self.position
+        self.positions[0]
+    }
+
+    fn uav_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    fn uav_position(&self, uav: usize) -> Option<Point3> {
+        self.positions.get(uav).copied()
     }
 
     fn fetched(&self) -> &[f64] {
@@ -835,7 +1051,7 @@ impl Environment for RisUavEnv {
     type Info = SlotInfo;
 
     fn observation_len(&self) -> usize {
-        6 * self.scenario.devices.len() + 3
+        6 * self.scenario.devices.len() + 1 + 2 * self.positions.len()
     }
 
     fn action_space(&self) -> ActionSpace {
@@ -859,55 +1075,121 @@ impl Environment for RisUavEnv {
         self.fading_rng = ChaCha8Rng::seed_from_u64(seed ^ FADING_STREAM);
         *self.random.rng_mut() = ChaCha8Rng::seed_from_u64(seed ^ PHASE_STREAM);
         self.slot = 0;
-        self.position = self.scenario.uav_start();
+        for (p, [x, y]) in self
+            .positions
+            .iter_mut()
+            .zip(self.scenario.config.uav_starts())
+        {
+            *p = Point3::new(x, y, self.scenario.config.uav.altitude_m);
+        }
         self.fetched.fill(0.0);
         self.completed_at.fill(None);
-        self.meter.reset();
+        for meter in &mut self.meters {
+            meter.reset();
+        }
         self.total_reward = 0.0;
+        self.fleet = FleetCounts {
+            min_separation_m: closest_pair_m(&self.positions),
+            ..FleetCounts::default()
+        };
         self.running = true;
         self.trace.clear();
         self.write_observation(observation);
         Ok(())
     }
 
+    /// One UAV's slot; a world of several UAVs is stepped with
+    /// [`step_joint`](Environment::step_joint), one action per UAV (this is
+    /// [`EnvError::ActionCount`] there).
     fn step(
         &mut self,
         action: &UavAction,
         observation: &mut [f32],
     ) -> Result<Transition<SlotInfo>, EnvError> {
+        self.step_joint(std::slice::from_ref(action), observation)
+    }
+
+    fn agents(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Slot `n` for the whole fleet, `actions[u]` for UAV `u` (module docs
+    /// of [`RisUavEnv`]).
+    fn step_joint(
+        &mut self,
+        actions: &[UavAction],
+        observation: &mut [f32],
+    ) -> Result<Transition<SlotInfo>, EnvError> {
         check_len("observation", observation.len(), self.observation_len())?;
+        if actions.len() != self.positions.len() {
+            return Err(EnvError::ActionCount {
+                got: actions.len(),
+                expected: self.positions.len(),
+            });
+        }
         if !self.running {
             return Err(EnvError::EpisodeOver);
         }
-        self.check_schedule(&action.schedule)?;
+        for action in actions {
+            self.check_schedule(&action.schedule)?;
+        }
         let n = self.slot + 1;
 
-        let energy_before_j = self.meter.energy_j();
-        // The move (Algorithm 1: a move out of the area keeps the UAV in place).
-        let target = self.target_of(action.movement);
-        let blocked_move = target.is_none() && action.movement != crate::Move::Hover;
-        let energy_j = match target {
-            Some(p) if action.movement != crate::Move::Hover => {
-                self.position = p;
-                self.meter.add_speed_at(self.move_speed)
-            }
-            _ => self.meter.add_hover(),
-        };
-
-        // Who can send.
-        self.senders.clear();
-        for &i in &action.schedule {
-            if self.can_send(i, n) {
-                self.senders.push(i);
-            }
+        let energy_before_j = self.fleet_energy_j();
+        // The moves (Algorithm 1: a move out of the area keeps the UAV in
+        // place), then the separation rule on where they lead.
+        let mut blocked_move = false;
+        for (u, action) in actions.iter().enumerate() {
+            let target = self.target_of_uav(u, action.movement);
+            blocked_move |= target.is_none() && action.movement != crate::Move::Hover;
+            self.moving[u] = target.is_some() && action.movement != crate::Move::Hover;
+            self.targets[u] = target.unwrap_or(self.positions[u]);
         }
+        let (blocked_moves, separation_violations) = self.keep_apart();
+        let mut energy_j = 0.0;
+        for u in 0..self.positions.len() {
+            energy_j += if self.moving[u] {
+                self.positions[u] = self.targets[u];
+                self.meters[u].add_speed_at(self.move_speed)
+            } else {
+                self.meters[u].add_hover()
+            };
+        }
+        let f = &mut self.fleet;
+        f.blocked_moves += blocked_moves;
+        f.separation_violations += separation_violations;
+        if let Some(d) = closest_pair_m(&self.positions) {
+            f.min_separation_m = Some(f.min_separation_m.map_or(d, |m| m.min(d)));
+        }
+
+        // Who can send: each device to at most one UAV, the first in UAV
+        // order that scheduled it.
+        self.senders.clear();
+        let mut contested = 0;
+        for (u, action) in actions.iter().enumerate() {
+            let before = self.senders.len();
+            for &i in &action.schedule {
+                if self.can_send(i, n) {
+                    if self.taken[i] {
+                        contested += 1;
+                    } else {
+                        self.taken[i] = true;
+                        self.senders.push(i);
+                    }
+                }
+            }
+            self.links[u] = self.senders.len() - before;
+        }
+        for &i in &self.senders {
+            self.taken[i] = false;
+        }
+        self.fleet.contested_channels += contested;
         let k = self.senders.len();
-        let wasted_channels = (action.schedule.len() - k) as u32;
+        let scheduled: usize = actions.iter().map(|a| a.schedule.len()).sum();
+        let wasted_channels = (scheduled - k) as u32;
         let mut phase_objective = 0.0;
         if k > 0 {
-            let phases = self
-                .fill_links(n, self.position)
-                .and_then(|()| self.solve_phases(n));
+            let phases = self.fill_links(n).and_then(|()| self.solve_phases(n));
             phase_objective = match phases {
                 Ok(value) => value,
                 Err(e) => return Err(self.end_with(e)),
@@ -946,7 +1228,7 @@ impl Environment for RisUavEnv {
             completed_at: &self.completed_at,
             served_now,
             energy_j,
-            episode_energy_j: self.meter.energy_j(),
+            episode_energy_j: self.fleet_energy_j(),
             episode_energy_before_j: energy_before_j,
         };
         let value = self.objective.reward(&events);
@@ -954,7 +1236,10 @@ impl Environment for RisUavEnv {
             let e = seam_error("objective", n, format!("reward {value}"));
             return Err(self.end_with(e));
         }
-        let reward = value + self.config.shaping.progress_weight * progress;
+        let mut reward = value + self.config.shaping.progress_weight * progress;
+        if separation_violations > 0 {
+            reward -= self.config.separation_penalty * f64::from(separation_violations);
+        }
         self.total_reward += reward;
         self.slot = n;
         let terminated = n >= self.scenario.config.time.horizon_slots;
@@ -969,27 +1254,12 @@ impl Environment for RisUavEnv {
             blocked_move,
             phase_objective,
             energy_j,
+            blocked_moves,
+            separation_violations,
+            contested_channels: contested,
         };
         if self.config.record_trace {
-            let sent = self
-                .senders
-                .iter()
-                .zip(&self.rates)
-                .map(|(&device, &rate)| DeviceSlot {
-                    device,
-                    snr: (rate * std::f64::consts::LN_2).exp_m1(),
-                    bits: bits_scale * rate,
-                })
-                .collect();
-            self.trace.push(SlotRecord {
-                slot: n,
-                position: [self.position.x, self.position.y],
-                movement: action.movement,
-                schedule: action.schedule.clone(),
-                sent,
-                completed,
-                info,
-            });
+            self.record(n, actions, &completed, info);
         }
         Ok(Transition {
             reward,
@@ -1003,11 +1273,12 @@ impl Environment for RisUavEnv {
     /// deadline, fetched, remaining); global: the UAV position and the slot.
     fn item_layout(&self) -> Option<ItemLayout> {
         let count = self.scenario.devices.len();
+        let u = 2 * self.positions.len();
         Some(ItemLayout {
             items: count,
-            feature_offsets: (0..6).map(|f| 2 + f * count).collect(),
+            feature_offsets: (0..6).map(|f| u + f * count).collect(),
             item_stride: 1,
-            global: vec![0, 1, 2 + 6 * count],
+            global: (0..u).chain([u + 6 * count]).collect(),
         })
     }
 
@@ -1036,7 +1307,7 @@ impl Environment for RisUavEnv {
     /// running.
     fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
         let state: EpisodeState = from_bytes(STATE_KIND, state)?;
-        let snapshot = state.into_snapshot(self.meter.clone())?;
+        let snapshot = state.into_snapshot(&self.meters[0])?;
         if let (ScenarioSource::Generate(config), Some(seed)) =
             (&self.source, snapshot.scenario_seed)
             && self.scenario.seed != Some(seed)

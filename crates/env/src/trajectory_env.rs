@@ -219,6 +219,7 @@ pub struct TrajectoryEnv {
 impl TrajectoryEnv {
     /// Wraps `env` (its scenario source and settings are kept).
     pub fn new(env: RisUavEnv, config: TrajectoryConfig) -> Result<Self, EnvError> {
+        crate::bound::one_uav(&env, "the trajectory formulation")?;
         let view = TrajectoryView::new(config)?;
         Ok(TrajectoryEnv {
             inner_obs: vec![0.0; env.observation_len()],

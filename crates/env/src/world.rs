@@ -27,8 +27,20 @@ pub trait WorldView {
     /// The last slot played `n` (0 right after reset).
     fn slot(&self) -> u32;
 
-    /// The UAV position `(x_U^n, y_U^n, z_U)`.
+    /// The UAV position `(x_U^n, y_U^n, z_U)` (the first UAV's, in a world
+    /// of several).
     fn position(&self) -> Point3;
+
+    /// Number of UAVs `U` (1, the default, in the paper's world).
+    fn uav_count(&self) -> usize {
+        1
+    }
+
+    /// UAV `uav`'s position; `None` past the last UAV. The default knows one
+    /// UAV, at [`position`](Self::position).
+    fn uav_position(&self, uav: usize) -> Option<Point3> {
+        (uav == 0).then(|| self.position())
+    }
 
     /// Bits received so far from each device (`U_i^n`).
     fn fetched(&self) -> &[f64];
@@ -74,7 +86,13 @@ pub trait WorldView {
     /// The position `movement` leads to from the current one, or `None` if it
     /// would leave the area (then the UAV stays, Algorithm 1).
     fn target_of(&self, movement: Move) -> Option<Point3> {
-        let position = self.position();
+        self.target_of_uav(0, movement)
+    }
+
+    /// The position `movement` leads UAV `uav` to, or `None` if it would
+    /// leave the area (or there is no such UAV).
+    fn target_of_uav(&self, uav: usize, movement: Move) -> Option<Point3> {
+        let position = self.uav_position(uav)?;
         let (dx, dy) = movement.direction();
         let v = self.move_distance_m();
         let (x, y) = (position.x + dx * v, position.y + dy * v);
@@ -103,4 +121,87 @@ pub(crate) fn toward<W: WorldView + ?Sized>(world: &W, goal: Point3) -> Move {
         }
     }
     best.1
+}
+
+/// One UAV's view of a world of several, so a single-UAV rule flies each UAV
+/// of a fleet: its position is that UAV's, and the devices marked in `taken`
+/// (claimed by other UAVs in this slot) cannot send. Everything else is the
+/// world's.
+#[derive(Debug, Clone, Copy)]
+pub struct UavView<'a, W: ?Sized> {
+    world: &'a W,
+    position: Point3,
+    taken: &'a [bool],
+}
+
+impl<'a, W: WorldView + ?Sized> UavView<'a, W> {
+    /// UAV `uav` of `world`, with `taken` marking (one entry per device) the
+    /// devices it must leave to others. An error for a UAV the world does not
+    /// have or a `taken` of the wrong length.
+    pub fn new(world: &'a W, uav: usize, taken: &'a [bool]) -> Result<Self, EnvError> {
+        let position = world.uav_position(uav).ok_or(EnvError::InvalidConfig {
+            field: "uav",
+            value: uav.to_string(),
+            expected: "the index of one of the world's UAVs",
+        })?;
+        crate::environment::check_len("taken", taken.len(), world.scenario().devices.len())?;
+        Ok(UavView {
+            world,
+            position,
+            taken,
+        })
+    }
+}
+
+impl<W: WorldView + ?Sized> WorldView for UavView<'_, W> {
+    fn scenario(&self) -> &Scenario {
+        self.world.scenario()
+    }
+
+    fn slot(&self) -> u32 {
+        self.world.slot()
+    }
+
+    fn position(&self) -> Point3 {
+        self.position
+    }
+
+    fn fetched(&self) -> &[f64] {
+        self.world.fetched()
+    }
+
+    fn completed_at(&self) -> &[Option<u32>] {
+        self.world.completed_at()
+    }
+
+    fn is_running(&self) -> bool {
+        self.world.is_running()
+    }
+
+    fn metrics(&self) -> EpisodeMetrics {
+        self.world.metrics()
+    }
+
+    fn uses_ris(&self) -> bool {
+        self.world.uses_ris()
+    }
+
+    fn best_case_bits(
+        &self,
+        at: Point3,
+        devices: &[usize],
+        case: RateCase,
+        scratch: &mut RateScratch,
+        bits: &mut [f64],
+    ) -> Result<(), EnvError> {
+        self.world.best_case_bits(at, devices, case, scratch, bits)
+    }
+
+    fn can_send(&self, i: usize, n: u32) -> bool {
+        !self.taken.get(i).copied().unwrap_or(true) && self.world.can_send(i, n)
+    }
+
+    fn move_distance_m(&self) -> f64 {
+        self.world.move_distance_m()
+    }
 }

@@ -283,3 +283,37 @@ fn environments_without_snapshots_say_so() {
     let vec = VecEnv::new(vec![Counter(0), Counter(0)], 1, 1).unwrap();
     assert_eq!(vec.snapshot().unwrap(), None);
 }
+
+/// A fleet's state (every UAV's position and energy, its counters) restores
+/// into a fresh world that goes on exactly.
+#[test]
+fn a_restored_fleet_continues_exactly() {
+    let mut config = small(12, 20);
+    config.fleet.uavs = 3;
+    config.fleet.min_separation_m = 20.0;
+    let build = || RisUavEnv::new(config.clone(), stochastic()).unwrap();
+    let mut env = build();
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(8, &mut obs).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let mut joint = |env: &RisUavEnv| -> Vec<UavAction> {
+        (0..3).map(|_| random_action(env, &mut rng)).collect()
+    };
+    for _ in 0..7 {
+        let actions = joint(&env);
+        env.step_joint(&actions, &mut obs).unwrap();
+    }
+    let mut copy = build();
+    copy.restore_state(&env.snapshot_state().unwrap().unwrap())
+        .unwrap();
+    assert_eq!(copy.fleet_metrics(), env.fleet_metrics());
+    let mut copy_obs = obs.clone();
+    while env.is_running() {
+        let actions = joint(&env);
+        let a = env.step_joint(&actions, &mut obs).unwrap();
+        let b = copy.step_joint(&actions, &mut copy_obs).unwrap();
+        assert_eq!((a, &obs), (b, &copy_obs));
+    }
+    assert_eq!(copy.fleet_metrics(), env.fleet_metrics());
+    assert_eq!(copy.metrics(), env.metrics());
+}

@@ -15,7 +15,7 @@ use ris_uav_env::{ActionSpace, Environment, EpisodeInFlight, VecEnvState};
 use serde::{Deserialize, Serialize};
 use tch::Tensor;
 
-use crate::ppo::{Progress, config_seed_env};
+use crate::ppo::{Progress, Resumed, config_seed_env};
 use crate::{Agent, AgentShape, LayoutRecord, PolicyAction, Ppo, PpoConfig, PpoError};
 
 /// Name of the sidecar in a checkpoint directory.
@@ -104,18 +104,6 @@ pub struct EpisodeCounters {
     pub episode_return: f64,
     /// Its steps so far.
     pub length: u32,
-}
-
-/// How a resumed run continued the episodes that were in flight at its
-/// checkpoint ([`Ppo::resumed`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Resumed {
-    /// Restored: the run goes on exactly as the uninterrupted run would.
-    Exactly,
-    /// Restarted from a vector seeded from the run seed and the iteration,
-    /// because some environment cannot snapshot (or the checkpoint predates
-    /// snapshots): reproducible, not identical to an uninterrupted run.
-    EpisodesRestarted,
 }
 
 /// Name of environment `i`'s state tensor in the weights file.

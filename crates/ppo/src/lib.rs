@@ -77,7 +77,7 @@ pub use action::PolicyAction;
 pub use adam::Adam;
 pub use agent::{Agent, AgentShape};
 pub use checkpoint::{
-    Checkpoint, CheckpointMeta, EpisodeCounters, EpisodesRecord, Resumed, RngRecord, SIDECAR,
+    Checkpoint, CheckpointMeta, EpisodeCounters, EpisodesRecord, RngRecord, SIDECAR,
 };
 pub use config::{
     Gradients, MAX_BATCH_SIZE, MAX_HIDDEN, MAX_HIDDEN_LAYERS, MAX_N_STEPS, MAX_NUM_ENVS,
@@ -96,7 +96,7 @@ pub use log::{CSV_HEADER, TrainLog, csv_row};
 pub use malloc::{MALLOC_TUNING, reexec_with_malloc_tuning};
 pub use network::{Mlp, MlpConfig};
 pub use policy::{AgentPolicy, ControllerPolicy};
-pub use ppo::{GoalReached, IterationStats, Ppo, ROLLING_EPISODES};
+pub use ppo::{GoalReached, IterationStats, Ppo, ROLLING_EPISODES, Resumed};
 pub use rollout::{Rollout, RolloutTensors};
 
 /// The crate README's example, compiled and run as a doctest so it stays true.

@@ -15,8 +15,7 @@ use ris_uav_env::{EnvStep, Environment, EpisodeSummary, VecEnv};
 use crate::grad::{GradientPath, LossCoefs, LossStats, gradient_path};
 use crate::rollout::Rollout;
 use crate::{
-    ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PolicyArch, PpoConfig, PpoError,
-    Resumed, Sample,
+    ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PolicyArch, PpoConfig, PpoError, Sample,
 };
 
 /// Episodes in the rolling mean of [`Ppo::rolling_return`] (SB3's 20).
@@ -71,6 +70,18 @@ pub struct GoalReached {
     pub wall_seconds: f64,
     /// The rolling mean.
     pub rolling_return: f64,
+}
+
+/// How a resumed run continued the episodes that were in flight at its
+/// checkpoint ([`Ppo::resumed`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resumed {
+    /// Restored: the run goes on exactly as the uninterrupted run would.
+    Exactly,
+    /// Restarted from a vector seeded from the run seed and the iteration,
+    /// because some environment cannot snapshot (or the checkpoint predates
+    /// snapshots): reproducible, not identical to an uninterrupted run.
+    EpisodesRestarted,
 }
 
 /// Counters that a checkpoint stores and a resume restores.

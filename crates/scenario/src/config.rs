@@ -13,6 +13,8 @@ pub const MAX_DEVICES: u32 = 10_000;
 pub const MAX_HORIZON_SLOTS: u32 = 1_000_000;
 /// Largest number of UAV channels a config may ask for.
 pub const MAX_CHANNELS: u32 = 64;
+/// Largest number of UAVs a config may ask for.
+pub const MAX_UAVS: u32 = 16;
 
 /// A whole experiment world: area, time, devices, RIS, UAV, radio and channel.
 ///
@@ -34,8 +36,13 @@ pub struct ScenarioConfig {
     pub devices: DeviceConfig,
     /// The reconfigurable intelligent surface.
     pub ris: RisConfig,
-    /// The UAV.
+    /// The UAV (every UAV of the fleet: altitude, speed, propulsion; the
+    /// start of the first).
     pub uav: UavConfig,
+    /// How many UAVs fly, where they start and how far apart they keep (one
+    /// UAV, the paper's, by default; absent from a document that keeps it).
+    #[serde(skip_serializing_if = "FleetConfig::is_single")]
+    pub fleet: FleetConfig,
     /// Radio resources.
     pub radio: RadioConfig,
     /// Channel model parameters (eqs. 1-10), including `P`, `σ²`, `B`, `τ`, `λ`, `ζ`.
@@ -196,6 +203,40 @@ impl Default for UavConfig {
     }
 }
 
+/// The fleet: `U` UAVs of the [`UavConfig`] kind, each with its own start,
+/// its own `C` channels and its own propulsion energy (the paper's future
+/// work; `U = 1` is the paper).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FleetConfig {
+    /// Number of UAVs `U`, 1 to [`MAX_UAVS`].
+    pub uavs: u32,
+    /// Start `[x, y]` of each UAV in metres, inside the area; empty: the
+    /// default spread ([`ScenarioConfig::uav_starts`]).
+    pub starts: Vec<[f64; 2]>,
+    /// Minimum horizontal separation `d_min` between any two UAVs, metres
+    /// (0: none). The starts must keep it.
+    pub min_separation_m: f64,
+}
+
+impl Default for FleetConfig {
+    /// One UAV, no separation rule: the paper.
+    fn default() -> Self {
+        FleetConfig {
+            uavs: 1,
+            starts: Vec::new(),
+            min_separation_m: 0.0,
+        }
+    }
+}
+
+impl FleetConfig {
+    /// Whether this is the paper's fleet of one UAV with nothing else set.
+    pub fn is_single(&self) -> bool {
+        *self == FleetConfig::default()
+    }
+}
+
 /// Radio resources of the UAV.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -230,6 +271,36 @@ impl ScenarioConfig {
     /// Distance one move covers, `V = speed · τ`, metres.
     pub fn move_distance_m(&self) -> f64 {
         self.uav.speed_m_s * self.channel.slot_s
+    }
+
+    /// The multi-UAV preset: the paper's world with 100 devices and 3 UAVs
+    /// kept at least 20 m (two moves) apart.
+    pub fn multi_uav() -> Self {
+        let mut c = ScenarioConfig::paper();
+        c.devices.count = 100;
+        c.fleet = FleetConfig {
+            uavs: 3,
+            starts: Vec::new(),
+            min_separation_m: 20.0,
+        };
+        c
+    }
+
+    /// Where each UAV starts, `[x, y]` in metres: [`FleetConfig::starts`]
+    /// when given, else the default spread. One UAV starts at
+    /// `(uav.start_x_m, uav.start_y_m)` (the paper); `U >= 2` start evenly
+    /// on the circle of radius `min(X, Y) / 4` around that point (the first
+    /// on its +x side), each clamped into the area.
+    pub fn uav_starts(&self) -> Vec<[f64; 2]> {
+        if !self.fleet.starts.is_empty() {
+            return self.fleet.starts.clone();
+        }
+        spread(
+            self.fleet.uavs,
+            [self.uav.start_x_m, self.uav.start_y_m],
+            self.area.size_x_m.min(self.area.size_y_m) / 4.0,
+            [self.area.size_x_m, self.area.size_y_m],
+        )
     }
 
     /// Checks every field and returns every problem at once
@@ -334,6 +405,8 @@ impl ScenarioConfig {
             ));
         }
 
+        self.fleet_errors(&mut errs);
+
         if let Err(e) = self.uav.propulsion.validate() {
             errs.push(propulsion_field_error(&e));
         }
@@ -347,6 +420,83 @@ impl ScenarioConfig {
             Err(ScenarioError::Invalid(FieldErrors(errs)))
         }
     }
+}
+
+impl ScenarioConfig {
+    /// The fleet's problems: its size, its separation, its starts (one per
+    /// UAV, inside the area, at least `d_min` apart).
+    fn fleet_errors(&self, errs: &mut Vec<FieldError>) {
+        let f = &self.fleet;
+        if !(1..=MAX_UAVS).contains(&f.uavs) {
+            errs.push(FieldError::new(
+                "fleet.uavs",
+                f.uavs,
+                format!("an integer in 1..={MAX_UAVS}"),
+            ));
+        }
+        let d_min = f.min_separation_m;
+        if !(d_min.is_finite() && d_min >= 0.0) {
+            errs.push(FieldError::new(
+                "fleet.min_separation_m",
+                d_min,
+                "a finite number >= 0",
+            ));
+        }
+        if !f.starts.is_empty() && f.starts.len() != f.uavs as usize {
+            errs.push(FieldError::new(
+                "fleet.starts",
+                format!("{} positions", f.starts.len()),
+                format!("none (the default spread) or one per UAV ({})", f.uavs),
+            ));
+        }
+        let size = [self.area.size_x_m, self.area.size_y_m];
+        for (u, start) in f.starts.iter().enumerate() {
+            for (axis, (v, hi)) in ["x", "y"].into_iter().zip(start.iter().zip(size)) {
+                if !(v.is_finite() && *v >= 0.0 && *v <= hi) {
+                    errs.push(FieldError::new(
+                        format!("fleet.starts[{u}].{axis}"),
+                        v,
+                        format!("a number in [0, area.size_{axis}_m = {hi}]"),
+                    ));
+                }
+            }
+        }
+        if !errs.is_empty() {
+            return;
+        }
+        let at = self.uav_starts();
+        for (a, p) in at.iter().enumerate() {
+            for (b, q) in at.iter().enumerate().skip(a + 1) {
+                let d = (p[0] - q[0]).hypot(p[1] - q[1]);
+                if d < d_min {
+                    errs.push(FieldError::new(
+                        "fleet.starts",
+                        format!("UAVs {a} and {b} start {d} m apart"),
+                        format!("starts at least fleet.min_separation_m = {d_min} m apart"),
+                    ));
+                    return;
+                }
+            }
+        }
+    }
+}
+
+/// `count` points evenly on the circle of `radius` around `centre` (the
+/// first on its +x side), each clamped into `[0, size]`; one point is the
+/// centre.
+fn spread(count: u32, centre: [f64; 2], radius: f64, size: [f64; 2]) -> Vec<[f64; 2]> {
+    if count <= 1 {
+        return vec![centre; count as usize];
+    }
+    (0..count)
+        .map(|u| {
+            let angle = std::f64::consts::TAU * f64::from(u) / f64::from(count);
+            [
+                (centre[0] + radius * angle.cos()).clamp(0.0, size[0]),
+                (centre[1] + radius * angle.sin()).clamp(0.0, size[1]),
+            ]
+        })
+        .collect()
 }
 
 /// Maps a propulsion-parameter error onto the `uav.propulsion.` path.

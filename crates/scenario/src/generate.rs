@@ -160,6 +160,18 @@ impl Scenario {
         Point3::new(u.start_x_m, u.start_y_m, u.altitude_m)
     }
 
+    /// Where each UAV of the fleet starts, at the flight altitude
+    /// ([`ScenarioConfig::uav_starts`](crate::ScenarioConfig::uav_starts));
+    /// for one UAV, `[uav_start()]`.
+    pub fn uav_starts(&self) -> Vec<Point3> {
+        let z = self.config.uav.altitude_m;
+        self.config
+            .uav_starts()
+            .into_iter()
+            .map(|[x, y]| Point3::new(x, y, z))
+            .collect()
+    }
+
     /// The device positions, in index order.
     pub fn device_positions(&self) -> Vec<Point3> {
         self.devices.iter().map(|d| d.position).collect()

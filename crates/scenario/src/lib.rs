@@ -47,8 +47,8 @@ mod sweep;
 use std::path::Path;
 
 pub use config::{
-    Activation, AreaConfig, DataSize, DeviceConfig, MAX_CHANNELS, MAX_DEVICES, MAX_HORIZON_SLOTS,
-    RadioConfig, RisConfig, ScenarioConfig, TimeConfig, UavConfig,
+    Activation, AreaConfig, DataSize, DeviceConfig, FleetConfig, MAX_CHANNELS, MAX_DEVICES,
+    MAX_HORIZON_SLOTS, MAX_UAVS, RadioConfig, RisConfig, ScenarioConfig, TimeConfig, UavConfig,
 };
 pub use error::{FieldError, FieldErrors, ScenarioError};
 pub use generate::{Device, Scenario};

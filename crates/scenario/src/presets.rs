@@ -4,7 +4,7 @@ use crate::parse;
 use crate::{ScenarioConfig, ScenarioError, SweepSpec};
 
 /// Scenario presets: name, one-line description, embedded TOML.
-const SCENARIOS: [(&str, &str, &str); 3] = [
+const SCENARIOS: [(&str, &str, &str); 4] = [
     (
         "paper",
         "the paper's simulation-parameter table plus documented choices",
@@ -19,6 +19,11 @@ const SCENARIOS: [(&str, &str, &str); 3] = [
         "ris-regime",
         "the paper preset where the RIS matters: beta_1 = 3.35, rho = 0 dB",
         include_str!("../presets/ris-regime.toml"),
+    ),
+    (
+        "multi-uav",
+        "the paper's world with 100 devices and 3 UAVs kept 20 m apart",
+        include_str!("../presets/multi-uav.toml"),
     ),
 ];
 

@@ -43,6 +43,10 @@ fn embedded_files_equal_the_constructors() {
     regime.channel.beta_1 = 3.35;
     regime.channel.rho_db = 0.0;
     assert_eq!(ScenarioConfig::preset("ris-regime").unwrap(), regime);
+    assert_eq!(
+        ScenarioConfig::preset("multi-uav").unwrap(),
+        ScenarioConfig::multi_uav()
+    );
     // The paper file is complete: parsing it does not lean on defaults.
     let text = preset_toml("paper").unwrap();
     for section in [
@@ -149,7 +153,84 @@ fn unknown_presets_list_the_known_ones() {
         preset_toml("fig9")
             .unwrap_err()
             .to_string()
-            .contains("paper, fig4, ris-regime, fig5")
+            .contains("paper, fig4, ris-regime, multi-uav, fig5")
     );
     assert!(SweepSpec::preset("paper").is_err());
+}
+
+/// The default spread: one UAV at the configured start (the paper), several
+/// evenly on a circle around it, inside the area and apart.
+#[test]
+fn the_fleet_starts_spread_and_keep_apart() {
+    let paper = ScenarioConfig::paper();
+    assert_eq!(paper.uav_starts(), vec![[150.0, 150.0]]);
+    let multi = ScenarioConfig::multi_uav();
+    let starts = multi.uav_starts();
+    assert_eq!(starts.len(), 3);
+    assert_eq!(starts[0], [225.0, 150.0]);
+    for (a, p) in starts.iter().enumerate() {
+        assert!((0.0..=300.0).contains(&p[0]) && (0.0..=300.0).contains(&p[1]));
+        let r = (p[0] - 150.0).hypot(p[1] - 150.0);
+        assert!((r - 75.0).abs() < 1e-9, "UAV {a} at {r} m from the centre");
+        for q in &starts[a + 1..] {
+            let d = (p[0] - q[0]).hypot(p[1] - q[1]);
+            assert!((d - 75.0 * 3f64.sqrt()).abs() < 1e-9, "{d}");
+        }
+    }
+}
+
+/// A change to a config.
+type Change = Box<dyn Fn(&mut ScenarioConfig)>;
+
+/// Bad fleets: every problem named with its path and value.
+#[test]
+fn bad_fleets_are_refused_naming_the_field() {
+    let cases: Vec<(Change, &str, &str)> = vec![
+        (Box::new(|c| c.fleet.uavs = 0), "fleet.uavs", "0"),
+        (Box::new(|c| c.fleet.uavs = 17), "fleet.uavs", "17"),
+        (
+            Box::new(|c| c.fleet.min_separation_m = -1.0),
+            "fleet.min_separation_m",
+            "-1",
+        ),
+        (
+            Box::new(|c| c.fleet.min_separation_m = f64::NAN),
+            "fleet.min_separation_m",
+            "NaN",
+        ),
+        (
+            Box::new(|c| c.fleet.starts = vec![[10.0, 10.0]]),
+            "fleet.starts",
+            "1 positions",
+        ),
+        (
+            Box::new(|c| c.fleet.starts = vec![[10.0, 10.0], [400.0, 10.0], [50.0, 50.0]]),
+            "fleet.starts[1].x",
+            "400",
+        ),
+        (
+            Box::new(|c| c.fleet.starts = vec![[10.0, 10.0], [15.0, 10.0], [50.0, 50.0]]),
+            "fleet.starts",
+            "UAVs 0 and 1 start 5 m apart",
+        ),
+        (
+            Box::new(|c| c.fleet.min_separation_m = 200.0),
+            "fleet.starts",
+            "UAVs 0 and 1 start",
+        ),
+    ];
+    for (change, path, value) in cases {
+        let mut config = ScenarioConfig::multi_uav();
+        change(&mut config);
+        let Err(ScenarioError::Invalid(errors)) = config.validate() else {
+            panic!("{path} = {value} accepted");
+        };
+        assert!(
+            errors
+                .0
+                .iter()
+                .any(|e| e.path == path && e.value.contains(value)),
+            "{path} = {value}: {errors}"
+        );
+    }
 }

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use ris_uav_cli::args::{ConfigSource, Error, Format, Seeds, WorldArgs, parse_seeds, read_file};
 use ris_uav_cli::output::print_rows_and_summary;
-use ris_uav_cli::simulate::{PhasesName, Row};
+use ris_uav_cli::simulate::{FleetColumns, PhasesName, Row};
 
 /// Which MDP formulation an agent learns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum, Serialize, Deserialize)]
@@ -574,6 +574,7 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
             phases: name,
             metrics,
             reference: None,
+            fleet: FleetColumns::of(&env),
             trace: None,
         });
     }

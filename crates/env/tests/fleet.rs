@@ -1,0 +1,267 @@
+//! A world of `U` UAVs: one RIS for all links, each device to at most one UAV,
+//! each UAV its own channels and energy, the separation kept (shield) or
+//! charged (penalty), and the baselines flying the whole fleet.
+
+use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use ris_uav_channel::Point3;
+use ris_uav_env::{
+    EnvConfig, EnvError, Environment, GreedyDeadline, Move, Planner, PlannerConfig, Policy,
+    RandomWalk, RisUavEnv, SeparationMode, Stationary, TrajectoryConfig, TrajectoryEnv, UavAction,
+    run_episode, upper_bound,
+};
+use ris_uav_scenario::{Scenario, ScenarioConfig};
+
+fn fleet(uavs: u32, devices: u32, d_min: f64) -> ScenarioConfig {
+    let mut c = ScenarioConfig::paper();
+    c.devices.count = devices;
+    c.ris.elements = 16;
+    c.fleet.uavs = uavs;
+    c.fleet.min_separation_m = d_min;
+    c
+}
+
+fn closest(positions: &[Point3]) -> f64 {
+    let mut d = f64::INFINITY;
+    for (a, p) in positions.iter().enumerate() {
+        for q in &positions[a + 1..] {
+            d = d.min((p.x - q.x).hypot(p.y - q.y));
+        }
+    }
+    d
+}
+
+/// Random moves and random schedules (devices may repeat across UAVs).
+fn random_actions(env: &RisUavEnv, rng: &mut ChaCha8Rng) -> Vec<UavAction> {
+    let devices = env.scenario().devices.len();
+    (0..env.uav_count())
+        .map(|_| {
+            let mut schedule: Vec<usize> = Vec::new();
+            while schedule.len() < 3 {
+                let i = rng.random_range(0..devices);
+                if !schedule.contains(&i) {
+                    schedule.push(i);
+                }
+            }
+            UavAction::new(Move::ALL[rng.random_range(0..5)], schedule)
+        })
+        .collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Shield mode: no two UAVs are ever closer than `d_min`, whatever they
+    /// ask for; every UAV's energy is hover or one move's, and they add up.
+    #[test]
+    fn the_shield_keeps_every_pair_apart(
+        uavs in 2u32..=6,
+        d_min in 5.0f64..40.0,
+        seed in 0u64..10_000,
+    ) {
+        let config = fleet(uavs, 12, d_min);
+        let mut env = RisUavEnv::new(config, EnvConfig::default()).unwrap();
+        let mut obs = vec![0.0; env.observation_len()];
+        env.reset(seed, &mut obs).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut blocked = 0;
+        while env.is_running() {
+            let actions = random_actions(&env, &mut rng);
+            let before = env.uav_energies_j();
+            let t = env.step_joint(&actions, &mut obs).unwrap();
+            prop_assert!(closest(env.positions()) >= d_min);
+            prop_assert_eq!(t.info.separation_violations, 0);
+            blocked += t.info.blocked_moves;
+            let spent: Vec<f64> =
+                env.uav_energies_j().iter().zip(&before).map(|(a, b)| a - b).collect();
+            let total: f64 = spent.iter().sum();
+            prop_assert!((total - t.info.energy_j).abs() < 1e-6 * total);
+        }
+        let f = env.fleet_metrics();
+        prop_assert!(f.min_separation_m.unwrap() >= d_min);
+        prop_assert_eq!(f.blocked_moves, blocked);
+        prop_assert_eq!(f.energy_j.len(), uavs as usize);
+        let sum: f64 = f.energy_j.iter().sum();
+        prop_assert!((sum - env.metrics().energy_j).abs() < 1e-9 * sum);
+    }
+}
+
+/// Penalty mode: the moves happen, each pair closer than `d_min` is counted
+/// and costs its penalty; the same moves under the shield are blocked.
+#[test]
+fn the_penalty_charges_each_close_pair() {
+    let mut config = fleet(2, 10, 30.0);
+    config.fleet.starts = vec![[100.0, 100.0], [140.0, 100.0]];
+    let penalty = EnvConfig {
+        separation: SeparationMode::Penalty,
+        separation_penalty: 2.5,
+        ..Default::default()
+    };
+    let mut env = RisUavEnv::new(config.clone(), penalty).unwrap();
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(1, &mut obs).unwrap();
+    // Toward each other: 40 m, then 20 m apart (closer than 30 m).
+    let closer = [
+        UavAction::new(Move::Right, vec![]),
+        UavAction::new(Move::Left, vec![]),
+    ];
+    let t = env.step_joint(&closer, &mut obs).unwrap();
+    assert_eq!(t.info.separation_violations, 1);
+    assert_eq!(t.reward, -2.5);
+    assert_eq!(env.positions()[0].x, 110.0);
+    assert_eq!(env.positions()[1].x, 130.0);
+    assert_eq!(env.fleet_metrics().min_separation_m, Some(20.0));
+
+    let mut shielded = RisUavEnv::new(config, EnvConfig::default()).unwrap();
+    shielded.reset(1, &mut obs).unwrap();
+    let t = shielded.step_joint(&closer, &mut obs).unwrap();
+    assert_eq!((t.info.blocked_moves, t.info.separation_violations), (2, 0));
+    assert_eq!(t.reward, 0.0);
+    assert_eq!(shielded.positions()[0].x, 100.0);
+    assert_eq!(shielded.positions()[1].x, 140.0);
+    // Hovering UAVs spend hover energy only.
+    let hover = shielded.uav_energies_j();
+    assert_eq!(hover[0], hover[1]);
+    assert_eq!(shielded.fleet_metrics().min_separation_m, Some(40.0));
+}
+
+/// A device scheduled by two UAVs sends to the first; the second's channel
+/// is wasted and counted. The phase problem holds both UAVs' links.
+#[test]
+fn a_contested_device_goes_to_the_first_uav() {
+    let mut config = fleet(2, 10, 0.0);
+    config.devices.window_slots = config.time.horizon_slots;
+    let scenario = Scenario::generate(&config, 4).unwrap();
+    let mut env = RisUavEnv::with_scenario(scenario, EnvConfig::default()).unwrap();
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(4, &mut obs).unwrap();
+    let mut mask = vec![false; 10];
+    env.action_mask(&mut mask).unwrap();
+    let awake: Vec<usize> = (0..10).filter(|&i| mask[i]).collect();
+    assert!(awake.len() >= 3, "{awake:?}");
+    let actions = [
+        UavAction::new(Move::Hover, vec![awake[0], awake[1]]),
+        UavAction::new(Move::Hover, vec![awake[1], awake[2]]),
+    ];
+    let t = env.step_joint(&actions, &mut obs).unwrap();
+    assert_eq!(t.info.contested_channels, 1);
+    assert_eq!(t.info.wasted_channels, 1);
+    assert!(env.fetched()[awake[0]] > 0.0 && env.fetched()[awake[2]] > 0.0);
+    assert_eq!(env.fleet_metrics().contested_channels, 1);
+}
+
+/// The observation holds every UAV's position before the device blocks; the
+/// item layout says so.
+#[test]
+fn the_observation_holds_every_uav() {
+    let mut env = RisUavEnv::new(fleet(3, 10, 20.0), EnvConfig::default()).unwrap();
+    assert_eq!(env.observation_len(), 6 * 10 + 1 + 2 * 3);
+    assert_eq!(env.agents(), 3);
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(0, &mut obs).unwrap();
+    for (u, p) in env.positions().iter().enumerate() {
+        assert_eq!(obs[2 * u], (p.x / 300.0) as f32);
+        assert_eq!(obs[2 * u + 1], (p.y / 300.0) as f32);
+    }
+    let layout = env.item_layout().unwrap();
+    assert_eq!(layout.feature_offsets[0], 6);
+    assert_eq!(layout.global, vec![0, 1, 2, 3, 4, 5, 66]);
+    assert_eq!(
+        obs[6],
+        (env.scenario().devices[0].position.x / 300.0) as f32
+    );
+}
+
+/// One action for three UAVs (or three for one) is refused and changes
+/// nothing; the single-UAV tools refuse a fleet.
+#[test]
+fn fleets_refuse_what_flies_one_uav() {
+    let mut env = RisUavEnv::new(fleet(3, 10, 20.0), EnvConfig::default()).unwrap();
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(0, &mut obs).unwrap();
+    let before = env.snapshot();
+    let one = UavAction::new(Move::Forward, vec![]);
+    assert!(matches!(
+        env.step(&one, &mut obs),
+        Err(EnvError::ActionCount {
+            got: 1,
+            expected: 3
+        })
+    ));
+    assert!(env.snapshot().same_state(&before));
+    let mut paper = RisUavEnv::new(ScenarioConfig::paper(), EnvConfig::default()).unwrap();
+    let mut paper_obs = vec![0.0; paper.observation_len()];
+    paper.reset(0, &mut paper_obs).unwrap();
+    let three = vec![one.clone(), one.clone(), one];
+    assert!(matches!(
+        paper.step_joint(&three, &mut paper_obs),
+        Err(EnvError::ActionCount {
+            got: 3,
+            expected: 1
+        })
+    ));
+    let named = |e: EnvError| {
+        matches!(
+            e,
+            EnvError::InvalidConfig {
+                field: "fleet.uavs",
+                ..
+            }
+        )
+    };
+    assert!(named(upper_bound(&env).unwrap_err()));
+    let mut planner = Planner::new(PlannerConfig::fast()).unwrap();
+    assert!(named(planner.act(&env).unwrap_err()));
+    assert!(named(
+        TrajectoryEnv::new(env.clone(), TrajectoryConfig::default()).unwrap_err()
+    ));
+}
+
+/// The baselines fly every UAV; with GreedyDeadline the devices are split:
+/// no device is scheduled by two UAVs, and three UAVs serve more than one on
+/// the `multi-uav` preset's held-out seeds.
+#[test]
+fn the_baselines_fly_the_fleet_and_three_greedy_uavs_serve_more_than_one() {
+    let multi = ScenarioConfig::multi_uav();
+    let mut three = RisUavEnv::new(multi.clone(), EnvConfig::default()).unwrap();
+    let mut single_config = multi;
+    single_config.fleet.uavs = 1;
+    let mut one = RisUavEnv::new(single_config, EnvConfig::default()).unwrap();
+    let (mut served_three, mut served_one) = (0, 0);
+    for seed in 1_000_000..1_000_006 {
+        let mut greedy = GreedyDeadline::new();
+        served_three += run_episode(&mut three, &mut greedy, seed).unwrap().served;
+        assert_eq!(three.fleet_metrics().contested_channels, 0);
+        served_one += run_episode(&mut one, &mut greedy, seed).unwrap().served;
+    }
+    assert!(
+        served_three > served_one,
+        "3 UAVs served {served_three}, 1 served {served_one}"
+    );
+    let policies: Vec<Box<dyn Policy>> =
+        vec![Box::new(RandomWalk::new()), Box::new(Stationary::new())];
+    for mut policy in policies {
+        let m = run_episode(&mut three, policy.as_mut(), 3).unwrap();
+        assert_eq!(m.slots, 100);
+        assert_eq!(three.fleet_metrics().contested_channels, 0);
+        assert!(three.fleet_metrics().min_separation_m.unwrap() >= 20.0);
+    }
+    // Stationary UAVs hold their own starts.
+    let starts = three.scenario().uav_starts();
+    for (p, s) in three.positions().iter().zip(&starts) {
+        assert!((p.x - s.x).abs() <= 10.0 && (p.y - s.y).abs() <= 10.0);
+    }
+}
+
+/// The largest fleet the issue asks for plays on a large world.
+#[test]
+fn eight_uavs_over_four_hundred_devices_play_an_episode() {
+    let mut config = fleet(8, 400, 20.0);
+    config.ris.elements = 100;
+    let mut env = RisUavEnv::new(config, EnvConfig::default()).unwrap();
+    let m = run_episode(&mut env, &mut GreedyDeadline::new(), 7).unwrap();
+    assert_eq!((m.slots, m.devices), (100, 400));
+    assert!(m.served > 0);
+    assert!(env.fleet_metrics().min_separation_m.unwrap() >= 20.0);
+}
