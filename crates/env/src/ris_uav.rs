@@ -392,10 +392,10 @@ impl RisUavEnv {
             scenario_seed: self.scenario.seed,
             devices: self.scenario.devices.len(),
             slot: self.slot,
-            positions: self.positions.clone(),
+            positions: PerUav::of(&self.positions),
             fetched: self.fetched.clone(),
             completed_at: self.completed_at.clone(),
-            meters: self.meters.clone(),
+            meters: PerUav::of(&self.meters),
             total_reward: self.total_reward,
             running: self.running,
             fleet: self.fleet,
@@ -424,10 +424,10 @@ impl RisUavEnv {
             });
         }
         self.slot = snapshot.slot;
-        self.positions.copy_from_slice(&snapshot.positions);
+        snapshot.positions.write_into(&mut self.positions);
         self.fetched.copy_from_slice(&snapshot.fetched);
         self.completed_at.copy_from_slice(&snapshot.completed_at);
-        self.meters.clone_from(&snapshot.meters);
+        snapshot.meters.write_into(&mut self.meters);
         self.total_reward = snapshot.total_reward;
         self.running = snapshot.running;
         self.fleet = snapshot.fleet;
@@ -777,6 +777,39 @@ fn seam_error(seam: &'static str, slot: u32, problem: String) -> EnvError {
     }
 }
 
+/// Per-UAV values of a snapshot: the first UAV's inline, the others' in a
+/// vector (empty for one UAV, so a one-UAV snapshot allocates no more than
+/// before fleets: the planner takes thousands per slot).
+#[derive(Debug, Clone, PartialEq)]
+struct PerUav<T> {
+    first: T,
+    rest: Vec<T>,
+}
+
+impl<T: Clone> PerUav<T> {
+    /// The values of `all` (at least one: a world has a UAV).
+    fn of(all: &[T]) -> Self {
+        PerUav {
+            first: all[0].clone(),
+            rest: all[1..].to_vec(),
+        }
+    }
+
+    fn len(&self) -> usize {
+        1 + self.rest.len()
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &T> {
+        std::iter::once(&self.first).chain(&self.rest)
+    }
+
+    /// Writes the values into `out` (of [`len`](Self::len) entries).
+    fn write_into(&self, out: &mut [T]) {
+        out[0].clone_from(&self.first);
+        out[1..].clone_from_slice(&self.rest);
+    }
+}
+
 /// The episode state of a [`RisUavEnv`] ([`RisUavEnv::snapshot`]), to be put
 /// back with [`RisUavEnv::restore`].
 #[derive(Debug, Clone)]
@@ -784,10 +817,10 @@ pub struct EnvSnapshot {
     scenario_seed: Option<u64>,
     devices: usize,
     slot: u32,
-    positions: Vec<Point3>,
+    positions: PerUav<Point3>,
     fetched: Vec<f64>,
     completed_at: Vec<Option<u32>>,
-    meters: Vec<EnergyMeter<Propulsion>>,
+    meters: PerUav<EnergyMeter<Propulsion>>,
     total_reward: f64,
     running: bool,
     fleet: FleetCounts,
@@ -854,7 +887,7 @@ impl EpisodeState {
             scenario_seed: s.scenario_seed,
             devices: s.devices,
             slot: s.slot,
-            positions: s.positions.clone(),
+            positions: s.positions.iter().copied().collect(),
             fetched: s.fetched.clone(),
             completed_at: s.completed_at.clone(),
             meters: s.meters.iter().map(EnergyMeter::reading).collect(),
@@ -916,11 +949,12 @@ impl EpisodeState {
             m.resume_from(*reading)?;
             meters.push(m);
         }
+        let meters = PerUav::of(&meters);
         Ok(EnvSnapshot {
             scenario_seed: self.scenario_seed,
             devices: self.devices,
             slot: self.slot,
-            positions: self.positions,
+            positions: PerUav::of(&self.positions),
             fetched: self.fetched,
             completed_at: self.completed_at,
             meters,
