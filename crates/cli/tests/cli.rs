@@ -758,6 +758,22 @@ fn simulate_flies_a_fleet_that_keeps_apart() {
         "json",
     ]);
     assert!(penalty[0]["separation_violations"].as_u64().unwrap() > 0);
+    // `--reference` on a fleet: the fleet's bound, no planner (it flies one
+    // UAV).
+    let reference = ok_json(&[
+        "simulate",
+        "--preset",
+        "multi-uav",
+        "--reference",
+        "--seeds",
+        "0",
+        "--format",
+        "json",
+    ]);
+    assert!(reference[0]["planner_served"].is_null());
+    assert!(
+        reference[0]["bound_served"].as_u64().unwrap() >= reference[0]["served"].as_u64().unwrap()
+    );
     for (args, needle) in [
         (vec!["--uavs", "0"], "fleet.uavs"),
         (vec!["--uavs", "17"], "fleet.uavs"),
@@ -765,7 +781,6 @@ fn simulate_flies_a_fleet_that_keeps_apart() {
         (vec!["--min-separation", "500"], "fleet.starts"),
         (vec!["--separation-penalty", "-2"], "separation_penalty"),
         (vec!["--policy", "planner"], "fleet.uavs"),
-        (vec!["--reference"], "fleet.uavs"),
     ] {
         let mut all = vec!["simulate", "--preset", "multi-uav", "--seeds", "0"];
         all.extend(args.iter().copied());

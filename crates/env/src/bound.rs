@@ -66,7 +66,9 @@ fn axis(start: f64, v: f64, size: f64) -> (i64, usize) {
 /// An upper bound on the devices any policy serves in an episode of `env`'s
 /// current scenario, channel model and phase method (the module docs give
 /// the argument; the rates are the channel model's
-/// [`RateCase::Ceiling`]). Takes a few tens of milliseconds on the paper preset.
+/// [`RateCase::Ceiling`]). For a fleet of UAVs the relaxation decouples
+/// across the UAVs once the multipliers are set: each UAV's best path on
+/// the lattice of its own start adds to the dual. Takes a few tens of milliseconds on the paper preset.
 ///
 /// Errors if the move lattice times the horizon exceeds 5·10⁷ cell-slots (a
 /// very small move distance in a large area), or the lattice times the devices
@@ -87,15 +89,14 @@ fn axis(start: f64, v: f64, size: f64) -> (i64, usize) {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn upper_bound<W: WorldView + ?Sized>(env: &W) -> Result<UpperBound, EnvError> {
-    one_uav(env, "the upper bound")?;
     let mut relaxation = Relaxation::new(env)?;
     Ok(relaxation.solve(ITERATIONS))
 }
 
-/// The relaxed problem behind [`upper_bound`]: per-cell, per-device slot
-/// shares `w_i(c)`, which devices are servable alone, and the multipliers `λ`.
+/// One UAV's move lattice: the cells `start + (a, b) V` inside the area, and
+/// each device's best-case bits and slot share in each cell.
 #[derive(Debug, Clone)]
-pub(crate) struct Relaxation {
+struct Lattice {
     nx: usize,
     ny: usize,
     /// Lattice index of the start cell and the coordinates of cell 0.
@@ -105,28 +106,19 @@ pub(crate) struct Relaxation {
     origin: Point3,
     v: f64,
     cells: usize,
-    horizon: usize,
-    c_max: usize,
-    count: usize,
     /// `w[i * cells + c] = min(1, r_i(cell c) / Z_i)`.
     w: Vec<f64>,
     /// `bits[i * cells + c] = r_i(cell c)`, bits per slot.
     bits: Vec<f64>,
-    servable: Vec<bool>,
-    /// Servable devices awake in each slot (0-based: slot `n + 1`).
-    active: Vec<Vec<usize>>,
-    /// The multipliers of the smallest dual value found.
-    lambda: Vec<f64>,
 }
 
-impl Relaxation {
-    /// Builds the lattice, the slot shares and the servable-alone test.
-    pub(crate) fn new<W: WorldView + ?Sized>(env: &W) -> Result<Self, EnvError> {
+impl Lattice {
+    /// The lattice of a UAV starting at `start`, with its rate table.
+    fn new<W: WorldView + ?Sized>(env: &W, start: Point3) -> Result<Self, EnvError> {
         let scenario = env.scenario();
         let sc = &scenario.config;
         let horizon = sc.time.horizon_slots as usize;
         let v = env.move_distance_m();
-        let start = scenario.uav_start();
         let (x0, nx) = axis(start.x, v, sc.area.size_x_m);
         let (y0, ny) = axis(start.y, v, sc.area.size_y_m);
         let cells = nx.saturating_mul(ny);
@@ -138,17 +130,20 @@ impl Relaxation {
                            has at most 5e7 cell-slots for the upper bound",
             });
         }
-        let devices = &scenario.devices;
-        let count = devices.len();
-        if cells.saturating_mul(count) > MAX_CELL_DEVICES {
+        let count = scenario.devices.len();
+        if cells
+            .saturating_mul(count)
+            .saturating_mul(env.uav_count().max(1))
+            > MAX_CELL_DEVICES
+        {
             return Err(EnvError::InvalidConfig {
                 field: "devices.count",
                 value: count.to_string(),
-                expected: "a device count whose rate table over the move lattice has at \
-                           most 2e7 entries for the upper bound",
+                expected: "a device count whose rate table over the move lattice (of every \
+                           UAV) has at most 2e7 entries for the upper bound",
             });
         }
-        let mut r = Relaxation {
+        let mut lattice = Lattice {
             nx,
             ny,
             start: (-y0) as usize * nx + (-x0) as usize,
@@ -157,25 +152,11 @@ impl Relaxation {
             origin: start,
             v,
             cells,
-            horizon,
-            c_max: sc.radio.channels as usize,
-            count,
             w: vec![0.0; count * cells],
             bits: vec![0.0; count * cells],
-            servable: vec![false; count],
-            active: Vec::new(),
-            lambda: vec![0.0; count],
         };
-        r.fill_shares(env)?;
-        r.find_servable(env);
-        r.active = (0..horizon)
-            .map(|n| {
-                (0..count)
-                    .filter(|&i| r.servable[i] && window(env, i, horizon).contains(&n))
-                    .collect()
-            })
-            .collect();
-        Ok(r)
+        lattice.fill_shares(env)?;
+        Ok(lattice)
     }
 
     fn cell_position(&self, c: usize) -> Point3 {
@@ -187,7 +168,7 @@ impl Relaxation {
     }
 
     /// The lattice cell nearest to `p` (clamped to the lattice).
-    pub(crate) fn cell_of(&self, p: Point3) -> usize {
+    fn cell_of(&self, p: Point3) -> usize {
         let v = self.v.max(f64::MIN_POSITIVE);
         let a = (((p.x - self.origin.x) / v).round() as i64 - self.x0).clamp(0, self.nx as i64 - 1);
         let b = (((p.y - self.origin.y) / v).round() as i64 - self.y0).clamp(0, self.ny as i64 - 1);
@@ -214,7 +195,7 @@ impl Relaxation {
 
     fn fill_shares<W: WorldView + ?Sized>(&mut self, env: &W) -> Result<(), EnvError> {
         let devices = &env.scenario().devices;
-        let count = self.count;
+        let count = devices.len();
         let cells = self.cells;
         let all: Vec<usize> = (0..count).collect();
         let mut bits = vec![0.0; count];
@@ -230,11 +211,108 @@ impl Relaxation {
         Ok(())
     }
 
-    /// A device is servable alone if the best lattice path through its window
-    /// collects a share of at least 1.
-    fn find_servable<W: WorldView + ?Sized>(&mut self, env: &W) {
+    /// The largest share of device `i` that a path of this lattice collects
+    /// in `slots` (`-inf` if no path reaches the window).
+    fn best_share(
+        &self,
+        i: usize,
+        slots: std::ops::Range<usize>,
+        value: &mut [f64],
+        next: &mut [f64],
+    ) -> f64 {
         let cells = self.cells;
         let (sx, sy) = (self.start % self.nx, self.start / self.nx);
+        let (mut value, mut next) = (value, next);
+        for (c, val) in value.iter_mut().enumerate() {
+            let moves = (c % self.nx).abs_diff(sx) + (c / self.nx).abs_diff(sy);
+            *val = if moves <= slots.start {
+                0.0
+            } else {
+                f64::NEG_INFINITY
+            };
+        }
+        for _ in slots {
+            for (c, out) in next.iter_mut().enumerate() {
+                let mut best = f64::NEG_INFINITY;
+                self.neighbours(c, |p| best = best.max(value[p]));
+                *out = best + self.w[i * cells + c];
+            }
+            std::mem::swap(&mut value, &mut next);
+        }
+        value.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// The relaxed problem behind [`upper_bound`]: each UAV's lattice and slot
+/// shares `w_i(c)`, which devices are servable, and the multipliers `λ`.
+///
+/// For a fleet the argument of the module docs holds UAV by UAV: device `i`
+/// gets at most `Σ_u Σ_{n: i scheduled by u} w_i(p^u_n)` of its data (a
+/// device uploading to at most one UAV a slot, and the separation, only
+/// lower what the fleet can do), so `L(λ) = Σ_i (1 − λ_i) + Σ_u L_u(λ)`,
+/// where `L_u` is UAV `u`'s best path value on its own lattice: once the
+/// multipliers are set the UAVs decouple. A device is servable if the best
+/// paths of all UAVs together collect its data.
+#[derive(Debug, Clone)]
+pub(crate) struct Relaxation {
+    /// One lattice per UAV, from its start.
+    lattices: Vec<Lattice>,
+    horizon: usize,
+    c_max: usize,
+    count: usize,
+    servable: Vec<bool>,
+    /// Servable devices awake in each slot (0-based: slot `n + 1`).
+    active: Vec<Vec<usize>>,
+    /// The multipliers of the smallest dual value found.
+    lambda: Vec<f64>,
+}
+
+impl Relaxation {
+    /// Builds the lattices, the slot shares and the servable test.
+    pub(crate) fn new<W: WorldView + ?Sized>(env: &W) -> Result<Self, EnvError> {
+        let scenario = env.scenario();
+        let sc = &scenario.config;
+        let horizon = sc.time.horizon_slots as usize;
+        let count = scenario.devices.len();
+        let lattices = scenario
+            .uav_starts()
+            .into_iter()
+            .map(|start| Lattice::new(env, start))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut r = Relaxation {
+            lattices,
+            horizon,
+            c_max: sc.radio.channels as usize,
+            count,
+            servable: vec![false; count],
+            active: Vec::new(),
+            lambda: vec![0.0; count],
+        };
+        r.find_servable(env);
+        r.active = (0..horizon)
+            .map(|n| {
+                (0..count)
+                    .filter(|&i| r.servable[i] && window(env, i, horizon).contains(&n))
+                    .collect()
+            })
+            .collect();
+        Ok(r)
+    }
+
+    /// The first UAV's lattice (the planner's: it flies one UAV).
+    fn first(&self) -> &Lattice {
+        &self.lattices[0]
+    }
+
+    /// The first UAV's lattice cell nearest to `p` (clamped to the lattice).
+    pub(crate) fn cell_of(&self, p: Point3) -> usize {
+        self.first().cell_of(p)
+    }
+
+    /// A device is servable if the best lattice paths of all UAVs through its
+    /// window together collect a share of at least 1.
+    fn find_servable<W: WorldView + ?Sized>(&mut self, env: &W) {
+        let cells = self.lattices.iter().map(|l| l.cells).max().unwrap_or(0);
         let mut value = vec![f64::NEG_INFINITY; cells];
         let mut next = vec![f64::NEG_INFINITY; cells];
         for i in 0..self.count {
@@ -242,90 +320,57 @@ impl Relaxation {
             if slots.is_empty() {
                 continue;
             }
-            for (c, val) in value.iter_mut().enumerate() {
-                let moves = (c % self.nx).abs_diff(sx) + (c / self.nx).abs_diff(sy);
-                *val = if moves <= slots.start {
-                    0.0
-                } else {
-                    f64::NEG_INFINITY
-                };
+            let mut share = 0.0;
+            for l in &self.lattices {
+                share += l.best_share(
+                    i,
+                    slots.clone(),
+                    &mut value[..l.cells],
+                    &mut next[..l.cells],
+                );
             }
-            for _ in slots {
-                for (c, out) in next.iter_mut().enumerate() {
-                    let mut best = f64::NEG_INFINITY;
-                    self.neighbours(c, |p| best = best.max(value[p]));
-                    *out = best + self.w[i * cells + c];
-                }
-                std::mem::swap(&mut value, &mut next);
-            }
-            self.servable[i] = value.iter().cloned().fold(f64::NEG_INFINITY, f64::max) >= 1.0;
+            self.servable[i] = share >= 1.0;
         }
     }
 
     /// Minimises the dual `L(λ)` by `iterations` projected subgradient steps,
     /// keeping the multipliers of the smallest value.
     pub(crate) fn solve(&mut self, iterations: usize) -> UpperBound {
-        let cells = self.cells;
         let servable_alone = self.servable.iter().filter(|&&s| s).count() as u32;
         let mut lambda: Vec<f64> = self
             .servable
             .iter()
             .map(|&s| if s { 0.5 } else { 0.0 })
             .collect();
-        // λ = 0 gives the servable-alone count itself.
+        // λ = 0 gives the servable count itself.
         let mut best_dual = f64::from(servable_alone);
         self.lambda = vec![0.0; self.count];
+        let cells = self.lattices.iter().map(|l| l.cells).max().unwrap_or(0);
         let mut value = vec![f64::NEG_INFINITY; cells];
         let mut next = vec![f64::NEG_INFINITY; cells];
         let mut back = vec![0u32; self.horizon * cells];
         let mut top = Vec::with_capacity(self.c_max + 1);
         let mut grad = vec![0.0; self.count];
         for k in 0..iterations {
-            // Forward: value[c] = best sum of slot rewards ending in cell c.
-            value.fill(f64::NEG_INFINITY);
-            value[self.start] = 0.0;
-            for n in 0..self.horizon {
-                for (c, out) in next.iter_mut().enumerate() {
-                    let mut best = (f64::NEG_INFINITY, c);
-                    self.neighbours(c, |p| {
-                        if value[p] > best.0 {
-                            best = (value[p], p);
-                        }
-                    });
-                    back[n * cells + c] = best.1 as u32;
-                    *out = best.0 + self.top_sum(n, &lambda, c, &mut top);
-                }
-                std::mem::swap(&mut value, &mut next);
+            for (g, &s) in grad.iter_mut().zip(&self.servable) {
+                *g = if s { -1.0 } else { 0.0 };
             }
-            let (end, paths) =
-                value
-                    .iter()
-                    .enumerate()
-                    .fold(
-                        (0, f64::NEG_INFINITY),
-                        |b, (c, &x)| if x > b.1 { (c, x) } else { b },
-                    );
+            let mut paths = 0.0;
+            for l in &self.lattices {
+                paths += self
+                    .best_path(
+                        l, &lambda, &mut value, &mut next, &mut back, &mut top, &mut grad,
+                    )
+                    .max(0.0);
+            }
             let dual = (0..self.count)
                 .filter(|&i| self.servable[i])
                 .map(|i| 1.0 - lambda[i])
                 .sum::<f64>()
-                + paths.max(0.0);
+                + paths;
             if dual < best_dual {
                 best_dual = dual;
                 self.lambda.copy_from_slice(&lambda);
-            }
-
-            // Subgradient at the maximising trajectory: -1 + Σ_n [i in top set] w_i.
-            for (g, &s) in grad.iter_mut().zip(&self.servable) {
-                *g = if s { -1.0 } else { 0.0 };
-            }
-            let mut c = end;
-            for n in (0..self.horizon).rev() {
-                self.top_sum(n, &lambda, c, &mut top);
-                for &(_, i) in &top {
-                    grad[i] += self.w[i * cells + c];
-                }
-                c = back[n * cells + c] as usize;
             }
             let step = 0.5 / ((k + 1) as f64).sqrt();
             for ((l, g), &s) in lambda.iter_mut().zip(&grad).zip(&self.servable) {
@@ -341,44 +386,104 @@ impl Relaxation {
         }
     }
 
-    /// The relaxed value still to come from each cell after each slot, with
-    /// the best multipliers: `to_go[n * cells + c]` is the largest sum of slot
-    /// rewards over slots `n + 1..=N` of a trajectory at cell `c` after slot `n`.
+    /// The best path value `L_u(λ)` of lattice `l` (a dynamic programme slot
+    /// by slot from its start), adding its slot shares along the maximising
+    /// path to the subgradient `grad` (`-1 + Σ_n [i in top set] w_i`).
+    #[allow(clippy::too_many_arguments)]
+    fn best_path(
+        &self,
+        l: &Lattice,
+        lambda: &[f64],
+        value: &mut [f64],
+        next: &mut [f64],
+        back: &mut [u32],
+        top: &mut Vec<(f64, usize)>,
+        grad: &mut [f64],
+    ) -> f64 {
+        let cells = l.cells;
+        let (mut value, mut next) = (&mut value[..cells], &mut next[..cells]);
+        // Forward: value[c] = best sum of slot rewards ending in cell c.
+        value.fill(f64::NEG_INFINITY);
+        value[l.start] = 0.0;
+        for n in 0..self.horizon {
+            for (c, out) in next.iter_mut().enumerate() {
+                let mut best = (f64::NEG_INFINITY, c);
+                l.neighbours(c, |p| {
+                    if value[p] > best.0 {
+                        best = (value[p], p);
+                    }
+                });
+                back[n * cells + c] = best.1 as u32;
+                *out = best.0 + self.top_sum(l, n, lambda, c, top);
+            }
+            std::mem::swap(&mut value, &mut next);
+        }
+        let (end, paths) =
+            value.iter().enumerate().fold(
+                (0, f64::NEG_INFINITY),
+                |b, (c, &x)| if x > b.1 { (c, x) } else { b },
+            );
+        let mut c = end;
+        for n in (0..self.horizon).rev() {
+            self.top_sum(l, n, lambda, c, top);
+            for &(_, i) in top.iter() {
+                grad[i] += l.w[i * cells + c];
+            }
+            c = back[n * cells + c] as usize;
+        }
+        paths
+    }
+
+    /// The relaxed value still to come from each cell of the first UAV's
+    /// lattice after each slot, with the best multipliers: `to_go[n * cells +
+    /// c]` is the largest sum of slot rewards over slots `n + 1..=N` of a
+    /// trajectory at cell `c` after slot `n`.
     pub(crate) fn value_to_go(&self) -> Vec<f64> {
-        let cells = self.cells;
+        let l = self.first();
+        let cells = l.cells;
         let mut to_go = vec![0.0; (self.horizon + 1) * cells];
         let mut top = Vec::with_capacity(self.c_max + 1);
         // Slot n + 1's reward plus what follows, per landing cell.
         let mut landing = vec![0.0; cells];
         for n in (0..self.horizon).rev() {
-            for (p, l) in landing.iter_mut().enumerate() {
-                *l = self.top_sum(n, &self.lambda, p, &mut top) + to_go[(n + 1) * cells + p];
+            for (p, x) in landing.iter_mut().enumerate() {
+                *x = self.top_sum(l, n, &self.lambda, p, &mut top) + to_go[(n + 1) * cells + p];
             }
             for c in 0..cells {
                 let mut best = f64::NEG_INFINITY;
-                self.neighbours(c, |p| best = best.max(landing[p]));
+                l.neighbours(c, |p| best = best.max(landing[p]));
                 to_go[n * cells + c] = best;
             }
         }
         to_go
     }
 
-    /// The best-case bits per slot `r_i` of device `i` with the UAV in cell `c`.
+    /// The best-case bits per slot `r_i` of device `i` with the first UAV in
+    /// cell `c`.
     pub(crate) fn bits(&self, i: usize, c: usize) -> f64 {
-        self.bits[i * self.cells + c]
+        let l = self.first();
+        l.bits[i * l.cells + c]
     }
 
-    /// Number of lattice cells.
+    /// Number of cells of the first UAV's lattice.
     pub(crate) fn cells(&self) -> usize {
-        self.cells
+        self.first().cells
     }
 
     /// The largest sum of at most `C` values `λ_i w_i(c)` over the devices awake
-    /// in slot `n + 1`; the chosen `(value, device)` pairs are left in `top`.
-    fn top_sum(&self, n: usize, lambda: &[f64], c: usize, top: &mut Vec<(f64, usize)>) -> f64 {
+    /// in slot `n + 1`, on lattice `l`; the chosen `(value, device)` pairs are
+    /// left in `top`.
+    fn top_sum(
+        &self,
+        l: &Lattice,
+        n: usize,
+        lambda: &[f64],
+        c: usize,
+        top: &mut Vec<(f64, usize)>,
+    ) -> f64 {
         top.clear();
         for &i in &self.active[n] {
-            let x = lambda[i] * self.w[i * self.cells + c];
+            let x = lambda[i] * l.w[i * l.cells + c];
             if x <= 0.0 {
                 continue;
             }
@@ -409,7 +514,7 @@ pub(crate) fn one_uav<W: WorldView + ?Sized>(env: &W, what: &'static str) -> Res
         u => Err(EnvError::InvalidConfig {
             field: "fleet.uavs",
             value: format!("{u} (for {what})"),
-            expected: "1: the planner, the upper bound and the trajectory formulation fly one UAV",
+            expected: "1: the planner and the trajectory formulation fly one UAV",
         }),
     }
 }

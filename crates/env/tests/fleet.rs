@@ -174,7 +174,7 @@ fn the_observation_holds_every_uav() {
 }
 
 /// One action for three UAVs (or three for one) is refused and changes
-/// nothing; the single-UAV tools refuse a fleet.
+/// nothing; the planner and the trajectory formulation refuse a fleet.
 #[test]
 fn fleets_refuse_what_flies_one_uav() {
     let mut env = RisUavEnv::new(fleet(3, 10, 20.0), EnvConfig::default()).unwrap();
@@ -210,7 +210,6 @@ fn fleets_refuse_what_flies_one_uav() {
             }
         )
     };
-    assert!(named(upper_bound(&env).unwrap_err()));
     let mut planner = Planner::new(PlannerConfig::fast()).unwrap();
     assert!(named(planner.act(&env).unwrap_err()));
     assert!(named(
@@ -264,4 +263,28 @@ fn eight_uavs_over_four_hundred_devices_play_an_episode() {
     assert_eq!((m.slots, m.devices), (100, 400));
     assert!(m.served > 0);
     assert!(env.fleet_metrics().min_separation_m.unwrap() >= 20.0);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(8))]
+
+    /// The fleet's upper bound is at least what every baseline serves, for
+    /// several fleet sizes.
+    #[test]
+    fn the_fleet_bound_holds_for_every_policy(uavs in 1u32..=4, seed in 0u64..1_000) {
+        let mut config = fleet(uavs, 16, 20.0);
+        config.devices.data_bits = ris_uav_scenario::DataSize::Fixed(40.0);
+        let mut env = RisUavEnv::new(config, EnvConfig::default()).unwrap();
+        let policies: Vec<Box<dyn Policy>> = vec![
+            Box::new(GreedyDeadline::new()),
+            Box::new(RandomWalk::new()),
+            Box::new(Stationary::new()),
+        ];
+        let mut bound = None;
+        for mut policy in policies {
+            let served = run_episode(&mut env, policy.as_mut(), seed).unwrap().served;
+            let b = *bound.get_or_insert_with(|| upper_bound(&env).unwrap().served);
+            prop_assert!(b >= served, "{} served {served} > bound {b}", policy.name());
+        }
+    }
 }
