@@ -60,6 +60,7 @@ mod config;
 mod environment;
 mod episode_state;
 mod error;
+mod fleet_env;
 mod metrics;
 pub mod objective;
 mod phase_solver;
@@ -83,6 +84,7 @@ pub use channel_model::{
 pub use config::{EnvConfig, PhaseMethod, SeparationMode, Shaping};
 pub use environment::{ActionSpace, Environment, ItemLayout, Transition};
 pub use error::EnvError;
+pub use fleet_env::FleetEnv;
 pub use metrics::{DeviceSlot, EpisodeMetrics, FleetMetrics, FleetSlot, SlotInfo, SlotRecord};
 #[doc(no_inline)]
 pub use objective::{

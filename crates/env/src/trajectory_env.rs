@@ -42,7 +42,7 @@ use crate::environment::check_len;
 use crate::policy::GreedyDeadline;
 use crate::{
     ActionSpace, EnvConfig, EnvError, Environment, Move, Policy, RisUavEnv, SlotInfo, Transition,
-    UavAction,
+    UavAction, WorldView,
 };
 
 /// Features per observed device.
@@ -125,7 +125,11 @@ impl TrajectoryView {
     }
 
     /// The moves that stay inside the area (hovering always does).
-    pub fn action_mask(&self, env: &RisUavEnv, mask: &mut [bool]) -> Result<(), EnvError> {
+    pub fn action_mask<W: WorldView + ?Sized>(
+        &self,
+        env: &W,
+        mask: &mut [bool],
+    ) -> Result<(), EnvError> {
         check_len("mask", mask.len(), Move::ALL.len())?;
         for (m, movement) in mask.iter_mut().zip(Move::ALL) {
             *m = movement == Move::Hover || env.target_of(movement).is_some();
@@ -135,7 +139,11 @@ impl TrajectoryView {
 
     /// The full action that move `choice` (an index into [`Move::ALL`]) stands
     /// for in `env`'s state: the move and the rule's schedule.
-    pub fn action_for(&mut self, env: &RisUavEnv, choice: usize) -> Result<UavAction, EnvError> {
+    pub fn action_for<W: WorldView + ?Sized>(
+        &mut self,
+        env: &W,
+        choice: usize,
+    ) -> Result<UavAction, EnvError> {
         let movement = Move::from_index(choice)?;
         self.greedy.refresh_rates(env)?;
         let at = env.target_of(movement).unwrap_or(env.position());
@@ -144,7 +152,11 @@ impl TrajectoryView {
     }
 
     /// Writes the observation of `env`'s state (module docs) into `obs`.
-    pub fn observe(&mut self, env: &RisUavEnv, obs: &mut [f32]) -> Result<(), EnvError> {
+    pub fn observe<W: WorldView + ?Sized>(
+        &mut self,
+        env: &W,
+        obs: &mut [f32],
+    ) -> Result<(), EnvError> {
         check_len("observation", obs.len(), self.observation_len())?;
         self.greedy.refresh_rates(env)?;
         let sc = &env.scenario().config;

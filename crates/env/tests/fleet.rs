@@ -7,9 +7,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::Point3;
 use ris_uav_env::{
-    EnvConfig, EnvError, Environment, GreedyDeadline, Move, Planner, PlannerConfig, Policy,
-    RandomWalk, RisUavEnv, SeparationMode, Stationary, TrajectoryConfig, TrajectoryEnv, UavAction,
-    run_episode, upper_bound,
+    EnvConfig, EnvError, Environment, FleetEnv, GreedyDeadline, Move, Planner, PlannerConfig,
+    Policy, RandomWalk, RisUavEnv, SeparationMode, Stationary, TrajectoryConfig, TrajectoryEnv,
+    UavAction, run_episode, upper_bound,
 };
 use ris_uav_scenario::{Scenario, ScenarioConfig};
 
@@ -287,4 +287,88 @@ proptest! {
             prop_assert!(b >= served, "{} served {served} > bound {b}", policy.name());
         }
     }
+}
+
+/// The multi-agent view: each agent's observation is the trajectory view
+/// from its UAV, the others' offsets and its one-hot index; masks rule out
+/// moves that would break the separation; the agents never schedule a device
+/// twice.
+#[test]
+fn the_fleet_as_agents_sees_and_masks_each_uav() {
+    let mut config = fleet(3, 20, 20.0);
+    config.fleet.starts = vec![[100.0, 100.0], [125.0, 100.0], [200.0, 200.0]];
+    let world = RisUavEnv::new(config, EnvConfig::default()).unwrap();
+    let mut agents = FleetEnv::new(world, TrajectoryConfig::default()).unwrap();
+    let len = agents.observation_len();
+    assert_eq!(len, 3 + 12 * 12 + 2 * 2 + 3);
+    assert_eq!(agents.state_len(), 6 * 20 + 1 + 6);
+    let mut obs = vec![0.0; 3 * len];
+    agents.reset(5, &mut obs).unwrap();
+    let view = 3 + 12 * 12;
+    // Agent 0 sees agent 1 at +25 m in x and agent 2 at (+100, +100) m.
+    assert_eq!(
+        &obs[view..view + 4],
+        &[25.0 / 300.0, 0.0, 100.0 / 300.0, 100.0 / 300.0]
+    );
+    assert_eq!(&obs[view + 4..len], &[1.0, 0.0, 0.0]);
+    assert_eq!(&obs[len + view + 4..2 * len], &[0.0, 1.0, 0.0]);
+    assert!(obs.iter().all(|&x| (-3.0..=4.0).contains(&x)));
+    let mut masks = vec![false; 3 * 5];
+    agents.action_masks(&mut masks).unwrap();
+    let allowed = |a: usize, m: Move| masks[a * 5 + m.index()];
+    // 25 m apart: agent 0 may not move right (15 m), agent 1 not left.
+    assert!(!allowed(0, Move::Right) && allowed(0, Move::Left) && allowed(0, Move::Hover));
+    assert!(!allowed(1, Move::Left) && allowed(1, Move::Right));
+    assert!(Move::ALL.iter().all(|&m| allowed(2, m)));
+    let mut state = vec![0.0; agents.state_len()];
+    agents.state(&mut state).unwrap();
+    assert_eq!(state[2], (125.0 / 300.0) as f32);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    while agents.inner().is_running() {
+        agents.action_masks(&mut masks).unwrap();
+        let moves: Vec<usize> = (0..3)
+            .map(|a| {
+                loop {
+                    let m = rng.random_range(0..5);
+                    if masks[a * 5 + m] {
+                        break m;
+                    }
+                }
+            })
+            .collect();
+        let t = agents.step(&moves, &mut obs).unwrap();
+        assert_eq!(t.info.contested_channels, 0);
+        assert!(closest(agents.inner().positions()) >= 20.0);
+    }
+    assert!(matches!(
+        agents.step(&[0, 0], &mut obs),
+        Err(EnvError::ActionCount {
+            got: 2,
+            expected: 3
+        })
+    ));
+}
+
+/// One agent is the trajectory formulation: the same observations (plus its
+/// one-hot index) and the same slots.
+#[test]
+fn one_agent_is_the_trajectory_formulation() {
+    let config = fleet(1, 20, 0.0);
+    let build = || RisUavEnv::new(config.clone(), EnvConfig::default()).unwrap();
+    let mut agents = FleetEnv::new(build(), TrajectoryConfig::default()).unwrap();
+    let mut single = TrajectoryEnv::new(build(), TrajectoryConfig::default()).unwrap();
+    let len = single.observation_len();
+    assert_eq!(agents.observation_len(), len + 1);
+    let (mut a, mut b) = (vec![0.0; len + 1], vec![0.0; len]);
+    agents.reset(3, &mut a).unwrap();
+    single.reset(3, &mut b).unwrap();
+    assert_eq!((&a[..len], a[len]), (&b[..], 1.0));
+    for k in 0..100 {
+        let m = (k * 7 + 3) % 5;
+        let x = agents.step(&[m], &mut a).unwrap();
+        let y = single.step(&m, &mut b).unwrap();
+        assert_eq!(x, y);
+        assert_eq!(&a[..len], &b[..]);
+    }
+    assert_eq!(agents.inner().metrics(), single.inner().metrics());
 }
