@@ -14,6 +14,8 @@
 //! - `Env`: one environment (the paper's MDP, or the trajectory formulation),
 //!   observations as `float32` arrays, infos as dicts, `render()` as an RGB
 //!   array drawn with plotters.
+//! - `Fleet`: a fleet of UAVs as agents choosing their moves, the core of
+//!   `ris_uav.parallel_env` (PettingZoo's parallel API).
 //! - `VecEnv`: `n` environments of `ris_uav_env::VecEnv` stepped in one call
 //!   on worker threads with the interpreter detached, numpy arrays in and out,
 //!   same-step autoreset.
@@ -29,6 +31,7 @@ mod convert;
 mod core;
 mod env;
 mod error;
+mod fleet;
 mod policy;
 mod render;
 mod solvers;
@@ -62,6 +65,8 @@ fn simd_kernel() -> &'static str {
 mod ris_uav_native {
     #[pymodule_export]
     use super::env::{NativeEnv, resolve_config, resolve_env_config};
+    #[pymodule_export]
+    use super::fleet::NativeFleet;
     #[pymodule_export]
     use super::policy::{NativePolicy, served_upper_bound};
     #[pymodule_export]

@@ -33,6 +33,18 @@ pub(crate) fn render_rgb(
     width: u32,
     height: u32,
 ) -> Result<Vec<u8>, Failure> {
+    render_fleet_rgb(env, std::slice::from_ref(&path.to_vec()), width, height)
+}
+
+/// As [`render_rgb`] for a fleet: every UAV with its path (`paths[u]`), and,
+/// with a minimum separation `d_min`, a thin vermillion circle of radius
+/// `d_min` around each UAV (no other UAV may be inside it).
+pub(crate) fn render_fleet_rgb(
+    env: &RisUavEnv,
+    paths: &[Vec<[f64; 2]>],
+    width: u32,
+    height: u32,
+) -> Result<Vec<u8>, Failure> {
     for (name, side) in [("width", width), ("height", height)] {
         if !SIDES.contains(&side) {
             return Err(Failure::Invalid(format!(
@@ -45,7 +57,7 @@ pub(crate) fn render_rgb(
     let mut buffer = vec![0u8; width as usize * height as usize * 3];
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (width, height)).into_drawing_area();
-        draw(&root, env, path).map_err(|e| Failure::Invalid(format!("render failed: {e}")))?;
+        draw(&root, env, paths).map_err(|e| Failure::Invalid(format!("render failed: {e}")))?;
         root.present()
             .map_err(|e| Failure::Invalid(format!("render failed: {e}")))?;
     }
@@ -55,7 +67,7 @@ pub(crate) fn render_rgb(
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     env: &RisUavEnv,
-    path: &[[f64; 2]],
+    paths: &[Vec<[f64; 2]>],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     root.fill(&WHITE)?;
     let (w, h) = root.dim_in_pixel();
@@ -109,23 +121,38 @@ fn draw<DB: DrawingBackend>(
         chart.draw_series(std::iter::once(Circle::new(at, radius, style)))?;
     }
 
-    if path.len() > 1 {
+    for path in paths.iter().filter(|p| p.len() > 1) {
         let points: Vec<(f64, f64)> = path.iter().map(|p| (p[0], p[1])).collect();
         chart.draw_series(std::iter::once(PathElement::new(
             points,
             VERMILLION.stroke_width(2),
         )))?;
     }
-    let uav = env.position();
-    chart.draw_series(std::iter::once(Circle::new(
-        (uav.x, uav.y),
-        radius + 2,
-        VERMILLION.filled(),
-    )))?;
-    chart.draw_series(std::iter::once(Circle::new(
-        (uav.x, uav.y),
-        radius + 2,
-        BLACK.stroke_width(2),
-    )))?;
+    let d_min = config.fleet.min_separation_m;
+    let uavs = env.positions();
+    if uavs.len() > 1 && d_min > 0.0 {
+        // The separation circle's radius in pixels (the x scale).
+        let plot_width = f64::from(plot.dim_in_pixel().0.max(1));
+        let ring = ((d_min / x_max) * plot_width).round().max(1.0) as i32;
+        for uav in uavs {
+            chart.draw_series(std::iter::once(Circle::new(
+                (uav.x, uav.y),
+                ring,
+                VERMILLION.mix(0.5).stroke_width(1),
+            )))?;
+        }
+    }
+    for uav in uavs {
+        chart.draw_series(std::iter::once(Circle::new(
+            (uav.x, uav.y),
+            radius + 2,
+            VERMILLION.filled(),
+        )))?;
+        chart.draw_series(std::iter::once(Circle::new(
+            (uav.x, uav.y),
+            radius + 2,
+            BLACK.stroke_width(2),
+        )))?;
+    }
     Ok(())
 }

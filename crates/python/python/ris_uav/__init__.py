@@ -5,6 +5,8 @@ IoT devices, on a Rust core.
   ``RisUav-v0`` (``gymnasium.make("RisUav-v0", preset="paper")``).
 - :class:`VecRisUavEnv`: many environments stepped in one Rust call, a
   Gymnasium ``VectorEnv`` with same-step autoreset.
+- :func:`parallel_env`: a fleet of UAVs as a PettingZoo ``ParallelEnv``, one
+  agent per UAV (needs ``pettingzoo``: ``pip install ris-uav[pettingzoo]``).
 - :mod:`ris_uav.policies`: ``GreedyDeadline``, ``Stationary``, ``RandomWalk``
   and the ``Planner``, acting or playing whole episodes.
 - :mod:`ris_uav.phase`, :mod:`ris_uav.channel`, :mod:`ris_uav.energy`: the
@@ -35,12 +37,23 @@ __all__ = [
     "channel",
     "energy",
     "episode_seed",
+    "parallel_env",
     "phase",
     "policies",
     "presets",
     "scenario_config",
     "simd_kernel",
 ]
+
+
+def parallel_env(preset: Optional[str] = None, **kwargs: Any) -> Any:
+    """A fleet of UAVs as a PettingZoo ``ParallelEnv``
+    (:class:`ris_uav.parallel.RisUavParallelEnv`, whose docs list the
+    arguments); ``preset`` defaults to ``"multi-uav"``. Imports
+    ``pettingzoo`` (``pip install ris-uav[pettingzoo]``)."""
+    from .parallel import parallel_env as _parallel_env
+
+    return _parallel_env(preset, **kwargs)
 
 
 def presets() -> dict:

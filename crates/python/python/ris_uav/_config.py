@@ -115,6 +115,17 @@ def check_seed(seed: Any, name: str = "seed") -> int:
     return value
 
 
+def check_float(value: Any, name: str) -> float:
+    """A number argument (numpy numbers included) as a float, else
+    ``ValueError``; the Rust core checks its range."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"`{name}` = {value!r}: expected a number")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"`{name}` = {value!r}: expected a number") from None
+
+
 def check_int(value: Any, name: str) -> int:
     """An integer argument (numpy integers included), else ``ValueError``."""
     if isinstance(value, (bool, np.bool_)):

@@ -1,0 +1,98 @@
+"""The fleet as a PettingZoo ParallelEnv: PettingZoo's own API test, the
+masking convention, the separation kept, the global state, rendering and
+bad arguments."""
+
+import numpy as np
+import pytest
+from pettingzoo.test import parallel_api_test
+
+import ris_uav
+
+SMALL_FLEET = {"devices": {"count": 20}, "time": {"horizon_slots": 30}}
+
+
+def test_pettingzoos_parallel_api_test_passes():
+    env = ris_uav.parallel_env(config=SMALL_FLEET)
+    parallel_api_test(env, num_cycles=200)
+
+
+def test_agents_observe_with_masks_and_keep_apart():
+    env = ris_uav.parallel_env(uavs=4, min_separation=25.0, config=SMALL_FLEET)
+    assert env.possible_agents == ["uav_0", "uav_1", "uav_2", "uav_3"]
+    obs, infos = env.reset(seed=3)
+    assert set(obs) == set(infos) == set(env.agents)
+    space = env.observation_space("uav_0")
+    for agent, o in obs.items():
+        assert space.contains(o), agent
+        assert o["action_mask"].dtype == np.int8 and o["action_mask"][4] == 1
+    # The one-hot index closes each observation.
+    assert obs["uav_2"]["observation"][-4:].tolist() == [0.0, 0.0, 1.0, 0.0]
+    assert env.state().shape == env.state_space.shape
+    rng = np.random.default_rng(0)
+    steps = 0
+    while env.agents:
+        actions = {}
+        for agent in env.agents:
+            allowed = np.flatnonzero(obs[agent]["action_mask"])
+            actions[agent] = int(rng.choice(allowed))
+        obs, rewards, terminations, truncations, infos = env.step(actions)
+        steps += 1
+        assert len(set(rewards.values())) == 1, "the reward is shared"
+        p = env.positions()
+        d = np.hypot(*(p[:, None, :] - p[None, :, :]).transpose(2, 0, 1))
+        assert d[~np.eye(4, dtype=bool)].min() >= 25.0
+    assert steps == 30 and all(terminations.values())
+    m = env.metrics()
+    assert m["min_separation_m"] >= 25.0 and len(m["uav_energy_j"]) == 4
+    assert m["contested_channels"] == 0
+    assert np.isclose(sum(m["uav_energy_j"]), m["energy_j"])
+
+
+def test_the_same_seed_plays_the_same_episode():
+    def play(seed):
+        env = ris_uav.parallel_env(config=SMALL_FLEET)
+        obs, _ = env.reset(seed=seed)
+        total = 0.0
+        while env.agents:
+            actions = {a: (k + len(a)) % 5 for k, a in enumerate(env.agents)}
+            obs, rewards, *_ = env.step(actions)
+            total += rewards["uav_0"]
+        return total, env.metrics()
+
+    assert play(11) == play(11)
+
+
+def test_render_draws_every_uav():
+    env = ris_uav.parallel_env(config=SMALL_FLEET, render_mode="rgb_array", render_size=(200, 160))
+    env.reset(seed=1)
+    image = env.render()
+    assert image.shape == (160, 200, 3) and image.dtype == np.uint8
+    assert ris_uav.parallel_env(config=SMALL_FLEET).render() is None
+
+
+@pytest.mark.parametrize(
+    "kwargs, needle",
+    [
+        ({"uavs": 0}, "fleet.uavs"),
+        ({"uavs": 17}, "fleet.uavs"),
+        ({"min_separation": -1.0}, "fleet.min_separation_m"),
+        ({"min_separation": "far"}, "min_separation"),
+        ({"separation": "fence"}, "separation"),
+        ({"separation_penalty": -1.0}, "separation_penalty"),
+        ({"render_mode": "human"}, "render_mode"),
+    ],
+)
+def test_bad_arguments_are_value_errors_naming_them(kwargs, needle):
+    with pytest.raises(ValueError, match=needle):
+        ris_uav.parallel_env(config=SMALL_FLEET, **kwargs)
+
+
+def test_bad_actions_are_value_errors():
+    env = ris_uav.parallel_env(config=SMALL_FLEET)
+    with pytest.raises(ValueError, match="call reset"):
+        env.step({a: 0 for a in env.possible_agents})
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="missing"):
+        env.step({"uav_0": 0})
+    with pytest.raises(ValueError, match="expected a move"):
+        env.step({a: 7 for a in env.agents})
