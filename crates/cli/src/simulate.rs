@@ -174,9 +174,8 @@ impl Serialize for FleetColumns {
 /// Reference levels of one scenario (`--reference`).
 #[derive(Serialize)]
 pub struct Reference {
-    /// Devices the planner serves (empty for a fleet: the planner flies one
-    /// UAV).
-    pub planner_served: Option<u32>,
+    /// Devices the planner serves.
+    pub planner_served: u32,
     /// No policy serves more devices than this ([`upper_bound`]).
     pub bound_served: u32,
     /// The policy's served devices over the planner's (empty if the planner serves none).
@@ -206,10 +205,8 @@ pub fn run(args: &Args) -> Result<(), Error> {
     };
     // The planner of `--reference` on its own copy of the world (unless the
     // policy is the planner itself, whose episode is then the reference).
-    let fleet = env.uav_count() > 1;
     let mut reference = match (args.reference, args.policy) {
         (true, PolicyName::Planner) | (false, _) => None,
-        (true, _) if fleet => None,
         (true, _) => Some((
             Planner::new(args.planner_budget.config())?,
             RisUavEnv::new(
@@ -227,16 +224,15 @@ pub fn run(args: &Args) -> Result<(), Error> {
         let metrics = run_episode(&mut env, policy.as_mut(), seed)?;
         let levels = if args.reference {
             let planner_served = match &mut reference {
-                Some((planner, world)) => Some(run_episode(world, planner, seed)?.served),
-                None if fleet => None,
-                None => Some(metrics.served),
+                Some((planner, world)) => run_episode(world, planner, seed)?.served,
+                None => metrics.served,
             };
             let bound_served = upper_bound(&env)?.served;
             let of = |level: u32| (level > 0).then(|| f64::from(metrics.served) / f64::from(level));
             Some(Reference {
                 planner_served,
                 bound_served,
-                of_planner: planner_served.and_then(of),
+                of_planner: of(planner_served),
                 of_bound: of(bound_served),
             })
         } else {

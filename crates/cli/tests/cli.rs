@@ -758,8 +758,7 @@ fn simulate_flies_a_fleet_that_keeps_apart() {
         "json",
     ]);
     assert!(penalty[0]["separation_violations"].as_u64().unwrap() > 0);
-    // `--reference` on a fleet: the fleet's bound, no planner (it flies one
-    // UAV).
+    // `--reference` on a fleet: the fleet planner and the fleet's bound.
     let reference = ok_json(&[
         "simulate",
         "--preset",
@@ -770,17 +769,15 @@ fn simulate_flies_a_fleet_that_keeps_apart() {
         "--format",
         "json",
     ]);
-    assert!(reference[0]["planner_served"].is_null());
-    assert!(
-        reference[0]["bound_served"].as_u64().unwrap() >= reference[0]["served"].as_u64().unwrap()
-    );
+    let served = |k: &str| reference[0][k].as_u64().unwrap();
+    assert!(served("bound_served") >= served("planner_served"));
+    assert!(served("bound_served") >= served("served"));
     for (args, needle) in [
         (vec!["--uavs", "0"], "fleet.uavs"),
         (vec!["--uavs", "17"], "fleet.uavs"),
         (vec!["--min-separation", "-1"], "fleet.min_separation_m"),
         (vec!["--min-separation", "500"], "fleet.starts"),
         (vec!["--separation-penalty", "-2"], "separation_penalty"),
-        (vec!["--policy", "planner"], "fleet.uavs"),
     ] {
         let mut all = vec!["simulate", "--preset", "multi-uav", "--seeds", "0"];
         all.extend(args.iter().copied());

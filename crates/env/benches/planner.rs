@@ -1,7 +1,7 @@
 //! The planner and the upper bound on the paper preset (I = 50, M = 100,
 //! C = 3, N = 100): one whole episode of the planner per iteration (each on a
 //! new held-out scenario, so the per-scenario relaxation is included), and one
-//! bound per iteration.
+//! bound per iteration; and the fleet planner on the `multi-uav` preset.
 //!
 //! `cargo bench -p ris-uav-env --bench planner`
 
@@ -51,5 +51,23 @@ fn bench_bound(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_planner, bench_bound);
+/// The fleet planner on the `multi-uav` preset (3 UAVs, I = 100): one whole
+/// episode per iteration on a new held-out scenario.
+fn bench_fleet_planner(c: &mut Criterion) {
+    let mut env = RisUavEnv::new(ScenarioConfig::multi_uav(), EnvConfig::default())
+        .expect("multi-uav preset");
+    let mut planner = Planner::new(PlannerConfig::fast()).unwrap();
+    let mut seed = 1_000_000u64;
+    let mut group = c.benchmark_group("planner");
+    group.sample_size(10);
+    group.bench_function("episode_multi_uav_fast", |b| {
+        b.iter(|| {
+            seed += 1;
+            run_episode(&mut env, &mut planner, seed).unwrap().served
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_planner, bench_bound, bench_fleet_planner);
 criterion_main!(benches);

@@ -299,7 +299,7 @@ impl Relaxation {
         Ok(r)
     }
 
-    /// The first UAV's lattice (the planner's: it flies one UAV).
+    /// The first UAV's lattice (the single-UAV planner's).
     fn first(&self) -> &Lattice {
         &self.lattices[0]
     }
@@ -307,6 +307,23 @@ impl Relaxation {
     /// The first UAV's lattice cell nearest to `p` (clamped to the lattice).
     pub(crate) fn cell_of(&self, p: Point3) -> usize {
         self.first().cell_of(p)
+    }
+
+    /// UAV `u`'s lattice cell nearest to `p` (clamped to the lattice).
+    pub(crate) fn cell_of_uav(&self, u: usize, p: Point3) -> usize {
+        self.lattices[u].cell_of(p)
+    }
+
+    /// The best-case bits per slot of device `i` with UAV `u` in cell `c` of
+    /// its lattice.
+    pub(crate) fn bits_of_uav(&self, u: usize, i: usize, c: usize) -> f64 {
+        let l = &self.lattices[u];
+        l.bits[i * l.cells + c]
+    }
+
+    /// Cells of UAV `u`'s lattice.
+    pub(crate) fn cells_of_uav(&self, u: usize) -> usize {
+        self.lattices[u].cells
     }
 
     /// A device is servable if the best lattice paths of all UAVs through its
@@ -439,7 +456,12 @@ impl Relaxation {
     /// c]` is the largest sum of slot rewards over slots `n + 1..=N` of a
     /// trajectory at cell `c` after slot `n`.
     pub(crate) fn value_to_go(&self) -> Vec<f64> {
-        let l = self.first();
+        self.value_to_go_of_uav(0)
+    }
+
+    /// [`value_to_go`](Self::value_to_go) on UAV `u`'s lattice.
+    pub(crate) fn value_to_go_of_uav(&self, u: usize) -> Vec<f64> {
+        let l = &self.lattices[u];
         let cells = l.cells;
         let mut to_go = vec![0.0; (self.horizon + 1) * cells];
         let mut top = Vec::with_capacity(self.c_max + 1);

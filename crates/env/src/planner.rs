@@ -40,6 +40,18 @@
 //! Deterministic: the same scenario gives the same trajectory (the search
 //! draws no random numbers; ties go to the lower lattice cell).
 //!
+//! **A fleet** ([`Policy::act_all`] on a world of several UAVs) is planned
+//! by best responses. The plan is every UAV's moves to the end of the
+//! episode, the schedules of each simulated slot by the rule above, UAV by
+//! UAV among the devices the UAVs before it left (at the landing cell of
+//! the UAV's own lattice of the relaxation). It starts from GreedyDeadline's
+//! moves; then, for two rounds, each UAV in turn runs the beam search above
+//! over its own moves with the others' moves fixed (every simulated slot is
+//! the whole fleet's step, the separation rule included; the value to go is
+//! its own lattice's) and its new moves replace the old ones when the fleet
+//! serves more. The plan is played while the world is in the predicted
+//! state and made anew when it is not.
+//!
 //! [`GreedyDeadline`]: crate::GreedyDeadline
 //! [`upper_bound`]: crate::upper_bound
 
@@ -47,7 +59,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::bound::Relaxation;
 use crate::policy::deadline_first;
-use crate::{EnvError, EnvSnapshot, Environment, Move, Policy, RisUavEnv, UavAction};
+use crate::{EnvError, EnvSnapshot, Environment, Move, Policy, RisUavEnv, UavAction, WorldView};
 
 /// Weight of the data share collected from unfinished devices in a state's score.
 const PROGRESS_WEIGHT: f64 = 0.5;
@@ -205,6 +217,25 @@ pub struct Planner {
     /// Scratch of the schedule rule.
     ranked: Vec<(f64, usize)>,
     urgent: Vec<(u32, usize)>,
+    /// The plan of a fleet.
+    fleet: Option<FleetPlan>,
+}
+
+/// A fleet's plan: every UAV's moves from slot `start + 1` on, and the state
+/// each slot is expected to start from.
+#[derive(Debug, Clone)]
+struct FleetPlan {
+    /// The model of the world and its relaxation, one lattice per UAV.
+    model: RisUavEnv,
+    relaxation: Relaxation,
+    /// `to_go[u][n * cells_u + c]`: UAV `u`'s relaxed value to go.
+    to_go: Vec<Vec<f64>>,
+    /// `moves[t][u]`: UAV `u`'s move in the plan's slot `t`.
+    moves: Vec<Vec<Move>>,
+    /// The state before each planned slot.
+    expected: Vec<EnvSnapshot>,
+    /// The next slot of the plan to play.
+    next: usize,
 }
 
 impl Planner {
@@ -220,6 +251,7 @@ impl Planner {
             planned_at: 0,
             ranked: Vec::new(),
             urgent: Vec::new(),
+            fleet: None,
         })
     }
 
@@ -394,10 +426,57 @@ impl Policy for Planner {
     fn reset(&mut self, _seed: u64) {
         self.plan.clear();
         self.planned_served = 0;
+        if let Some(f) = &mut self.fleet {
+            f.moves.clear();
+            f.expected.clear();
+            f.next = 0;
+        }
+    }
+
+    /// A fleet's joint action from the fleet plan (module docs, "A fleet");
+    /// one UAV plays [`act`](Policy::act).
+    fn act_all(&mut self, env: &RisUavEnv, actions: &mut Vec<UavAction>) -> Result<(), EnvError> {
+        actions.clear();
+        if env.uav_count() == 1 {
+            actions.push(self.act(env)?);
+            return Ok(());
+        }
+        self.prepare_fleet(env)?;
+        let now = env.snapshot();
+        let fleet = self.fleet.as_mut().ok_or_else(not_prepared)?;
+        let on_plan = fleet
+            .expected
+            .get(fleet.next)
+            .is_some_and(|s| s.same_state(&now));
+        if !on_plan {
+            fleet.model.restore(&now)?;
+            let moves = plan_fleet(fleet, &self.config, &mut self.ranked, &mut self.urgent)?;
+            fleet.model.restore(&now)?;
+            let (_, expected) = simulate(fleet, &moves, &mut self.ranked, &mut self.urgent)?;
+            fleet.moves = moves;
+            fleet.expected = expected;
+            fleet.next = 0;
+        }
+        let Some(moves) = fleet.moves.get(fleet.next) else {
+            // The episode is over: nothing left to plan (stepping will refuse).
+            actions.extend((0..env.uav_count()).map(|_| UavAction::new(Move::Hover, Vec::new())));
+            return Ok(());
+        };
+        fleet.model.restore(&now)?;
+        let joint = joint_action(
+            &fleet.model,
+            &fleet.relaxation,
+            moves,
+            &mut self.ranked,
+            &mut self.urgent,
+        );
+        fleet.next += 1;
+        actions.extend(joint);
+        Ok(())
     }
 
     fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
-        crate::bound::one_uav(env, "the planner")?;
+        crate::bound::one_uav(env, "the planner's act (a fleet plays act_all)")?;
         self.prepare(env)?;
         let now = env.snapshot();
         let on_plan = self.plan.last().is_some_and(|(_, s)| s.same_state(&now));
@@ -417,4 +496,252 @@ impl Policy for Planner {
             None => Ok(UavAction::new(Move::Hover, Vec::new())),
         }
     }
+}
+
+/// The error of a plan asked for before its model was built.
+fn not_prepared() -> EnvError {
+    EnvError::PolicyFailed {
+        policy: "planner".into(),
+        reason: "planned before its model was built".into(),
+    }
+}
+
+/// Rounds of best responses of a fleet plan: each UAV in turn replans its
+/// moves against the others' current plans.
+const FLEET_ROUNDS: usize = 2;
+
+impl Planner {
+    /// Builds the fleet's model and relaxation when the scenario or settings
+    /// change.
+    fn prepare_fleet(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
+        let current = self.fleet.as_ref().is_some_and(|f| {
+            f.model.scenario() == env.scenario() && f.model.config() == env.config()
+        });
+        if current {
+            return Ok(());
+        }
+        let mut model = env.clone();
+        model.stop_recording();
+        let mut relaxation = Relaxation::new(env)?;
+        relaxation.solve(self.config.dual_iterations as usize);
+        let to_go = (0..env.uav_count())
+            .map(|u| relaxation.value_to_go_of_uav(u))
+            .collect();
+        self.observation = vec![0.0; model.observation_len()];
+        self.fleet = Some(FleetPlan {
+            model,
+            relaxation,
+            to_go,
+            moves: Vec::new(),
+            expected: Vec::new(),
+            next: 0,
+        });
+        Ok(())
+    }
+}
+
+/// Every UAV's action for `moves` in the model's state: the moves, each UAV's
+/// schedule by the rule at its landing cell among the devices the UAVs before
+/// it left.
+fn joint_action(
+    model: &RisUavEnv,
+    relaxation: &Relaxation,
+    moves: &[Move],
+    ranked: &mut Vec<(f64, usize)>,
+    urgent: &mut Vec<(u32, usize)>,
+) -> Vec<UavAction> {
+    let next = model.slot() + 1;
+    let devices = &model.scenario().devices;
+    let mut taken = vec![false; devices.len()];
+    let mut joint = Vec::with_capacity(moves.len());
+    for (u, &m) in moves.iter().enumerate() {
+        let at = model.target_of_uav(u, m).unwrap_or(model.positions()[u]);
+        let cell = relaxation.cell_of_uav(u, at);
+        ranked.clear();
+        ranked.extend(
+            (0..devices.len())
+                .filter(|&i| !taken[i] && model.can_send(i, next))
+                .map(|i| (relaxation.bits_of_uav(u, i, cell), i)),
+        );
+        ranked.sort_by(|a, b| {
+            b.0.total_cmp(&a.0)
+                .then(devices[a.1].deadline.cmp(&devices[b.1].deadline))
+                .then(a.1.cmp(&b.1))
+        });
+        let schedule = deadline_first(model, ranked, urgent);
+        for &i in &schedule {
+            taken[i] = true;
+        }
+        joint.push(UavAction::new(m, schedule));
+    }
+    joint
+}
+
+/// Plays `moves` (slot by slot, every UAV's) on the fleet's model from its
+/// current state, to the end of the episode or of the moves; the devices
+/// served and the state before each slot.
+fn simulate(
+    fleet: &mut FleetPlan,
+    moves: &[Vec<Move>],
+    ranked: &mut Vec<(f64, usize)>,
+    urgent: &mut Vec<(u32, usize)>,
+) -> Result<(u32, Vec<EnvSnapshot>), EnvError> {
+    let mut obs = vec![0.0; fleet.model.observation_len()];
+    let mut expected = Vec::with_capacity(moves.len());
+    for slot in moves {
+        if !fleet.model.is_running() {
+            break;
+        }
+        expected.push(fleet.model.snapshot());
+        let joint = joint_action(&fleet.model, &fleet.relaxation, slot, ranked, urgent);
+        fleet.model.step_joint(&joint, &mut obs)?;
+    }
+    let served = fleet.model.completed_at().iter().flatten().count() as u32;
+    Ok((served, expected))
+}
+
+/// A fleet's plan from the model's current state: GreedyDeadline's moves,
+/// then [`FLEET_ROUNDS`] rounds in which each UAV in turn takes its best
+/// response (a beam search over its own moves, the others' moves fixed) if
+/// it serves more.
+fn plan_fleet(
+    fleet: &mut FleetPlan,
+    config: &PlannerConfig,
+    ranked: &mut Vec<(f64, usize)>,
+    urgent: &mut Vec<(u32, usize)>,
+) -> Result<Vec<Vec<Move>>, EnvError> {
+    let start = fleet.model.snapshot();
+    // The heuristic's moves as the first plan.
+    let mut greedy = crate::GreedyDeadline::new();
+    let mut moves = Vec::new();
+    let mut actions = Vec::new();
+    let mut obs = vec![0.0; fleet.model.observation_len()];
+    while fleet.model.is_running() {
+        Policy::act_all(&mut greedy, &fleet.model, &mut actions)?;
+        moves.push(actions.iter().map(|a| a.movement).collect::<Vec<_>>());
+        let joint = joint_action(
+            &fleet.model,
+            &fleet.relaxation,
+            moves.last().map_or(&[][..], |m| m),
+            ranked,
+            urgent,
+        );
+        fleet.model.step_joint(&joint, &mut obs)?;
+    }
+    fleet.model.restore(&start)?;
+    let (mut served, _) = simulate(fleet, &moves, ranked, urgent)?;
+    for _ in 0..FLEET_ROUNDS {
+        for u in 0..fleet.model.uav_count() {
+            fleet.model.restore(&start)?;
+            let (candidate, got) = best_response(fleet, config, &moves, u, ranked, urgent)?;
+            if got > served {
+                moves = candidate;
+                served = got;
+            }
+        }
+    }
+    Ok(moves)
+}
+
+/// One state of a best response's beam: the state after the slot, its
+/// score, its parent in the previous layer, the UAV's move and its cell.
+#[derive(Debug, Clone)]
+struct FleetNode {
+    snapshot: EnvSnapshot,
+    score: f64,
+    parent: usize,
+    movement: Move,
+    cell: usize,
+}
+
+/// UAV `u`'s best response to the others' `moves`: the single-UAV planner's
+/// beam search over its moves, every simulated slot the whole fleet's, from
+/// the model's current state. Returns the plan with `u`'s moves replaced and
+/// the devices it serves.
+fn best_response(
+    fleet: &mut FleetPlan,
+    config: &PlannerConfig,
+    moves: &[Vec<Move>],
+    u: usize,
+    ranked: &mut Vec<(f64, usize)>,
+    urgent: &mut Vec<(u32, usize)>,
+) -> Result<(Vec<Vec<Move>>, u32), EnvError> {
+    let width = config.beam_width as usize;
+    let cells = fleet.relaxation.cells_of_uav(u);
+    let start = fleet.model.snapshot();
+    let mut obs = vec![0.0; fleet.model.observation_len()];
+    let mut layers: Vec<Vec<FleetNode>> = Vec::new();
+    let mut beam = vec![FleetNode {
+        cell: fleet.relaxation.cell_of_uav(u, fleet.model.positions()[u]),
+        snapshot: start,
+        score: 0.0,
+        parent: 0,
+        movement: Move::Hover,
+    }];
+    let mut children: Vec<FleetNode> = Vec::new();
+    let mut slot_moves: Vec<Move> = Vec::new();
+    for planned in moves {
+        children.clear();
+        for (b, node) in beam.iter().enumerate() {
+            for m in Move::ALL {
+                let model = &mut fleet.model;
+                model.restore(&node.snapshot)?;
+                if !model.is_running() {
+                    break;
+                }
+                if model.target_of_uav(u, m).is_none() {
+                    continue;
+                }
+                slot_moves.clear();
+                slot_moves.extend_from_slice(planned);
+                slot_moves[u] = m;
+                let joint = joint_action(model, &fleet.relaxation, &slot_moves, ranked, urgent);
+                model.step_joint(&joint, &mut obs)?;
+                // The UAV may have been held back by the shield.
+                let landed = model.positions()[u];
+                let cell = fleet.relaxation.cell_of_uav(u, landed);
+                let n = model.slot();
+                let mut partial = 0.0;
+                for (i, d) in model.scenario().devices.iter().enumerate() {
+                    if model.completed_at()[i].is_none() && d.deadline > n {
+                        partial += model.fetched()[i] / d.data_bits;
+                    }
+                }
+                let served = model.completed_at().iter().flatten().count();
+                children.push(FleetNode {
+                    score: served as f64
+                        + PROGRESS_WEIGHT * partial
+                        + fleet.to_go[u][n as usize * cells + cell],
+                    snapshot: model.snapshot(),
+                    parent: b,
+                    movement: m,
+                    cell,
+                });
+            }
+        }
+        if children.is_empty() {
+            break;
+        }
+        children.sort_by(|a, b| a.cell.cmp(&b.cell).then(b.score.total_cmp(&a.score)));
+        children.dedup_by(|a, b| a.cell == b.cell);
+        children.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.cell.cmp(&b.cell)));
+        children.truncate(width);
+        let next = std::mem::take(&mut children);
+        layers.push(std::mem::replace(&mut beam, next));
+    }
+    fleet.model.restore(&beam[0].snapshot)?;
+    let served = fleet.model.completed_at().iter().flatten().count() as u32;
+    // Walk back from the best final state: UAV u's moves, last slot first.
+    let mut own = Vec::with_capacity(layers.len());
+    let mut node = &beam[0];
+    for layer in layers.iter().rev() {
+        own.push(node.movement);
+        node = &layer[node.parent];
+    }
+    own.reverse();
+    let mut plan = moves.to_vec();
+    for (slot, m) in plan.iter_mut().zip(own) {
+        slot[u] = m;
+    }
+    Ok((plan, served))
 }
