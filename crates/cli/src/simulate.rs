@@ -146,7 +146,10 @@ pub struct Row {
 /// A fleet's episode as row columns: `min_separation_m`, `blocked_moves`,
 /// `separation_violations`, `contested_channels`, then `energy_j_uav_<u>`
 /// for each UAV.
-pub struct FleetColumns(pub FleetMetrics);
+pub struct FleetColumns(
+    /// The fleet's metrics of the episode.
+    pub FleetMetrics,
+);
 
 impl FleetColumns {
     /// The columns of `env`'s episode, for a fleet of several UAVs.

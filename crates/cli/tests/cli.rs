@@ -49,6 +49,7 @@ fn presets_and_preset_show() {
             "paper",
             "fig4",
             "ris-regime",
+            "multi-uav",
             "fig5",
             "fig6",
             "fig7",

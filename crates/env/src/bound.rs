@@ -268,14 +268,23 @@ pub(crate) struct Relaxation {
 }
 
 impl Relaxation {
-    /// Builds the lattices, the slot shares and the servable test.
+    /// Builds the lattices of the world's UAVs, the slot shares and the
+    /// servable test.
     pub(crate) fn new<W: WorldView + ?Sized>(env: &W) -> Result<Self, EnvError> {
+        Self::from_starts(env, env.scenario().uav_starts())
+    }
+
+    /// The relaxation of UAVs starting at `starts` (at least one) in `env`'s
+    /// world: for the fleet planner, one UAV alone at a time.
+    pub(crate) fn from_starts<W: WorldView + ?Sized>(
+        env: &W,
+        starts: Vec<Point3>,
+    ) -> Result<Self, EnvError> {
         let scenario = env.scenario();
         let sc = &scenario.config;
         let horizon = sc.time.horizon_slots as usize;
         let count = scenario.devices.len();
-        let lattices = scenario
-            .uav_starts()
+        let lattices = starts
             .into_iter()
             .map(|start| Lattice::new(env, start))
             .collect::<Result<Vec<_>, _>>()?;
@@ -307,23 +316,6 @@ impl Relaxation {
     /// The first UAV's lattice cell nearest to `p` (clamped to the lattice).
     pub(crate) fn cell_of(&self, p: Point3) -> usize {
         self.first().cell_of(p)
-    }
-
-    /// UAV `u`'s lattice cell nearest to `p` (clamped to the lattice).
-    pub(crate) fn cell_of_uav(&self, u: usize, p: Point3) -> usize {
-        self.lattices[u].cell_of(p)
-    }
-
-    /// The best-case bits per slot of device `i` with UAV `u` in cell `c` of
-    /// its lattice.
-    pub(crate) fn bits_of_uav(&self, u: usize, i: usize, c: usize) -> f64 {
-        let l = &self.lattices[u];
-        l.bits[i * l.cells + c]
-    }
-
-    /// Cells of UAV `u`'s lattice.
-    pub(crate) fn cells_of_uav(&self, u: usize) -> usize {
-        self.lattices[u].cells
     }
 
     /// A device is servable if the best lattice paths of all UAVs through its

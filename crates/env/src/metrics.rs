@@ -14,8 +14,9 @@ pub struct SlotInfo {
     pub served_now: u32,
     /// Bits received in this slot, all devices.
     pub bits: f64,
-    /// Scheduled devices that could not send (asleep, expired or finished): each
-    /// wastes its channel for the slot.
+    /// Scheduled devices that could not send (asleep, expired or finished, or
+    /// taken by an earlier UAV of a fleet): each wastes its channel for the
+    /// slot.
     pub wasted_channels: u32,
     /// The move would have left the area, so the UAV stayed (Algorithm 1).
     pub blocked_move: bool,

@@ -225,11 +225,14 @@ pub struct Planner {
 /// each slot is expected to start from.
 #[derive(Debug, Clone)]
 struct FleetPlan {
-    /// The model of the world and its relaxation, one lattice per UAV.
+    /// The model of the world, and each UAV's relaxation as if it flew
+    /// alone (its lattice, rates and value to go).
     model: RisUavEnv,
-    relaxation: Relaxation,
+    relaxations: Vec<Relaxation>,
     /// `to_go[u][n * cells_u + c]`: UAV `u`'s relaxed value to go.
     to_go: Vec<Vec<f64>>,
+    /// Each device's best-case bits per slot anywhere on any UAV's lattice.
+    best_bits: Vec<f64>,
     /// `moves[t][u]`: UAV `u`'s move in the plan's slot `t`.
     moves: Vec<Vec<Move>>,
     /// The state before each planned slot.
@@ -465,7 +468,7 @@ impl Policy for Planner {
         fleet.model.restore(&now)?;
         let joint = joint_action(
             &fleet.model,
-            &fleet.relaxation,
+            &fleet.relaxations,
             moves,
             &mut self.ranked,
             &mut self.urgent,
@@ -522,16 +525,27 @@ impl Planner {
         }
         let mut model = env.clone();
         model.stop_recording();
-        let mut relaxation = Relaxation::new(env)?;
-        relaxation.solve(self.config.dual_iterations as usize);
-        let to_go = (0..env.uav_count())
-            .map(|u| relaxation.value_to_go_of_uav(u))
+        let mut relaxations = Vec::with_capacity(env.uav_count());
+        for start in env.scenario().uav_starts() {
+            let mut relaxation = Relaxation::from_starts(env, vec![start])?;
+            relaxation.solve(self.config.dual_iterations as usize);
+            relaxations.push(relaxation);
+        }
+        let to_go = relaxations.iter().map(Relaxation::value_to_go).collect();
+        let best_bits = (0..env.scenario().devices.len())
+            .map(|i| {
+                relaxations
+                    .iter()
+                    .flat_map(|r| (0..r.cells()).map(move |c| r.bits(i, c)))
+                    .fold(0.0, f64::max)
+            })
             .collect();
         self.observation = vec![0.0; model.observation_len()];
         self.fleet = Some(FleetPlan {
             model,
-            relaxation,
+            relaxations,
             to_go,
+            best_bits,
             moves: Vec::new(),
             expected: Vec::new(),
             next: 0,
@@ -545,7 +559,7 @@ impl Planner {
 /// it left.
 fn joint_action(
     model: &RisUavEnv,
-    relaxation: &Relaxation,
+    relaxations: &[Relaxation],
     moves: &[Move],
     ranked: &mut Vec<(f64, usize)>,
     urgent: &mut Vec<(u32, usize)>,
@@ -556,12 +570,13 @@ fn joint_action(
     let mut joint = Vec::with_capacity(moves.len());
     for (u, &m) in moves.iter().enumerate() {
         let at = model.target_of_uav(u, m).unwrap_or(model.positions()[u]);
-        let cell = relaxation.cell_of_uav(u, at);
+        let relaxation = &relaxations[u];
+        let cell = relaxation.cell_of(at);
         ranked.clear();
         ranked.extend(
             (0..devices.len())
                 .filter(|&i| !taken[i] && model.can_send(i, next))
-                .map(|i| (relaxation.bits_of_uav(u, i, cell), i)),
+                .map(|i| (relaxation.bits(i, cell), i)),
         );
         ranked.sort_by(|a, b| {
             b.0.total_cmp(&a.0)
@@ -593,7 +608,7 @@ fn simulate(
             break;
         }
         expected.push(fleet.model.snapshot());
-        let joint = joint_action(&fleet.model, &fleet.relaxation, slot, ranked, urgent);
+        let joint = joint_action(&fleet.model, &fleet.relaxations, slot, ranked, urgent);
         fleet.model.step_joint(&joint, &mut obs)?;
     }
     let served = fleet.model.completed_at().iter().flatten().count() as u32;
@@ -621,7 +636,7 @@ fn plan_fleet(
         moves.push(actions.iter().map(|a| a.movement).collect::<Vec<_>>());
         let joint = joint_action(
             &fleet.model,
-            &fleet.relaxation,
+            &fleet.relaxations,
             moves.last().map_or(&[][..], |m| m),
             ranked,
             urgent,
@@ -652,6 +667,11 @@ struct FleetNode {
     parent: usize,
     movement: Move,
     cell: usize,
+    /// Devices served by the end of the slot.
+    served: u32,
+    /// Whether the node follows the current plan (kept in every layer, so
+    /// a best response never serves less than the plan).
+    incumbent: bool,
 }
 
 /// UAV `u`'s best response to the others' `moves`: the single-UAV planner's
@@ -667,16 +687,18 @@ fn best_response(
     urgent: &mut Vec<(u32, usize)>,
 ) -> Result<(Vec<Vec<Move>>, u32), EnvError> {
     let width = config.beam_width as usize;
-    let cells = fleet.relaxation.cells_of_uav(u);
+    let cells = fleet.relaxations[u].cells();
     let start = fleet.model.snapshot();
     let mut obs = vec![0.0; fleet.model.observation_len()];
     let mut layers: Vec<Vec<FleetNode>> = Vec::new();
     let mut beam = vec![FleetNode {
-        cell: fleet.relaxation.cell_of_uav(u, fleet.model.positions()[u]),
+        cell: fleet.relaxations[u].cell_of(fleet.model.positions()[u]),
         snapshot: start,
         score: 0.0,
         parent: 0,
         movement: Move::Hover,
+        served: 0,
+        incumbent: true,
     }];
     let mut children: Vec<FleetNode> = Vec::new();
     let mut slot_moves: Vec<Move> = Vec::new();
@@ -692,18 +714,29 @@ fn best_response(
                 if model.target_of_uav(u, m).is_none() {
                     continue;
                 }
+                // A planned move out of the area is hovering.
+                let follows = node.incumbent
+                    && (m == planned[u]
+                        || (m == Move::Hover && model.target_of_uav(u, planned[u]).is_none()));
                 slot_moves.clear();
                 slot_moves.extend_from_slice(planned);
                 slot_moves[u] = m;
-                let joint = joint_action(model, &fleet.relaxation, &slot_moves, ranked, urgent);
+                let joint = joint_action(model, &fleet.relaxations, &slot_moves, ranked, urgent);
                 model.step_joint(&joint, &mut obs)?;
                 // The UAV may have been held back by the shield.
                 let landed = model.positions()[u];
-                let cell = fleet.relaxation.cell_of_uav(u, landed);
+                let cell = fleet.relaxations[u].cell_of(landed);
                 let n = model.slot();
+                // Progress counts only on devices that can still finish (at
+                // the fleet's best rate: one UAV's, bits add across UAVs).
+                let uavs = model.uav_count() as f64;
                 let mut partial = 0.0;
                 for (i, d) in model.scenario().devices.iter().enumerate() {
-                    if model.completed_at()[i].is_none() && d.deadline > n {
+                    let remaining = d.data_bits - model.fetched()[i];
+                    if model.completed_at()[i].is_none()
+                        && d.deadline > n
+                        && uavs * fleet.best_bits[i] * f64::from(d.deadline - n) >= remaining
+                    {
                         partial += model.fetched()[i] / d.data_bits;
                     }
                 }
@@ -716,24 +749,39 @@ fn best_response(
                     parent: b,
                     movement: m,
                     cell,
+                    served: served as u32,
+                    incumbent: follows,
                 });
             }
         }
         if children.is_empty() {
             break;
         }
+        let incumbent = children.iter().find(|c| c.incumbent).cloned();
         children.sort_by(|a, b| a.cell.cmp(&b.cell).then(b.score.total_cmp(&a.score)));
         children.dedup_by(|a, b| a.cell == b.cell);
         children.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.cell.cmp(&b.cell)));
         children.truncate(width);
+        if let Some(inc) = incumbent {
+            match children.iter_mut().find(|c| c.cell == inc.cell) {
+                Some(c) if !c.incumbent && c.score <= inc.score => *c = inc,
+                Some(_) => {}
+                None => children.push(inc),
+            }
+        }
         let next = std::mem::take(&mut children);
         layers.push(std::mem::replace(&mut beam, next));
     }
-    fleet.model.restore(&beam[0].snapshot)?;
-    let served = fleet.model.completed_at().iter().flatten().count() as u32;
+    // The final state that serves most (ties: the better score).
+    let best = beam
+        .iter()
+        .enumerate()
+        .max_by(|(_, a), (_, b)| a.served.cmp(&b.served).then(a.score.total_cmp(&b.score)))
+        .map_or(0, |(k, _)| k);
+    let served = beam[best].served;
     // Walk back from the best final state: UAV u's moves, last slot first.
     let mut own = Vec::with_capacity(layers.len());
-    let mut node = &beam[0];
+    let mut node = &beam[best];
     for layer in layers.iter().rev() {
         own.push(node.movement);
         node = &layer[node.parent];

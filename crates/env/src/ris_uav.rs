@@ -62,12 +62,21 @@ const FADING_STREAM: u64 = 0x4661_6469_6E67_2121;
 /// indices inside the codebook); a bad answer is [`EnvError::Seam`], naming
 /// the seam and the slot, and ends the episode.
 ///
-/// **Observation** (eq. 14, length `6 I + 3`), in blocks:
+/// **Observation** (eq. 14, length `6 I + 3` for one UAV, `6 I + 1 + 2 U`
+/// for a fleet), in blocks:
 /// `[x_U/X, y_U/Y, x_i/X.., y_i/Y.., (T_i − n)/N.., (F_i − n)/N.., min(U_i, Z_i)/Z_max..,
 /// (Z_i − U_i)^+/Z_max.., n/N]`, where `n` is the last slot played (0 after
-/// reset) and `Z_max` the largest data size of the scenario; window times are
+/// reset) and `Z_max` the largest data size of the scenario (a fleet has
+/// every UAV's `[x_u/X, y_u/Y]` first); window times are
 /// measured from the current slot so their meaning does not drift with time.
 /// Every entry lies in `[-1, 1]`.
+///
+/// **A fleet** of `U` UAVs (the scenario's [`FleetConfig`](ris_uav_scenario::FleetConfig))
+/// plays a slot with [`step_joint`](Environment::step_joint), one action per
+/// UAV: the moves, the separation rule ([`SeparationMode`]), each device to
+/// the first UAV in UAV order that scheduled it, every UAV's links filled at
+/// its position and one RIS configuration for all of them; `step` is one
+/// UAV's and refuses a fleet ([`EnvError::ActionCount`]).
 ///
 /// **Action**: [`UavAction`]; schedules longer than `C`, with duplicates or with
 /// unknown devices are errors and leave the state unchanged. The
@@ -137,8 +146,8 @@ struct FleetCounts {
     blocked_moves: u32,
     separation_violations: u32,
     contested_channels: u32,
-    /// Smallest distance between two UAVs so far, metres (infinite for one
-    /// UAV; JSON writes it as null).
+    /// Smallest distance between two UAVs so far, metres (`None` for one
+    /// UAV).
     min_separation_m: Option<f64>,
 }
 
@@ -904,7 +913,27 @@ impl EpisodeState {
     /// The snapshot, checked for consistency (lengths, finite numbers,
     /// completions before the slot); `meter` is the environment's, to be set
     /// to the stored counts.
-    fn into_snapshot(self, meter: &EnergyMeter<Propulsion>) -> Result<EnvSnapshot, EnvError> {
+    fn into_snapshot(
+        self,
+        meter: &EnergyMeter<Propulsion>,
+        horizon: u32,
+    ) -> Result<EnvSnapshot, EnvError> {
+        if self.slot > horizon || (self.running && self.slot == horizon) {
+            return Err(bad_state(format!(
+                "slot {} (running: {}) in an episode of {horizon} slots",
+                self.slot, self.running
+            )));
+        }
+        if let Some(m) = self
+            .meters
+            .iter()
+            .find(|m| m.hover_slots.checked_add(m.moving_slots) != Some(u64::from(self.slot)))
+        {
+            return Err(bad_state(format!(
+                "an energy meter counts {} hover and {} moving slots after slot {}",
+                m.hover_slots, m.moving_slots, self.slot
+            )));
+        }
         let per_device = [
             ("fetched", self.fetched.len()),
             ("completed_at", self.completed_at.len()),
@@ -1147,8 +1176,8 @@ impl Environment for RisUavEnv {
         self.positions.len()
     }
 
-    /// Slot `n` for the whole fleet, `actions[u]` for UAV `u` (module docs
-    /// of [`RisUavEnv`]).
+    /// Slot `n` for the whole fleet, `actions[u]` for UAV `u` (the type's
+    /// docs, "A fleet").
     fn step_joint(
         &mut self,
         actions: &[UavAction],
@@ -1304,7 +1333,7 @@ impl Environment for RisUavEnv {
     }
 
     /// Six features per device, in the observation's blocks (x, y, window start,
-    /// deadline, fetched, remaining); global: the UAV position and the slot.
+    /// deadline, fetched, remaining); global: every UAV's position and the slot.
     fn item_layout(&self) -> Option<ItemLayout> {
         let count = self.scenario.devices.len();
         let u = 2 * self.positions.len();
@@ -1341,7 +1370,18 @@ impl Environment for RisUavEnv {
     /// running.
     fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
         let state: EpisodeState = from_bytes(STATE_KIND, state)?;
-        let snapshot = state.into_snapshot(&self.meters[0])?;
+        if state.positions.len() != self.positions.len() {
+            return Err(bad_state(format!(
+                "a state of {} UAVs, restored into a world of {}",
+                state.positions.len(),
+                self.positions.len()
+            )));
+        }
+        let horizon = match &self.source {
+            ScenarioSource::Generate(config) => config.time.horizon_slots,
+            ScenarioSource::Fixed(scenario) => scenario.config.time.horizon_slots,
+        };
+        let snapshot = state.into_snapshot(&self.meters[0], horizon)?;
         if let (ScenarioSource::Generate(config), Some(seed)) =
             (&self.source, snapshot.scenario_seed)
             && self.scenario.seed != Some(seed)

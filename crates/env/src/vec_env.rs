@@ -589,7 +589,6 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
                 ),
             });
         }
-        self.seed = state.seed;
         for (i, episode) in state.envs.iter().enumerate() {
             self.with_slot_mut(i, |slot| {
                 slot.env.restore_state(&episode.state)?;
@@ -604,6 +603,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
                 reason: format!("environment {i}: {e}"),
             })?;
         }
+        self.seed = state.seed;
         Ok(())
     }
 

@@ -222,19 +222,25 @@ fn unusable_states_are_typed_errors_that_change_nothing() {
         env.restore_state(&foreign),
         Err(EnvError::SnapshotMismatch { .. })
     ));
-    // Another kind of environment's, garbage, a truncated one, and one whose
-    // lengths disagree with its device count.
+    // Another kind of environment's, garbage, a truncated one, one whose
+    // lengths disagree with its device count, and inconsistent slots.
     let mut pole = CartPole::new();
     pole.reset(0, &mut [0.0; 4]).unwrap();
     let own = env.snapshot_state().unwrap().unwrap();
     let text = String::from_utf8(own.clone()).unwrap();
     let inconsistent = text.replacen("\"devices\":10", "\"devices\":11", 1);
     assert_ne!(inconsistent, text);
+    // A slot past the horizon (and one the energy meter never counted).
+    let late = text.replacen("\"slot\":1,", "\"slot\":4000000000,", 1);
+    let uncounted = text.replacen("\"slot\":1,", "\"slot\":2,", 1);
+    assert!(late != text && uncounted != text);
     for bad in [
         pole.snapshot_state().unwrap().unwrap(),
         b"not json".to_vec(),
         own[..own.len() / 2].to_vec(),
         inconsistent.into_bytes(),
+        late.into_bytes(),
+        uncounted.into_bytes(),
     ] {
         let e = env.restore_state(&bad).unwrap_err();
         assert!(matches!(e, EnvError::BadSnapshot { .. }), "{e}");
@@ -316,4 +322,24 @@ fn a_restored_fleet_continues_exactly() {
     }
     assert_eq!(copy.fleet_metrics(), env.fleet_metrics());
     assert_eq!(copy.metrics(), env.metrics());
+}
+
+/// A fleet's state restored into a world of another fleet size is refused
+/// before anything changes.
+#[test]
+fn a_state_of_another_fleet_size_is_refused() {
+    let mut three = small(10, 12);
+    three.fleet.uavs = 3;
+    let mut env = RisUavEnv::new(three, EnvConfig::default()).unwrap();
+    let mut obs = vec![0.0; env.observation_len()];
+    env.reset(6, &mut obs).unwrap();
+    let state = env.snapshot_state().unwrap().unwrap();
+    let mut one = RisUavEnv::new(small(10, 12), EnvConfig::default()).unwrap();
+    let mut one_obs = vec![0.0; one.observation_len()];
+    one.reset(1, &mut one_obs).unwrap();
+    let before = one.snapshot();
+    let e = one.restore_state(&state).unwrap_err();
+    assert!(e.to_string().contains("3 UAVs"), "{e}");
+    assert!(one.snapshot().same_state(&before));
+    assert_eq!(one.scenario().seed, Some(1));
 }

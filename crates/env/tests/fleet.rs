@@ -254,7 +254,7 @@ fn the_baselines_fly_the_fleet_and_three_greedy_uavs_serve_more_than_one() {
     }
 }
 
-/// The largest fleet the issue asks for plays on a large world.
+/// A fleet of 8 UAVs plays an episode over 400 devices.
 #[test]
 fn eight_uavs_over_four_hundred_devices_play_an_episode() {
     let mut config = fleet(8, 400, 20.0);

@@ -123,6 +123,12 @@ impl EnvSpec {
 impl CoreEnv {
     /// Builds the environment of `spec`.
     pub(crate) fn new(spec: &EnvSpec) -> Result<Self, Failure> {
+        let uavs = spec.scenario.fleet.uavs;
+        if uavs != 1 {
+            return Err(Failure::Invalid(format!(
+                "`fleet.uavs` = {uavs}: RisUavEnv flies one UAV; a fleet is ris_uav.parallel_env"
+            )));
+        }
         let env = RisUavEnv::new(spec.scenario.clone(), spec.env).map_err(invalid)?;
         Ok(match spec.encoding {
             Encoding::Trajectory => CoreEnv::Trajectory(Box::new(

@@ -75,6 +75,7 @@ def test_render_draws_every_uav():
     [
         ({"uavs": 0}, "fleet.uavs"),
         ({"uavs": 17}, "fleet.uavs"),
+        ({"uavs": -1}, "uavs"),
         ({"min_separation": -1.0}, "fleet.min_separation_m"),
         ({"min_separation": "far"}, "min_separation"),
         ({"separation": "fence"}, "separation"),
@@ -96,3 +97,8 @@ def test_bad_actions_are_value_errors():
         env.step({"uav_0": 0})
     with pytest.raises(ValueError, match="expected a move"):
         env.step({a: 7 for a in env.agents})
+
+
+def test_the_single_env_refuses_a_fleet():
+    with pytest.raises(ValueError, match="parallel_env"):
+        ris_uav.RisUavEnv("multi-uav")

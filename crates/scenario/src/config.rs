@@ -36,8 +36,8 @@ pub struct ScenarioConfig {
     pub devices: DeviceConfig,
     /// The reconfigurable intelligent surface.
     pub ris: RisConfig,
-    /// The UAV (every UAV of the fleet: altitude, speed, propulsion; the
-    /// start of the first).
+    /// The UAV (every UAV of the fleet: altitude, speed, propulsion); its
+    /// start is the one UAV's, and the centre of a fleet's default spread.
     pub uav: UavConfig,
     /// How many UAVs fly, where they start and how far apart they keep (one
     /// UAV, the paper's, by default; absent from a document that keeps it).
@@ -461,7 +461,11 @@ impl ScenarioConfig {
                 }
             }
         }
-        if !errs.is_empty() {
+        let size_ok = size.iter().all(|v| v.is_finite() && *v > 0.0);
+        let fleet_ok = (1..=MAX_UAVS).contains(&f.uavs)
+            && d_min.is_finite()
+            && (f.starts.is_empty() || f.starts.len() == f.uavs as usize);
+        if !(size_ok && fleet_ok) {
             return;
         }
         let at = self.uav_starts();

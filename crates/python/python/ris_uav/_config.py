@@ -126,6 +126,14 @@ def check_float(value: Any, name: str) -> float:
         raise ValueError(f"`{name}` = {value!r}: expected a number") from None
 
 
+def check_count(value: Any, name: str) -> int:
+    """A count in ``0..2**32`` (the Rust core checks its range further)."""
+    n = check_int(value, name)
+    if not 0 <= n < 2**32:
+        raise ValueError(f"`{name}` = {value!r}: expected a count in 0..2**32")
+    return n
+
+
 def check_int(value: Any, name: str) -> int:
     """An integer argument (numpy integers included), else ``ValueError``."""
     if isinstance(value, (bool, np.bool_)):

@@ -97,7 +97,7 @@ class RisUavParallelEnv(ParallelEnv):
         self._core = _NativeFleet(
             **_config.world(preset, _config.with_rician_k(config, rician_k_db), toml_path),
             **_config.settings(settings, phase, channel, objective, aoi_miss_penalty),
-            uavs=None if uavs is None else _config.check_int(uavs, "uavs"),
+            uavs=None if uavs is None else _config.check_count(uavs, "uavs"),
             min_separation=(
                 None
                 if min_separation is None

@@ -207,8 +207,16 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         ppo: config.clone(),
         ..base
     });
+    let scenario = args.source.load()?;
+    if scenario.fleet.uavs != 1 {
+        return Err(format!(
+            "`fleet.uavs` = {}: training flies one UAV (a fleet's agents are ris_uav.parallel_env in Python)",
+            scenario.fleet.uavs
+        )
+        .into());
+    }
     let run = RunFile {
-        scenario: args.source.load()?,
+        scenario,
         env,
         formulation,
         controller,
@@ -351,7 +359,7 @@ fn differences_from_run(
     // A config file is compared field by field, with the command's --seed
     // applied as a fresh run would; the total steps are --steps' to change.
     let with_flags = |mut ppo: PpoConfig| {
-        ppo.seed = args.seed.unwrap_or(ppo.seed);
+        ppo.seed = args.seed.unwrap_or(config.seed);
         ppo.total_timesteps = config.total_timesteps;
         ppo
     };
@@ -446,13 +454,13 @@ where
             ResumedEpisodes::Exact
         }
     };
+    let csv = args.out.join("train.csv");
+    let log = TrainLog::resume(&csv, from, args.quiet, ppo.config().total_timesteps)?;
     run.resumes.push(ResumeRecord {
         from_iteration: from,
         episodes,
     });
     write_run(run_path, run)?;
-    let csv = args.out.join("train.csv");
-    let log = TrainLog::resume(&csv, from, args.quiet, ppo.config().total_timesteps)?;
     run_ppo(ppo, args, log, &csv, None)
 }
 
@@ -545,6 +553,13 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
         ..Default::default()
     };
     args.world.apply(&mut scenario, &mut env_config)?;
+    if scenario.fleet.uavs != 1 {
+        return Err(format!(
+            "`fleet.uavs` = {}: a trained agent flies one UAV",
+            scenario.fleet.uavs
+        )
+        .into());
+    }
     let mut env = RisUavEnv::new(scenario, env_config)?;
     let mut policy: Box<dyn Policy> = match (run.formulation, run.controller) {
         (Formulation::Ours, Some(controller)) => {
