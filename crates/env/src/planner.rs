@@ -727,15 +727,17 @@ fn best_response(
                 let landed = model.positions()[u];
                 let cell = fleet.relaxations[u].cell_of(landed);
                 let n = model.slot();
-                // Progress counts only on devices that can still finish (at
-                // the fleet's best rate: one UAV's, bits add across UAVs).
-                let uavs = model.uav_count() as f64;
+                // Progress counts only on devices that can still finish at
+                // one UAV's best rate, as in the single-UAV search (counting
+                // more, at the fleet's summed rate, sends the beam after
+                // devices it cannot serve: half the devices under
+                // `ris-regime`).
                 let mut partial = 0.0;
                 for (i, d) in model.scenario().devices.iter().enumerate() {
                     let remaining = d.data_bits - model.fetched()[i];
                     if model.completed_at()[i].is_none()
                         && d.deadline > n
-                        && uavs * fleet.best_bits[i] * f64::from(d.deadline - n) >= remaining
+                        && fleet.best_bits[i] * f64::from(d.deadline - n) >= remaining
                     {
                         partial += model.fetched()[i] / d.data_bits;
                     }
