@@ -340,27 +340,16 @@ impl Planner {
                         model,
                         &world.relaxation,
                         cell,
+                        &[],
                         &mut self.ranked,
                         &mut self.urgent,
                     );
                     let action = UavAction::new(m, schedule);
                     model.step(&action, &mut self.observation)?;
                     let n = model.slot();
-                    let mut partial = 0.0;
-                    for (i, d) in model.scenario().devices.iter().enumerate() {
-                        let remaining = d.data_bits - model.fetched()[i];
-                        if model.completed_at()[i].is_none()
-                            && d.deadline > n
-                            && world.best_bits[i] * f64::from(d.deadline - n) >= remaining
-                        {
-                            partial += model.fetched()[i] / d.data_bits;
-                        }
-                    }
-                    let served = model.completed_at().iter().flatten().count();
+                    let (_, progress) = progress(model, &world.best_bits);
                     children.push(Node {
-                        score: served as f64
-                            + PROGRESS_WEIGHT * partial
-                            + world.to_go[n as usize * cells + cell],
+                        score: progress + world.to_go[n as usize * cells + cell],
                         snapshot: model.snapshot(),
                         parent: b,
                         action,
@@ -372,10 +361,7 @@ impl Planner {
                 break;
             }
             // The best state per cell, then the best `width` of those.
-            children.sort_by(|a, b| a.cell.cmp(&b.cell).then(b.score.total_cmp(&a.score)));
-            children.dedup_by(|a, b| a.cell == b.cell);
-            children.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.cell.cmp(&b.cell)));
-            children.truncate(width);
+            prune(&mut children, width, |c| (c.cell, c.score));
             let next = std::mem::take(&mut children);
             layers.push(std::mem::replace(&mut beam, next));
         }
@@ -396,12 +382,14 @@ impl Planner {
 }
 
 /// [`GreedyDeadline`](crate::GreedyDeadline)'s schedule rule for the UAV
-/// landing in `cell`, on the relaxation's best-case rates (`ranked` and
-/// `urgent` are scratch).
+/// landing in `cell`, on the relaxation's best-case rates, among the devices
+/// not marked in `taken` (shorter than the device count: the rest unmarked;
+/// `ranked` and `urgent` are scratch).
 fn schedule_at(
     env: &RisUavEnv,
     relaxation: &Relaxation,
     cell: usize,
+    taken: &[bool],
     ranked: &mut Vec<(f64, usize)>,
     urgent: &mut Vec<(u32, usize)>,
 ) -> Vec<usize> {
@@ -410,7 +398,7 @@ fn schedule_at(
     ranked.clear();
     ranked.extend(
         (0..devices.len())
-            .filter(|&i| env.can_send(i, next))
+            .filter(|&i| !taken.get(i).copied().unwrap_or(false) && env.can_send(i, next))
             .map(|i| (relaxation.bits(i, cell), i)),
     );
     ranked.sort_by(|a, b| {
@@ -501,6 +489,41 @@ impl Policy for Planner {
     }
 }
 
+/// A simulated state's value before the value to go: the devices served
+/// so far and `served + PROGRESS_WEIGHT · Σ (share of data collected from the
+/// devices that can still finish at their best rate `best_bits`)`.
+fn progress(model: &RisUavEnv, best_bits: &[f64]) -> (u32, f64) {
+    let n = model.slot();
+    let mut partial = 0.0;
+    for (i, d) in model.scenario().devices.iter().enumerate() {
+        let remaining = d.data_bits - model.fetched()[i];
+        if model.completed_at()[i].is_none()
+            && d.deadline > n
+            && best_bits[i] * f64::from(d.deadline - n) >= remaining
+        {
+            partial += model.fetched()[i] / d.data_bits;
+        }
+    }
+    let served = model.completed_at().iter().flatten().count();
+    (served as u32, served as f64 + PROGRESS_WEIGHT * partial)
+}
+
+/// Keeps of a beam layer's `children` the best per cell, then the best
+/// `width` of those (ties: the lower cell); `key` gives a child's cell and
+/// score.
+fn prune<N>(children: &mut Vec<N>, width: usize, key: impl Fn(&N) -> (usize, f64)) {
+    children.sort_by(|a, b| {
+        let ((ca, sa), (cb, sb)) = (key(a), key(b));
+        ca.cmp(&cb).then(sb.total_cmp(&sa))
+    });
+    children.dedup_by(|a, b| key(a).0 == key(b).0);
+    children.sort_by(|a, b| {
+        let ((ca, sa), (cb, sb)) = (key(a), key(b));
+        sb.total_cmp(&sa).then(ca.cmp(&cb))
+    });
+    children.truncate(width);
+}
+
 /// The error of a plan asked for before its model was built.
 fn not_prepared() -> EnvError {
     EnvError::PolicyFailed {
@@ -564,26 +587,13 @@ fn joint_action(
     ranked: &mut Vec<(f64, usize)>,
     urgent: &mut Vec<(u32, usize)>,
 ) -> Vec<UavAction> {
-    let next = model.slot() + 1;
-    let devices = &model.scenario().devices;
-    let mut taken = vec![false; devices.len()];
+    let mut taken = vec![false; model.scenario().devices.len()];
     let mut joint = Vec::with_capacity(moves.len());
     for (u, &m) in moves.iter().enumerate() {
         let at = model.target_of_uav(u, m).unwrap_or(model.positions()[u]);
         let relaxation = &relaxations[u];
         let cell = relaxation.cell_of(at);
-        ranked.clear();
-        ranked.extend(
-            (0..devices.len())
-                .filter(|&i| !taken[i] && model.can_send(i, next))
-                .map(|i| (relaxation.bits(i, cell), i)),
-        );
-        ranked.sort_by(|a, b| {
-            b.0.total_cmp(&a.0)
-                .then(devices[a.1].deadline.cmp(&devices[b.1].deadline))
-                .then(a.1.cmp(&b.1))
-        });
-        let schedule = deadline_first(model, ranked, urgent);
+        let schedule = schedule_at(model, relaxation, cell, &taken, ranked, urgent);
         for &i in &schedule {
             taken[i] = true;
         }
@@ -727,31 +737,18 @@ fn best_response(
                 let landed = model.positions()[u];
                 let cell = fleet.relaxations[u].cell_of(landed);
                 let n = model.slot();
-                // Progress counts only on devices that can still finish at
-                // one UAV's best rate, as in the single-UAV search (counting
-                // more, at the fleet's summed rate, sends the beam after
+                // Progress at one UAV's best rate, as in the single-UAV
+                // search (at the fleet's summed rate it sends the beam after
                 // devices it cannot serve: half the devices under
                 // `ris-regime`).
-                let mut partial = 0.0;
-                for (i, d) in model.scenario().devices.iter().enumerate() {
-                    let remaining = d.data_bits - model.fetched()[i];
-                    if model.completed_at()[i].is_none()
-                        && d.deadline > n
-                        && fleet.best_bits[i] * f64::from(d.deadline - n) >= remaining
-                    {
-                        partial += model.fetched()[i] / d.data_bits;
-                    }
-                }
-                let served = model.completed_at().iter().flatten().count();
+                let (served, progress) = progress(model, &fleet.best_bits);
                 children.push(FleetNode {
-                    score: served as f64
-                        + PROGRESS_WEIGHT * partial
-                        + fleet.to_go[u][n as usize * cells + cell],
+                    score: progress + fleet.to_go[u][n as usize * cells + cell],
                     snapshot: model.snapshot(),
                     parent: b,
                     movement: m,
                     cell,
-                    served: served as u32,
+                    served,
                     incumbent: follows,
                 });
             }
@@ -760,10 +757,7 @@ fn best_response(
             break;
         }
         let incumbent = children.iter().find(|c| c.incumbent).cloned();
-        children.sort_by(|a, b| a.cell.cmp(&b.cell).then(b.score.total_cmp(&a.score)));
-        children.dedup_by(|a, b| a.cell == b.cell);
-        children.sort_by(|a, b| b.score.total_cmp(&a.score).then(a.cell.cmp(&b.cell)));
-        children.truncate(width);
+        prune(&mut children, width, |c| (c.cell, c.score));
         if let Some(inc) = incumbent {
             match children.iter_mut().find(|c| c.cell == inc.cell) {
                 Some(c) if !c.incumbent && c.score <= inc.score => *c = inc,
