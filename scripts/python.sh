@@ -51,7 +51,7 @@ cache="${RIS_UAV_CACHE:-${XDG_CACHE_HOME:-$HOME/.cache}/ris-uav}/python-$hash"
 venv="$cache/venv"
 stamp="$cache/.installed"
 
-if ! { [ -f "$stamp" ] && [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import maturin, gymnasium, numpy, pytest, stable_baselines3, pettingzoo, torch" >/dev/null 2>&1; }; then
+if ! { [ -f "$stamp" ] && [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "import maturin, gymnasium, numpy, pytest, stable_baselines3, pettingzoo, supersuit, torch" >/dev/null 2>&1; }; then
   [ -f "$stamp" ] && say "cached venv at $venv is broken; reinstalling"
   rm -f "$stamp"
   mkdir -p "$cache"
@@ -70,7 +70,7 @@ if ! { [ -f "$stamp" ] && [ -x "$venv/bin/python" ] && "$venv/bin/python" -c "im
   say "installing $(grep -cv '^#' "$requirements") pinned packages into $venv (once)"
   "$venv/bin/python" -m pip install --disable-pip-version-check -q -r "$requirements" >&2 \
     || die "pip install -r $requirements failed (see above); rerun scripts/python.sh"
-  "$venv/bin/python" -c "import maturin, gymnasium, numpy, pytest, stable_baselines3, pettingzoo, torch" \
+  "$venv/bin/python" -c "import maturin, gymnasium, numpy, pytest, stable_baselines3, pettingzoo, supersuit, torch" \
     || die "the venv's packages cannot be imported"
   touch "$stamp"
 fi

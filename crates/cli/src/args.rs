@@ -57,10 +57,11 @@ pub enum ObjectiveName {
     EnergyEfficiency,
 }
 
-/// The world's channel model and objective (shared by `simulate` and
-/// `evaluate`). A flag not given keeps the environment config's setting (the
-/// defaults for `simulate`, the trained run's for `evaluate`).
-#[derive(Debug, Clone, clap::Args)]
+/// The world's channel model, objective and fleet (shared by `simulate`,
+/// `train` and `evaluate`). A flag not given keeps the environment config's
+/// setting (the defaults for `simulate` and a fresh `train`, the trained
+/// run's for `evaluate` and a resumed `train`).
+#[derive(Debug, Clone, Default, PartialEq, clap::Args)]
 pub struct WorldArgs {
     /// The channel model [default: paper].
     #[arg(long, value_enum)]

@@ -441,6 +441,10 @@ fn train_ours_then_evaluate_matches_the_library() {
         assert_eq!(row["served"], m.served);
         assert_eq!(row["bits_received"].as_f64().unwrap(), m.bits_received);
     }
+    // A single-UAV agent is not flown as a fleet.
+    let fleet = ris_uav(&["evaluate", "--checkpoint", out, "--uavs", "3"]);
+    assert_eq!(fleet.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&fleet.stderr).contains("trained to fly one UAV"));
     let resumed = ris_uav(&[
         "train", "--preset", "fig4", "--steps", "1600", "--out", out, "--resume", "--quiet",
     ]);
@@ -460,6 +464,119 @@ fn train_ours_then_evaluate_matches_the_library() {
         dir.join("x").to_str().unwrap(),
     ]);
     assert_eq!(refused.status.code(), Some(1));
+}
+
+/// A fleet: `train --uavs` trains one policy shared by the UAVs (MAPPO by
+/// default), `evaluate --uavs N` flies it with any fleet size with the
+/// fleet's columns, and a resume naming another critic is refused.
+#[test]
+fn train_a_fleet_then_fly_it_with_other_sizes() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-train-fleet");
+    let _ = std::fs::remove_dir_all(&dir);
+    let mut config = ris_uav::ppo::FleetControllerConfig::ours().controller;
+    config.teacher_episodes = 2;
+    config.imitation_epochs = 2;
+    config.imitation_minibatch = 100;
+    config.ppo.num_envs = 2;
+    config.ppo.minibatch_size = 200;
+    let file = scratch(
+        "fleet-controller.json",
+        &serde_json::to_string(&config).unwrap(),
+    );
+    let world = scratch(
+        "small-fleet.toml",
+        "[devices]\ncount = 20\n[time]\nhorizon_slots = 50\n[fleet]\nmin_separation_m = 20.0\n",
+    );
+    let (out, file, world) = (
+        dir.to_str().unwrap(),
+        file.to_str().unwrap(),
+        world.to_str().unwrap(),
+    );
+    let trained = ris_uav(&[
+        "train",
+        "--config",
+        world,
+        "--uavs",
+        "2",
+        "--controller-config",
+        file,
+        "--steps",
+        "200",
+        "--out",
+        out,
+        "--quiet",
+    ]);
+    assert!(
+        trained.status.success(),
+        "{}",
+        String::from_utf8_lossy(&trained.stderr)
+    );
+    assert!(String::from_utf8_lossy(&trained.stderr).contains("imitated the fleet planner on 2"));
+    let run: Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["scenario"]["fleet"]["uavs"], 2);
+    assert_eq!(run["fleet"]["critic"], "centralised");
+    for uavs in ["1", "2", "3"] {
+        let rows = ok_json(&[
+            "evaluate",
+            "--checkpoint",
+            out,
+            "--uavs",
+            uavs,
+            "--seeds",
+            "0..2",
+            "--format",
+            "json",
+        ]);
+        for row in rows.as_array().unwrap() {
+            assert_eq!(row["policy"], "marl-ours");
+            assert!(row["served"].as_u64().unwrap() <= 20);
+            if uavs != "1" {
+                assert!(row["min_separation_m"].as_f64().unwrap() >= 20.0);
+                assert!(row["energy_j_uav_1"].as_f64().unwrap() > 0.0);
+            }
+        }
+    }
+    let sampled = ris_uav(&["evaluate", "--checkpoint", out, "--sample"]);
+    assert_eq!(sampled.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&sampled.stderr).contains("act greedily"));
+    let other = ris_uav(&[
+        "train", "--critic", "local", "--steps", "400", "--out", out, "--resume", "--quiet",
+    ]);
+    assert_eq!(other.status.code(), Some(1));
+    let message = String::from_utf8_lossy(&other.stderr);
+    assert!(
+        message.contains("--critic: the run has centralised, this command local"),
+        "{message}"
+    );
+    // The same source without `--uavs`: a world flag left out keeps the run's.
+    let resumed = ris_uav(&[
+        "train", "--config", world, "--steps", "400", "--out", out, "--resume", "--quiet",
+    ]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    // The paper's formulation flies one UAV; --critic needs a fleet.
+    for (args, named) in [
+        (
+            vec!["--preset", "multi-uav", "--formulation", "paper"],
+            "the paper's formulation flies one UAV",
+        ),
+        (
+            vec!["--preset", "paper", "--critic", "local"],
+            "--critic is for a fleet",
+        ),
+    ] {
+        let fresh = dir.join("refused");
+        let mut line = vec!["train", "--out", fresh.to_str().unwrap()];
+        line.extend(args);
+        let refused = ris_uav(&line);
+        assert_eq!(refused.status.code(), Some(1));
+        assert!(String::from_utf8_lossy(&refused.stderr).contains(named));
+        assert!(!fresh.exists());
+    }
 }
 
 /// (arguments, expected exit code, text the message must contain).

@@ -80,7 +80,8 @@ pub trait Environment {
     /// Per-step details ([`Transition::info`]).
     type Info: Clone + Send;
 
-    /// Length of every observation vector.
+    /// Length of every observation vector (of each row, for an environment
+    /// of several [`agent_rows`](Self::agent_rows)).
     fn observation_len(&self) -> usize;
 
     /// The structure of the actions.
@@ -100,6 +101,26 @@ pub trait Environment {
     /// UAVs has `U`).
     fn agents(&self) -> usize {
         1
+    }
+
+    /// How many rows of observation, mask and action one step has: one per
+    /// agent that observes and acts for itself (a policy shared by the
+    /// agents acts on each row), or 1 (the default) for an environment with
+    /// one observation. With `r > 1` rows, [`reset`](Self::reset) and
+    /// [`step_joint`](Self::step_joint) write `r` observations of
+    /// [`observation_len`](Self::observation_len) one after another,
+    /// [`action_mask`](Self::action_mask) writes `r` masks, and `step_joint`
+    /// takes `r` actions (`r` is then [`agents`](Self::agents)).
+    fn agent_rows(&self) -> usize {
+        1
+    }
+
+    /// How many leading entries of an observation row a policy may read,
+    /// when the rest is information for a centralised critic only (the
+    /// global state a multi-agent learner trains its value on, MAPPO's);
+    /// `None` (the default): the whole row.
+    fn policy_inputs(&self) -> Option<usize> {
+        None
     }
 
     /// One step of all [`agents`](Self::agents) together, `actions[a]` for
@@ -122,8 +143,9 @@ pub trait Environment {
 
     /// Writes which subset items can usefully be chosen now (`true` = allowed)
     /// into `mask`, of length `items` for [`ActionSpace::ChoiceAndSubset`]; for
-    /// [`ActionSpace::Discrete`] `mask` has length `n` and marks allowed choices.
-    /// The default allows everything.
+    /// [`ActionSpace::Discrete`] `mask` has length `n` and marks allowed choices
+    /// (times the [`agent_rows`](Self::agent_rows), row by row). The default
+    /// allows everything.
     fn action_mask(&self, mask: &mut [bool]) -> Result<(), EnvError> {
         mask.fill(true);
         Ok(())

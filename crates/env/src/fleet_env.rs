@@ -1,6 +1,6 @@
 //! [`FleetEnv`]: a fleet of UAVs as a multi-agent environment, each UAV an
 //! agent that chooses its move (the trajectory formulation, one agent per
-//! UAV), for multi-agent learners and PettingZoo's parallel API.
+//! UAV), for a policy shared by the agents and for PettingZoo's parallel API.
 //!
 //! **Agents** `0..U` act together each slot; the reward is the world's, shared
 //! by all (they cooperate). Agent `u`'s move is one of the 5; its `C` channels
@@ -9,41 +9,113 @@
 //! (so no device is scheduled twice), and the world plays the slot
 //! ([`RisUavEnv`]'s `step_joint`, with its separation rule).
 //!
-//! **Observation of agent `u`** (length `3 + 12 K + 2 (U − 1) + U`, every
-//! entry in `[-3, 4]`): the trajectory formulation's view from UAV `u`
-//! ([`TrajectoryView`], `3 + 12 K`), then the other UAVs' offsets
-//! `(x_v − x_u)/X, (y_v − y_u)/Y` in UAV order, then the one-hot index of `u`.
+//! **Observation of agent `u`**, one row per agent ([`Environment::agent_rows`]
+//! is `U`), of a length that does not depend on `U`, so a policy trained with
+//! one fleet size flies another:
+//!
+//! - the trajectory formulation's view from UAV `u` ([`TrajectoryView`],
+//!   `3 + 12 K` entries in `[-3, 4]`);
+//! - its `J` nearest other UAVs ([`FleetEnvConfig::neighbours`]), nearest
+//!   first (ties: the lower index), 3 entries each: `1` (present), then the
+//!   offset `(x_v − x_u)/X, (y_v − y_u)/Y`; zeros where the fleet has fewer
+//!   than `J` others;
+//! - for each of the view's `K` devices, in block order, how much nearer it
+//!   is to this UAV than to the nearest other one, in moves:
+//!   `(min_v D̂_iv − D̂_iu) / V` in `[-3, 3]` (3 with no other UAV; 0 for an
+//!   empty block), which tells the devices this UAV is placed to take from
+//!   those another one is;
+//! - with [`FleetEnvConfig::global_state`], the state of the whole world for
+//!   a centralised critic: [`RisUavEnv`]'s observation (eq. 14) without the
+//!   UAV positions (which the view and the neighbours already give), `6 I + 1`
+//!   entries. A policy must not read them ([`Environment::policy_inputs`]
+//!   says where they start), so that it acts on its UAV's observation alone.
 //!
 //! **Masks**: agent `u` may hover, and make a move that stays inside the area
 //! and keeps the minimum separation from every other UAV's current position.
 //!
-//! **State** for a centralised critic: the paper's observation of the whole
-//! world (eq. 14 with every UAV's position, [`RisUavEnv`]'s observation).
+//! **State** ([`FleetEnv::state`]): the world's observation, with every UAV's
+//! position.
+
+use ris_uav_channel::horizontal_distance;
+use serde::{Deserialize, Serialize};
 
 use crate::environment::check_len;
 use crate::{
-    EnvError, Environment, Move, RisUavEnv, SlotInfo, TrajectoryConfig, TrajectoryView, Transition,
-    UavAction, UavView, WorldView,
+    ActionSpace, EnvError, Environment, Move, RisUavEnv, SlotInfo, TrajectoryConfig,
+    TrajectoryView, Transition, UavAction, UavView, WorldView,
 };
+
+/// Entries per neighbour in an agent's observation: present, `x` and `y`
+/// offset.
+pub const NEIGHBOUR_FEATURES: usize = 3;
+
+/// Largest [`FleetEnvConfig::neighbours`]: the others of the largest fleet,
+/// [`ris_uav_scenario::MAX_UAVS`]` − 1`.
+pub const MAX_NEIGHBOURS: usize = ris_uav_scenario::MAX_UAVS as usize - 1;
+
+/// Settings of [`FleetEnv`]'s observation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FleetEnvConfig {
+    /// Each agent's trajectory view of the devices.
+    pub trajectory: TrajectoryConfig,
+    /// Nearest other UAVs `J` in each agent's observation (0 to
+    /// [`MAX_NEIGHBOURS`]).
+    pub neighbours: usize,
+    /// Whether each row ends with the world's state for a centralised critic
+    /// (module docs).
+    pub global_state: bool,
+}
+
+impl Default for FleetEnvConfig {
+    /// 12 devices, 3 neighbours (a fleet of 4 sees every other UAV), no
+    /// global state.
+    fn default() -> Self {
+        FleetEnvConfig {
+            trajectory: TrajectoryConfig::default(),
+            neighbours: 3,
+            global_state: false,
+        }
+    }
+}
+
+impl FleetEnvConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), EnvError> {
+        self.trajectory.validate()?;
+        if self.neighbours > MAX_NEIGHBOURS {
+            return Err(EnvError::InvalidConfig {
+                field: "neighbours",
+                value: self.neighbours.to_string(),
+                expected: "0 to MAX_NEIGHBOURS = 15",
+            });
+        }
+        Ok(())
+    }
+}
 
 /// A fleet of UAVs as agents that choose their moves (module docs).
 #[derive(Debug, Clone)]
 pub struct FleetEnv {
     env: RisUavEnv,
     view: TrajectoryView,
+    config: FleetEnvConfig,
     /// Scratch: the world's observation, the joint action, the devices
-    /// taken by earlier agents, and none taken (for observing).
+    /// taken by earlier agents, none taken (for observing), and the others
+    /// ranked by distance.
     state: Vec<f32>,
     actions: Vec<UavAction>,
     taken: Vec<bool>,
     free: Vec<bool>,
+    nearest: Vec<(f64, usize)>,
 }
 
 impl FleetEnv {
     /// The agents of `env`'s fleet (any `U`, one included), each seeing its
-    /// UAV's trajectory view of `config`.
-    pub fn new(env: RisUavEnv, config: TrajectoryConfig) -> Result<Self, EnvError> {
-        let view = TrajectoryView::new(config)?;
+    /// UAV as `config` says.
+    pub fn new(env: RisUavEnv, config: FleetEnvConfig) -> Result<Self, EnvError> {
+        config.validate()?;
+        let view = TrajectoryView::new(config.trajectory)?;
         let devices = env.scenario().devices.len();
         let u = env.uav_count();
         Ok(FleetEnv {
@@ -53,7 +125,9 @@ impl FleetEnv {
                 .collect(),
             taken: vec![false; devices],
             free: vec![false; devices],
+            nearest: Vec::with_capacity(u),
             view,
+            config,
             env,
         })
     }
@@ -63,9 +137,9 @@ impl FleetEnv {
         &self.env
     }
 
-    /// Number of agents, the UAVs `U`.
-    pub fn agents(&self) -> usize {
-        self.env.uav_count()
+    /// The settings.
+    pub fn config(&self) -> &FleetEnvConfig {
+        &self.config
     }
 
     /// Choices of each agent: the 5 moves.
@@ -73,10 +147,11 @@ impl FleetEnv {
         Move::ALL.len()
     }
 
-    /// Length of one agent's observation: `3 + 12 K + 2 (U − 1) + U`.
-    pub fn observation_len(&self) -> usize {
-        let u = self.agents();
-        self.view.observation_len() + 2 * (u - 1) + u
+    /// Entries of a row an agent acts on: `3 + 12 K + 3 J + K` (module docs).
+    pub fn local_len(&self) -> usize {
+        self.view.observation_len()
+            + NEIGHBOUR_FEATURES * self.config.neighbours
+            + self.config.trajectory.observed_devices
     }
 
     /// Length of the global state: the world's observation, `6 I + 1 + 2 U`.
@@ -84,80 +159,83 @@ impl FleetEnv {
         self.env.observation_len()
     }
 
-    /// Starts the episode of `seed` and writes every agent's observation into
-    /// `observations` (`U × observation_len`, agent by agent).
-    pub fn reset(&mut self, seed: u64, observations: &mut [f32]) -> Result<(), EnvError> {
-        check_len(
-            "observations",
-            observations.len(),
-            self.agents() * self.observation_len(),
-        )?;
-        self.env.reset(seed, &mut self.state)?;
-        self.view.reset();
-        self.observe(observations)
-    }
-
-    /// Writes every agent's observation of the current state (module docs).
-    pub fn observe(&mut self, observations: &mut [f32]) -> Result<(), EnvError> {
-        let (u, len) = (self.agents(), self.observation_len());
-        check_len("observations", observations.len(), u * len)?;
-        let view_len = self.view.observation_len();
-        let area = &self.env.scenario().config.area;
-        let (x_max, y_max) = (area.size_x_m, area.size_y_m);
-        for (a, obs) in observations.chunks_exact_mut(len).enumerate() {
-            let uav = UavView::new(&self.env, a, &self.free)?;
-            self.view.observe(&uav, &mut obs[..view_len])?;
-            let here = self.env.positions()[a];
-            let mut k = view_len;
-            for (b, p) in self.env.positions().iter().enumerate() {
-                if b != a {
-                    obs[k] = ((p.x - here.x) / x_max) as f32;
-                    obs[k + 1] = ((p.y - here.y) / y_max) as f32;
-                    k += 2;
-                }
-            }
-            for (b, o) in obs[k..].iter_mut().enumerate() {
-                *o = f32::from(u8::from(b == a));
-            }
-        }
-        Ok(())
-    }
-
     /// Writes the global state (the world's observation) into `state`.
     pub fn state(&self, state: &mut [f32]) -> Result<(), EnvError> {
         self.env.observe(state)
     }
 
-    /// Writes every agent's move mask into `masks` (`U × 5`, agent by agent,
-    /// in [`Move::ALL`] order; module docs).
-    pub fn action_masks(&self, masks: &mut [bool]) -> Result<(), EnvError> {
-        let moves = Move::ALL.len();
-        check_len("masks", masks.len(), self.agents() * moves)?;
-        let d_min = self.env.scenario().config.fleet.min_separation_m;
-        let positions = self.env.positions();
-        for (a, mask) in masks.chunks_exact_mut(moves).enumerate() {
-            for (m, movement) in mask.iter_mut().zip(Move::ALL) {
-                *m = movement == Move::Hover
-                    || self.env.target_of_uav(a, movement).is_some_and(|t| {
-                        positions
-                            .iter()
-                            .enumerate()
-                            .all(|(b, p)| b == a || (p.x - t.x).hypot(p.y - t.y) >= d_min)
-                    });
+    /// Writes every agent's row of the current state (module docs) into
+    /// `observations` (`U × observation_len`, agent by agent).
+    pub fn observe(&mut self, observations: &mut [f32]) -> Result<(), EnvError> {
+        let (u, len) = (self.env.uav_count(), self.observation_len());
+        check_len("observations", observations.len(), u * len)?;
+        let (view_len, local) = (self.view.observation_len(), self.local_len());
+        if self.config.global_state {
+            self.env.observe(&mut self.state)?;
+        }
+        let area = &self.env.scenario().config.area;
+        let (x_max, y_max) = (area.size_x_m, area.size_y_m);
+        for (a, row) in observations.chunks_exact_mut(len).enumerate() {
+            let uav = UavView::new(&self.env, a, &self.free)?;
+            self.view.observe(&uav, &mut row[..view_len])?;
+            let positions = self.env.positions();
+            let here = positions[a];
+            self.nearest.clear();
+            self.nearest.extend(
+                positions
+                    .iter()
+                    .enumerate()
+                    .filter(|&(b, _)| b != a)
+                    .map(|(b, p)| ((p.x - here.x).hypot(p.y - here.y), b)),
+            );
+            self.nearest
+                .sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+            let neighbours = view_len + NEIGHBOUR_FEATURES * self.config.neighbours;
+            let blocks = &mut row[view_len..neighbours];
+            blocks.fill(0.0);
+            for (block, &(_, b)) in blocks
+                .chunks_exact_mut(NEIGHBOUR_FEATURES)
+                .zip(&self.nearest)
+            {
+                let p = positions[b];
+                block[0] = 1.0;
+                block[1] = ((p.x - here.x) / x_max) as f32;
+                block[2] = ((p.y - here.y) / y_max) as f32;
+            }
+            let nearer = &mut row[neighbours..local];
+            nearer.fill(0.0);
+            let v = self.env.move_distance_m();
+            let devices = &self.env.scenario().devices;
+            for (o, i) in nearer.iter_mut().zip(self.view.observed_devices()) {
+                let at = devices[i].position;
+                let mine = horizontal_distance(here, at);
+                let others = positions
+                    .iter()
+                    .enumerate()
+                    .filter(|&(b, _)| b != a)
+                    .map(|(_, &p)| horizontal_distance(p, at))
+                    .fold(f64::INFINITY, f64::min);
+                *o = if v > 0.0 {
+                    ((others - mine) / v).clamp(-3.0, 3.0) as f32
+                } else {
+                    0.0
+                };
+            }
+            if self.config.global_state {
+                row[local..].copy_from_slice(&self.state[2 * u..]);
             }
         }
         Ok(())
     }
 
-    /// Every agent's move `moves[u]` (an index into [`Move::ALL`]), each with
-    /// the rule's schedule, played as one slot of the world; every agent's
-    /// next observation goes into `observations`. The reward is shared.
-    pub fn step(
+    /// Plays the agents' moves (`moves[u]`, indices into [`Move::ALL`]) as
+    /// one slot of the world.
+    fn play(
         &mut self,
         moves: &[usize],
         observations: &mut [f32],
     ) -> Result<Transition<SlotInfo>, EnvError> {
-        let u = self.agents();
+        let u = self.env.uav_count();
         if moves.len() != u {
             return Err(EnvError::ActionCount {
                 got: moves.len(),
@@ -184,5 +262,107 @@ impl FleetEnv {
         let t = self.env.step_joint(&self.actions, &mut self.state)?;
         self.observe(observations)?;
         Ok(t)
+    }
+}
+
+impl Environment for FleetEnv {
+    type Action = usize;
+    type Info = SlotInfo;
+
+    /// One agent's row: `3 + 12 K + 3 J + K`, and `6 I + 1` more with the
+    /// global state.
+    fn observation_len(&self) -> usize {
+        let global = if self.config.global_state {
+            self.env.observation_len() - 2 * self.env.uav_count()
+        } else {
+            0
+        };
+        self.local_len() + global
+    }
+
+    fn action_space(&self) -> ActionSpace {
+        ActionSpace::Discrete { n: Move::ALL.len() }
+    }
+
+    /// Starts the episode of `seed` and writes every agent's row into
+    /// `observation` (`U × observation_len`, agent by agent).
+    fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), EnvError> {
+        check_len(
+            "observations",
+            observation.len(),
+            self.agents() * self.observation_len(),
+        )?;
+        self.env.reset(seed, &mut self.state)?;
+        self.view.reset();
+        self.observe(observation)
+    }
+
+    /// The one agent's move; a fleet of several is
+    /// [`EnvError::ActionCount`] (use [`step_joint`](Self::step_joint)).
+    fn step(
+        &mut self,
+        action: &usize,
+        observation: &mut [f32],
+    ) -> Result<Transition<SlotInfo>, EnvError> {
+        self.play(std::slice::from_ref(action), observation)
+    }
+
+    fn agents(&self) -> usize {
+        self.env.uav_count()
+    }
+
+    /// `U`: each agent observes, is masked and acts on its own row.
+    fn agent_rows(&self) -> usize {
+        self.env.uav_count()
+    }
+
+    /// Every agent's move (`actions[u]`, an index into [`Move::ALL`]) with
+    /// the rule's schedule, played as one slot; every agent's next row goes
+    /// into `observation`. The reward is shared.
+    fn step_joint(
+        &mut self,
+        actions: &[usize],
+        observation: &mut [f32],
+    ) -> Result<Transition<SlotInfo>, EnvError> {
+        self.play(actions, observation)
+    }
+
+    /// Every agent's move mask (`U × 5`, agent by agent, in [`Move::ALL`]
+    /// order; module docs).
+    fn action_mask(&self, mask: &mut [bool]) -> Result<(), EnvError> {
+        let moves = Move::ALL.len();
+        check_len("masks", mask.len(), self.agents() * moves)?;
+        let d_min = self.env.scenario().config.fleet.min_separation_m;
+        let positions = self.env.positions();
+        for (a, mask) in mask.chunks_exact_mut(moves).enumerate() {
+            for (m, movement) in mask.iter_mut().zip(Move::ALL) {
+                *m = movement == Move::Hover
+                    || self.env.target_of_uav(a, movement).is_some_and(|t| {
+                        positions
+                            .iter()
+                            .enumerate()
+                            .all(|(b, p)| b == a || (p.x - t.x).hypot(p.y - t.y) >= d_min)
+                    });
+            }
+        }
+        Ok(())
+    }
+
+    /// With the global state, the agent's own entries `3 + 12 K + 3 J + K`: the
+    /// rest of the row is the critic's.
+    fn policy_inputs(&self) -> Option<usize> {
+        self.config.global_state.then(|| self.local_len())
+    }
+
+    /// The world's state: the view holds only what it derives from it.
+    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, EnvError> {
+        self.env.snapshot_state()
+    }
+
+    /// Restores the world; the view recomputes its per-episode rates.
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
+        self.env.restore_state(state)?;
+        self.view.reset();
+        Ok(())
     }
 }

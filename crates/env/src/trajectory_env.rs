@@ -119,6 +119,15 @@ impl TrajectoryView {
         3 + DEVICE_FEATURES * self.config.observed_devices
     }
 
+    /// The devices of the latest [`observe`](Self::observe)'s blocks, in
+    /// block order (fewer than `K` when fewer were left).
+    pub fn observed_devices(&self) -> impl Iterator<Item = usize> + '_ {
+        self.ranked
+            .iter()
+            .take(self.config.observed_devices)
+            .map(|r| r.2)
+    }
+
     /// Forgets the per-episode rates (call at each reset).
     pub fn reset(&mut self) {
         self.greedy.forget_rates();

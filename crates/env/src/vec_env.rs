@@ -121,17 +121,20 @@ impl<E: Environment> Slot<E> {
         self.env.reset(episode_seed(seed, i, episode), obs)
     }
 
-    /// Steps environment `i` with `action` into `obs` and `result`, starting
-    /// its next episode if this one ended.
+    /// Steps environment `i` with `actions` (one per row) into `obs` and
+    /// `result`, starting its next episode if this one ended.
     fn step(
         &mut self,
         seed: u64,
         i: usize,
-        action: &E::Action,
+        actions: &[E::Action],
         obs: &mut [f32],
         result: &mut EnvStep<E::Info>,
     ) -> Result<(), EnvError> {
-        let t = self.env.step(action, obs)?;
+        let t = match actions {
+            [action] => self.env.step(action, obs)?,
+            _ => self.env.step_joint(actions, obs)?,
+        };
         self.episode_return += t.reward;
         self.length += 1;
         result.finished = None;
@@ -165,9 +168,10 @@ enum Job {
 }
 
 /// A contiguous share of the environments, `first..first + slots.len()`, with
-/// the buffers a job reads and writes.
+/// the buffers a job reads and writes (`rows` of each per environment).
 struct Share<E: Environment> {
     first: usize,
+    rows: usize,
     slots: Vec<Slot<E>>,
     job: Job,
     /// The vector's seed, handed over with every job.
@@ -181,7 +185,7 @@ struct Share<E: Environment> {
 
 impl<E: Environment> Share<E> {
     /// Runs the posted job on every environment of the share, into the share's
-    /// own buffers (a worker's).
+    /// own buffers (a worker's); `obs_len` is one environment's rows.
     fn run(&mut self, obs_len: usize) {
         let actions = std::mem::take(&mut self.actions);
         let (mut obs, mut out) = (std::mem::take(&mut self.obs), std::mem::take(&mut self.out));
@@ -198,7 +202,7 @@ impl<E: Environment> Share<E> {
         obs: &mut [f32],
         out: &mut [EnvStep<E::Info>],
     ) -> Result<(), EnvError> {
-        let (first, seed) = (self.first, self.seed);
+        let (first, seed, rows) = (self.first, self.seed, self.rows);
         let obs = obs.chunks_mut(obs_len);
         match self.job {
             Job::Reset => {
@@ -215,13 +219,14 @@ impl<E: Environment> Share<E> {
                 .slots
                 .iter_mut()
                 .zip(obs)
-                .zip(actions)
+                .zip(actions.chunks(rows))
                 .zip(out)
                 .enumerate()
                 .try_for_each(|(j, (((slot, obs), action), result))| {
                     slot.step(seed, first + j, action, obs, result)
                 }),
             Job::Masks { width } => {
+                // `width` covers every row of an environment.
                 self.masks.resize(self.slots.len() * width, false);
                 self.slots
                     .iter()
@@ -388,7 +393,9 @@ impl<E: Environment> Drop for Worker<E> {
 /// first; the ended episode's last observation is kept, Gymnasium's
 /// `final_observation`, for [`VecEnv::final_observation`] (a learner
 /// bootstraps the value of a truncated episode from it). Observations are one
-/// row-major `[n, observation_len]` buffer.
+/// row-major `[n, observation_len]` buffer; for environments with several
+/// [`agent_rows`](Environment::agent_rows) `r`, `[n, r, observation_len]`,
+/// with `r` masks and `r` actions per environment (one reward each).
 ///
 /// With `threads > 1` the environments are split into `threads` contiguous
 /// shares: the caller's thread steps the first, and each other share lives on
@@ -403,28 +410,44 @@ pub struct VecEnv<E: Environment> {
     workers: Vec<Worker<E>>,
     len: usize,
     obs_len: usize,
+    /// Rows per environment ([`Environment::agent_rows`]).
+    rows: usize,
     seed: u64,
 }
 
 impl<E: Environment + Send + 'static> VecEnv<E> {
-    /// Wraps `envs` (at least one, all with the same observation length and
-    /// action space), seeded `seed`, stepping on `threads` threads (>= 1; at
-    /// most one per environment is used).
+    /// Wraps `envs` (at least one, all with the same observation length,
+    /// action space, rows and policy inputs), seeded `seed`, stepping on `threads` threads
+    /// (>= 1; at most one per environment is used).
     pub fn new(envs: Vec<E>, seed: u64, threads: usize) -> Result<Self, EnvError> {
         let first = envs.first().ok_or(EnvError::InvalidConfig {
             field: "envs",
             value: "0 environments".into(),
             expected: "at least one environment",
         })?;
-        let (obs_len, space) = (first.observation_len(), first.action_space());
-        if envs
-            .iter()
-            .any(|e| e.observation_len() != obs_len || e.action_space() != space)
-        {
+        let (obs_len, space, rows) = (
+            first.observation_len(),
+            first.action_space(),
+            first.agent_rows(),
+        );
+        let policy_inputs = first.policy_inputs();
+        if envs.iter().any(|e| {
+            e.observation_len() != obs_len
+                || e.action_space() != space
+                || e.agent_rows() != rows
+                || e.policy_inputs() != policy_inputs
+        }) {
             return Err(EnvError::InvalidConfig {
                 field: "envs",
                 value: "environments of different shapes".into(),
-                expected: "one observation length and action space",
+                expected: "one observation length, action space, number of rows and policy inputs",
+            });
+        }
+        if rows == 0 {
+            return Err(EnvError::InvalidConfig {
+                field: "envs",
+                value: "0 agent rows".into(),
+                expected: "at least one row per environment",
             });
         }
         if obs_len == 0 {
@@ -442,6 +465,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             });
         }
         let len = envs.len();
+        let block = obs_len * rows;
         let per_share = len.div_ceil(threads.min(len));
         let mut shares = Vec::new();
         let mut envs = envs.into_iter();
@@ -450,16 +474,17 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             let slots: Vec<Slot<E>> = envs
                 .by_ref()
                 .take(per_share)
-                .map(|env| Slot::new(env, obs_len))
+                .map(|env| Slot::new(env, block))
                 .collect();
             let n = slots.len();
             shares.push(Share {
                 first,
+                rows,
                 slots,
                 job: Job::Reset,
                 seed,
-                actions: Vec::with_capacity(n),
-                obs: vec![0.0; n * obs_len],
+                actions: Vec::with_capacity(n * rows),
+                obs: vec![0.0; n * block],
                 out: vec![EnvStep::default(); n],
                 masks: Vec::new(),
                 result: Ok(()),
@@ -473,13 +498,14 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             expected: "at least one environment",
         })?;
         let workers = shares
-            .map(|share| Worker::start(share, obs_len))
+            .map(|share| Worker::start(share, block))
             .collect::<Result<_, _>>()?;
         Ok(VecEnv {
             own,
             workers,
             len,
             obs_len,
+            rows,
             seed,
         })
     }
@@ -494,9 +520,14 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
         self.len == 0
     }
 
-    /// Observation length of each environment.
+    /// Observation length of each environment's row.
     pub fn observation_len(&self) -> usize {
         self.obs_len
+    }
+
+    /// Rows per environment ([`Environment::agent_rows`], the same for all).
+    pub fn rows(&self) -> usize {
+        self.rows
     }
 
     /// The shared action space.
@@ -623,12 +654,12 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
 
     /// The last observation of environment `i`'s episode that ended in the
     /// latest [`step`](Self::step) (terminated or truncated), into `out`
-    /// (`observation_len` entries): the observation the step wrote for it is
+    /// (`rows × observation_len` entries): the observation the step wrote for it is
     /// already the next episode's first. An error if `i` is out of range, if
     /// `out` has the wrong length, or if no episode of environment `i` ended in
     /// the latest step.
     pub fn final_observation(&self, i: usize, out: &mut [f32]) -> Result<(), EnvError> {
-        check_len("final observation", out.len(), self.obs_len)?;
+        check_len("final observation", out.len(), self.rows * self.obs_len)?;
         let ended = self
             .with_slot(i, |slot| {
                 if slot.ended {
@@ -652,12 +683,12 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     }
 
     /// Resets every environment to the first episode of its stream and writes the
-    /// observations into `observations` (`[n, observation_len]`).
+    /// observations into `observations` (`[n, rows, observation_len]`).
     pub fn reset(&mut self, observations: &mut [f32]) -> Result<(), EnvError> {
         check_len(
             "observations",
             observations.len(),
-            self.len() * self.obs_len,
+            self.len() * self.rows * self.obs_len,
         )?;
         self.run(Job::Reset, &[], observations, &mut [])
     }
@@ -672,7 +703,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// episode of its stream under `seed`, exactly as in a vector built with
     /// `seed` (same observations and the same episodes from then on), without
     /// rebuilding the environments or the worker threads. Observations are
-    /// written into `observations` (`[n, observation_len]`).
+    /// written into `observations` (`[n, rows, observation_len]`).
     ///
     /// ```
     /// use ris_uav_env::{CartPole, Environment, VecEnv};
@@ -689,21 +720,22 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
         check_len(
             "observations",
             observations.len(),
-            self.len() * self.obs_len,
+            self.len() * self.rows * self.obs_len,
         )?;
         self.seed = seed;
         self.reset(observations)
     }
 
     /// Writes every environment's action mask into `masks`, row-major
-    /// `[n, mask_len]`, where `mask_len` is `n` choices for
+    /// `[n, rows, mask_len]`, where `mask_len` is `n` choices for
     /// [`ActionSpace::Discrete`](crate::ActionSpace::Discrete) and `items` for
     /// [`ActionSpace::ChoiceAndSubset`](crate::ActionSpace::ChoiceAndSubset).
     pub fn action_masks(&self, masks: &mut [bool]) -> Result<(), EnvError> {
-        let width = match self.action_space() {
-            crate::ActionSpace::Discrete { n } => n,
-            crate::ActionSpace::ChoiceAndSubset { items, .. } => items,
-        };
+        let width = self.rows
+            * match self.action_space() {
+                crate::ActionSpace::Discrete { n } => n,
+                crate::ActionSpace::ChoiceAndSubset { items, .. } => items,
+            };
         check_len("masks", masks.len(), self.len() * width)?;
         if width == 0 {
             return Ok(());
@@ -734,7 +766,8 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
         result
     }
 
-    /// Steps environment `i` with `actions[i]` and writes its result to
+    /// Steps environment `i` with `actions[i]` (with several rows, its `rows`
+    /// actions `actions[i * rows..(i + 1) * rows]`) and writes its result to
     /// `out[i]`, resetting those whose episode ended; see the type docs.
     pub fn step(
         &mut self,
@@ -743,8 +776,12 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
         out: &mut [EnvStep<E::Info>],
     ) -> Result<(), EnvError> {
         let n = self.len();
-        check_len("actions", actions.len(), n)?;
-        check_len("observations", observations.len(), n * self.obs_len)?;
+        check_len("actions", actions.len(), n * self.rows)?;
+        check_len(
+            "observations",
+            observations.len(),
+            n * self.rows * self.obs_len,
+        )?;
         check_len("out", out.len(), n)?;
         self.run(Job::Step, actions, observations, out)
     }
@@ -758,14 +795,14 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
         observations: &mut [f32],
         out: &mut [EnvStep<E::Info>],
     ) -> Result<(), EnvError> {
-        let (seed, obs_len) = (self.seed, self.obs_len);
+        let (seed, obs_len, rows) = (self.seed, self.obs_len * self.rows, self.rows);
         for worker in &self.workers {
             {
                 let mut share = worker.sync.lock();
                 share.job = job;
                 share.seed = seed;
                 if job == Job::Step {
-                    let range = share.first..share.first + share.slots.len();
+                    let range = share.first * rows..(share.first + share.slots.len()) * rows;
                     share.actions.clear();
                     share.actions.extend_from_slice(&actions[range]);
                 }
@@ -781,7 +818,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             &mut []
         };
         let own_actions = if job == Job::Step {
-            &actions[..own]
+            &actions[..own * rows]
         } else {
             &[]
         };

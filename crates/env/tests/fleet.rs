@@ -7,9 +7,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::Point3;
 use ris_uav_env::{
-    EnvConfig, EnvError, Environment, FleetEnv, GreedyDeadline, Move, Planner, PlannerConfig,
-    Policy, RandomWalk, RisUavEnv, SeparationMode, Stationary, TrajectoryConfig, TrajectoryEnv,
-    UavAction, run_episode, upper_bound,
+    EnvConfig, EnvError, EnvStep, Environment, FleetEnv, FleetEnvConfig, GreedyDeadline, Move,
+    Planner, PlannerConfig, Policy, RandomWalk, RisUavEnv, SeparationMode, Stationary,
+    TrajectoryConfig, TrajectoryEnv, UavAction, VecEnv, episode_seed, run_episode, upper_bound,
 };
 use ris_uav_scenario::{Scenario, ScenarioConfig};
 
@@ -290,32 +290,51 @@ proptest! {
     }
 }
 
-/// The multi-agent view: each agent's observation is the trajectory view
-/// from its UAV, the others' offsets and its one-hot index; masks rule out
-/// moves that would break the separation; the agents never schedule a device
-/// twice.
+/// The multi-agent view: each agent's row is the trajectory view from its
+/// UAV and its nearest others' offsets (padded), of a length that does not
+/// depend on the fleet's size; masks rule out moves that would break the
+/// separation; the agents never schedule a device twice.
 #[test]
 fn the_fleet_as_agents_sees_and_masks_each_uav() {
     let mut config = fleet(3, 20, 20.0);
     config.fleet.starts = vec![[100.0, 100.0], [125.0, 100.0], [200.0, 200.0]];
-    let world = RisUavEnv::new(config, EnvConfig::default()).unwrap();
-    let mut agents = FleetEnv::new(world, TrajectoryConfig::default()).unwrap();
+    let world = RisUavEnv::new(config.clone(), EnvConfig::default()).unwrap();
+    let mut agents = FleetEnv::new(world, FleetEnvConfig::default()).unwrap();
     let len = agents.observation_len();
-    assert_eq!(len, 3 + 12 * 12 + 2 * 2 + 3);
+    assert_eq!(
+        (len, agents.agent_rows(), agents.policy_inputs()),
+        (3 + 12 * 12 + 3 * 3 + 12, 3, None)
+    );
     assert_eq!(agents.state_len(), 6 * 20 + 1 + 6);
     let mut obs = vec![0.0; 3 * len];
     agents.reset(5, &mut obs).unwrap();
     let view = 3 + 12 * 12;
-    // Agent 0 sees agent 1 at +25 m in x and agent 2 at (+100, +100) m.
+    // Agent 0 sees agent 1 at +25 m in x, then agent 2 at (+100, +100) m,
+    // then nobody; agent 1 sees agent 0 first.
+    let (third, near) = (1.0 / 3.0, 25.0 / 300.0);
     assert_eq!(
-        &obs[view..view + 4],
-        &[25.0 / 300.0, 0.0, 100.0 / 300.0, 100.0 / 300.0]
+        &obs[view..view + 9],
+        &[1.0, near, 0.0, 1.0, third, third, 0.0, 0.0, 0.0]
     );
-    assert_eq!(&obs[view + 4..len], &[1.0, 0.0, 0.0]);
-    assert_eq!(&obs[len + view + 4..2 * len], &[0.0, 1.0, 0.0]);
+    assert_eq!(&obs[len + view..len + view + 3], &[1.0, -near, 0.0]);
+    // Then, per observed device, how many moves nearer it is to this UAV
+    // than to the nearest other: agents 0 and 1 are 25 m apart, so (triangle
+    // inequality) no device is more than 25 m, 2.5 moves of 10 m, nearer to
+    // one of them than to the other; between the two it is antisymmetric
+    // where the nearest other of each is the other.
+    let nearer = |a: usize| &obs[a * len + view + 9..(a + 1) * len];
+    assert!(nearer(0).iter().chain(nearer(1)).all(|&x| x <= 2.5 + 1e-5));
+    assert!(
+        nearer(0)
+            .iter()
+            .zip(nearer(1))
+            .any(|(&x, &y)| x > 0.0 && (x + y).abs() < 1e-6)
+    );
+    assert!(nearer(2).iter().all(|x| (-3.0..=3.0).contains(x)));
+    assert!(nearer(2).iter().any(|&x| x != 0.0));
     assert!(obs.iter().all(|&x| (-3.0..=4.0).contains(&x)));
     let mut masks = vec![false; 3 * 5];
-    agents.action_masks(&mut masks).unwrap();
+    agents.action_mask(&mut masks).unwrap();
     let allowed = |a: usize, m: Move| masks[a * 5 + m.index()];
     // 25 m apart: agent 0 may not move right (15 m), agent 1 not left.
     assert!(!allowed(0, Move::Right) && allowed(0, Move::Left) && allowed(0, Move::Hover));
@@ -324,9 +343,25 @@ fn the_fleet_as_agents_sees_and_masks_each_uav() {
     let mut state = vec![0.0; agents.state_len()];
     agents.state(&mut state).unwrap();
     assert_eq!(state[2], (125.0 / 300.0) as f32);
+    // With the global state each row ends with the world's observation less
+    // the UAV positions, which the policy may not read.
+    let world = RisUavEnv::new(config, EnvConfig::default()).unwrap();
+    let central = FleetEnvConfig {
+        global_state: true,
+        ..FleetEnvConfig::default()
+    };
+    let mut critic = FleetEnv::new(world, central).unwrap();
+    assert_eq!(critic.observation_len(), len + 6 * 20 + 1);
+    assert_eq!(critic.policy_inputs(), Some(len));
+    let mut rows = vec![0.0; 3 * critic.observation_len()];
+    critic.reset(5, &mut rows).unwrap();
+    for row in rows.chunks_exact(critic.observation_len()) {
+        assert_eq!(&row[len..], &state[6..]);
+    }
+    assert_eq!(&rows[..len], &obs[..len]);
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     while agents.inner().is_running() {
-        agents.action_masks(&mut masks).unwrap();
+        agents.action_mask(&mut masks).unwrap();
         let moves: Vec<usize> = (0..3)
             .map(|a| {
                 loop {
@@ -337,41 +372,122 @@ fn the_fleet_as_agents_sees_and_masks_each_uav() {
                 }
             })
             .collect();
-        let t = agents.step(&moves, &mut obs).unwrap();
+        let t = agents.step_joint(&moves, &mut obs).unwrap();
         assert_eq!(t.info.contested_channels, 0);
         assert!(closest(agents.inner().positions()) >= 20.0);
     }
     assert!(matches!(
-        agents.step(&[0, 0], &mut obs),
+        agents.step_joint(&[0, 0], &mut obs),
         Err(EnvError::ActionCount {
             got: 2,
             expected: 3
         })
     ));
+    assert!(matches!(
+        FleetEnv::new(
+            RisUavEnv::new(fleet(2, 20, 0.0), EnvConfig::default()).unwrap(),
+            FleetEnvConfig {
+                neighbours: 16,
+                ..FleetEnvConfig::default()
+            }
+        ),
+        Err(EnvError::InvalidConfig {
+            field: "neighbours",
+            ..
+        })
+    ));
 }
 
-/// One agent is the trajectory formulation: the same observations (plus its
-/// one-hot index) and the same slots.
+/// One agent is the trajectory formulation: the same observations (plus
+/// empty neighbour blocks) and the same slots.
 #[test]
 fn one_agent_is_the_trajectory_formulation() {
     let config = fleet(1, 20, 0.0);
     let build = || RisUavEnv::new(config.clone(), EnvConfig::default()).unwrap();
-    let mut agents = FleetEnv::new(build(), TrajectoryConfig::default()).unwrap();
+    let mut agents = FleetEnv::new(build(), FleetEnvConfig::default()).unwrap();
     let mut single = TrajectoryEnv::new(build(), TrajectoryConfig::default()).unwrap();
     let len = single.observation_len();
-    assert_eq!(agents.observation_len(), len + 1);
-    let (mut a, mut b) = (vec![0.0; len + 1], vec![0.0; len]);
+    let extra = 9 + 12;
+    assert_eq!(agents.observation_len(), len + extra);
+    let (mut a, mut b) = (vec![0.0; len + extra], vec![0.0; len]);
     agents.reset(3, &mut a).unwrap();
     single.reset(3, &mut b).unwrap();
-    assert_eq!((&a[..len], a[len]), (&b[..], 1.0));
+    // No neighbours; every observed device is "3 moves or more" nearer to
+    // the only UAV, an empty block 0.
+    assert_eq!((&a[..len], &a[len..len + 9]), (&b[..], &[0.0; 9][..]));
+    for (k, &x) in a[len + 9..].iter().enumerate() {
+        assert_eq!(x, if b[3 + 12 * k] == 1.0 { 3.0 } else { 0.0 });
+    }
     for k in 0..100 {
         let m = (k * 7 + 3) % 5;
-        let x = agents.step(&[m], &mut a).unwrap();
+        let x = agents.step(&m, &mut a).unwrap();
         let y = single.step(&m, &mut b).unwrap();
         assert_eq!(x, y);
         assert_eq!(&a[..len], &b[..]);
     }
     assert_eq!(agents.inner().metrics(), single.inner().metrics());
+}
+
+/// A vector of fleets steps each world with its agents' rows, and equals the
+/// fleets stepped one by one, for any thread count.
+#[test]
+fn a_vector_of_fleets_steps_rows_of_agents() {
+    let build = || {
+        FleetEnv::new(
+            RisUavEnv::new(fleet(3, 20, 20.0), EnvConfig::default()).unwrap(),
+            FleetEnvConfig::default(),
+        )
+        .unwrap()
+    };
+    let len = build().observation_len();
+    let run = |threads: usize| {
+        let mut envs = VecEnv::new(vec![build(), build()], 11, threads).unwrap();
+        assert_eq!(envs.rows(), 3);
+        let mut obs = vec![0.0; 2 * 3 * len];
+        let (mut masks, mut out) = (vec![false; 2 * 3 * 5], vec![EnvStep::default(); 2]);
+        envs.reset(&mut obs).unwrap();
+        let mut trace = Vec::new();
+        for k in 0..150 {
+            envs.action_masks(&mut masks).unwrap();
+            let moves: Vec<usize> = (0..6)
+                .map(|r| {
+                    (0..5)
+                        .map(|m| (m + k + r) % 5)
+                        .find(|&m| masks[r * 5 + m])
+                        .unwrap()
+                })
+                .collect();
+            envs.step(&moves, &mut obs, &mut out).unwrap();
+            trace.push((
+                obs.clone(),
+                out.iter().map(|o| o.reward).collect::<Vec<_>>(),
+            ));
+        }
+        trace
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    // The first world, stepped alone with the same moves.
+    let mut alone = build();
+    let mut obs = vec![0.0; 3 * len];
+    let mut masks = vec![false; 15];
+    alone.reset(episode_seed(11, 0, 0), &mut obs).unwrap();
+    for (k, (rows, rewards)) in one.iter().enumerate().take(99) {
+        alone.action_mask(&mut masks).unwrap();
+        let moves: Vec<usize> = (0..3)
+            .map(|r| {
+                (0..5)
+                    .map(|m| (m + k + r) % 5)
+                    .find(|&m| masks[r * 5 + m])
+                    .unwrap()
+            })
+            .collect();
+        let t = alone.step_joint(&moves, &mut obs).unwrap();
+        assert_eq!(t.reward, rewards[0]);
+        if !t.done() {
+            assert_eq!(&obs[..], &rows[..3 * len]);
+        }
+    }
 }
 
 /// The fleet planner (best responses over the single-UAV planner's beam) on

@@ -33,6 +33,11 @@ pub struct AgentShape {
     /// Where the items' features sit in the observation (required by the item
     /// scorer, `None` for the MLP).
     pub item_layout: Option<LayoutRecord>,
+    /// The leading entries of an observation the policy reads, the rest
+    /// being the value network's only (a centralised critic's global state,
+    /// [`Environment::policy_inputs`](ris_uav_env::Environment::policy_inputs));
+    /// `None`: the policy reads the whole observation. MLP only.
+    pub policy_inputs: Option<usize>,
 }
 
 impl AgentShape {
@@ -52,6 +57,7 @@ impl AgentShape {
     ///     arch: PolicyArch::Mlp,
     ///     item_hidden: 64,
     ///     item_layout: None,
+    ///     policy_inputs: None,
     /// };
     /// // Policy 4-64-64-2 and value 4-64-64-1, stacked with 2 outputs each.
     /// assert_eq!(shape.parameter_count().unwrap(), 2 * (4 * 64 + 64 + 64 * 64 + 64 + 64 * 2 + 2));
@@ -121,9 +127,11 @@ const MLP_PATH: &str = "mlp";
 const ITEMS_PATH: &str = "policy";
 
 /// The MLP agent's policy and value networks, stacked (see [`Agent`]).
+/// The policy reads the first `shape.policy_inputs` entries, the value all.
 fn mlp_configs(inputs: usize, head: ActionHead, shape: &AgentShape) -> [MlpConfig; 2] {
+    let policy = shape.policy_inputs.unwrap_or(inputs);
     [
-        network(inputs, head.logits_len(), shape, 0.01),
+        network(policy, head.logits_len(), shape, 0.01),
         network(inputs, 1, shape, 1.0),
     ]
 }
@@ -152,8 +160,16 @@ impl<A: PolicyAction> Agent<A> {
                 value: 0,
             });
         }
-        let vs = nn::VarStore::new(Device::Cpu);
         let obs = shape.observation_len;
+        if let Some(n) = shape.policy_inputs
+            && (n == 0 || n > obs || shape.arch != PolicyArch::Mlp)
+        {
+            return Err(PpoError::BadDimension {
+                field: "policy_inputs (1 to the observation length, MLP only)",
+                value: n as i64,
+            });
+        }
+        let vs = nn::VarStore::new(Device::Cpu);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(0x1417);
         let net: Box<dyn Network> = match shape.arch {

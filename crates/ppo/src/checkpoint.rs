@@ -50,6 +50,10 @@ pub struct CheckpointMeta {
     /// in checkpoints written before the item scorer existed).
     #[serde(default)]
     pub item_layout: Option<LayoutRecord>,
+    /// The leading observation entries the policy reads when the rest is a
+    /// centralised critic's ([`AgentShape::policy_inputs`]); absent: all.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub policy_inputs: Option<usize>,
     /// Every network variable and its shape.
     pub tensors: BTreeMap<String, Vec<i64>>,
     /// File name of the weights in the same directory.
@@ -243,6 +247,7 @@ impl Checkpoint {
             arch: self.meta.config.policy_arch,
             item_hidden: self.meta.config.item_hidden,
             item_layout: self.meta.item_layout.clone(),
+            policy_inputs: self.meta.policy_inputs,
         }
     }
 
@@ -381,6 +386,7 @@ where
             observation_len: shape.observation_len,
             action_space: shape.action_space,
             item_layout: shape.item_layout.clone(),
+            policy_inputs: shape.policy_inputs,
             tensors,
             weights_bytes: bytes.len() as u64,
             weights_fnv1a: format!("{:016x}", fnv1a(&bytes)),
@@ -483,6 +489,13 @@ where
                 "item_layout",
                 stored.item_layout,
                 shape.item_layout,
+            ));
+        }
+        if stored.policy_inputs != shape.policy_inputs {
+            return Err(mismatch(
+                "policy_inputs",
+                stored.policy_inputs,
+                shape.policy_inputs,
             ));
         }
         ckpt.check_size(&shape)?;

@@ -85,7 +85,9 @@ pub struct PpoConfig {
     /// Parallel environments in the `VecEnv`.
     pub num_envs: usize,
     /// Steps per environment per rollout; a rollout holds `num_envs * n_steps`
-    /// transitions (the "batch").
+    /// transitions (the "batch"), times the environments'
+    /// [`agent_rows`](ris_uav_env::Environment::agent_rows) for several agents
+    /// (checked against [`MAX_BATCH_SIZE`] when the run is built).
     pub n_steps: usize,
     /// Environment steps of the whole run (sets the number of iterations and the
     /// annealing schedules).

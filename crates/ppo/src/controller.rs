@@ -227,45 +227,61 @@ pub fn planner_demonstrations(
     let seeds: Vec<u64> = (0..config.teacher_episodes)
         .map(|k| episode_seed(seed, TEACHER_STREAM, k))
         .collect();
-    let threads = match config.teacher_threads {
+    demonstrations_on_threads(
+        &seeds,
+        config.teacher_threads,
+        "teacher demonstrations",
+        |part| {
+            let mut env = TrajectoryEnv::generate(world.clone(), env_config, config.trajectory)?;
+            let mut planner = Planner::new(config.teacher)?;
+            // The teacher acts: nothing is drawn from this generator.
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            collect_demonstrations(
+                &mut env,
+                part.iter().copied(),
+                Actor::Teacher,
+                |e: &TrajectoryEnv| e.teacher_choice(&mut planner),
+                config.ppo.gamma,
+                &mut rng,
+            )
+        },
+    )
+}
+
+/// The demonstrations `play` records on the episodes of `seeds`, a share of
+/// them per thread (`threads`; 0: every core), put together in seed order:
+/// each episode is a function of its seed, so the result does not depend on
+/// the thread count. `what` names the work if a thread panics.
+pub(crate) fn demonstrations_on_threads<F>(
+    seeds: &[u64],
+    threads: usize,
+    what: &'static str,
+    play: F,
+) -> Result<Demonstrations, PpoError>
+where
+    F: Fn(&[u64]) -> Result<Demonstrations, PpoError> + Sync,
+{
+    let threads = match threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
         t => t,
     };
     let chunk = seeds.len().div_ceil(threads.max(1)).max(1);
+    let play = &play;
     let parts: Vec<Result<Demonstrations, PpoError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = seeds
             .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    let mut env =
-                        TrajectoryEnv::generate(world.clone(), env_config, config.trajectory)?;
-                    let mut planner = Planner::new(config.teacher)?;
-                    // The teacher acts: nothing is drawn from this generator.
-                    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-                    collect_demonstrations(
-                        &mut env,
-                        part.iter().copied(),
-                        Actor::Teacher,
-                        |e: &TrajectoryEnv| e.teacher_choice(&mut planner),
-                        config.ppo.gamma,
-                        &mut rng,
-                    )
-                })
-            })
+            .map(|part| scope.spawn(move || play(part)))
             .collect();
         handles
             .into_iter()
             .map(|h| {
-                h.join().unwrap_or_else(|_| {
-                    Err(PpoError::ThreadPanicked {
-                        what: "teacher demonstrations",
-                    })
-                })
+                h.join()
+                    .unwrap_or_else(|_| Err(PpoError::ThreadPanicked { what }))
             })
             .collect()
     });
     let mut parts = parts.into_iter();
-    // `validate` asks for at least one teacher episode, so there is a first part.
+    // Callers ask for at least one episode, so there is a first part.
     let mut demos = parts.next().ok_or(PpoError::InvalidCount {
         field: "teacher_episodes",
         value: 0,

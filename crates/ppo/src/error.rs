@@ -47,7 +47,7 @@ pub enum PpoError {
     /// Networks stacked into one [`Mlp`](crate::Mlp) differ in a dimension they must share.
     #[error("stacked networks disagree on `{field}`: {got} against the first member's {expected}")]
     MemberMismatch {
-        /// The dimension (`inputs`, `hidden` or `hidden_layers`).
+        /// The dimension (`hidden` or `hidden_layers`).
         field: &'static str,
         /// The later member's value.
         got: i64,

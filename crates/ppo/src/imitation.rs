@@ -118,7 +118,8 @@ pub enum Actor<'a> {
     /// The teacher acts (behaviour cloning's data).
     Teacher,
     /// The learner acts greedily, the teacher only labels (DAgger); with
-    /// probability `teacher_share` per step the teacher acts instead.
+    /// probability `teacher_share` per step (per row, for several agents) the
+    /// teacher acts instead.
     Learner {
         /// The learner.
         agent: &'a Agent<usize>,
@@ -130,7 +131,10 @@ pub enum Actor<'a> {
 /// Plays one episode per seed of `seeds` on `env`, asking `teacher` for its
 /// choice in every state, and records each state with that choice and, as the
 /// value target, the discounted return (`gamma`) that followed it. `actor`
-/// says who acts; `rng` draws the mixing of [`Actor::Learner`].
+/// says who acts; `rng` draws the mixing of [`Actor::Learner`]. For one row
+/// per step: an environment of several
+/// [`agent_rows`](Environment::agent_rows) is refused
+/// ([`collect_joint_demonstrations`] takes it).
 pub fn collect_demonstrations<E, T>(
     env: &mut E,
     seeds: impl IntoIterator<Item = u64>,
@@ -143,47 +147,96 @@ where
     E: Environment<Action = usize>,
     T: FnMut(&E) -> Result<usize, EnvError>,
 {
+    if env.agent_rows() != 1 {
+        return Err(PpoError::LengthMismatch {
+            field: "agent rows (collect_joint_demonstrations takes several)",
+            got: env.agent_rows(),
+            expected: 1,
+        });
+    }
+    collect_joint_demonstrations(
+        env,
+        seeds,
+        actor,
+        |e: &E, labels: &mut [usize]| {
+            labels[0] = teacher(e)?;
+            Ok(())
+        },
+        gamma,
+        rng,
+    )
+}
+
+/// [`collect_demonstrations`] for an environment of several
+/// [`agent_rows`](Environment::agent_rows): in each state `teacher` writes
+/// every row's (agent's) choice, each row is recorded as a state of its own,
+/// and every row of a step gets the team's discounted return as its value
+/// target. With
+/// [`Actor::Learner`], each row's action is the teacher's with probability
+/// `teacher_share`, else the learner's greedy choice on that row.
+pub fn collect_joint_demonstrations<E, T>(
+    env: &mut E,
+    seeds: impl IntoIterator<Item = u64>,
+    actor: Actor<'_>,
+    mut teacher: T,
+    gamma: f64,
+    rng: &mut dyn RngCore,
+) -> Result<Demonstrations, PpoError>
+where
+    E: Environment<Action = usize>,
+    T: FnMut(&E, &mut [usize]) -> Result<(), EnvError>,
+{
     let ActionSpace::Discrete { n } = env.action_space() else {
         return Err(PpoError::UnsupportedActionSpace {
             action: "usize (imitation)",
             space: format!("{:?}", env.action_space()),
         });
     };
-    let obs_len = env.observation_len();
+    let (obs_len, rows) = (env.observation_len(), env.agent_rows());
     let mut demos = Demonstrations::new(obs_len, n);
-    let mut obs = vec![0.0; obs_len];
-    let mut mask = vec![true; n];
+    let mut obs = vec![0.0; rows * obs_len];
+    let mut mask = vec![true; rows * n];
+    let (mut labels, mut actions) = (vec![0; rows], vec![0; rows]);
     for seed in seeds {
         env.reset(seed, &mut obs)?;
         let mut rewards = Vec::new();
         let mut episode = Demonstrations::new(obs_len, n);
         loop {
             env.action_mask(&mut mask)?;
-            let label = teacher(env)?;
-            let action = match actor {
-                Actor::Teacher => label,
-                Actor::Learner {
-                    agent,
-                    teacher_share,
-                } => {
-                    if rng.random::<f64>() < teacher_share {
-                        label
-                    } else {
-                        agent.act(&obs, &mask, true, rng)?
+            teacher(env, &mut labels)?;
+            for r in 0..rows {
+                let (row, allowed) = (
+                    &obs[r * obs_len..(r + 1) * obs_len],
+                    &mask[r * n..(r + 1) * n],
+                );
+                actions[r] = match actor {
+                    Actor::Teacher => labels[r],
+                    Actor::Learner {
+                        agent,
+                        teacher_share,
+                    } => {
+                        if rng.random::<f64>() < teacher_share {
+                            labels[r]
+                        } else {
+                            agent.act(row, allowed, true, rng)?
+                        }
                     }
-                }
+                };
+                episode.push(row, allowed, labels[r], 0.0)?;
+            }
+            let t = match actions.as_slice() {
+                [action] => env.step(action, &mut obs)?,
+                joint => env.step_joint(joint, &mut obs)?,
             };
-            episode.push(&obs, &mask, label, 0.0)?;
-            let t = env.step(&action, &mut obs)?;
             rewards.push(t.reward);
             if t.done() {
                 break;
             }
         }
         let mut ret = 0.0;
-        for (target, r) in episode.returns.iter_mut().zip(&rewards).rev() {
+        for (targets, r) in episode.returns.chunks_exact_mut(rows).zip(&rewards).rev() {
             ret = r + gamma * ret;
-            *target = ret as f32;
+            targets.fill(ret as f32);
         }
         demos.extend(&episode)?;
     }

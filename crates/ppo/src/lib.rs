@@ -42,6 +42,12 @@
 //! - [`ItemScorer`] ([`PolicyArch::ItemScorer`], our design beyond the paper): a
 //!   permutation-equivariant policy and value over the environment's
 //!   [`ItemLayout`](ris_uav_env::ItemLayout).
+//! - [`train_controller`] (the learned single-UAV controller, ours) and
+//!   [`train_fleet_controller`] (one policy shared by a fleet's UAVs, with a
+//!   centralised critic, MAPPO, or a local one, IPPO; [`fly_fleet`] flies it
+//!   with any number of UAVs): imitation of the planner, then PPO. An
+//!   environment of several [`agent_rows`](ris_uav_env::Environment::agent_rows)
+//!   gives each agent its own rollout column and the team's reward.
 //! - [`TrainLog`]: CSV training curve and progress bar.
 //! - [`reexec_with_malloc_tuning`]: restarts a training program with glibc's
 //!   malloc tuned for libtorch ([`MALLOC_TUNING`]).
@@ -60,6 +66,7 @@ mod config;
 mod controller;
 mod distribution;
 mod error;
+mod fleet_controller;
 mod gae;
 mod grad;
 mod head;
@@ -88,9 +95,15 @@ pub use controller::{
     planner_demonstrations, train_controller,
 };
 pub use error::PpoError;
+pub use fleet_controller::{
+    Critic, FleetControllerConfig, fleet_envs, fleet_planner_demonstrations, fly_fleet,
+    imitate_fleet_planner, train_fleet_controller,
+};
 pub use gae::{Gae, gae};
 pub use head::{ActionBatch, ActionHead, MASKED_LOGIT, Sample};
-pub use imitation::{Actor, Demonstrations, ImitationStats, collect_demonstrations};
+pub use imitation::{
+    Actor, Demonstrations, ImitationStats, collect_demonstrations, collect_joint_demonstrations,
+};
 pub use item_scorer::{ItemScorer, LayoutRecord};
 pub use log::{CSV_HEADER, TrainLog, csv_row};
 pub use malloc::{MALLOC_TUNING, reexec_with_malloc_tuning};

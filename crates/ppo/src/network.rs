@@ -28,8 +28,8 @@ pub struct MlpConfig {
 }
 
 /// Parameters of the networks `configs` stacked by [`Mlp::stacked_seeded`]
-/// (members agree on inputs, hidden width and depth; the output layer is as
-/// wide as the widest member's): every layer's weights and biases,
+/// (members agree on hidden width and depth; the input and output layers are
+/// as wide as the widest member's): every layer's weights and biases,
 /// saturating at `u64::MAX`, a negative width counting as unbounded.
 pub(crate) fn stacked_parameter_count(configs: &[MlpConfig]) -> u64 {
     let Some(first) = configs.first() else {
@@ -39,7 +39,7 @@ pub(crate) fn stacked_parameter_count(configs: &[MlpConfig]) -> u64 {
     let outputs = configs.iter().map(|c| width(c.outputs)).max().unwrap_or(1);
     let hidden = width(first.hidden);
     let mut per_member = 0u64;
-    let mut inputs = width(first.inputs);
+    let mut inputs = configs.iter().map(|c| width(c.inputs)).max().unwrap_or(1);
     for k in 0..=first.hidden_layers {
         let out = if k == first.hidden_layers {
             outputs
@@ -111,7 +111,11 @@ impl MlpConfig {
 /// takes) and `l<k>.bias` of shape `[S, 1, out]`, member `s` at index `s`. A
 /// member with fewer outputs than the widest one has its extra output columns
 /// initialised to zero; they receive no gradient from a loss that reads only the
-/// member's own outputs, so Adam leaves them at zero.
+/// member's own outputs, so Adam leaves them at zero. Likewise a member with
+/// fewer inputs than the widest reads only the leading entries of each input
+/// row: the rest are zeroed in its copy of the batch and its weights on them
+/// are zero and get no gradient, so it is exactly a network on its own inputs
+/// (a policy on an agent's observation beside a value on more).
 ///
 /// Hidden activations are `tanh`, computed as `tanh(z) = 2 sigmoid(2z) - 1` with
 /// the affine parts folded into the neighbouring layers' (small) weights and
@@ -126,6 +130,22 @@ pub struct Mlp {
     biases: Vec<Tensor>,
     members: i64,
     inputs: i64,
+    /// `[S, 1, inputs]`: 1 where a member reads the input, 0 where it does
+    /// not; `None` when every member reads every input.
+    input_mask: Option<Tensor>,
+}
+
+/// The `[S, 1, inputs]` mask of the inputs each member of `configs` reads,
+/// or `None` when all read all `inputs`.
+fn input_mask(configs: &[MlpConfig], inputs: i64) -> Option<Tensor> {
+    if configs.iter().all(|c| c.inputs == inputs) {
+        return None;
+    }
+    let mask: Vec<f32> = configs
+        .iter()
+        .flat_map(|c| (0..inputs).map(move |j| f32::from(u8::from(j < c.inputs))))
+        .collect();
+    Some(Tensor::from_slice(&mask).view([configs.len() as i64, 1, inputs]))
 }
 
 impl Mlp {
@@ -141,8 +161,8 @@ impl Mlp {
     }
 
     /// `configs.len()` networks stacked into one (see the type's docs). They must
-    /// agree on `inputs`, `hidden` and `hidden_layers`; `outputs` and the gains may
-    /// differ. Weights are drawn member by member, layer by layer, from `rng`.
+    /// agree on `hidden` and `hidden_layers`; `inputs`, `outputs` and the gains
+    /// may differ. Weights are drawn member by member, layer by layer, from `rng`.
     pub fn stacked_seeded<R: RngCore + ?Sized>(
         path: &nn::Path,
         configs: &[MlpConfig],
@@ -155,7 +175,6 @@ impl Mlp {
         for config in configs {
             config.validate()?;
             for (field, value, expected) in [
-                ("inputs", config.inputs, first.inputs),
                 ("hidden", config.hidden, first.hidden),
                 (
                     "hidden_layers",
@@ -177,7 +196,8 @@ impl Mlp {
         let layers = first.hidden_layers + 1;
         let mut weights = Vec::with_capacity(layers);
         let mut biases = Vec::with_capacity(layers);
-        let mut width = first.inputs;
+        let inputs = configs.iter().map(|c| c.inputs).max().unwrap_or(1);
+        let mut width = inputs;
         for k in 0..layers {
             let out = if k + 1 == layers {
                 outputs
@@ -201,7 +221,12 @@ impl Mlp {
                 };
                 // torch's [out, in] orthogonal matrix, stored input-major.
                 let q = orthogonal(out, width, gain, rng).tr();
-                tch::no_grad(|| w.get(s as i64).narrow(1, 0, out).f_copy_(&q))?;
+                tch::no_grad(|| {
+                    w.get(s as i64)
+                        .narrow(0, 0, width)
+                        .narrow(1, 0, out)
+                        .f_copy_(&q)
+                })?;
                 width = out;
             }
         }
@@ -209,7 +234,8 @@ impl Mlp {
             weights,
             biases,
             members,
-            inputs: first.inputs,
+            inputs,
+            input_mask: input_mask(configs, inputs),
         })
     }
 
@@ -224,19 +250,33 @@ impl Mlp {
         self.forward_batched(&self.expanded(input), self.members)
     }
 
-    /// The batch `[N, inputs]` seen by every member: `[S, N, inputs]` (a view).
+    /// The batch `[N, inputs]` seen by every member: `[S, N, inputs]` (a view
+    /// when every member reads every input).
     pub(crate) fn expanded(&self, input: &Tensor) -> Tensor {
         let n = input.size()[0];
-        input
+        let x = input
             .unsqueeze(0)
-            .expand([self.members, n, self.inputs], false)
+            .expand([self.members, n, self.inputs], false);
+        self.hide_unread(x)
+    }
+
+    /// `x` (`[S', N, inputs]`, the first `S'` members' batches) with the
+    /// inputs each member does not read zeroed (a new tensor), if there are any.
+    fn hide_unread(&self, x: Tensor) -> Tensor {
+        match &self.input_mask {
+            None => x,
+            Some(mask) => {
+                let members = x.size()[0];
+                x * mask.narrow(0, 0, members)
+            }
+        }
     }
 
     /// Applies the first member to `[..., inputs]` (any leading dimensions),
     /// giving `[..., outputs]`.
     pub fn forward(&self, input: &Tensor) -> Tensor {
         let mut size = input.size();
-        let x = input.reshape([1, -1, self.inputs]);
+        let x = self.hide_unread(input.reshape([1, -1, self.inputs]));
         let out = self.forward_batched(&x, 1).get(0);
         if let Some(last) = size.last_mut() {
             *last = out.size()[1];
@@ -409,15 +449,78 @@ mod tests {
         use rand::SeedableRng;
         let vs = nn::VarStore::new(tch::Device::Cpu);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
-        let err = Mlp::stacked_seeded(
-            &vs.root(),
-            &[MlpConfig::policy(5, 3), MlpConfig::value(6)],
-            &mut rng,
-        )
-        .unwrap_err();
+        let wide = MlpConfig {
+            hidden: 32,
+            ..MlpConfig::value(5)
+        };
+        let err = Mlp::stacked_seeded(&vs.root(), &[MlpConfig::policy(5, 3), wide], &mut rng)
+            .unwrap_err();
         assert_eq!(
             err.to_string(),
-            "stacked networks disagree on `inputs`: 6 against the first member's 5"
+            "stacked networks disagree on `hidden`: 32 against the first member's 64"
+        );
+    }
+
+    /// A member with fewer inputs is the MLP on the leading entries: its
+    /// outputs ignore the rest, its weights there stay zero and get no
+    /// gradient, while the other member reads every entry.
+    #[test]
+    fn a_member_with_fewer_inputs_reads_only_the_leading_ones() {
+        use rand::SeedableRng;
+        let vs = nn::VarStore::new(tch::Device::Cpu);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let net = Mlp::stacked_seeded(
+            &vs.root(),
+            &[MlpConfig::policy(3, 2), MlpConfig::value(5)],
+            &mut rng,
+        )
+        .unwrap();
+        let x = Tensor::linspace(-2.0, 2.0, 20, (Kind::Float, tch::Device::Cpu)).view([4, 5]);
+        let y = x.copy();
+        let _ = y.narrow(1, 3, 2).fill_(7.0);
+        let (a, b) = (net.forward_stacked(&x), net.forward_stacked(&y));
+        assert!(a.get(0).equal(&b.get(0)), "member 0 read entries 3 and 4");
+        assert!(
+            !a.get(1).equal(&b.get(1)),
+            "member 1 ignored entries 3 and 4"
+        );
+        // Member 0 is the plain MLP on the first 3 entries.
+        let mut h = x.narrow(1, 0, 3);
+        for (k, (w, bias)) in net.weights.iter().zip(&net.biases).enumerate() {
+            let w = w.get(0);
+            let w = if k == 0 { w.narrow(0, 0, 3) } else { w };
+            h = h.matmul(&w) + bias.get(0);
+            if k + 1 < net.weights.len() {
+                h = h.tanh();
+            }
+        }
+        let diff = (a.get(0) - h).abs().max().double_value(&[]);
+        assert!(diff < 1e-5, "{diff}");
+        // Its first-layer weights on entries 3 and 4: zero, with zero gradient.
+        let first = &net.weights[0];
+        net.forward_stacked(&y).sum(Kind::Float).backward();
+        let unread = |t: &Tensor| {
+            t.get(0)
+                .narrow(0, 3, 2)
+                .abs()
+                .sum(Kind::Float)
+                .double_value(&[])
+        };
+        assert_eq!((unread(first), unread(&first.grad())), (0.0, 0.0));
+        assert!(
+            first
+                .grad()
+                .get(1)
+                .narrow(0, 3, 2)
+                .abs()
+                .sum(Kind::Float)
+                .double_value(&[])
+                > 0.0
+        );
+        // Counted as stored: both members' first layers are 5 wide.
+        assert_eq!(
+            stacked_parameter_count(&[MlpConfig::policy(3, 2), MlpConfig::value(5)]),
+            2 * (5 * 64 + 64 + 64 * 64 + 64 + 64 * 2 + 2)
         );
     }
 }

@@ -184,6 +184,7 @@ where
             arch: config.policy_arch,
             item_hidden: config.item_hidden,
             item_layout,
+            policy_inputs: first.policy_inputs(),
         })
     }
 
@@ -199,7 +200,20 @@ where
         let shape = agent.shape().clone();
         let head = agent.head();
         let mut envs = VecEnv::new(envs, env_seed, config.env_threads)?;
-        let n = envs.len();
+        // One rollout column per agent row: `n` for single-agent environments.
+        let (worlds, n) = (envs.len(), envs.len() * envs.rows());
+        if n.checked_mul(config.n_steps)
+            .is_none_or(|b| b > crate::MAX_BATCH_SIZE)
+        {
+            return Err(PpoError::InvalidCount {
+                field: "n_steps",
+                value: config.n_steps as u64,
+                expected: format!(
+                    "num_envs * agent rows * n_steps at most MAX_BATCH_SIZE = 2^32 ({worlds} environments of {} rows)",
+                    envs.rows()
+                ),
+            });
+        }
         let mut obs = vec![0.0; n * shape.observation_len];
         envs.reset(&mut obs)?;
         let action = E::Action::initial(&shape.action_space)?;
@@ -225,9 +239,9 @@ where
             phase_seconds: [0.0; 2],
             masks: vec![true; n * head.mask_len()],
             actions: vec![action; n],
-            out: vec![EnvStep::default(); n],
+            out: vec![EnvStep::default(); worlds],
             sample: Sample::default(),
-            truncated: Vec::with_capacity(n),
+            truncated: Vec::with_capacity(worlds),
             final_obs: vec![0.0; n * shape.observation_len],
             logits: vec![0.0; n * head.logits_len()],
             values: vec![0.0; n],
@@ -364,11 +378,14 @@ where
         })
     }
 
-    /// Runs the rollout: `n_steps` steps of every environment, each acting with
-    /// one sample of the policy; returns the episodes that ended.
+    /// Runs the rollout: `n_steps` steps of every environment, each agent row
+    /// acting with one sample of the policy (the rows of an environment share
+    /// its reward, each row its own column of the rollout); returns the
+    /// episodes that ended.
     fn collect(&mut self) -> Result<EpisodesEnded, PpoError> {
         let head = self.agent.head();
-        let (n, obs_len) = (self.envs.len(), self.agent.shape().observation_len);
+        let (worlds, rows) = (self.envs.len(), self.envs.rows());
+        let (n, obs_len) = (worlds * rows, self.agent.shape().observation_len);
         let (width, k, items) = (head.logits_len(), head.max_drawn(), head.mask_len());
         let categorical_n = match head {
             ActionHead::Categorical { n } => n,
@@ -409,11 +426,12 @@ where
             }
             self.envs
                 .step(&self.actions, &mut self.obs, &mut self.out)?;
-            self.progress.env_steps += n as u64;
+            self.progress.env_steps += worlds as u64;
             let buf = &mut self.rollout;
             for (i, step) in self.out.iter().enumerate() {
-                buf.rewards[row0 + i] = step.reward as f32;
-                buf.dones[row0 + i] = step.terminated || step.truncated;
+                let columns = row0 + i * rows..row0 + (i + 1) * rows;
+                buf.rewards[columns.clone()].fill(step.reward as f32);
+                buf.dones[columns].fill(step.terminated || step.truncated);
                 if let Some(EpisodeSummary {
                     episode_return,
                     length,
@@ -461,32 +479,36 @@ where
     /// Adds `gamma * V(final observation)` to the reward of every episode cut by a
     /// time limit in the step starting at row `row0` (SB3's treatment of timeouts),
     /// so truncation is not mistaken for a terminal state of the MDP.
+    /// Each agent row of such an episode gets its own row's value.
     fn bootstrap_truncated(&mut self, row0: usize) -> Result<(), PpoError> {
-        let obs_len = self.agent.shape().observation_len;
+        let rows = self.envs.rows();
+        let block = rows * self.agent.shape().observation_len;
         self.truncated.clear();
         for (i, step) in self.out.iter().enumerate() {
             if step.truncated && !step.terminated {
                 let m = self.truncated.len();
-                let row = &mut self.final_obs[m * obs_len..(m + 1) * obs_len];
-                self.envs.final_observation(i, row)?;
+                let last = &mut self.final_obs[m * block..(m + 1) * block];
+                self.envs.final_observation(i, last)?;
                 self.truncated.push(i);
             }
         }
         if self.truncated.is_empty() {
             return Ok(());
         }
-        let m = self.truncated.len();
+        let m = self.truncated.len() * rows;
         let width = self.agent.head().logits_len();
         let mut v = vec![0.0f32; m];
         self.grad.infer(
             &self.agent,
-            &self.final_obs[..m * obs_len],
+            &self.final_obs[..self.truncated.len() * block],
             &mut self.logits[..m * width],
             &mut v,
         )?;
         let gamma = self.config.gamma as f32;
-        for (&i, v) in self.truncated.iter().zip(v) {
-            self.rollout.rewards[row0 + i] += gamma * v;
+        for (&i, v) in self.truncated.iter().zip(v.chunks_exact(rows)) {
+            for (r, v) in v.iter().enumerate() {
+                self.rollout.rewards[row0 + i * rows + r] += gamma * v;
+            }
         }
         Ok(())
     }

@@ -371,6 +371,7 @@ fn parameter_counts_match_the_built_agents() {
             arch: PolicyArch::Mlp,
             item_hidden: 64,
             item_layout: None,
+            policy_inputs: None,
         };
         let agent: Agent<usize> = Agent::new(shape.clone(), 0).unwrap();
         assert_eq!(
@@ -393,6 +394,7 @@ fn parameter_counts_match_the_built_agents() {
             arch,
             item_hidden,
             item_layout: env.item_layout().map(Into::into),
+            policy_inputs: None,
         };
         let agent: Agent<UavAction> = Agent::new(shape.clone(), 0).unwrap();
         assert_eq!(

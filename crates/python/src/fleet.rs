@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::{intern, pyclass, pymethods};
-use ris_uav_env::{FleetEnv, RisUavEnv, TrajectoryConfig};
+use ris_uav_env::{Environment, FleetEnv, FleetEnvConfig, RisUavEnv, TrajectoryConfig};
 
 use crate::config::scenario_config;
 use crate::convert::{metrics_dict, slot_info_into};
@@ -29,7 +29,7 @@ pub struct NativeFleet {
 impl NativeFleet {
     fn views<'py>(&mut self, py: Python<'py>) -> PyResult<Views<'py>> {
         let (u, len) = (self.env.agents(), self.env.observation_len());
-        self.env.action_masks(&mut self.masks).map_err(invalid)?;
+        self.env.action_mask(&mut self.masks).map_err(invalid)?;
         let masks: Vec<i8> = self.masks.iter().map(|&m| i8::from(m)).collect();
         Ok((
             PyArray1::from_slice(py, &self.obs).reshape([u, len])?,
@@ -83,8 +83,11 @@ impl NativeFleet {
             scenario.validate().map_err(invalid)?;
             let settings = crate::config::env_config(env_config, phase)?;
             let world = RisUavEnv::new(scenario, settings).map_err(invalid)?;
-            let env =
-                FleetEnv::new(world, TrajectoryConfig { observed_devices }).map_err(invalid)?;
+            let view = FleetEnvConfig {
+                trajectory: TrajectoryConfig { observed_devices },
+                ..FleetEnvConfig::default()
+            };
+            let env = FleetEnv::new(world, view).map_err(invalid)?;
             Ok::<_, Failure>(NativeFleet {
                 obs: vec![0.0; env.agents() * env.observation_len()],
                 masks: vec![false; env.agents() * env.choices()],
@@ -162,7 +165,7 @@ impl NativeFleet {
             chosen.push(m);
         }
         let (env, obs) = (&mut self.env, &mut self.obs);
-        let t = guard(|| env.step(&chosen, obs).map_err(invalid))?;
+        let t = guard(|| env.step_joint(&chosen, obs).map_err(invalid))?;
         self.track(false);
         let info = PyDict::new(py);
         slot_info_into(&info, &t.info)?;

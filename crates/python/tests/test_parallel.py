@@ -25,8 +25,16 @@ def test_agents_observe_with_masks_and_keep_apart():
     for agent, o in obs.items():
         assert space.contains(o), agent
         assert o["action_mask"].dtype == np.int8 and o["action_mask"][4] == 1
-    # The one-hot index closes each observation.
-    assert obs["uav_2"]["observation"][-4:].tolist() == [0.0, 0.0, 1.0, 0.0]
+    # The 3 nearest other UAVs close each observation, nearest first.
+    # Then, for each of the 12 observed devices, how many moves nearer it is
+    # to this UAV than to any other.
+    o = obs["uav_2"]["observation"][:-12]
+    assert o[-9::3].tolist() == [1.0, 1.0, 1.0]
+    p = env.positions()
+    gaps = sorted(np.hypot(*(p[u] - p[2])) for u in (0, 1, 3))
+    # The paper's area is 300 m by 300 m.
+    seen = [np.hypot(o[-8 + 3 * k] * 300.0, o[-7 + 3 * k] * 300.0) for k in range(3)]
+    assert np.allclose(seen, gaps, atol=1e-3)
     assert env.state().shape == env.state_space.shape
     rng = np.random.default_rng(0)
     steps = 0
@@ -102,3 +110,16 @@ def test_bad_actions_are_value_errors():
 def test_the_single_env_refuses_a_fleet():
     with pytest.raises(ValueError, match="parallel_env"):
         ris_uav.RisUavEnv("multi-uav")
+
+
+def test_a_pickled_env_is_a_fresh_one_with_the_same_settings():
+    import pickle
+
+    env = ris_uav.parallel_env(uavs=2, min_separation=30.0, config=SMALL_FLEET)
+    obs, _ = env.reset(seed=4)
+    env.step({agent: 4 for agent in env.agents})
+    copy = pickle.loads(pickle.dumps(env))
+    assert copy.possible_agents == env.possible_agents and copy.agents == []
+    again, _ = copy.reset(seed=4)
+    for agent in env.possible_agents:
+        assert np.array_equal(again[agent]["observation"], obs[agent]["observation"])

@@ -454,9 +454,10 @@ mod tests {
 
     const ITEMS: usize = 6;
 
-    /// The MLP on a 3-way categorical, the MLP on a choice-and-subset action, and
-    /// the item scorer on the same (5 moves, 6 items, up to 3 drawn; observation:
-    /// 2 features per item, 2 globals).
+    /// The MLP on a 3-way categorical, the MLP on a choice-and-subset action
+    /// (5 moves, 6 items, up to 3 drawn; observation: 2 features per item, 2
+    /// globals), the item scorer on the same, and the categorical MLP with its
+    /// policy on the first 3 of 5 entries (a centralised critic's layout).
     fn shapes() -> Vec<AgentShape> {
         let subset = ActionSpace::ChoiceAndSubset {
             choices: 5,
@@ -472,6 +473,7 @@ mod tests {
             arch: PolicyArch::Mlp,
             item_hidden: 8,
             item_layout: None,
+            policy_inputs: None,
         };
         vec![
             base.clone(),
@@ -490,6 +492,11 @@ mod tests {
                     item_stride: 1,
                     global: vec![0, 1 + 2 * ITEMS],
                 }),
+                ..base.clone()
+            },
+            // A policy on the first 3 entries beside a value on all 5.
+            AgentShape {
+                policy_inputs: Some(3),
                 ..base
             },
         ]
@@ -687,6 +694,7 @@ mod tests {
         analytic_equals_autograd::<usize>(&shapes[0]);
         analytic_equals_autograd::<ris_uav_env::UavAction>(&shapes[1]);
         analytic_equals_autograd::<ris_uav_env::UavAction>(&shapes[2]);
+        analytic_equals_autograd::<usize>(&shapes[3]);
     }
 
     fn infer_matches<A: crate::PolicyAction>(shape: &AgentShape) {
@@ -740,6 +748,7 @@ mod tests {
         infer_matches::<usize>(&shapes[0]);
         infer_matches::<ris_uav_env::UavAction>(&shapes[1]);
         infer_matches::<ris_uav_env::UavAction>(&shapes[2]);
+        infer_matches::<usize>(&shapes[3]);
     }
 
     /// A draw that allows only items far below the best score of an earlier

@@ -30,8 +30,11 @@ class RisUavParallelEnv(ParallelEnv):
 
     Observations follow PettingZoo's masking convention: a dict with
     ``"observation"`` (``float32``, entries in ``[-3, 4]``: the trajectory
-    formulation's view from the agent's UAV, the other UAVs' offsets over the
-    area's size, the agent's one-hot index) and ``"action_mask"`` (``int8``,
+    formulation's view from the agent's UAV, then its 3 nearest other UAVs,
+    nearest first, each ``1`` and its offset over the area's size, zeros
+    where the fleet has fewer others; then, for each observed device, how
+    many moves nearer it is to this UAV than to any other, in ``[-3, 3]``;
+    so the length does not depend on the number of UAVs) and ``"action_mask"`` (``int8``,
     1 for the moves that stay inside the area and keep the separation from
     the other UAVs' current positions). ``state()`` is the world's
     observation (every UAV's position and every device), for a centralised
@@ -79,6 +82,8 @@ class RisUavParallelEnv(ParallelEnv):
         render_mode: Optional[str] = None,
         render_size: Tuple[int, int] = (480, 480),
     ) -> None:
+        # Every argument, for pickling (`__reduce__`); first, before any local.
+        self._arguments = {k: v for k, v in locals().items() if k != "self"}
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f'`render_mode` = {render_mode!r}: expected "rgb_array" or None')
         if preset is None and toml_path is None:
@@ -124,6 +129,12 @@ class RisUavParallelEnv(ParallelEnv):
         )
         self._rng = np.random.default_rng()
         self._moves = np.zeros(self._core.agents, dtype=np.int64)
+
+    def __reduce__(self):
+        """Pickles the settings, not the running episode: the copy is a fresh
+        environment built with the same arguments (what vector-env and
+        multiprocessing wrappers, SuperSuit's among them, need)."""
+        return (_rebuilt, (type(self), self._arguments))
 
     # PettingZoo API.
 
@@ -212,3 +223,8 @@ class RisUavParallelEnv(ParallelEnv):
 def parallel_env(preset: Optional[str] = None, **kwargs: Any) -> RisUavParallelEnv:
     """A fleet of UAVs as a PettingZoo ``ParallelEnv`` (``RisUavParallelEnv``)."""
     return RisUavParallelEnv(preset, **kwargs)
+
+
+def _rebuilt(cls, arguments):
+    """An environment of class ``cls`` built with ``arguments`` (unpickling)."""
+    return cls(**arguments)

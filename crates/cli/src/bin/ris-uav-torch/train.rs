@@ -1,15 +1,17 @@
 //! `ris-uav train` and `ris-uav evaluate`: the learned controller (ours: the
-//! trajectory formulation, started from the planner) or PPO on the paper's
-//! formulation.
+//! trajectory formulation, started from the planner; for a fleet, one policy
+//! shared by the UAVs) or PPO on the paper's formulation.
 
 use std::path::{Path, PathBuf};
 
 use ris_uav::env::{
-    EnvConfig, Environment, Policy, RisUavEnv, Shaping, TrajectoryEnv, TrajectoryView, run_episode,
+    EnvConfig, Environment, FleetEnv, Policy, RisUavEnv, Shaping, TrajectoryEnv, TrajectoryView,
+    run_episode,
 };
 use ris_uav::ppo::{
-    Agent, AgentPolicy, ControllerConfig, ControllerPolicy, PolicyAction, Ppo, PpoConfig, Resumed,
-    TrainLog, controller_envs, imitate_planner,
+    Agent, AgentPolicy, ControllerConfig, ControllerPolicy, Critic, FleetControllerConfig,
+    ImitationStats, PolicyAction, Ppo, PpoConfig, Resumed, TrainLog, controller_envs, fleet_envs,
+    fly_fleet, imitate_fleet_planner, imitate_planner,
 };
 use ris_uav::scenario::ScenarioConfig;
 use ris_uav_experiments::io::{read_json, write_json_atomic};
@@ -44,6 +46,10 @@ struct RunFile {
     /// The trajectory formulation's observation (`ours` only).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     controller: Option<ControllerConfig>,
+    /// The multi-UAV controller's settings (`ours` with a fleet only; its
+    /// `controller` is then the same as the field above).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    fleet: Option<FleetControllerConfig>,
     /// Every resume of the run, in order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     resumes: Vec<ResumeRecord>,
@@ -76,6 +82,15 @@ const RUN_FILE: &str = "run.json";
 pub struct TrainArgs {
     #[command(flatten)]
     source: ConfigSource,
+    /// The world's channel, objective and fleet (`--uavs 3` trains one policy
+    /// shared by 3 UAVs).
+    #[command(flatten)]
+    world: WorldArgs,
+    /// A fleet's value network: `centralised` (MAPPO: each UAV's observation
+    /// and the world's state) or `local` (IPPO: each UAV's observation)
+    /// [default: centralised].
+    #[arg(long, value_enum)]
+    critic: Option<CriticName>,
     /// The formulation: `ours` (the learned controller: trajectory by the
     /// network, schedule by rule, started by imitating the planner) or `paper`
     /// (the joint action and the paper's MLP, PPO from scratch).
@@ -124,6 +139,40 @@ pub struct TrainArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+/// What a fleet's value network reads (`--critic`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum CriticName {
+    /// MAPPO: each UAV's observation and the world's state.
+    Centralised,
+    /// IPPO: each UAV's observation.
+    Local,
+}
+
+impl CriticName {
+    fn critic(self) -> Critic {
+        match self {
+            CriticName::Centralised => Critic::Centralised,
+            CriticName::Local => Critic::Local,
+        }
+    }
+}
+
+/// The world of a fresh run: the scenario with the world flags applied and
+/// the training environment's settings.
+fn world_of(args: &TrainArgs) -> Result<(ScenarioConfig, EnvConfig), Error> {
+    let mut env = EnvConfig {
+        phases: args.phases.unwrap_or(PhasesName::Bcd).method(),
+        shaping: Shaping {
+            progress_weight: args.shaping.unwrap_or(0.0),
+        },
+        ..Default::default()
+    };
+    let mut scenario = args.source.load()?;
+    args.world.apply(&mut scenario, &mut env)?;
+    env.validate()?;
+    Ok((scenario, env))
 }
 
 fn trajectory_envs(run: &RunFile, config: &ControllerConfig) -> Result<Vec<TrajectoryEnv>, Error> {
@@ -180,8 +229,20 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
     if args.controller_config.is_some() && formulation == Formulation::Paper {
         return Err("--controller-config is for --formulation ours".into());
     }
+    let (scenario, env) = world_of(args)?;
+    let uavs = scenario.fleet.uavs;
+    if uavs != 1 && formulation == Formulation::Paper {
+        return Err(format!(
+            "`fleet.uavs` = {uavs}: the paper's formulation flies one UAV (`--formulation ours` trains a fleet)"
+        )
+        .into());
+    }
+    if args.critic.is_some() && uavs == 1 {
+        return Err("--critic is for a fleet (`--uavs 2` or more)".into());
+    }
     let base = match &args.controller_config {
         Some(path) => controller_config(path)?,
+        None if uavs > 1 => FleetControllerConfig::ours().controller,
         None => ControllerConfig::ours(),
     };
     let mut config = match (&args.ppo_config, formulation) {
@@ -195,31 +256,24 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
     if let Some(seed) = args.seed {
         config.seed = seed;
     }
-    let env = EnvConfig {
-        phases: args.phases.unwrap_or(PhasesName::Bcd).method(),
-        shaping: Shaping {
-            progress_weight: args.shaping.unwrap_or(0.0),
-        },
-        ..Default::default()
-    };
-    env.validate()?;
     let controller = (formulation == Formulation::Ours).then(|| ControllerConfig {
         ppo: config.clone(),
         ..base
     });
-    let scenario = args.source.load()?;
-    if scenario.fleet.uavs != 1 {
-        return Err(format!(
-            "`fleet.uavs` = {}: training flies one UAV (a fleet's agents are ris_uav.parallel_env in Python)",
-            scenario.fleet.uavs
-        )
-        .into());
-    }
+    let fleet = controller
+        .clone()
+        .filter(|_| uavs > 1)
+        .map(|controller| FleetControllerConfig {
+            controller,
+            critic: args.critic.map_or(Critic::Centralised, CriticName::critic),
+            ..FleetControllerConfig::ours()
+        });
     let run = RunFile {
         scenario,
         env,
         formulation,
         controller,
+        fleet,
         resumes: Vec::new(),
     };
     let csv = args.out.join("train.csv");
@@ -239,33 +293,59 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         }
         Ok(())
     };
-    match &run.controller {
-        Some(controller) => {
+    // The imitated agent is the run's first checkpoint: a resume continues
+    // after the imitation, never repeats or skips it.
+    let imitated = |seconds: f64, teacher: &str, episodes: u64, stats: ImitationStats| {
+        eprintln!(
+            "imitated the {teacher} on {episodes} scenarios in {seconds:.1} s: agreement {:.3}, loss {:.3}",
+            stats.agreement, stats.imitation_loss
+        );
+    };
+    match (&run.fleet, &run.controller) {
+        (Some(fleet), _) => {
+            fleet.validate()?;
+            let mut ppo = Ppo::new(config, fleet_envs(&run.scenario, run.env, fleet)?)?;
+            create_dir()?;
+            let stats = imitate_fleet_planner(&mut ppo, &run.scenario, run.env, fleet)?;
+            let episodes = fleet.controller.teacher_episodes;
+            imitated(ppo.wall_seconds(), "fleet planner", episodes, stats);
+            continue_after_imitation(ppo, args, &run_path, &run, &csv)
+        }
+        (None, Some(controller)) => {
             controller.validate()?;
             let mut ppo = Ppo::new(config, trajectory_envs(&run, controller)?)?;
             create_dir()?;
             let stats = imitate_planner(&mut ppo, &run.scenario, run.env, controller)?;
-            eprintln!(
-                "imitated the planner on {} scenarios in {:.1} s: agreement {:.3}, loss {:.3}",
-                controller.teacher_episodes,
-                ppo.wall_seconds(),
-                stats.agreement,
-                stats.imitation_loss
-            );
-            // The imitated agent is the run's first checkpoint: a resume
-            // continues after the imitation, never repeats or skips it.
-            ppo.save(&args.out)?;
-            write_run(&run_path, &run)?;
-            let log = TrainLog::new(Some(&csv), args.quiet, ppo.config().total_timesteps)?;
-            run_ppo(ppo, args, log, &csv, None)
+            let episodes = controller.teacher_episodes;
+            imitated(ppo.wall_seconds(), "planner", episodes, stats);
+            continue_after_imitation(ppo, args, &run_path, &run, &csv)
         }
-        None => {
+        (None, None) => {
             let ppo = Ppo::new(config.clone(), envs(&run, config.num_envs)?)?;
             create_dir()?;
             let log = TrainLog::new(Some(&csv), args.quiet, ppo.config().total_timesteps)?;
             run_ppo(ppo, args, log, &csv, Some((&run_path, &run)))
         }
     }
+}
+
+/// Saves the imitated agent as the run's first checkpoint, with `run.json`,
+/// and runs PPO from it.
+fn continue_after_imitation<E>(
+    ppo: Ppo<E>,
+    args: &TrainArgs,
+    run_path: &Path,
+    run: &RunFile,
+    csv: &Path,
+) -> Result<(), Error>
+where
+    E: Environment + Send + 'static,
+    E::Action: PolicyAction,
+{
+    ppo.save(&args.out)?;
+    write_run(run_path, run)?;
+    let log = TrainLog::new(Some(csv), args.quiet, ppo.config().total_timesteps)?;
+    run_ppo(ppo, args, log, csv, None)
 }
 
 /// Continues the run in `--out` after checking the command's settings
@@ -287,8 +367,17 @@ fn resume_run(args: &TrainArgs, run_path: &Path) -> Result<(), Error> {
     if let Some(steps) = args.steps {
         config.total_timesteps = steps;
     }
-    match (run.formulation, run.controller.clone()) {
-        (Formulation::Ours, Some(controller)) => {
+    match (run.formulation, run.controller.clone(), run.fleet.clone()) {
+        (Formulation::Ours, _, Some(fleet)) => {
+            let envs = fleet_envs(&run.scenario, run.env, &fleet)?;
+            resume(
+                Ppo::resume_with_config(&args.out, envs, config)?,
+                args,
+                &mut run,
+                run_path,
+            )
+        }
+        (Formulation::Ours, Some(controller), None) => {
             let envs = trajectory_envs(&run, &controller)?;
             resume(
                 Ppo::resume_with_config(&args.out, envs, config)?,
@@ -297,12 +386,12 @@ fn resume_run(args: &TrainArgs, run_path: &Path) -> Result<(), Error> {
                 run_path,
             )
         }
-        (Formulation::Ours, None) => Err(format!(
+        (Formulation::Ours, None, None) => Err(format!(
             "`{}` names the formulation `ours` but holds no controller settings",
             run_path.display()
         )
         .into()),
-        (Formulation::Paper, _) => {
+        (Formulation::Paper, ..) => {
             let envs = envs(&run, config.num_envs)?;
             resume(
                 Ppo::resume_with_config(&args.out, envs, config)?,
@@ -345,15 +434,48 @@ fn differences_from_run(
     if let Some(seed) = args.seed {
         differ("--seed", config.seed.to_string(), seed.to_string());
     }
+    if let Some(c) = args.critic {
+        let stored = run
+            .fleet
+            .as_ref()
+            .map_or("no fleet".into(), |f| f.critic.name().into());
+        differ("--critic", stored, c.critic().name().into());
+    }
     let mut fields = Vec::new();
     let source = match (&args.source.config, &args.source.preset) {
         (Some(path), _) => Some(format!("--config `{}`", path.display())),
         (None, Some(name)) => Some(format!("--preset {name}")),
         (None, None) => None,
     };
+    // The world flags are compared as they act: on the scenario and the
+    // environment settings (the run's own, when no source is given).
+    let world_given = args.world != WorldArgs::default();
+    let source = source.or_else(|| world_given.then(|| "the world flags".to_string()));
     if let Some(flag) = source {
-        let here = serde_json::to_value(args.source.load()?).map_err(|e| e.to_string())?;
+        let mut scenario = if args.source.config.is_some() || args.source.preset.is_some() {
+            args.source.load()?
+        } else {
+            run.scenario.clone()
+        };
+        // A world flag left out keeps the run's value of what it sets.
+        let w = &args.world;
+        if w.uavs.is_none() {
+            scenario.fleet.uavs = run.scenario.fleet.uavs;
+            scenario.fleet.starts = run.scenario.fleet.starts.clone();
+        }
+        if w.min_separation.is_none() {
+            scenario.fleet.min_separation_m = run.scenario.fleet.min_separation_m;
+        }
+        if w.rician_k_db.is_none() {
+            scenario.channel.rician_k_db = run.scenario.channel.rician_k_db;
+        }
+        let mut env = run.env;
+        args.world.apply(&mut scenario, &mut env)?;
+        let here = serde_json::to_value(scenario).map_err(|e| e.to_string())?;
         let stored = serde_json::to_value(&run.scenario).map_err(|e| e.to_string())?;
+        value_differences(&flag, "", &stored, &here, &mut fields);
+        let here = serde_json::to_value(env).map_err(|e| e.to_string())?;
+        let stored = serde_json::to_value(run.env).map_err(|e| e.to_string())?;
         value_differences(&flag, "", &stored, &here, &mut fields);
     }
     // A config file is compared field by field, with the command's --seed
@@ -553,9 +675,14 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
         ..Default::default()
     };
     args.world.apply(&mut scenario, &mut env_config)?;
+    let name = PhasesName::from_method(phases)
+        .ok_or_else(|| format!("the run's phase method {phases:?} has no name here"))?;
+    if let Some(fleet) = &run.fleet {
+        return evaluate_fleet(args, fleet, scenario, env_config, name);
+    }
     if scenario.fleet.uavs != 1 {
         return Err(format!(
-            "`fleet.uavs` = {}: a trained agent flies one UAV",
+            "`fleet.uavs` = {}: this agent was trained to fly one UAV (train with `--uavs` for a fleet)",
             scenario.fleet.uavs
         )
         .into());
@@ -578,8 +705,6 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
             Box::new(AgentPolicy::new(agent, !args.sample))
         }
     };
-    let name = PhasesName::from_method(phases)
-        .ok_or_else(|| format!("the run's phase method {phases:?} has no name here"))?;
     let mut rows = Vec::with_capacity(args.seeds.0.len());
     for &seed in &args.seeds.0 {
         let metrics = run_episode(&mut env, policy.as_mut(), seed)?;
@@ -590,6 +715,38 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
             metrics,
             reference: None,
             fleet: FleetColumns::of(&env),
+            trace: None,
+        });
+    }
+    print_rows_and_summary(&rows, args.format, args.summary)
+}
+
+/// Plays a fleet run's shared policy on every UAV of `scenario`'s fleet (any
+/// size: the policy's input does not depend on it); same rows as
+/// `simulate`'s, with the fleet's columns.
+fn evaluate_fleet(
+    args: &EvaluateArgs,
+    fleet: &FleetControllerConfig,
+    scenario: ScenarioConfig,
+    env_config: EnvConfig,
+    phases: PhasesName,
+) -> Result<(), Error> {
+    if args.sample {
+        return Err("--sample: a fleet's agents act greedily here (the most probable move)".into());
+    }
+    let mut env = FleetEnv::new(RisUavEnv::new(scenario, env_config)?, fleet.view())?;
+    let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
+    let agent = Agent::load(&args.checkpoint, env.observation_len(), space)?;
+    let mut rows = Vec::with_capacity(args.seeds.0.len());
+    for &seed in &args.seeds.0 {
+        let metrics = fly_fleet(&agent, &mut env, seed)?;
+        rows.push(Row {
+            seed,
+            policy: "marl-ours".to_string(),
+            phases,
+            metrics,
+            reference: None,
+            fleet: FleetColumns::of(env.inner()),
             trace: None,
         });
     }

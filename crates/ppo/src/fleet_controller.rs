@@ -1,0 +1,292 @@
+//! The learned multi-UAV controller: one policy shared by every UAV of a
+//! fleet, acting on each UAV's own observation ([`FleetEnv`]: the network
+//! flies each UAV, the earliest-deadline rule schedules it among the devices
+//! the UAVs before it left, BCD sets the phases), with a value network on the
+//! global state (MAPPO, [`Critic::Centralised`]) or on each UAV's observation
+//! (IPPO, [`Critic::Local`]). Trained as the single-UAV controller is: by
+//! imitating the fleet planner, then PPO on the team reward (every agent's
+//! advantage from the shared reward and its own value).
+//!
+//! The policy's input does not depend on the number of UAVs (each UAV sees
+//! its nearest [`FleetControllerConfig::neighbours`] others, padded), so a
+//! policy trained with 3 UAVs flies 2 or 4 ([`fly_fleet`]).
+//!
+//! ```no_run
+//! use ris_uav_env::{EnvConfig, FleetEnv, RisUavEnv};
+//! use ris_uav_ppo::{FleetControllerConfig, fly_fleet, train_fleet_controller};
+//! use ris_uav_scenario::ScenarioConfig;
+//!
+//! let world = ScenarioConfig::preset("multi-uav")?;
+//! let config = FleetControllerConfig::ours();
+//! let (ppo, imitation) = train_fleet_controller(&world, EnvConfig::default(), &config, |_| Ok(()))?;
+//! println!("agreement with the planner {:.2}", imitation.agreement);
+//! let agent = ppo.into_agent();
+//! // The same agent flying 4 UAVs.
+//! let mut four = world.clone();
+//! four.fleet.uavs = 4;
+//! four.fleet.starts.clear();
+//! let mut env = FleetEnv::new(RisUavEnv::new(four, EnvConfig::default())?, config.view())?;
+//! let metrics = fly_fleet(&agent, &mut env, 1_000_000)?;
+//! println!("4 UAVs served {}", metrics.served);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use ris_uav_env::{
+    EnvConfig, Environment, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Planner, Policy,
+    RisUavEnv, episode_seed,
+};
+use ris_uav_scenario::ScenarioConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    Actor, Agent, ControllerConfig, Demonstrations, ImitationStats, IterationStats, Ppo, PpoConfig,
+    PpoError, collect_joint_demonstrations, controller::demonstrations_on_threads,
+};
+
+/// Stream of the teacher's training scenarios, apart from the PPO environments'.
+const TEACHER_STREAM: usize = usize::MAX - 2;
+
+/// What the value network reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Critic {
+    /// MAPPO: the UAV's observation and the world's state (every device's
+    /// position, window and data, the slot); the policy still reads only
+    /// the UAV's observation.
+    #[default]
+    Centralised,
+    /// IPPO: the UAV's observation only, as the policy.
+    Local,
+}
+
+impl Critic {
+    /// The name used on the command line (`centralised`, `local`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Critic::Centralised => "centralised",
+            Critic::Local => "local",
+        }
+    }
+}
+
+/// How the multi-UAV controller is trained: the single-UAV recipe
+/// ([`ControllerConfig`]: PPO, the trajectory view, the teacher and the
+/// imitation) with the fleet's settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FleetControllerConfig {
+    /// PPO (`ppo.total_timesteps` counts world steps, each of every UAV),
+    /// the view of the devices, the teacher (the fleet planner at this
+    /// budget) and the imitation.
+    pub controller: ControllerConfig,
+    /// Nearest other UAVs each UAV sees (0 to
+    /// [`MAX_NEIGHBOURS`](ris_uav_env::MAX_NEIGHBOURS)).
+    pub neighbours: usize,
+    /// What the value network reads.
+    pub critic: Critic,
+}
+
+impl FleetControllerConfig {
+    /// The recipe docs/marl.md reports: 240 episodes of the fleet planner
+    /// (`fast`), 30 epochs of imitation, then 240 000 world steps of PPO
+    /// with a small learning rate, a centralised critic, 3 neighbours.
+    pub fn ours() -> Self {
+        let single = ControllerConfig::ours();
+        FleetControllerConfig {
+            controller: ControllerConfig {
+                ppo: PpoConfig {
+                    num_envs: 4,
+                    n_steps: 100,
+                    minibatch_size: 400,
+                    total_timesteps: 240_000,
+                    learning_rate: 1e-4,
+                    ..single.ppo
+                },
+                teacher_episodes: 240,
+                imitation_epochs: 30,
+                imitation_minibatch: 256,
+                ..single
+            },
+            neighbours: 3,
+            critic: Critic::Centralised,
+        }
+    }
+
+    /// The observation of each UAV this recipe trains on.
+    pub fn view(&self) -> FleetEnvConfig {
+        FleetEnvConfig {
+            trajectory: self.controller.trajectory,
+            neighbours: self.neighbours,
+            global_state: self.critic == Critic::Centralised,
+        }
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), PpoError> {
+        self.controller.validate()?;
+        self.view().validate()?;
+        Ok(())
+    }
+}
+
+impl Default for FleetControllerConfig {
+    /// [`FleetControllerConfig::ours`].
+    fn default() -> Self {
+        Self::ours()
+    }
+}
+
+/// The PPO environments of a fleet run: `num_envs` fleets of `world`.
+pub fn fleet_envs(
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &FleetControllerConfig,
+) -> Result<Vec<FleetEnv>, PpoError> {
+    (0..config.controller.ppo.num_envs)
+        .map(|_| FleetEnv::new(RisUavEnv::new(world.clone(), env_config)?, config.view()))
+        .collect::<Result<_, _>>()
+        .map_err(PpoError::from)
+}
+
+/// Trains the multi-UAV controller on random worlds of `world` (its fleet
+/// size is the one trained with): imitation of the fleet planner on
+/// `teacher_episodes` training scenarios (seeded from the run seed, never
+/// the held-out test seeds), then PPO, reporting each iteration to
+/// `on_iteration`. Returns the run and the imitation's statistics.
+pub fn train_fleet_controller(
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &FleetControllerConfig,
+    mut on_iteration: impl FnMut(&IterationStats) -> Result<(), PpoError>,
+) -> Result<(Ppo<FleetEnv>, ImitationStats), PpoError> {
+    config.validate()?;
+    let mut ppo = Ppo::new(
+        config.controller.ppo.clone(),
+        fleet_envs(world, env_config, config)?,
+    )?;
+    let imitation = imitate_fleet_planner(&mut ppo, world, env_config, config)?;
+    while !ppo.is_done() {
+        let stats = ppo.train_iteration()?;
+        on_iteration(&stats)?;
+    }
+    Ok((ppo, imitation))
+}
+
+/// The imitation phase of [`train_fleet_controller`] on an existing run.
+pub fn imitate_fleet_planner(
+    ppo: &mut Ppo<FleetEnv>,
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &FleetControllerConfig,
+) -> Result<ImitationStats, PpoError> {
+    let demos = fleet_planner_demonstrations(world, env_config, config)?;
+    let c = &config.controller;
+    ppo.imitate(
+        &demos,
+        c.imitation_epochs,
+        c.imitation_minibatch,
+        c.imitation_learning_rate,
+    )
+}
+
+/// The fleet planner's episodes on the `teacher_episodes` training scenarios
+/// of the run seed, played in [`FleetEnv`] with the planner's moves (the
+/// rule schedules, as for the learner), as one demonstration per UAV and
+/// slot, on `teacher_threads` threads. A planned move the mask forbids (it
+/// would come closer than the separation to another UAV's current position;
+/// the shield would turn it into hovering) is recorded as hovering.
+pub fn fleet_planner_demonstrations(
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &FleetControllerConfig,
+) -> Result<Demonstrations, PpoError> {
+    let c = &config.controller;
+    let seed = c.ppo.seed;
+    let seeds: Vec<u64> = (0..c.teacher_episodes)
+        .map(|k| episode_seed(seed, TEACHER_STREAM, k))
+        .collect();
+    demonstrations_on_threads(
+        &seeds,
+        c.teacher_threads,
+        "fleet teacher demonstrations",
+        |part| {
+            let mut env = FleetEnv::new(RisUavEnv::new(world.clone(), env_config)?, config.view())?;
+            let mut planner = Planner::new(c.teacher)?;
+            let (mut joint, mut mask) = (Vec::new(), vec![false; 5 * env.agents()]);
+            // The teacher acts: nothing is drawn from this generator.
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            collect_joint_demonstrations(
+                &mut env,
+                part.iter().copied(),
+                Actor::Teacher,
+                |e: &FleetEnv, labels: &mut [usize]| {
+                    planner.act_all(e.inner(), &mut joint)?;
+                    e.action_mask(&mut mask)?;
+                    for (u, (label, action)) in labels.iter_mut().zip(&joint).enumerate() {
+                        let m = action.movement.index();
+                        *label = if mask[5 * u + m] {
+                            m
+                        } else {
+                            Move::Hover.index()
+                        };
+                    }
+                    Ok(())
+                },
+                c.ppo.gamma,
+                &mut rng,
+            )
+        },
+    )
+}
+
+/// Plays the episode of `seed` in `env` with `agent` choosing every UAV's
+/// move greedily (the most probable allowed move on each UAV's row), and
+/// returns the episode's metrics ([`FleetEnv::inner`] holds the fleet's).
+/// `env` may have another number of UAVs than the agent was trained with;
+/// its rows must have the agent's length and the agent's part of them
+/// (the same view settings and, with a centralised critic, the same number
+/// of devices).
+pub fn fly_fleet(
+    agent: &Agent<usize>,
+    env: &mut FleetEnv,
+    seed: u64,
+) -> Result<EpisodeMetrics, PpoError> {
+    let (len, rows) = (env.observation_len(), env.agent_rows());
+    if agent.shape().observation_len != len {
+        return Err(PpoError::LengthMismatch {
+            field: "fleet observation row",
+            got: len,
+            expected: agent.shape().observation_len,
+        });
+    }
+    // Rows of one length can split differently (more neighbours, fewer
+    // devices): the policy's part must end where it was trained to.
+    if agent.shape().policy_inputs != env.policy_inputs() {
+        return Err(PpoError::CheckpointMismatch {
+            what: "policy_inputs (the agent's part of a fleet row)".into(),
+            checkpoint: format!("{:?}", agent.shape().policy_inputs),
+            current: format!("{:?}", env.policy_inputs()),
+        });
+    }
+    let mut obs = vec![0.0; rows * len];
+    let mut mask = vec![false; rows * 5];
+    let mut moves = vec![0; rows];
+    // Greedy acting draws nothing from it.
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    env.reset(seed, &mut obs)?;
+    while env.inner().is_running() {
+        env.action_mask(&mut mask)?;
+        for (r, m) in moves.iter_mut().enumerate() {
+            *m = agent.act(
+                &obs[r * len..(r + 1) * len],
+                &mask[r * 5..(r + 1) * 5],
+                true,
+                &mut rng,
+            )?;
+        }
+        env.step_joint(&moves, &mut obs)?;
+    }
+    Ok(env.inner().metrics())
+}

@@ -1,0 +1,172 @@
+//! The multi-UAV controller: one policy shared by the UAVs, each acting on
+//! its own row; a centralised critic the policy never reads; a policy
+//! trained with one fleet size flying others; a fleet run that resumes
+//! exactly.
+
+use std::fs;
+
+use ris_uav_env::{EnvConfig, FleetEnv, RisUavEnv};
+use ris_uav_ppo::{
+    Critic, FleetControllerConfig, Ppo, PpoConfig, Resumed, fleet_envs,
+    fleet_planner_demonstrations, fly_fleet, imitate_fleet_planner,
+};
+use ris_uav_scenario::ScenarioConfig;
+
+/// 3 UAVs over 16 devices, 30 slots.
+fn world(uavs: u32) -> ScenarioConfig {
+    let mut c = ScenarioConfig::multi_uav();
+    c.devices.count = 16;
+    c.ris.elements = 8;
+    c.time.horizon_slots = 30;
+    c.fleet.uavs = uavs;
+    c.fleet.starts.clear();
+    c
+}
+
+fn config(critic: Critic) -> FleetControllerConfig {
+    let mut c = FleetControllerConfig::ours();
+    c.critic = critic;
+    c.controller.teacher_episodes = 2;
+    c.controller.teacher_threads = 1;
+    c.controller.imitation_epochs = 2;
+    c.controller.imitation_minibatch = 30;
+    c.controller.ppo = PpoConfig {
+        num_envs: 2,
+        n_steps: 15,
+        minibatch_size: 30,
+        update_epochs: 2,
+        total_timesteps: 60,
+        ..c.controller.ppo
+    };
+    c
+}
+
+fn weights(ppo: &Ppo<FleetEnv>) -> Vec<(String, Vec<f32>)> {
+    let mut vars: Vec<_> = ppo
+        .agent()
+        .var_store()
+        .variables()
+        .into_iter()
+        .map(|(name, t)| (name, Vec::<f32>::try_from(&t.flatten(0, -1)).unwrap()))
+        .collect();
+    vars.sort_by(|a, b| a.0.cmp(&b.0));
+    vars
+}
+
+/// The teacher's demonstrations hold one state per UAV and slot; after
+/// imitation and PPO, the policy's logits ignore the critic's part of a row
+/// (MAPPO), the value reads it, and the same agent flies 1, 2 and 4 UAVs.
+#[test]
+fn a_shared_policy_trains_on_rows_and_flies_any_fleet() {
+    let config = config(Critic::Centralised);
+    let demos = fleet_planner_demonstrations(&world(3), EnvConfig::default(), &config).unwrap();
+    assert_eq!(demos.len(), 2 * 30 * 3);
+    let mut ppo = Ppo::new(
+        config.controller.ppo.clone(),
+        fleet_envs(&world(3), EnvConfig::default(), &config).unwrap(),
+    )
+    .unwrap();
+    let stats = imitate_fleet_planner(&mut ppo, &world(3), EnvConfig::default(), &config).unwrap();
+    assert!((0.0..=1.0).contains(&stats.agreement));
+    while !ppo.is_done() {
+        let s = ppo.train_iteration().unwrap();
+        assert!(s.approx_kl.is_finite() && s.entropy > 0.0);
+    }
+    // 2 worlds x 30 slots per iteration: env steps count worlds, not UAVs.
+    assert_eq!(ppo.env_steps(), 60);
+    let shape = ppo.agent().shape().clone();
+    let local = shape.policy_inputs.expect("a centralised critic's row");
+    assert_eq!(shape.observation_len, local + 6 * 16 + 1);
+    let mut row = vec![0.1f32; shape.observation_len];
+    let (logits, value) = ppo.agent().evaluate_one(&row).unwrap();
+    for x in &mut row[local..] {
+        *x = -0.7;
+    }
+    let (logits_changed, value_changed) = ppo.agent().evaluate_one(&row).unwrap();
+    assert_eq!(
+        logits, logits_changed,
+        "the policy reads the critic's entries"
+    );
+    assert_ne!(value, value_changed, "the critic ignores the world's state");
+    let agent = ppo.into_agent();
+    for uavs in [1, 2, 4] {
+        let env = RisUavEnv::new(world(uavs), EnvConfig::default()).unwrap();
+        let mut env = FleetEnv::new(env, config.view()).unwrap();
+        let m = fly_fleet(&agent, &mut env, 1_000_000).unwrap();
+        assert_eq!(m.slots, 30);
+        assert!(m.served <= 16);
+        let f = env.inner().fleet_metrics();
+        assert_eq!(f.energy_j.len(), uavs as usize);
+        if uavs > 1 {
+            assert!(f.min_separation_m.unwrap() >= 20.0);
+        }
+    }
+}
+
+/// A fleet run checkpointed mid-episode resumes exactly: every agent row of
+/// every world comes back (IPPO: no critic entries in the rows).
+#[test]
+fn a_fleet_run_resumes_exactly() {
+    let config = config(Critic::Local);
+    let envs = || fleet_envs(&world(3), EnvConfig::default(), &config).unwrap();
+    let mut ppo = Ppo::new(config.controller.ppo.clone(), envs()).unwrap();
+    assert_eq!(ppo.agent().shape().policy_inputs, None);
+    ppo.train_iteration().unwrap();
+    let dir = std::env::temp_dir().join(format!("ris-uav-fleet-resume-{}", std::process::id()));
+    let _ = fs::remove_dir_all(&dir);
+    ppo.save(&dir).unwrap();
+    let mut resumed = Ppo::resume(&dir, envs()).unwrap();
+    assert_eq!(resumed.resumed(), Some(Resumed::Exactly));
+    let mut a = ppo.train_iteration().unwrap();
+    let mut b = resumed.train_iteration().unwrap();
+    (a.wall_seconds, b.wall_seconds) = (0.0, 0.0);
+    assert_eq!(a, b);
+    assert_eq!(weights(&ppo), weights(&resumed));
+    fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A policy reading none or more than the whole row, or an item scorer told
+/// to read part of it, is refused before anything is built; an agent flown
+/// on rows of another length is refused by name.
+#[test]
+fn bad_policy_inputs_and_rows_are_refused() {
+    use ris_uav_env::ActionSpace;
+    use ris_uav_ppo::{Agent, AgentShape, PolicyArch, PpoError};
+    let shape = |policy_inputs: Option<usize>, arch: PolicyArch| AgentShape {
+        observation_len: 10,
+        action_space: ActionSpace::Discrete { n: 5 },
+        hidden: 8,
+        hidden_layers: 1,
+        arch,
+        item_hidden: 8,
+        item_layout: None,
+        policy_inputs,
+    };
+    for (n, arch) in [
+        (0, PolicyArch::Mlp),
+        (11, PolicyArch::Mlp),
+        (4, PolicyArch::ItemScorer),
+    ] {
+        let err = Agent::<usize>::new(shape(Some(n), arch), 0).unwrap_err();
+        assert!(
+            matches!(err, PpoError::BadDimension { value, .. } if value == n as i64),
+            "{err}"
+        );
+        assert!(err.to_string().contains("policy_inputs"), "{err}");
+    }
+    let agent = Agent::<usize>::new(shape(Some(4), PolicyArch::Mlp), 0).unwrap();
+    let env = RisUavEnv::new(world(2), EnvConfig::default()).unwrap();
+    let mut env = FleetEnv::new(env, config(Critic::Local).view()).unwrap();
+    let err = fly_fleet(&agent, &mut env, 0).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            PpoError::LengthMismatch {
+                field: "fleet observation row",
+                expected: 10,
+                ..
+            }
+        ),
+        "{err}"
+    );
+}
