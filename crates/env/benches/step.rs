@@ -4,7 +4,9 @@
 //! on the caller's thread).
 //!
 //! `fleet/step_u1` and `fleet/step_u4`: one slot of a fleet of 1 and 4 UAVs
-//! with 3 channels each on the same world.
+//! with 3 channels each on the same world. `fleet/agents_step_u3`: one slot
+//! of `FleetEnv` on the `multi-uav` preset, every agent's row written (with
+//! the centralised critic's global state), the moves from the masks.
 //!
 //! `cargo bench -p ris-uav-env --bench step`
 
@@ -12,7 +14,9 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use ris_uav_env::{EnvConfig, EnvStep, Environment, Move, RisUavEnv, UavAction, VecEnv};
+use ris_uav_env::{
+    EnvConfig, EnvStep, Environment, FleetEnv, FleetEnvConfig, Move, RisUavEnv, UavAction, VecEnv,
+};
 use ris_uav_scenario::ScenarioConfig;
 
 /// The action of step `k`: a move cycling through the 5 and the first `C`
@@ -125,6 +129,37 @@ fn bench_fleet(c: &mut Criterion) {
             })
         });
     }
+    let world = RisUavEnv::new(ScenarioConfig::multi_uav(), EnvConfig::default())
+        .expect("multi-uav preset");
+    let view = FleetEnvConfig {
+        global_state: true,
+        ..FleetEnvConfig::default()
+    };
+    let mut agents = FleetEnv::new(world, view).expect("fleet view");
+    let (rows, len) = (agents.agent_rows(), agents.observation_len());
+    let mut obs = vec![0.0; rows * len];
+    let mut mask = vec![false; rows * 5];
+    let mut moves = vec![0usize; rows];
+    let (mut k, mut seed) = (0usize, 0u64);
+    agents.reset(seed, &mut obs).unwrap();
+    group.bench_function(format!("agents_step_u{rows}"), |b| {
+        b.iter(|| {
+            agents.action_mask(&mut mask).unwrap();
+            for (u, m) in moves.iter_mut().enumerate() {
+                *m = (0..5)
+                    .map(|j| (k + u + j) % 5)
+                    .find(|&j| mask[u * 5 + j])
+                    .unwrap_or(4);
+            }
+            let t = agents.step_joint(&moves, &mut obs).unwrap();
+            k += 1;
+            if t.done() {
+                seed += 1;
+                agents.reset(seed, &mut obs).unwrap();
+            }
+            t.reward
+        })
+    });
     group.finish();
 }
 
