@@ -167,12 +167,16 @@ impl FleetEnv {
     /// Writes every agent's row of the current state (module docs) into
     /// `observations` (`U × observation_len`, agent by agent).
     pub fn observe(&mut self, observations: &mut [f32]) -> Result<(), EnvError> {
+        self.env.observe(&mut self.state)?;
+        self.write_rows(observations)
+    }
+
+    /// [`observe`](Self::observe) with the world's observation already in
+    /// the scratch `state` (as `reset` and `step_joint` leave it).
+    fn write_rows(&mut self, observations: &mut [f32]) -> Result<(), EnvError> {
         let (u, len) = (self.env.uav_count(), self.observation_len());
         check_len("observations", observations.len(), u * len)?;
         let (view_len, local) = (self.view.observation_len(), self.local_len());
-        if self.config.global_state {
-            self.env.observe(&mut self.state)?;
-        }
         let area = &self.env.scenario().config.area;
         let (x_max, y_max) = (area.size_x_m, area.size_y_m);
         for (a, row) in observations.chunks_exact_mut(len).enumerate() {
@@ -260,7 +264,7 @@ impl FleetEnv {
             self.actions[a] = action;
         }
         let t = self.env.step_joint(&self.actions, &mut self.state)?;
-        self.observe(observations)?;
+        self.write_rows(observations)?;
         Ok(t)
     }
 }
@@ -294,7 +298,7 @@ impl Environment for FleetEnv {
         )?;
         self.env.reset(seed, &mut self.state)?;
         self.view.reset();
-        self.observe(observation)
+        self.write_rows(observation)
     }
 
     /// The one agent's move; a fleet of several is

@@ -428,6 +428,19 @@ fn one_agent_is_the_trajectory_formulation() {
     assert_eq!(agents.inner().metrics(), single.inner().metrics());
 }
 
+/// Row `r`'s move at step `k`: the first the mask allows from `(k + r) % 5`
+/// on, for every row of `masks` (5 entries a row).
+fn cycling_moves(masks: &[bool], k: usize) -> Vec<usize> {
+    (0..masks.len() / 5)
+        .map(|r| {
+            (0..5)
+                .map(|m| (m + k + r) % 5)
+                .find(|&m| masks[r * 5 + m])
+                .expect("hovering is always allowed")
+        })
+        .collect()
+}
+
 /// A vector of fleets steps each world with its agents' rows, and equals the
 /// fleets stepped one by one, for any thread count.
 #[test]
@@ -449,14 +462,7 @@ fn a_vector_of_fleets_steps_rows_of_agents() {
         let mut trace = Vec::new();
         for k in 0..150 {
             envs.action_masks(&mut masks).unwrap();
-            let moves: Vec<usize> = (0..6)
-                .map(|r| {
-                    (0..5)
-                        .map(|m| (m + k + r) % 5)
-                        .find(|&m| masks[r * 5 + m])
-                        .unwrap()
-                })
-                .collect();
+            let moves = cycling_moves(&masks, k);
             envs.step(&moves, &mut obs, &mut out).unwrap();
             trace.push((
                 obs.clone(),
@@ -474,14 +480,7 @@ fn a_vector_of_fleets_steps_rows_of_agents() {
     alone.reset(episode_seed(11, 0, 0), &mut obs).unwrap();
     for (k, (rows, rewards)) in one.iter().enumerate().take(99) {
         alone.action_mask(&mut masks).unwrap();
-        let moves: Vec<usize> = (0..3)
-            .map(|r| {
-                (0..5)
-                    .map(|m| (m + k + r) % 5)
-                    .find(|&m| masks[r * 5 + m])
-                    .unwrap()
-            })
-            .collect();
+        let moves = cycling_moves(&masks, k);
         let t = alone.step_joint(&moves, &mut obs).unwrap();
         assert_eq!(t.reward, rewards[0]);
         if !t.done() {
