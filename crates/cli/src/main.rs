@@ -43,7 +43,7 @@ enum Command {
     /// Play a trained agent; same output as `simulate`.
     #[command(disable_help_flag = true)]
     Evaluate(Forwarded),
-    /// Reproduce the paper's Figs. 3-8 (data as CSV/JSON, plots as SVG and PNG).
+    /// Reproduce the paper's Figs. 3-8, or its future work (`reproduce future`); data as CSV/JSON, plots as SVG and PNG.
     #[command(disable_help_flag = true)]
     Reproduce(Forwarded),
     /// Merge the output directories of sharded `reproduce --shard` runs.

@@ -503,6 +503,47 @@ fn reproduce_unknown_figure() {
 }
 
 #[test]
+fn reproduce_future_with_a_paper_figure() {
+    fails(
+        &["reproduce", "future", "fig5", "--out", "/nonexistent/out"],
+        1,
+        &["`future` goes alone"],
+    );
+}
+
+#[test]
+fn reproduce_future_with_a_preset() {
+    fails(
+        &[
+            "reproduce",
+            "future",
+            "--preset",
+            "paper",
+            "--out",
+            "/nonexistent/out",
+        ],
+        1,
+        &["--preset", "both channel regimes"],
+    );
+}
+
+#[test]
+fn reproduce_future_with_paper_agent_steps() {
+    fails(
+        &[
+            "reproduce",
+            "future",
+            "--steps",
+            "800",
+            "--out",
+            "/nonexistent/out",
+        ],
+        1,
+        &["--steps", "no paper-formulation agent"],
+    );
+}
+
+#[test]
 fn merge_without_inputs() {
     fails(&["merge", "--out", "/nonexistent/out"], 2, &["DIR"]);
 }

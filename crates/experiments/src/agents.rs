@@ -4,13 +4,15 @@
 use std::collections::BTreeMap;
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
-use ris_uav_env::PhaseMethod;
+use ris_uav_env::{ObjectiveKind, PhaseMethod};
 use ris_uav_scenario::ScenarioConfig;
 use serde::Serialize;
 
 use crate::record::TrainingRow;
 use crate::spec::{AgentKind, SweepAgent};
-use crate::training::{train_agent, train_controller_agent};
+use crate::training::{
+    fleet_training_world, train_agent, train_controller_agent, train_fleet_agent,
+};
 use crate::{ExperimentError, TrainingConfig};
 
 /// A trained agent and its training curve.
@@ -27,19 +29,31 @@ pub(crate) enum AgentJob {
     },
     /// The learned controller ([`train_controller_agent`]).
     Controller { world: ScenarioConfig, seed: u64 },
+    /// The multi-UAV controller ([`train_fleet_agent`]).
+    Fleet {
+        world: ScenarioConfig,
+        objective: ObjectiveKind,
+        seed: u64,
+    },
 }
 
 impl AgentJob {
     /// The agent of `kind` for a method playing with `phases` at the point
-    /// `point`, trained with `seed`.
+    /// `point` of a sweep of `objective`, trained with `seed`.
     pub(crate) fn new(
         kind: AgentKind,
         point: &ScenarioConfig,
         phases: PhaseMethod,
+        objective: ObjectiveKind,
         training: &TrainingConfig,
         seed: u64,
     ) -> AgentJob {
         match kind {
+            AgentKind::Fleet => AgentJob::Fleet {
+                world: fleet_training_world(point, &training.fleet.clone().unwrap_or_default()),
+                objective,
+                seed,
+            },
             AgentKind::Controller => AgentJob::Controller {
                 world: point.clone(),
                 seed,
@@ -76,6 +90,14 @@ impl AgentJob {
             AgentJob::Controller { world, seed } => {
                 let t = train_controller_agent(world, training, *seed)?;
                 (SweepAgent::Controller(t.agent), t.log)
+            }
+            AgentJob::Fleet {
+                world,
+                objective,
+                seed,
+            } => {
+                let t = train_fleet_agent(world, *objective, training, *seed)?;
+                (SweepAgent::Fleet(t.agent), t.log)
             }
         };
         Ok((agent, log.iter().map(TrainingRow::from).collect()))

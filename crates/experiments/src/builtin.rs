@@ -2,10 +2,10 @@
 //! door a user's method enters a sweep by.
 
 use ris_uav_env::{
-    Environment, EpisodeMetrics, GreedyDeadline, Planner, RandomWalk, RisUavEnv, Stationary,
-    TrajectoryView, upper_bound,
+    Environment, EpisodeMetrics, FleetEnv, FleetEnvConfig, GreedyDeadline, Planner, RandomWalk,
+    RisUavEnv, Stationary, TrajectoryView, upper_bound,
 };
-use ris_uav_ppo::{AgentPolicy, ControllerPolicy};
+use ris_uav_ppo::{Agent, AgentPolicy, ControllerPolicy, fly_fleet};
 
 use crate::spec::{AgentKind, MethodSpec, Player, SweepAgent, SweepMethod, SweepPoint};
 use crate::{ExperimentError, Method};
@@ -14,6 +14,7 @@ impl SweepMethod for Method {
     fn spec(&self) -> MethodSpec {
         let agent = match self {
             Method::DrlBcdOurs => Some(AgentKind::Controller),
+            Method::MarlBcdOurs => Some(AgentKind::Fleet),
             m if m.is_drl() => Some(AgentKind::Paper),
             _ => None,
         };
@@ -45,6 +46,18 @@ impl SweepMethod for Method {
                 TrajectoryView::new(point.training.controller.trajectory)?,
                 true,
             )?),
+            (_, Some(SweepAgent::Fleet(agent))) => Box::new(FleetPlayer {
+                agent,
+                view: point
+                    .training
+                    .fleet
+                    .clone()
+                    .unwrap_or_default()
+                    .controller
+                    .view(),
+                fleet: None,
+                obs: Vec::new(),
+            }),
             (_, None) => {
                 return Err(ExperimentError::Runtime(format!(
                     "no agent for {}",
@@ -74,6 +87,33 @@ impl Player for Bound {
         metrics.served = served;
         metrics.served_share = f64::from(served) / f64::from(devices.max(1));
         metrics.total_reward = f64::from(served);
+        Ok(metrics)
+    }
+}
+
+/// [`Method::MarlBcdOurs`]'s player: the shared policy moves every UAV
+/// from its own row of a [`FleetEnv`] over a copy of the sweep's world
+/// (`ris_uav_ppo::fly_fleet`, greedy); the sweep's world is then put in the
+/// episode's final state, so that it reports the fleet's metrics as after
+/// any other method.
+struct FleetPlayer {
+    agent: Agent<usize>,
+    view: FleetEnvConfig,
+    /// The agents' world, made from the first world played on.
+    fleet: Option<FleetEnv>,
+    obs: Vec<f32>,
+}
+
+impl Player for FleetPlayer {
+    fn play(&mut self, env: &mut RisUavEnv, seed: u64) -> Result<EpisodeMetrics, ExperimentError> {
+        let fleet = match &mut self.fleet {
+            Some(f) => f,
+            None => self.fleet.insert(FleetEnv::new(env.clone(), self.view)?),
+        };
+        let metrics = fly_fleet(&self.agent, fleet, seed)?;
+        self.obs.resize(env.observation_len(), 0.0);
+        env.reset(seed, &mut self.obs)?;
+        env.restore(&fleet.inner().snapshot())?;
         Ok(metrics)
     }
 }

@@ -143,26 +143,33 @@ fn claim2(r: &Regime, md: &mut String) -> Result<(), ExperimentError> {
     let Some(t) = &r.trajectory else {
         return Ok(());
     };
-    let served: Vec<String> = t
-        .panels
-        .iter()
-        .map(|p| {
-            format!(
-                "{} of {} at M = {}",
-                p.metrics.served, p.metrics.devices, p.elements
-            )
-        })
-        .collect();
-    let diff = match t.panels.as_slice() {
-        [without, with] => i64::from(with.metrics.served) - i64::from(without.metrics.served),
-        _ => 0,
-    };
-    let _ = writeln!(
-        md,
-        "| {} | DRL + BCD (paper's formulation), one scenario | {} | with − without: {diff:+} | 6 of 10 with RIS vs 3 without (+3) |",
-        r.preset,
-        served.join(", "),
-    );
+    for (panels, who) in [
+        (&t.panels, "DRL + BCD (paper's formulation)"),
+        (&t.ours, "DRL + BCD (ours)"),
+    ] {
+        if panels.is_empty() {
+            continue;
+        }
+        let served: Vec<String> = panels
+            .iter()
+            .map(|p| {
+                format!(
+                    "{} of {} at M = {}",
+                    p.metrics.served, p.metrics.devices, p.elements
+                )
+            })
+            .collect();
+        let diff = match panels.as_slice() {
+            [without, with] => i64::from(with.metrics.served) - i64::from(without.metrics.served),
+            _ => 0,
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {who}, one scenario | {} | with − without: {diff:+} | 6 of 10 with RIS vs 3 without (+3) |",
+            r.preset,
+            served.join(", "),
+        );
+    }
     Ok(())
 }
 

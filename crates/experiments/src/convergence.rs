@@ -12,6 +12,33 @@ use crate::plot::{Axes, Series, line_chart};
 use crate::record::{CURVE_METHODS, TrainingCurve, TrainingRow};
 use crate::{ExperimentError, Method, SweepResult, io};
 
+/// Fig. 3's title and axes.
+const FIG3_AXES: Axes<'static> = Axes {
+    title: "Fig. 3: DRL agent convergence",
+    x: "PPO iteration",
+    y: "training return per episode",
+    y_counts: false,
+};
+
+/// A curve's legend label (the reward it was trained on, the seeds it
+/// averages) and whether it has a band (more than one seed).
+fn curve_label(method: Method, shaping: f64, seeds: usize) -> (String, bool) {
+    let reward = if method == Method::DrlBcdOurs || shaping == 0.0 {
+        "served".to_string()
+    } else {
+        format!("served + {shaping} shaping")
+    };
+    let band = if seeds > 1 { ", 95 % band" } else { "" };
+    (
+        format!(
+            "{} [{reward}], mean of {seeds} seed{}{band}",
+            method.label(),
+            if seeds == 1 { "" } else { "s" }
+        ),
+        seeds > 1,
+    )
+}
+
 /// File of every curve of a sweep as CSV.
 pub const TRAINING_CSV: &str = "training.csv";
 
@@ -112,18 +139,9 @@ pub fn write_convergence_figure(
             );
         }
         let seeds = line.iter().map(|c| c.2.n).max().unwrap_or(0);
-        let reward = if method == Method::DrlBcdOurs || shaping == 0.0 {
-            "served".to_string()
-        } else {
-            format!("served + {shaping} shaping")
-        };
-        let band = if seeds > 1 { ", 95 % band" } else { "" };
+        let (label, _) = curve_label(method, shaping, seeds);
         series.push(Series {
-            label: format!(
-                "{} [{reward}], mean of {seeds} seed{}{band}",
-                method.label(),
-                if seeds == 1 { "" } else { "s" }
-            ),
+            label,
             points: line.iter().map(|c| (c.0 as f64, c.2.mean)).collect(),
             spread: if seeds > 1 {
                 line.iter()
@@ -140,15 +158,70 @@ pub fn write_convergence_figure(
     }
     let fig_csv = dir.join("fig3.csv");
     io::write_text(&fig_csv, &fig)?;
-    let plots = line_chart(
-        &dir.join("fig3"),
-        Axes {
-            title: "Fig. 3: DRL agent convergence",
-            x: "PPO iteration",
-            y: "training return per episode",
-            y_counts: false,
-        },
-        &series,
-    )?;
+    let plots = line_chart(&dir.join("fig3"), FIG3_AXES, &series)?;
     Ok([vec![training, fig_csv], plots].concat())
+}
+
+/// Draws Fig. 3 again from its CSV `csv` (what [`write_convergence_figure`]
+/// wrote: `method,iteration,env_steps,runs,mean_return,ci95_low,ci95_high`)
+/// into `<stem>.svg` and `<stem>.png`, for results kept without their
+/// episodes; `shaping` is the training's progress weight, which the legend
+/// names. Returns the paths.
+pub fn redraw_convergence_figure(
+    csv: &Path,
+    shaping: f64,
+    stem: &Path,
+) -> Result<Vec<PathBuf>, ExperimentError> {
+    let text = io::read_text(csv)?;
+    let bad = |line: &str| ExperimentError::Invalid {
+        field: "fig3 csv",
+        value: line.to_string(),
+        expected: "method,iteration,env_steps,runs,mean_return,ci95_low,ci95_high",
+    };
+    /// A method's `(iteration, mean, half-width)` points and its most runs.
+    type Line = (Method, Vec<(f64, f64, f64)>, usize);
+    let mut lines: Vec<Line> = Vec::new();
+    for line in text.lines().skip(1).filter(|l| !l.is_empty()) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let [name, iteration, _, runs, mean, low, high] = cells[..] else {
+            return Err(bad(line));
+        };
+        let method = Method::from_name(name)?;
+        let number = |c: &str| c.parse::<f64>().map_err(|_| bad(line));
+        let runs: usize = runs.parse().map_err(|_| bad(line))?;
+        let half = match (low.parse::<f64>(), high.parse::<f64>()) {
+            (Ok(l), Ok(h)) => 0.5 * (h - l),
+            _ => 0.0,
+        };
+        let point = (number(iteration)?, number(mean)?, half);
+        match lines.iter_mut().find(|l| l.0 == method) {
+            Some(l) => {
+                l.1.push(point);
+                l.2 = l.2.max(runs);
+            }
+            None => lines.push((method, vec![point], runs)),
+        }
+    }
+    let series: Vec<Series> = lines
+        .into_iter()
+        .map(|(method, points, seeds)| {
+            let (label, spread) = curve_label(method, shaping, seeds);
+            Series {
+                label,
+                spread: if spread {
+                    points.iter().map(|p| p.2).collect()
+                } else {
+                    Vec::new()
+                },
+                points: points.iter().map(|p| (p.0, p.1)).collect(),
+                bars: false,
+                style: method.line_style(),
+                color: method.color(),
+            }
+        })
+        .collect();
+    if let Some(dir) = stem.parent() {
+        io::create_dir(dir)?;
+    }
+    line_chart(stem, FIG3_AXES, &series)
 }

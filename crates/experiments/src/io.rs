@@ -59,13 +59,18 @@ fn pretty_json<T: Serialize>(path: &Path, value: &T) -> Result<String, Experimen
     Ok(text)
 }
 
-/// Reads JSON of type `T` from `path`.
-pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, ExperimentError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ExperimentError::Io {
+/// Reads the text file `path`.
+pub fn read_text(path: &Path) -> Result<String, ExperimentError> {
+    std::fs::read_to_string(path).map_err(|source| ExperimentError::Io {
         action: "read",
         path: path.to_path_buf(),
         source,
-    })?;
+    })
+}
+
+/// Reads JSON of type `T` from `path`.
+pub fn read_json<T: DeserializeOwned>(path: &Path) -> Result<T, ExperimentError> {
+    let text = read_text(path)?;
     serde_json::from_str(&text).map_err(|e| ExperimentError::BadFile {
         path: path.to_path_buf(),
         reason: e.to_string(),

@@ -15,6 +15,7 @@
 //!     test_seeds: SeedRange { first: 1_000_000, count: 2 },
 //!     training: TrainingConfig::quick(),
 //!     planner: ris_uav_env::PlannerConfig::fast(),
+//!     objective: ris_uav_env::ObjectiveKind::Served,
 //! };
 //! let runner = Runner { threads: 2, quiet: true };
 //! let result = experiment.run(None, &runner)?;
@@ -45,6 +46,13 @@
 //!   and their intervals, for every regime.
 //! - [`reproduce`] and [`merge_dirs`]: the `ris-uav reproduce` / `merge`
 //!   commands' library side, with the [`Profile`]s `quick` and `full`.
+//! - The paper's future work ([`reproduce_future`], [`FutureProfile`],
+//!   [`merge_future_dirs`]): sweeps of the number of UAVs
+//!   ([`SweepParameter::FleetUavs`](ris_uav_scenario::SweepParameter)) with
+//!   and without the RIS, of `M` under the AoI objective
+//!   ([`SweepExperiment::objective`]), of the minimum separation, with the
+//!   multi-UAV controller ([`Method::MarlBcdOurs`]), a 3-UAV trajectory
+//!   ([`FleetTrajectoryExperiment`]) and [`write_findings`]' `findings.md`.
 //! - DRL agents: one PPO network per sweep point and training seed
 //!   ([`TrainingConfig`] says why); figures show the mean over training seeds ×
 //!   test scenarios with a 95 % confidence interval ([`PointSummary`]).
@@ -58,6 +66,9 @@ mod claims;
 mod convergence;
 mod error;
 mod figures;
+mod findings;
+mod fleet_trajectory;
+mod future;
 pub mod io;
 mod method;
 pub mod plot;
@@ -73,9 +84,20 @@ mod trajectory;
 
 pub use agents::AgentCache;
 pub use claims::{CLAIMS_MD, write_claims};
-pub use convergence::{Curve, TRAINING_CSV, base_value, curve, write_convergence_figure};
+pub use convergence::{
+    Curve, TRAINING_CSV, base_value, curve, redraw_convergence_figure, write_convergence_figure,
+};
 pub use error::ExperimentError;
-pub use figures::{PointSummary, SeedMean, SweepFigure, seed_means, summarise, write_sweep_figure};
+pub use figures::{
+    PointSummary, SeedMean, SweepFigure, redraw_sweep_figure, seed_means, summarise,
+    write_pair_figure, write_sweep_figure,
+};
+pub use findings::{FINDINGS_MD, write_findings};
+pub use fleet_trajectory::{
+    ClosestApproach, FLEET_TRAJECTORY_JSON, FleetDevice, FleetTrajectoryExperiment,
+    FleetTrajectoryResult,
+};
+pub use future::{FUTURE_DIRS, FutureProfile, is_future_dir, merge_future_dirs, reproduce_future};
 pub use method::Method;
 pub use progress::Progress;
 pub use record::{CURVE_METHODS, EpisodeRecord, MethodName, TrainingCurve, TrainingRow};
@@ -84,11 +106,12 @@ pub use runner::Runner;
 pub use shard::{Shard, selected};
 pub use spec::{AgentKind, MethodSpec, Player, SweepAgent, SweepMethod, SweepPoint};
 pub use sweep::{
-    Arm, Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON, MAX_CELLS, SeedRange, Sweep,
-    SweepExperiment, SweepResult, TEST_SEED_BASE,
+    Arm, Cell, EPISODES_CSV, EPISODES_CSV_HEADER, EPISODES_JSON, FLEET_CSV_COLUMNS, MAX_CELLS,
+    SeedRange, Sweep, SweepExperiment, SweepResult, TEST_SEED_BASE,
 };
 pub use training::{
-    MAX_TRAINING_SEEDS, TrainedAgent, TrainingConfig, train_agent, train_controller_agent,
+    FleetTraining, MAX_TRAINING_SEEDS, TrainedAgent, TrainingConfig, fleet_training_world,
+    train_agent, train_controller_agent, train_fleet_agent,
 };
 pub use trajectory::{Panel, TrajectoryExperiment, TrajectoryResult};
 

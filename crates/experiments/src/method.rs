@@ -38,6 +38,11 @@ pub enum Method {
     /// Ours, a reference level: the upper bound on served devices that no
     /// policy exceeds (only for served-device figures).
     UpperBound,
+    /// Ours, for a fleet of UAVs: the multi-UAV controller, one policy
+    /// shared by the UAVs, each on its own view (taught by the fleet
+    /// planner, then PPO; `ris_uav_ppo::train_fleet_controller`), with the
+    /// earliest-deadline schedule and BCD phases.
+    MarlBcdOurs,
 }
 
 impl Method {
@@ -50,9 +55,9 @@ impl Method {
         Method::DrlNoRis,
     ];
 
-    /// All ten methods: the paper's five, then ours, then the two reference
-    /// levels.
-    pub const ALL: [Method; 10] = [
+    /// All eleven methods: the paper's five, then ours, then the two
+    /// reference levels, then the multi-UAV controller.
+    pub const ALL: [Method; 11] = [
         Method::DrlBcd,
         Method::RandomWalkBcd,
         Method::StationaryBcd,
@@ -63,16 +68,32 @@ impl Method {
         Method::DrlExactSingleUser,
         Method::PlannerBcd,
         Method::UpperBound,
+        Method::MarlBcdOurs,
     ];
 
     /// The methods of a reproduction: all but DRL + exact single-user (with
     /// `C = 3` schedules it falls back to BCD in most slots, so it repeats
-    /// DRL + BCD with other training noise), in [`Method::ALL`]'s order.
+    /// DRL + BCD with other training noise) and the multi-UAV controller
+    /// (the paper has one UAV), in [`Method::ALL`]'s order.
     pub fn reproduction() -> Vec<Method> {
         Method::ALL
             .into_iter()
-            .filter(|&m| m != Method::DrlExactSingleUser)
+            .filter(|&m| !matches!(m, Method::DrlExactSingleUser | Method::MarlBcdOurs))
             .collect()
+    }
+
+    /// The methods that fly a fleet of any size: the multi-UAV controller,
+    /// the random walk, GreedyDeadline, the planner and the bound, in
+    /// [`Method::ALL`]'s order (the paper's DRL agents and the single-UAV
+    /// controller fly one UAV; the stationary UAV has one centre).
+    pub fn fleet() -> Vec<Method> {
+        vec![
+            Method::RandomWalkBcd,
+            Method::GreedyDeadlineBcd,
+            Method::PlannerBcd,
+            Method::UpperBound,
+            Method::MarlBcdOurs,
+        ]
     }
 
     /// The short name used in files and on the command line (`drl-bcd`, ...).
@@ -88,6 +109,7 @@ impl Method {
             Method::DrlExactSingleUser => "drl-exact-single-user",
             Method::PlannerBcd => "planner-bcd",
             Method::UpperBound => "upper-bound",
+            Method::MarlBcdOurs => "marl-bcd-ours",
         }
     }
 
@@ -104,6 +126,7 @@ impl Method {
             Method::DrlExactSingleUser => "DRL + exact single-user (ours)",
             Method::PlannerBcd => "Planner + BCD (ours, full information)",
             Method::UpperBound => "Upper bound (ours)",
+            Method::MarlBcdOurs => "MARL + BCD (ours, shared policy)",
         }
     }
 
@@ -118,9 +141,10 @@ impl Method {
     pub fn line_style(self) -> LineStyle {
         match self {
             _ if self.is_reference() => LineStyle::Dashed,
-            Method::DrlBcdOurs | Method::GreedyDeadlineBcd | Method::DrlExactSingleUser => {
-                LineStyle::Dotted
-            }
+            Method::DrlBcdOurs
+            | Method::GreedyDeadlineBcd
+            | Method::DrlExactSingleUser
+            | Method::MarlBcdOurs => LineStyle::Dotted,
             _ => LineStyle::Solid,
         }
     }
@@ -128,14 +152,15 @@ impl Method {
     /// The method's colour in every plot, an index into the palette of
     /// [`plot`](crate::plot) (Okabe and Ito's eight and grey). The methods of
     /// [`Method::reproduction`] have a colour each except ours and the bound,
-    /// which share black but not the line style.
+    /// which share black but not the line style; the multi-UAV controller
+    /// shares reddish purple with "DRL without RIS", dotted.
     pub fn color(self) -> usize {
         match self {
             Method::DrlBcd => 0,
             Method::RandomWalkBcd => 1,
             Method::StationaryBcd => 2,
             Method::DrlRandomPhases => 3,
-            Method::DrlNoRis => 4,
+            Method::DrlNoRis | Method::MarlBcdOurs => 4,
             Method::GreedyDeadlineBcd => 5,
             Method::DrlExactSingleUser => 6,
             Method::DrlBcdOurs | Method::UpperBound => 7,
@@ -157,7 +182,7 @@ impl Method {
             .ok_or_else(|| ExperimentError::Invalid {
                 field: "method",
                 value: name.to_string(),
-                expected: "one of drl-bcd, random-walk-bcd, stationary-bcd, drl-random-phases, drl-no-ris, greedy-deadline-bcd, drl-exact-single-user, planner-bcd, upper-bound",
+                expected: "one of drl-bcd, drl-bcd-ours, random-walk-bcd, stationary-bcd, drl-random-phases, drl-no-ris, greedy-deadline-bcd, drl-exact-single-user, planner-bcd, upper-bound, marl-bcd-ours",
             })
     }
 
@@ -177,6 +202,7 @@ impl Method {
             self,
             Method::DrlBcd
                 | Method::DrlBcdOurs
+                | Method::MarlBcdOurs
                 | Method::DrlRandomPhases
                 | Method::DrlNoRis
                 | Method::DrlExactSingleUser
@@ -222,7 +248,7 @@ mod tests {
         assert_eq!(Method::DrlNoRis.phases(), PhaseMethod::NoRis);
         assert_eq!(Method::DrlRandomPhases.phases(), PhaseMethod::Random);
         assert_eq!(Method::StationaryBcd.phases(), PhaseMethod::Bcd);
-        assert_eq!(Method::ALL.iter().filter(|m| m.is_drl()).count(), 5);
+        assert_eq!(Method::ALL.iter().filter(|m| m.is_drl()).count(), 6);
         assert_eq!(Method::DrlBcdOurs.phases(), PhaseMethod::Bcd);
     }
 }

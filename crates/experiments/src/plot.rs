@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
-use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 
@@ -76,6 +75,11 @@ const PALETTE: [RGBColor; 9] = [
     RGBColor(0, 0, 0),
     RGBColor(153, 153, 153),
 ];
+
+/// Colour `index` of the palette (taken modulo its length).
+pub(crate) fn palette(index: usize) -> RGBColor {
+    PALETTE[index % PALETTE.len()]
+}
 
 /// At most this many tick labels per axis.
 const MAX_TICKS: usize = 10;
@@ -173,26 +177,55 @@ pub(crate) fn paint<DB: DrawingBackend>(
     area.present().map_err(|e| plot_err(path, e))
 }
 
-/// Draws `series` as lines with markers (and shaded spreads), 800 × 560 px,
-/// into `<stem>.svg` and `<stem>.png`; returns both paths.
+/// Pixels right of every plot kept for its legend, so that the legend never
+/// covers data.
+pub(crate) const LEGEND_WIDTH: u32 = 300;
+
+/// Draws `series` as lines with markers (and shaded spreads), an 800 × 560
+/// px plot with its legend to the right of it (1100 × 560 px in all), into
+/// `<stem>.svg` and `<stem>.png`; returns both paths.
 pub fn line_chart(
     stem: &Path,
     axes: Axes<'_>,
     series: &[Series],
 ) -> Result<Vec<PathBuf>, ExperimentError> {
-    both_formats!(stem, (800, 560), |area| draw_lines(area, axes, series))
+    let ys = y_range(series);
+    both_formats!(stem, (800 + LEGEND_WIDTH, 560), |area| draw_lines(
+        area, axes, series, ys, true
+    ))
 }
 
-fn draw_lines<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    axes: Axes<'_>,
-    series: &[Series],
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let xs = padded(
-        series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
-        false,
-    );
-    let ys = padded(
+/// Draws several charts side by side, 640 × 560 px each, on one y range,
+/// the legend right of the last one (the panels share their lines' labels),
+/// into `<stem>.svg` and `<stem>.png`; returns both paths.
+pub fn panel_chart(
+    stem: &Path,
+    panels: &[(Axes<'_>, Vec<Series>)],
+) -> Result<Vec<PathBuf>, ExperimentError> {
+    let all: Vec<Series> = panels.iter().flat_map(|p| p.1.iter().cloned()).collect();
+    let ys = y_range(&all);
+    let n = panels.len().max(1) as u32;
+    both_formats!(stem, (640 * n + LEGEND_WIDTH, 560), |area| {
+        // The last panel is wider by the legend's room.
+        let (left, last) = area.split_horizontally(640 * (n - 1));
+        let lefts = if n > 1 {
+            left.split_evenly((1, n as usize - 1))
+        } else {
+            Vec::new()
+        };
+        for (i, (axes, series)) in panels.iter().enumerate() {
+            match lefts.get(i) {
+                Some(a) => draw_lines(a, *axes, series, ys, false)?,
+                None => draw_lines(&last, *axes, series, ys, true)?,
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The y range of `series`, spreads included, from zero, padded.
+fn y_range(series: &[Series]) -> (f64, f64) {
+    padded(
         series.iter().flat_map(|s| {
             s.points.iter().enumerate().flat_map(|(i, p)| {
                 let w = s.spread.get(i).copied().unwrap_or(0.0);
@@ -200,8 +233,28 @@ fn draw_lines<DB: DrawingBackend>(
             })
         }),
         true,
+    )
+}
+
+/// One chart into `area` on the y range `ys`; with `legend`, the legend in
+/// the [`LEGEND_WIDTH`] pixels right of the plot, which the chart keeps.
+fn draw_lines<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    axes: Axes<'_>,
+    series: &[Series],
+    ys: (f64, f64),
+    legend: bool,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let xs = padded(
+        series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
+        false,
     );
-    let mut chart = ChartBuilder::on(area)
+    let (plot, legend_area) = if legend {
+        split_legend(area)
+    } else {
+        area.split_horizontally(area.dim_in_pixel().0)
+    };
+    let mut chart = ChartBuilder::on(&plot)
         .caption(axes.title, ("sans-serif", 22))
         .margin(12)
         .x_label_area_size(48)
@@ -252,46 +305,150 @@ fn draw_lines<DB: DrawingBackend>(
         let width = if s.style == LineStyle::Dotted { 3 } else { 2 };
         let style = color.stroke_width(width);
         let points = s.points.iter().copied();
-        let drawn = match s.style {
+        match s.style {
             LineStyle::Solid => chart.draw_series(LineSeries::new(points, style))?,
             LineStyle::Dotted => chart.draw_series(DashedLineSeries::new(points, 3, 4, style))?,
             LineStyle::Dashed => chart.draw_series(DashedLineSeries::new(points, 8, 6, style))?,
         };
-        let line = s.style;
-        drawn.label(s.label.as_str()).legend(move |(x, y)| {
-            // The legend entry shows the line's pattern over 20 pixels, as
-            // four strokes.
-            let strokes: [(i32, i32); 4] = match line {
-                LineStyle::Solid => [(0, 5), (5, 10), (10, 15), (15, 20)],
-                LineStyle::Dotted => [(0, 2), (6, 8), (12, 14), (18, 20)],
-                LineStyle::Dashed => [(0, 8), (12, 20), (20, 20), (20, 20)],
-            };
-            let stroke =
-                |k: usize| PathElement::new(vec![(strokes[k].0, 0), (strokes[k].1, 0)], style);
-            EmptyElement::at((x, y)) + stroke(0) + stroke(1) + stroke(2) + stroke(3)
-        });
         if s.points.len() <= 30 {
             chart.draw_series(s.points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
         }
     }
-    draw_legend(&mut chart)
+    if legend {
+        let entries: Vec<(String, Glyph)> = series
+            .iter()
+            .map(|s| {
+                let color = PALETTE[s.color % PALETTE.len()];
+                (s.label.clone(), Glyph::Line(s.style, color))
+            })
+            .collect();
+        draw_legend(&legend_area, &entries)?;
+    }
+    Ok(())
 }
 
-/// The legend of every figure: upper right, framed, on a near-opaque white.
-pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+/// What a legend entry shows before its label.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Glyph {
+    /// A line of this style and colour.
+    Line(LineStyle, RGBColor),
+    /// A filled dot.
+    Dot(RGBColor),
+    /// A ring.
+    Ring(RGBColor),
+    /// A filled box.
+    Box(RGBColor),
+}
+
+/// Splits `area` into the plot and the [`LEGEND_WIDTH`] pixels right of it,
+/// where [`draw_legend`] draws, so that the legend never covers data.
+pub(crate) fn split_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+) -> (DrawingArea<DB, Shift>, DrawingArea<DB, Shift>) {
+    let (w, _) = area.dim_in_pixel();
+    area.split_horizontally(w.saturating_sub(LEGEND_WIDTH))
+}
+
+/// The legend of every figure: framed, one entry per line, at the top of
+/// `area` (the strip [`split_legend`] keeps beside the plot).
+pub(crate) fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, Glyph)],
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
+    if entries.is_empty() {
+        return Ok(());
+    }
+    let (w, _) = area.dim_in_pixel();
+    let (top, step) = (48, 18);
+    let wrapped: Vec<Vec<String>> = entries.iter().map(|(l, _)| wrap(l, LEGEND_CHARS)).collect();
+    let lines: usize = wrapped.iter().map(Vec::len).sum::<usize>() + entries.len() - 1;
+    let bottom = top + 12 + step * lines as i32;
+    area.draw(&Rectangle::new([(4, top), (w as i32 - 8, bottom)], BLACK))?;
+    let mut y = top + 6 + step / 2;
+    for ((_, glyph), label) in entries.iter().zip(&wrapped) {
+        let x = 12;
+        match *glyph {
+            Glyph::Line(line, color) => {
+                // The line's pattern over 24 pixels, as four strokes.
+                let strokes: [(i32, i32); 4] = match line {
+                    LineStyle::Solid => [(0, 6), (6, 12), (12, 18), (18, 24)],
+                    LineStyle::Dotted => [(0, 2), (7, 9), (14, 16), (21, 23)],
+                    LineStyle::Dashed => [(0, 9), (15, 24), (24, 24), (24, 24)],
+                };
+                let width = if line == LineStyle::Dotted { 3 } else { 2 };
+                for (a, b) in strokes {
+                    area.draw(&PathElement::new(
+                        vec![(x + a, y), (x + b, y)],
+                        color.stroke_width(width),
+                    ))?;
+                }
+            }
+            Glyph::Dot(color) => area.draw(&Circle::new((x + 12, y), 5, color.filled()))?,
+            Glyph::Ring(color) => area.draw(&Circle::new((x + 12, y), 5, color.stroke_width(1)))?,
+            Glyph::Box(color) => area.draw(&Rectangle::new(
+                [(x + 4, y - 4), (x + 20, y + 4)],
+                color.filled(),
+            ))?,
+        }
+        for (k, line) in label.iter().enumerate() {
+            area.draw(&Text::new(
+                line.as_str(),
+                (x + 32, y - 7 + step * k as i32),
+                ("sans-serif", 13).into_font(),
+            ))?;
+        }
+        // A gap of half a line between entries.
+        y += step * label.len() as i32 + step / 2;
+    }
+    Ok(())
+}
+
+/// Characters of a legend line: longer labels wrap at spaces.
+const LEGEND_CHARS: usize = 38;
+
+/// `text` in lines of at most `width` characters, broken at spaces (a
+/// longer word keeps its own line).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines: Vec<String> = Vec::new();
+    for word in text.split(' ') {
+        match lines.last_mut() {
+            Some(line) if line.chars().count() + 1 + word.chars().count() <= width => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    lines
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Legend labels wrap at spaces within the width, a long word alone.
+    #[test]
+    fn legend_labels_wrap_at_spaces() {
+        assert_eq!(
+            wrap("GreedyDeadline + BCD (ours)", 38),
+            ["GreedyDeadline + BCD (ours)"]
+        );
+        assert_eq!(
+            wrap(
+                "DRL + BCD (paper's formulation) [served + 0.5 shaping], mean of 3 seeds",
+                38
+            ),
+            [
+                "DRL + BCD (paper's formulation)",
+                "[served + 0.5 shaping], mean of 3",
+                "seeds"
+            ]
+        );
+        assert_eq!(
+            wrap("a averyveryverylongword b", 5),
+            ["a", "averyveryverylongword", "b"]
+        );
+    }
 
     /// Whole-number axes get one label per unit up to ten, never a fraction;
     /// other labels lose trailing zeros.

@@ -5,7 +5,7 @@
 use std::borrow::Cow;
 use std::fmt;
 
-use ris_uav_env::EpisodeMetrics;
+use ris_uav_env::{EpisodeMetrics, FleetMetrics};
 use ris_uav_ppo::IterationStats;
 use serde::{Deserialize, Serialize};
 
@@ -100,6 +100,11 @@ pub struct EpisodeRecord {
     pub seed: u64,
     /// The episode's metrics.
     pub metrics: EpisodeMetrics,
+    /// What the fleet did (separation, blocked moves), recorded by a sweep
+    /// with [fleet columns](crate::SweepExperiment::has_fleet_columns);
+    /// absent from files otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fleet: Option<FleetMetrics>,
 }
 
 /// One PPO iteration of one training run.

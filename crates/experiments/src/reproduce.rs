@@ -159,6 +159,7 @@ impl Profile {
             test_seeds: self.test_seeds,
             training: self.training.clone(),
             planner: self.planner,
+            objective: ris_uav_env::ObjectiveKind::Served,
         })
     }
 

@@ -103,6 +103,11 @@ pub enum AgentKind {
     /// ([`train_controller_agent`](crate::train_controller_agent)), trained
     /// on the point's world.
     Controller,
+    /// The multi-UAV controller, one policy shared by the UAVs
+    /// ([`train_fleet_agent`](crate::train_fleet_agent)), trained in the
+    /// world [`fleet_training_world`](crate::fleet_training_world) gives for
+    /// the point, with the sweep's objective.
+    Fleet,
 }
 
 /// A trained agent a sweep hands to a trained method's player (its own
@@ -113,6 +118,8 @@ pub enum SweepAgent {
     Paper(Agent<UavAction>),
     /// Acts in the trajectory formulation ([`AgentKind::Controller`]).
     Controller(Agent<usize>),
+    /// Moves each UAV of a fleet from its own row ([`AgentKind::Fleet`]).
+    Fleet(Agent<usize>),
 }
 
 impl SweepAgent {
@@ -121,6 +128,7 @@ impl SweepAgent {
         Ok(match self {
             SweepAgent::Paper(a) => SweepAgent::Paper(a.try_clone()?),
             SweepAgent::Controller(a) => SweepAgent::Controller(a.try_clone()?),
+            SweepAgent::Fleet(a) => SweepAgent::Fleet(a.try_clone()?),
         })
     }
 }
@@ -218,6 +226,7 @@ impl<P: Policy> Player for P {
 ///     test_seeds: SeedRange { first: 1_000_000, count: 2 },
 ///     training: TrainingConfig::quick(),
 ///     planner: ris_uav_env::PlannerConfig::fast(),
+///     objective: ris_uav_env::ObjectiveKind::Served,
 /// };
 /// let runner = Runner { threads: 2, quiet: true };
 /// let result = experiment.with_methods(&[&HoverFirstBcd]).run(None, &runner)?;

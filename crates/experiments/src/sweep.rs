@@ -10,7 +10,7 @@ use std::path::Path;
 use indicatif::ProgressBar;
 use rayon::ThreadPool;
 use rayon::prelude::*;
-use ris_uav_env::{EnvConfig, PlannerConfig, RisUavEnv};
+use ris_uav_env::{EnvConfig, ObjectiveKind, PlannerConfig, RisUavEnv};
 use ris_uav_scenario::{ScenarioConfig, SweepSpec};
 use serde::{Deserialize, Serialize};
 
@@ -56,6 +56,17 @@ pub struct SweepExperiment {
     /// The planner's budget for [`Method::PlannerBcd`].
     #[serde(default)]
     pub planner: PlannerConfig,
+    /// The reward every method plays under, and the multi-UAV controller
+    /// trains on (the paper's served devices by default; absent from files
+    /// then). The paper's DRL agents and the single-UAV controller train on
+    /// served devices only, so a sweep of another objective refuses them.
+    #[serde(default, skip_serializing_if = "is_served")]
+    pub objective: ObjectiveKind,
+}
+
+/// Whether `o` is the paper's objective (the default, left out of files).
+fn is_served(o: &ObjectiveKind) -> bool {
+    *o == ObjectiveKind::Served
 }
 
 /// One line of the grid: a method and, for a trained method, one of its
@@ -83,6 +94,13 @@ pub struct Cell {
 
 /// Header of `episodes.csv`.
 pub const EPISODES_CSV_HEADER: &str = "method,training_seed,value,seed,slots,devices,served,served_share,bits_received,bits_served,energy_j,distance_m,energy_efficiency_bits_per_kj,total_reward";
+
+/// The columns `episodes.csv` appends to [`EPISODES_CSV_HEADER`] for a
+/// sweep with [fleet columns](SweepExperiment::has_fleet_columns): the Age
+/// of Information and what the fleet did (`min_separation_m` is empty for
+/// one UAV).
+pub const FLEET_CSV_COLUMNS: &str =
+    "mean_aoi_slots,peak_aoi_slots,uavs,min_separation_m,blocked_moves,separation_violations";
 
 /// The records of a run (all of the grid, or one shard) and the experiment that
 /// produced them.
@@ -204,6 +222,21 @@ impl SweepExperiment {
             });
         }
         self.training.validate()?;
+        if self.objective != ObjectiveKind::Served {
+            let specs = self.specs().into_iter().chain(extra.iter().cloned());
+            if let Some(s) = specs.into_iter().find(|s| {
+                matches!(
+                    s.agent,
+                    Some(crate::AgentKind::Paper | crate::AgentKind::Controller)
+                )
+            }) {
+                return Err(ExperimentError::Invalid {
+                    field: "methods",
+                    value: s.name.to_string(),
+                    expected: "methods without single-UAV agents (they train on served devices) under another objective",
+                });
+            }
+        }
         // The grid is enumerated: keep it to what a run could ever finish.
         let specs = self.specs().into_iter().chain(extra.iter().cloned());
         let arms = specs
@@ -226,6 +259,22 @@ impl SweepExperiment {
             });
         }
         Ok(self.sweep.points()?)
+    }
+
+    /// Whether the sweep's records carry the AoI and the fleet's metrics
+    /// and `episodes.csv` their columns ([`FLEET_CSV_COLUMNS`]): a sweep of
+    /// a fleet parameter, of another objective, or whose base world has
+    /// more than the paper's single UAV. The paper's sweeps have none, so
+    /// their files are as they always were.
+    pub fn has_fleet_columns(&self) -> bool {
+        use ris_uav_scenario::SweepParameter;
+        let fleet_parameter = |p: SweepParameter| {
+            matches!(p, SweepParameter::FleetUavs | SweepParameter::MinSeparation)
+        };
+        self.objective != ObjectiveKind::Served
+            || fleet_parameter(self.sweep.parameter)
+            || self.sweep.set.iter().any(|s| fleet_parameter(s.parameter))
+            || self.sweep.base_config().is_ok_and(|c| !c.fleet.is_single())
     }
 
     /// The specs of the built-in methods, in order.
@@ -501,6 +550,23 @@ impl<'a> Sweep<'a> {
         self.collect(shard, records, curves, &agents)
     }
 
+    /// The agents a fresh run of `shard` would train that `cache` lacks,
+    /// added to `jobs` (keyed as in the cache) unless already there: what a
+    /// run of several sweeps trains up front, in parallel.
+    pub(crate) fn pending_agents(
+        &self,
+        shard: Option<Shard>,
+        cache: &AgentCache,
+        jobs: &mut Vec<(String, AgentJob)>,
+    ) -> Result<(), ExperimentError> {
+        for a in self.plan(shard, cache, None)?.agents {
+            if a.to_train() && !jobs.iter().any(|(k, _)| *k == a.key) {
+                jobs.push((a.key, a.job));
+            }
+        }
+        Ok(())
+    }
+
     /// Stage 1: the slice's work units, the agents they and the kept curves
     /// need, and what an interrupted run already finished.
     fn plan(
@@ -576,7 +642,14 @@ impl<'a> Sweep<'a> {
                 continue;
             }
             let seed = u.training_seed.unwrap_or(training.ppo.seed);
-            let job = AgentJob::new(kind, &points[u.point].1, spec.phases, training, seed);
+            let job = AgentJob::new(
+                kind,
+                &points[u.point].1,
+                spec.phases,
+                self.experiment.objective,
+                training,
+                seed,
+            );
             let key = job.key(training)?;
             // Methods that play the same agent (the DRL phase methods, by
             // default) share it.
@@ -717,8 +790,10 @@ impl<'a> Sweep<'a> {
         let Entry { spec, method } = &self.methods[u.method];
         let env_config = EnvConfig {
             phases: spec.phases,
+            objective: self.experiment.objective,
             ..EnvConfig::default()
         };
+        let fleet_columns = self.experiment.has_fleet_columns();
         let mut env = RisUavEnv::new(config.clone(), env_config)?;
         let point = SweepPoint {
             value: *value,
@@ -738,6 +813,7 @@ impl<'a> Sweep<'a> {
                     value: *value,
                     seed,
                     metrics,
+                    fleet: fleet_columns.then(|| env.fleet_metrics()),
                 })
             })
             .collect()
@@ -891,9 +967,17 @@ impl SweepResult {
             .collect()
     }
 
-    /// The records as CSV ([`EPISODES_CSV_HEADER`]), one line per episode.
+    /// The records as CSV ([`EPISODES_CSV_HEADER`], then
+    /// [`FLEET_CSV_COLUMNS`] for a sweep with
+    /// [fleet columns](SweepExperiment::has_fleet_columns)), one line per
+    /// episode.
     pub fn to_csv(&self) -> String {
+        let fleet_columns = self.experiment.has_fleet_columns();
         let mut out = String::from(EPISODES_CSV_HEADER);
+        if fleet_columns {
+            out.push(',');
+            out.push_str(FLEET_CSV_COLUMNS);
+        }
         out.push('\n');
         for r in &self.records {
             let m = &r.metrics;
@@ -915,6 +999,22 @@ impl SweepResult {
                 m.energy_efficiency_bits_per_kj,
                 m.total_reward
             );
+            if fleet_columns {
+                out.pop();
+                let f = r.fleet.clone().unwrap_or_default();
+                let _ = writeln!(
+                    out,
+                    ",{},{},{},{},{},{}",
+                    m.mean_aoi_slots,
+                    m.peak_aoi_slots,
+                    f.uavs,
+                    f.min_separation_m
+                        .map(|d| d.to_string())
+                        .unwrap_or_default(),
+                    f.blocked_moves,
+                    f.separation_violations
+                );
+            }
         }
         out
     }

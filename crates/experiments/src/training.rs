@@ -12,8 +12,11 @@
 //! [`TrainingConfig::seeds`], so that the figures can show the spread between
 //! runs beside the spread between test scenarios.
 
-use ris_uav_env::{EnvConfig, PhaseMethod, RisUavEnv, Shaping, UavAction};
-use ris_uav_ppo::{Agent, ControllerConfig, IterationStats, Ppo, PpoConfig, train_controller};
+use ris_uav_env::{EnvConfig, ObjectiveKind, PhaseMethod, RisUavEnv, Shaping, UavAction};
+use ris_uav_ppo::{
+    Agent, ControllerConfig, FleetControllerConfig, IterationStats, Ppo, PpoConfig,
+    train_controller, train_fleet_controller,
+};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +43,39 @@ pub struct TrainingConfig {
     /// reward; the profiles set its `teacher_threads` to 1, since agents
     /// already train in parallel).
     pub controller: ControllerConfig,
+    /// How the multi-UAV controller of "MARL + BCD (ours)" is trained
+    /// (`None`: [`FleetTraining::default`]). Absent from files when `None`,
+    /// so that a sweep without it writes what it always wrote.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fleet: Option<FleetTraining>,
+}
+
+/// How the multi-UAV controller of a sweep is trained: one policy shared by
+/// the UAVs ([`train_fleet_controller`]), trained with a fixed number of
+/// UAVs whatever the point's `U`, since its input does not depend on `U`:
+/// a sweep over `U` trains one agent per training seed and flies it at every
+/// point.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FleetTraining {
+    /// The recipe (its `controller.ppo.seed` is replaced by each agent's
+    /// training seed).
+    pub controller: FleetControllerConfig,
+    /// The UAVs of the training world (1 to `MAX_UAVS`).
+    pub uavs: u32,
+}
+
+impl Default for FleetTraining {
+    /// [`FleetControllerConfig::ours`] (its teacher on one thread, since
+    /// agents train in parallel) with 3 UAVs.
+    fn default() -> Self {
+        let mut controller = FleetControllerConfig::ours();
+        controller.controller.teacher_threads = 1;
+        FleetTraining {
+            controller,
+            uavs: 3,
+        }
+    }
 }
 
 /// Most training seeds per (method, point).
@@ -66,6 +102,7 @@ impl TrainingConfig {
             per_phase_method: false,
             seeds: vec![1],
             controller: Self::quick_controller(),
+            fleet: None,
         }
     }
 
@@ -116,6 +153,16 @@ impl TrainingConfig {
     pub fn validate(&self) -> Result<(), ExperimentError> {
         self.ppo.validate()?;
         self.controller.validate()?;
+        if let Some(f) = &self.fleet {
+            f.controller.validate()?;
+            if !(1..=ris_uav_scenario::MAX_UAVS).contains(&f.uavs) {
+                return Err(ExperimentError::Invalid {
+                    field: "training.fleet.uavs",
+                    value: f.uavs.to_string(),
+                    expected: "1 to MAX_UAVS UAVs",
+                });
+            }
+        }
         if self.seeds.is_empty() || self.seeds.len() > MAX_TRAINING_SEEDS {
             return Err(ExperimentError::Invalid {
                 field: "training.seeds",
@@ -221,6 +268,44 @@ pub fn train_controller_agent(
     config.ppo.seed = seed;
     let mut log = Vec::new();
     let (ppo, _) = train_controller(scenario, EnvConfig::default(), &config, |s| {
+        log.push(s.clone());
+        Ok(())
+    })?;
+    Ok(TrainedAgent {
+        agent: ppo.into_agent(),
+        log,
+    })
+}
+
+/// The world the multi-UAV controller of a point is trained in: the point's
+/// with [`FleetTraining::uavs`] UAVs at the default spread.
+pub fn fleet_training_world(point: &ScenarioConfig, fleet: &FleetTraining) -> ScenarioConfig {
+    let mut world = point.clone();
+    world.fleet.uavs = fleet.uavs;
+    world.fleet.starts.clear();
+    world
+}
+
+/// Trains the multi-UAV controller of "MARL + BCD (ours)" on scenarios drawn
+/// from `world` (see [`fleet_training_world`]) with BCD phases and the
+/// `objective`, seeded `seed` ([`train_fleet_controller`] with
+/// `training.fleet`). The log holds the PPO iterations after the imitation.
+/// Deterministic like [`train_agent`].
+pub fn train_fleet_agent(
+    world: &ScenarioConfig,
+    objective: ObjectiveKind,
+    training: &TrainingConfig,
+    seed: u64,
+) -> Result<TrainedAgent<usize>, ExperimentError> {
+    training.validate()?;
+    let mut config = training.fleet.clone().unwrap_or_default().controller;
+    config.controller.ppo.seed = seed;
+    let env = EnvConfig {
+        objective,
+        ..EnvConfig::default()
+    };
+    let mut log = Vec::new();
+    let (ppo, _) = train_fleet_controller(world, env, &config, |s| {
         log.push(s.clone());
         Ok(())
     })?;

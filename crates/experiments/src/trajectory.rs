@@ -1,21 +1,27 @@
 //! [`TrajectoryExperiment`] (Fig. 4): the DRL+BCD agent's path on one
-//! scenario, without RIS and with it.
+//! scenario, without RIS and with it, beside the learned controller's
+//! (ours) on the same scenario.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 use rayon::prelude::*;
-use ris_uav_env::{EnvConfig, EpisodeMetrics, PhaseMethod, RisUavEnv, run_episode};
-use ris_uav_ppo::AgentPolicy;
+use ris_uav_env::{
+    EnvConfig, EpisodeMetrics, PhaseMethod, Policy, RisUavEnv, TrajectoryView, run_episode,
+};
+use ris_uav_ppo::{AgentPolicy, ControllerPolicy};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::training::train_agent;
+use crate::plot::{Glyph, LineStyle};
+use crate::training::{train_agent, train_controller_agent};
 use crate::{ExperimentError, Runner, TrainingConfig, io, plot};
 
-/// One scenario (Fig. 4: 10 devices of 60 bits), played by an agent trained
-/// without RIS (`M = 0`) and one trained with the config's `M` (50).
+/// One scenario (Fig. 4: 10 devices of 60 bits), played by an agent of the
+/// paper's formulation trained without RIS (`M = 0`) and one trained with
+/// the config's `M` (50), and by the learned controller (ours) trained in
+/// each of the two worlds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrajectoryExperiment {
@@ -83,8 +89,12 @@ pub struct Panel {
 pub struct TrajectoryResult {
     /// The experiment.
     pub experiment: TrajectoryExperiment,
-    /// Without RIS, then with RIS.
+    /// The paper formulation's agents: without RIS, then with RIS.
     pub panels: Vec<Panel>,
+    /// The learned controller on the same scenario, in the same order
+    /// (empty in results written before it was drawn).
+    #[serde(default)]
+    pub ours: Vec<Panel>,
 }
 
 /// File of the result as JSON.
@@ -103,32 +113,54 @@ impl TrajectoryExperiment {
                 c
             })
             .collect();
-        let bar = runner.progress(2, "fig4");
-        bar.set_message("two agents");
+        let bar = runner.progress(4, "fig4");
+        bar.set_message("four agents");
         // The sweeps' first training seed.
-        self.training.validate()?;
         let seed = self.training.seeds[0];
-        let panels = runner.pool()?.install(|| {
-            worlds
-                .par_iter()
-                .map(|world| {
-                    let trained = train_agent(world, PhaseMethod::Bcd, &self.training, seed)?;
-                    let env_config = EnvConfig {
-                        record_trace: true,
-                        ..EnvConfig::default()
-                    };
-                    let mut env = RisUavEnv::new(world.clone(), env_config)?;
-                    let mut policy = AgentPolicy::new(trained.agent, true);
-                    let metrics = run_episode(&mut env, &mut policy, self.scenario_seed)?;
-                    bar.inc(1);
-                    Ok(panel(&env, world.ris.elements, metrics))
-                })
-                .collect::<Result<Vec<_>, ExperimentError>>()
-        })?;
+        // Each world's paper-formulation agent (false) and controller (true).
+        let jobs: Vec<(&ScenarioConfig, bool)> = worlds
+            .iter()
+            .flat_map(|w| [(w, false), (w, true)])
+            .collect();
+        let mut played = runner
+            .pool()?
+            .install(|| {
+                jobs.par_iter()
+                    .map(|&(world, ours)| {
+                        let env_config = EnvConfig {
+                            record_trace: true,
+                            ..EnvConfig::default()
+                        };
+                        let mut env = RisUavEnv::new(world.clone(), env_config)?;
+                        let mut policy: Box<dyn Policy> = if ours {
+                            let trained = train_controller_agent(world, &self.training, seed)?;
+                            Box::new(ControllerPolicy::new(
+                                trained.agent,
+                                TrajectoryView::new(self.training.controller.trajectory)?,
+                                true,
+                            )?)
+                        } else {
+                            let trained =
+                                train_agent(world, PhaseMethod::Bcd, &self.training, seed)?;
+                            Box::new(AgentPolicy::new(trained.agent, true))
+                        };
+                        let metrics = run_episode(&mut env, policy.as_mut(), self.scenario_seed)?;
+                        bar.inc(1);
+                        Ok(panel(&env, world.ris.elements, metrics))
+                    })
+                    .collect::<Result<Vec<_>, ExperimentError>>()
+            })?
+            .into_iter();
         bar.finish_and_clear();
+        let (mut panels, mut ours) = (Vec::new(), Vec::new());
+        while let (Some(paper), Some(learned)) = (played.next(), played.next()) {
+            panels.push(paper);
+            ours.push(learned);
+        }
         Ok(TrajectoryResult {
             experiment: self.clone(),
             panels,
+            ours,
         })
     }
 }
@@ -168,52 +200,66 @@ fn panel(env: &RisUavEnv, elements: u32, metrics: EpisodeMetrics) -> Panel {
     }
 }
 
+/// The devices and path CSVs of `panels`.
+fn tables(panels: &[Panel]) -> (String, String) {
+    let join = |v: &[usize]| {
+        v.iter()
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join(";")
+    };
+    let mut devices = String::from("elements,device,x_m,y_m,window_start,deadline,completed_at\n");
+    let mut path = String::from("elements,slot,x_m,y_m,scheduled,completed\n");
+    for p in panels {
+        for (i, d) in p.devices.iter().enumerate() {
+            let done = d.completed_at.map(|c| c.to_string()).unwrap_or_default();
+            let _ = writeln!(
+                devices,
+                "{},{i},{},{},{},{},{done}",
+                p.elements, d.x, d.y, d.window_start, d.deadline
+            );
+        }
+        for s in &p.path {
+            let _ = writeln!(
+                path,
+                "{},{},{},{},{},{}",
+                p.elements,
+                s.slot,
+                s.x,
+                s.y,
+                join(&s.scheduled),
+                join(&s.completed)
+            );
+        }
+    }
+    (devices, path)
+}
+
 impl TrajectoryResult {
     /// Writes `trajectory.json`, `fig4-devices.csv`
     /// (`elements,device,x_m,y_m,window_start,deadline,completed_at`),
     /// `fig4-path.csv` (`elements,slot,x_m,y_m,scheduled,completed`, device lists
-    /// separated by `;`), `fig4.svg` and `fig4.png` into `dir`.
+    /// separated by `;`), the same two for the learned controller
+    /// (`fig4-ours-devices.csv`, `fig4-ours-path.csv`, when the result has
+    /// it), `fig4.svg` and `fig4.png` into `dir`.
     pub fn write(&self, dir: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
         io::create_dir(dir)?;
         let json = dir.join(TRAJECTORY_JSON);
         io::write_json(&json, self)?;
-        let join = |v: &[usize]| {
-            v.iter()
-                .map(|i| i.to_string())
-                .collect::<Vec<_>>()
-                .join(";")
-        };
-        let mut devices =
-            String::from("elements,device,x_m,y_m,window_start,deadline,completed_at\n");
-        let mut path = String::from("elements,slot,x_m,y_m,scheduled,completed\n");
-        for p in &self.panels {
-            for (i, d) in p.devices.iter().enumerate() {
-                let done = d.completed_at.map(|c| c.to_string()).unwrap_or_default();
-                let _ = writeln!(
-                    devices,
-                    "{},{i},{},{},{},{},{done}",
-                    p.elements, d.x, d.y, d.window_start, d.deadline
-                );
+        let mut written = vec![json];
+        for (panels, stem) in [(&self.panels, "fig4"), (&self.ours, "fig4-ours")] {
+            if panels.is_empty() {
+                continue;
             }
-            for s in &p.path {
-                let _ = writeln!(
-                    path,
-                    "{},{},{},{},{},{}",
-                    p.elements,
-                    s.slot,
-                    s.x,
-                    s.y,
-                    join(&s.scheduled),
-                    join(&s.completed)
-                );
-            }
+            let (devices, path) = tables(panels);
+            let devices_path = dir.join(format!("{stem}-devices.csv"));
+            let path_path = dir.join(format!("{stem}-path.csv"));
+            io::write_text(&devices_path, &devices)?;
+            io::write_text(&path_path, &path)?;
+            written.extend([devices_path, path_path]);
         }
-        let devices_path = dir.join("fig4-devices.csv");
-        let path_path = dir.join("fig4-path.csv");
-        io::write_text(&devices_path, &devices)?;
-        io::write_text(&path_path, &path)?;
-        let plots = self.draw(&dir.join("fig4"))?;
-        Ok([vec![json, devices_path, path_path], plots].concat())
+        written.extend(self.draw(&dir.join("fig4"))?);
+        Ok(written)
     }
 
     /// Reads the `trajectory.json` of `dir`.
@@ -225,36 +271,36 @@ impl TrajectoryResult {
     fn draw(&self, stem: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
         let area = &self.experiment.scenario.area;
         let size = (area.size_x_m, area.size_y_m);
-        plot::both_formats!(stem, (1400, 700), |root| {
+        let width = (700 + plot::LEGEND_WIDTH) * self.panels.len().max(1) as u32;
+        plot::both_formats!(stem, (width, 700), |root| {
             let areas = root.split_evenly((1, self.panels.len().max(1)));
             self.panels
                 .iter()
+                .enumerate()
                 .zip(&areas)
-                .try_for_each(|(p, a)| draw_panel(a, p, size))
+                .try_for_each(|((k, p), a)| draw_panel(a, p, self.ours.get(k), size))
         })
     }
 }
 
+/// One panel: the paper formulation's path and the devices it served
+/// (filled), and, when given, the learned controller's path on the same
+/// scenario and a ring around each device it served.
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     p: &Panel,
+    ours: Option<&Panel>,
     (x_max, y_max): (f64, f64),
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let title = if p.elements == 0 {
-        format!(
-            "(a) without RIS: {} of {} served",
-            p.metrics.served,
-            p.devices.len()
-        )
-    } else {
-        format!(
-            "(b) with RIS (M = {}): {} of {} served",
-            p.elements,
-            p.metrics.served,
-            p.devices.len()
-        )
+    let served = |q: &Panel| format!("{} of {} served", q.metrics.served, q.devices.len());
+    let title = match (p.elements, ours) {
+        (0, None) => format!("(a) without RIS: {}", served(p)),
+        (m, None) => format!("(b) with RIS (M = {m}): {}", served(p)),
+        (0, Some(_)) => "(a) without RIS".to_string(),
+        (m, Some(_)) => format!("(b) with RIS (M = {m})"),
     };
-    let mut chart = ChartBuilder::on(area)
+    let (map, legend) = plot::split_legend(area);
+    let mut chart = ChartBuilder::on(&map)
         .caption(title, ("sans-serif", 20))
         .margin(12)
         .x_label_area_size(44)
@@ -273,10 +319,24 @@ fn draw_panel<DB: DrawingBackend>(
     let path: Vec<(f64, f64)> = std::iter::once((p.start[0], p.start[1]))
         .chain(p.path.iter().map(|s| (s.x, s.y)))
         .collect();
-    chart
-        .draw_series(LineSeries::new(path, uav.stroke_width(2)))?
-        .label("UAV path (slot numbers in its colour)")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], uav.stroke_width(2)));
+    chart.draw_series(LineSeries::new(path, uav.stroke_width(2)))?;
+    let mut entries = vec![(
+        match ours {
+            Some(_) => format!("paper's formulation: {}", served(p)),
+            None => "UAV path (slot numbers in its colour)".to_string(),
+        },
+        Glyph::Line(LineStyle::Solid, uav),
+    )];
+    if let Some(o) = ours {
+        let path: Vec<(f64, f64)> = std::iter::once((o.start[0], o.start[1]))
+            .chain(o.path.iter().map(|s| (s.x, s.y)))
+            .collect();
+        chart.draw_series(DashedLineSeries::new(path, 3, 4, BLACK.stroke_width(3)))?;
+        entries.push((
+            format!("ours (learned controller): {}", served(o)),
+            Glyph::Line(LineStyle::Dotted, BLACK),
+        ));
+    }
     // Slot numbers where the UAV is at a new place, at most every 5th slot.
     let mut last: Option<(f64, f64)> = None;
     for s in p.path.iter().filter(|s| s.slot % 5 == 0) {
@@ -291,24 +351,35 @@ fn draw_panel<DB: DrawingBackend>(
         )))?;
     }
     let blue = RGBColor(0, 114, 178);
-    chart
-        .draw_series(
-            p.devices
+    chart.draw_series(
+        p.devices
+            .iter()
+            .filter(|d| d.completed_at.is_some())
+            .map(|d| Circle::new((d.x, d.y), 12, blue.filled())),
+    )?;
+    chart.draw_series(
+        p.devices
+            .iter()
+            .filter(|d| d.completed_at.is_none())
+            .map(|d| Circle::new((d.x, d.y), 12, blue.stroke_width(2))),
+    )?;
+    entries.push((
+        match ours {
+            Some(_) => "served by the paper's (deadline inside)".into(),
+            None => "served device (deadline inside)".into(),
+        },
+        Glyph::Dot(blue),
+    ));
+    entries.push(("unserved device".into(), Glyph::Ring(blue)));
+    if let Some(o) = ours {
+        chart.draw_series(
+            o.devices
                 .iter()
                 .filter(|d| d.completed_at.is_some())
-                .map(|d| Circle::new((d.x, d.y), 12, blue.filled())),
-        )?
-        .label("served device (deadline inside)")
-        .legend(move |(x, y)| Circle::new((x + 10, y), 6, blue.filled()));
-    chart
-        .draw_series(
-            p.devices
-                .iter()
-                .filter(|d| d.completed_at.is_none())
-                .map(|d| Circle::new((d.x, d.y), 12, blue.stroke_width(2))),
-        )?
-        .label("unserved device")
-        .legend(move |(x, y)| Circle::new((x + 10, y), 6, blue.stroke_width(2)));
+                .map(|d| Circle::new((d.x, d.y), 16, BLACK.stroke_width(2))),
+        )?;
+        entries.push(("served by ours (black ring)".into(), Glyph::Ring(BLACK)));
+    }
     for d in &p.devices {
         let color = if d.completed_at.is_some() {
             WHITE
@@ -323,13 +394,11 @@ fn draw_panel<DB: DrawingBackend>(
     }
     if p.elements > 0 {
         let green = RGBColor(0, 158, 115);
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(p.ris[0] - 8.0, p.ris[1]), (p.ris[0] + 8.0, p.ris[1] + 6.0)],
-                green.filled(),
-            )))?
-            .label("RIS")
-            .legend(move |(x, y)| Rectangle::new([(x, y - 4), (x + 16, y + 4)], green.filled()));
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(p.ris[0] - 8.0, p.ris[1]), (p.ris[0] + 8.0, p.ris[1] + 6.0)],
+            green.filled(),
+        )))?;
+        entries.push(("RIS".into(), Glyph::Box(green)));
     }
-    plot::draw_legend(&mut chart)
+    plot::draw_legend(&legend, &entries)
 }

@@ -4,8 +4,8 @@
 //! tested at their maximum and just past it.
 
 use ris_uav_experiments::{
-    ExperimentError, Figure, MAX_CELLS, MAX_TRAINING_SEEDS, Method, Profile, Runner, Shard,
-    SweepExperiment, SweepResult,
+    ExperimentError, Figure, FleetTraining, FutureProfile, MAX_CELLS, MAX_TRAINING_SEEDS, Method,
+    Profile, Runner, Shard, SweepExperiment, SweepResult,
 };
 
 /// Asserts `result` is `Invalid` for `field` with `value` (as text).
@@ -160,6 +160,31 @@ fn an_unknown_method_name_is_refused() {
         "method",
         "gradient-ascent",
     );
+}
+
+#[test]
+fn an_unknown_future_experiment_is_refused() {
+    assert_invalid(FutureProfile::quick().sweep("moon"), "experiment", "moon");
+}
+
+/// The paper's agents and the single-UAV controller train on served devices:
+/// a sweep of the AoI objective refuses them rather than train them on
+/// another reward than it plays.
+#[test]
+fn a_single_uav_agent_under_the_aoi_objective_is_refused() {
+    let mut e = FutureProfile::quick().sweep("aoi-elements").unwrap();
+    e.methods.push(Method::DrlBcdOurs);
+    assert_invalid(e.validate(), "methods", "drl-bcd-ours");
+}
+
+#[test]
+fn a_fleet_training_world_without_uavs_is_refused() {
+    let mut e = one_point();
+    e.training.fleet = Some(FleetTraining {
+        uavs: 0,
+        ..FleetTraining::default()
+    });
+    assert_invalid(e.validate(), "training.fleet.uavs", "0");
 }
 
 #[test]

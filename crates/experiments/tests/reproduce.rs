@@ -9,8 +9,9 @@ use std::sync::OnceLock;
 use ris_uav_env::stats::Interval;
 use ris_uav_env::{EnvConfig, Environment, Move, PhaseMethod, RisUavEnv, UavAction};
 use ris_uav_experiments::{
-    CLAIMS_MD, EPISODES_CSV_HEADER, Figure, Method, Profile, Runner, Shard, SweepResult,
-    merge_dirs, reproduce, write_claims,
+    CLAIMS_MD, EPISODES_CSV_HEADER, Figure, Method, Profile, Runner, Shard, SweepFigure,
+    SweepResult, merge_dirs, redraw_convergence_figure, redraw_sweep_figure, reproduce,
+    write_claims,
 };
 use ris_uav_scenario::{DataSize, ScenarioConfig};
 
@@ -62,10 +63,12 @@ fn read(path: &Path) -> String {
 }
 
 /// Every data and figure file, relative to the output directory.
-const FILES: [&str; 28] = [
+const FILES: [&str; 30] = [
     "trajectory/trajectory.json",
     "trajectory/fig4-devices.csv",
     "trajectory/fig4-path.csv",
+    "trajectory/fig4-ours-devices.csv",
+    "trajectory/fig4-ours-path.csv",
     "trajectory/fig4.svg",
     "trajectory/fig4.png",
     "elements/episodes.json",
@@ -193,10 +196,26 @@ fn every_figure_has_its_data_and_plot() {
     let traj: serde_json::Value =
         serde_json::from_str(&read(&dir.join("trajectory/trajectory.json"))).unwrap();
     let panels = traj["panels"].as_array().unwrap();
-    assert_eq!(panels.len(), 2);
+    let ours = traj["ours"].as_array().unwrap();
+    assert_eq!((panels.len(), ours.len()), (2, 2));
     assert_eq!(panels[0]["elements"], 0);
     assert_eq!(panels[1]["elements"], 50);
-    for p in panels {
+    // The learned controller flies the same scenario in the same two worlds.
+    for (p, o) in panels.iter().zip(ours) {
+        assert_eq!(p["elements"], o["elements"]);
+        assert_eq!(p["start"], o["start"]);
+        let place = |d: &serde_json::Value| (d["x"].clone(), d["y"].clone(), d["deadline"].clone());
+        let places = |q: &serde_json::Value| {
+            q["devices"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(place)
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(places(p), places(o));
+    }
+    for p in panels.iter().chain(ours) {
         assert_eq!(p["devices"].as_array().unwrap().len(), 10);
         assert_eq!(p["path"].as_array().unwrap().len(), 100);
     }
@@ -216,7 +235,30 @@ fn every_figure_has_its_data_and_plot() {
     let svg = read(&dir.join("elements/fig8.svg"));
     assert!(svg.contains("energy efficiency (bits/kJ)") && svg.contains("RIS elements M"));
     assert!(svg.contains("DRL + BCD (ours)") && svg.contains("Stationary UAV + BCD"));
-    assert!(read(&dir.join("trajectory/fig4.svg")).contains("x (m)"));
+    // A figure drawn again from its CSV alone is the figure.
+    let again = scratch("redrawn");
+    for (sub, figure) in [
+        ("elements", SweepFigure::Fig5),
+        ("elements", SweepFigure::Fig8),
+        ("devices", SweepFigure::Fig6),
+        ("data-size", SweepFigure::Fig7),
+    ] {
+        let name = figure.name();
+        let csv = dir.join(sub).join(format!("{name}.csv"));
+        redraw_sweep_figure(&csv, figure, &again.join(name)).unwrap();
+        assert_eq!(
+            read(&again.join(format!("{name}.svg"))),
+            read(&dir.join(sub).join(format!("{name}.svg"))),
+            "{name}"
+        );
+    }
+    redraw_convergence_figure(&dir.join("elements/fig3.csv"), 0.5, &again.join("fig3")).unwrap();
+    assert_eq!(
+        read(&again.join("fig3.svg")),
+        read(&dir.join("elements/fig3.svg"))
+    );
+    let fig4 = read(&dir.join("trajectory/fig4.svg"));
+    assert!(fig4.contains("x (m)") && fig4.contains("ours (learned controller)"));
     // PNGs: the signature, and far more than a blank canvas compresses to (the
     // lines and the text drawn with the embedded font).
     for f in FILES.iter().filter(|f| f.ends_with(".png")) {

@@ -63,6 +63,7 @@ fn experiment() -> SweepExperiment {
         },
         training: TrainingConfig::quick(),
         planner: PlannerConfig::fast(),
+        objective: ris_uav_env::ObjectiveKind::Served,
     }
 }
 

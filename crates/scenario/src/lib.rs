@@ -55,7 +55,7 @@ pub use generate::{Device, Scenario};
 pub use layout::{DeviceLayout, LayoutDevice};
 pub use parse::Format;
 pub use presets::{preset_toml, scenario_presets, sweep_presets};
-pub use sweep::{SweepParameter, SweepSpec};
+pub use sweep::{SweepParameter, SweepSetting, SweepSpec};
 
 impl ScenarioConfig {
     /// Parses a TOML document (not yet validated).

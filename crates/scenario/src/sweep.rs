@@ -19,6 +19,13 @@ pub enum SweepParameter {
     /// `devices.data_bits` (`Z`, fixed for every device), bits.
     #[serde(rename = "devices.data_bits")]
     DataBits,
+    /// `fleet.uavs` (`U`), an integer; the UAVs start at the default spread
+    /// ([`ScenarioConfig::uav_starts`]) unless the base gives starts.
+    #[serde(rename = "fleet.uavs")]
+    FleetUavs,
+    /// `fleet.min_separation_m` (`d_min`), metres.
+    #[serde(rename = "fleet.min_separation_m")]
+    MinSeparation,
 }
 
 impl SweepParameter {
@@ -28,6 +35,8 @@ impl SweepParameter {
             SweepParameter::RisElements => "ris.elements",
             SweepParameter::DeviceCount => "devices.count",
             SweepParameter::DataBits => "devices.data_bits",
+            SweepParameter::FleetUavs => "fleet.uavs",
+            SweepParameter::MinSeparation => "fleet.min_separation_m",
         }
     }
 }
@@ -44,32 +53,49 @@ pub struct SweepSpec {
     pub parameter: SweepParameter,
     /// Its values, in plotting order.
     pub values: Vec<f64>,
+    /// Parameters set on the base before the swept one, in order (a sweep
+    /// of `U` without the RIS sets `ris.elements = 0`). Absent from files
+    /// when empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub set: Vec<SweepSetting>,
+}
+
+/// One parameter of a [`SweepSpec::set`]: the value it has at every point.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSetting {
+    /// The parameter.
+    pub parameter: SweepParameter,
+    /// Its value.
+    pub value: f64,
 }
 
 impl SweepSpec {
     /// `base` with the swept parameter set to `value`, validated. Integer
     /// parameters reject non-integral values rather than rounding them.
+    ///
+    /// The settings of [`set`](Self::set) come first, then the swept
+    /// parameter.
     pub fn apply(
         &self,
         base: &ScenarioConfig,
         value: f64,
     ) -> Result<ScenarioConfig, ScenarioError> {
         let mut c = base.clone();
-        let integer = || -> Result<u32, ScenarioError> {
-            if value.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&value) {
-                Ok(value as u32)
-            } else {
-                Err(ScenarioError::Invalid(FieldErrors(vec![FieldError::new(
-                    self.parameter.path(),
-                    value,
-                    "a non-negative integer",
-                )])))
-            }
-        };
-        match self.parameter {
-            SweepParameter::RisElements => c.ris.elements = integer()?,
-            SweepParameter::DeviceCount => c.devices.count = integer()?,
-            SweepParameter::DataBits => c.devices.data_bits = DataSize::Fixed(value),
+        for s in &self.set {
+            set(&mut c, s.parameter, s.value)?;
+        }
+        set(&mut c, self.parameter, value)?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// The base preset with the [`set`](Self::set) parameters, validated:
+    /// what every point starts from.
+    pub fn base_config(&self) -> Result<ScenarioConfig, ScenarioError> {
+        let mut c = ScenarioConfig::preset(&self.base)?;
+        for s in &self.set {
+            set(&mut c, s.parameter, s.value)?;
         }
         c.validate()?;
         Ok(c)
@@ -99,4 +125,29 @@ impl SweepSpec {
             .map(|&v| Ok((v, self.apply(&base, v)?)))
             .collect()
     }
+}
+
+/// Sets `parameter` of `c` to `value`; integer parameters reject
+/// non-integral values rather than rounding them (the config is validated
+/// by the caller).
+fn set(c: &mut ScenarioConfig, parameter: SweepParameter, value: f64) -> Result<(), ScenarioError> {
+    let integer = || -> Result<u32, ScenarioError> {
+        if value.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&value) {
+            Ok(value as u32)
+        } else {
+            Err(ScenarioError::Invalid(FieldErrors(vec![FieldError::new(
+                parameter.path(),
+                value,
+                "a non-negative integer",
+            )])))
+        }
+    };
+    match parameter {
+        SweepParameter::RisElements => c.ris.elements = integer()?,
+        SweepParameter::DeviceCount => c.devices.count = integer()?,
+        SweepParameter::DataBits => c.devices.data_bits = DataSize::Fixed(value),
+        SweepParameter::FleetUavs => c.fleet.uavs = integer()?,
+        SweepParameter::MinSeparation => c.fleet.min_separation_m = value,
+    }
+    Ok(())
 }

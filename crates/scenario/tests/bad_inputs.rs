@@ -6,7 +6,7 @@
 use ris_uav_channel::MAX_ELEMENTS;
 use ris_uav_scenario::{
     DataSize, DeviceLayout, MAX_CHANNELS, MAX_DEVICES, MAX_HORIZON_SLOTS, Scenario, ScenarioConfig,
-    ScenarioError, SweepParameter, SweepSpec,
+    ScenarioError, SweepParameter, SweepSetting, SweepSpec,
 };
 
 /// The one field error of `err`, as `(path, value)`.
@@ -270,7 +270,41 @@ fn sweep(parameter: SweepParameter, values: Vec<f64>) -> SweepSpec {
         base: "paper".into(),
         parameter,
         values,
+        set: Vec::new(),
     }
+}
+
+#[test]
+fn a_fractional_uav_count_in_a_sweep_is_refused() {
+    let err = sweep(SweepParameter::FleetUavs, vec![2.5])
+        .points()
+        .unwrap_err();
+    assert_eq!(
+        only_problem(&err),
+        ("fleet.uavs".to_string(), "2.5".to_string())
+    );
+}
+
+#[test]
+fn a_negative_separation_in_a_sweep_is_refused() {
+    let mut spec = sweep(SweepParameter::MinSeparation, vec![-5.0]);
+    spec.base = "multi-uav".into();
+    let err = spec.points().unwrap_err();
+    assert_eq!(only_problem(&err).0, "fleet.min_separation_m".to_string());
+}
+
+#[test]
+fn a_bad_setting_of_a_sweep_names_its_parameter() {
+    let mut spec = sweep(SweepParameter::FleetUavs, vec![2.0]);
+    spec.set.push(SweepSetting {
+        parameter: SweepParameter::RisElements,
+        value: 0.5,
+    });
+    let err = spec.points().unwrap_err();
+    assert_eq!(
+        only_problem(&err),
+        ("ris.elements".to_string(), "0.5".to_string())
+    );
 }
 
 #[test]

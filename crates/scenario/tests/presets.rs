@@ -2,7 +2,7 @@
 //! files agree with the constructors.
 
 use ris_uav_scenario::{
-    DataSize, ScenarioConfig, ScenarioError, SweepParameter, SweepSpec, preset_toml,
+    DataSize, ScenarioConfig, ScenarioError, SweepParameter, SweepSetting, SweepSpec, preset_toml,
     scenario_presets, sweep_presets,
 };
 
@@ -106,6 +106,8 @@ fn sweep_presets_vary_what_they_say() {
                     DataSize::Fixed(z) => z,
                     other => panic!("sweep made a size other than fixed: {other:?}"),
                 },
+                SweepParameter::FleetUavs => f64::from(config.fleet.uavs),
+                SweepParameter::MinSeparation => config.fleet.min_separation_m,
                 other => panic!("unknown sweep parameter {other:?}"),
             };
             assert_eq!(got, value, "{name}");
@@ -119,6 +121,34 @@ fn sweep_presets_vary_what_they_say() {
         SweepSpec::preset("fig6").unwrap().parameter,
         SweepParameter::DeviceCount
     );
+}
+
+/// The settings apply before the swept parameter, at every point: a sweep
+/// of `U` on `multi-uav` without the RIS keeps `M = 0` and the preset's
+/// `d_min` everywhere, and its files omit an empty `set`.
+#[test]
+fn sweep_settings_hold_at_every_point() {
+    let spec = SweepSpec {
+        description: "U without the RIS".into(),
+        base: "multi-uav".into(),
+        parameter: SweepParameter::FleetUavs,
+        values: vec![1.0, 2.0, 4.0],
+        set: vec![SweepSetting {
+            parameter: SweepParameter::RisElements,
+            value: 0.0,
+        }],
+    };
+    let multi = ScenarioConfig::preset("multi-uav").unwrap();
+    for (value, config) in spec.points().unwrap() {
+        assert_eq!(f64::from(config.fleet.uavs), value);
+        assert_eq!(config.ris.elements, 0);
+        assert_eq!(config.fleet.min_separation_m, multi.fleet.min_separation_m);
+        assert_eq!(config.devices, multi.devices);
+    }
+    assert_eq!(spec.base_config().unwrap().ris.elements, 0);
+    let plain = SweepSpec::preset("fig5").unwrap();
+    let json = serde_json::to_string(&plain).unwrap();
+    assert!(!json.contains("\"set\""), "{json}");
 }
 
 #[test]

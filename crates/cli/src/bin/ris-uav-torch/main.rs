@@ -32,7 +32,7 @@ enum Command {
     Train(train::TrainArgs),
     /// Play a trained agent; same output as `simulate`.
     Evaluate(train::EvaluateArgs),
-    /// Reproduce the paper's Figs. 3-8 (data as CSV/JSON, plots as SVG and PNG).
+    /// Reproduce the paper's Figs. 3-8, or its future work (`reproduce future`); data as CSV/JSON, plots as SVG and PNG.
     Reproduce(reproduce::ReproduceArgs),
     /// Merge the output directories of sharded `reproduce --shard` runs.
     Merge(reproduce::MergeArgs),

@@ -1,10 +1,12 @@
-//! `ris-uav reproduce` and `ris-uav merge`: the paper's Figs. 3-8.
+//! `ris-uav reproduce` and `ris-uav merge`: the paper's Figs. 3-8, and its
+//! future work (`reproduce future`).
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use ris_uav_experiments::{
-    Figure, Profile, REGIMES, Runner, SeedRange, Shard, merge_dirs, reproduce, write_claims,
+    Figure, FutureProfile, Profile, REGIMES, Runner, SeedRange, Shard, is_future_dir, merge_dirs,
+    merge_future_dirs, reproduce, reproduce_future, write_claims,
 };
 
 use ris_uav_cli::args::Error;
@@ -26,6 +28,11 @@ pub enum FigureName {
     Fig8,
     /// All of the above.
     All,
+    /// The paper's future work instead: served devices and AoI against the
+    /// number of UAVs with and without the RIS, AoI against M in both
+    /// regimes, the cost of keeping apart, a 3-UAV trajectory, findings.md
+    /// (given alone).
+    Future,
 }
 
 /// Which regimes `reproduce` covers.
@@ -57,9 +64,9 @@ pub struct ReproduceArgs {
     #[arg(value_enum, default_values_t = [FigureName::All])]
     figures: Vec<FigureName>,
     /// The regimes: the paper's parameters, the RIS regime, or both (each
-    /// into `--out`/<preset>/).
-    #[arg(long, value_enum, default_value = "all")]
-    preset: RegimeName,
+    /// into `--out`/<preset>/; default: both). `future` covers both itself.
+    #[arg(long, value_enum)]
+    preset: Option<RegimeName>,
     /// Few test scenarios and short training (minutes on 2 cores) instead of the
     /// paper's 500 scenarios and full training.
     #[arg(long)]
@@ -124,6 +131,9 @@ fn runner(threads: Option<usize>, quiet: bool) -> Runner {
 
 /// Runs the experiments and writes data and figures.
 pub fn run(args: &ReproduceArgs) -> Result<(), Error> {
+    if args.figures.contains(&FigureName::Future) {
+        return run_future(args);
+    }
     let mut profile = if args.quick {
         Profile::quick()
     } else {
@@ -157,6 +167,8 @@ pub fn run(args: &ReproduceArgs) -> Result<(), Error> {
             FigureName::Fig7 => &[Figure::Fig7],
             FigureName::Fig8 => &[Figure::Fig8],
             FigureName::All => &Figure::ALL,
+            // Handled by `run_future` before.
+            FigureName::Future => &[],
         };
         for &g in add {
             if !figures.contains(&g) {
@@ -165,7 +177,7 @@ pub fn run(args: &ReproduceArgs) -> Result<(), Error> {
         }
     }
     let started = Instant::now();
-    let presets = args.preset.presets();
+    let presets = args.preset.unwrap_or(RegimeName::All).presets();
     for &preset in presets {
         profile.preset = preset.to_string();
         let written = reproduce(
@@ -199,8 +211,66 @@ pub fn run(args: &ReproduceArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// Merges shard directories, preset by preset, and draws the figures.
+/// `reproduce future`: the future-work experiments into `--out`.
+fn run_future(args: &ReproduceArgs) -> Result<(), Error> {
+    if args.figures.len() > 1 {
+        return Err("`future` goes alone: it is its own set of experiments".into());
+    }
+    if args.preset.is_some() {
+        return Err("--preset: `future` runs both channel regimes itself".into());
+    }
+    if args.steps.is_some() {
+        return Err("--steps: `future` trains no paper-formulation agent (use --controller-steps for the multi-UAV controller)".into());
+    }
+    let mut profile = if args.quick {
+        FutureProfile::quick()
+    } else {
+        FutureProfile::full()
+    };
+    if let Some(count) = args.seeds {
+        profile.test_seeds = SeedRange {
+            count,
+            ..profile.test_seeds
+        };
+    }
+    if let Some(n) = args.training_seeds {
+        profile.training.seeds = (1..=n).collect();
+    }
+    let fleet = profile.training.fleet.get_or_insert_with(Default::default);
+    if let Some(steps) = args.controller_steps {
+        fleet.controller.controller.ppo.total_timesteps = steps;
+    }
+    if let Some(n) = args.teacher_episodes {
+        fleet.controller.controller.teacher_episodes = n;
+    }
+    let started = Instant::now();
+    let written = reproduce_future(
+        &profile,
+        args.shard,
+        &runner(args.threads, args.quiet),
+        &args.out,
+        args.resume,
+    )?;
+    for path in &written {
+        println!("{}", path.display());
+    }
+    eprintln!(
+        "reproduced the future-work experiments in {:.1} s into `{}`",
+        started.elapsed().as_secs_f64(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Merges shard directories, preset by preset (or those of a future-work
+/// run), and draws the figures.
 pub fn merge(args: &MergeArgs) -> Result<(), Error> {
+    if args.inputs.iter().any(|d| is_future_dir(d)) {
+        for path in merge_future_dirs(&args.inputs, &args.out)? {
+            println!("{}", path.display());
+        }
+        return Ok(());
+    }
     let present: Vec<&str> = REGIMES
         .into_iter()
         .filter(|p| args.inputs.iter().any(|d| d.join(p).is_dir()))
