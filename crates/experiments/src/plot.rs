@@ -361,8 +361,9 @@ pub(crate) fn draw_legend<DB: DrawingBackend>(
     let (w, _) = area.dim_in_pixel();
     let (top, step) = (48, 18);
     let wrapped: Vec<Vec<String>> = entries.iter().map(|(l, _)| wrap(l, LEGEND_CHARS)).collect();
-    let lines: usize = wrapped.iter().map(Vec::len).sum::<usize>() + entries.len() - 1;
-    let bottom = top + 12 + step * lines as i32;
+    // Every line, and half a line between entries.
+    let lines: usize = wrapped.iter().map(Vec::len).sum();
+    let bottom = top + 12 + step * lines as i32 + step / 2 * (entries.len() as i32 - 1);
     area.draw(&Rectangle::new([(4, top), (w as i32 - 8, bottom)], BLACK))?;
     let mut y = top + 6 + step / 2;
     for ((_, glyph), label) in entries.iter().zip(&wrapped) {
