@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use ris_uav_env::stats::Interval;
 
 use crate::figures::groups;
-use crate::future::complete;
 use crate::record::MethodName;
+use crate::sweep::EPISODES_JSON;
 use crate::{ExperimentError, Method, SweepFigure, SweepResult, io};
 
 /// The file [`write_findings`] writes.
@@ -34,6 +34,16 @@ impl Side<'_> {
             self.value,
         )
     }
+}
+
+/// The whole (unsharded or merged) sweep result of `dir`, if there is one
+/// (a shard's slice is no result to state findings from).
+pub(crate) fn complete(dir: &Path) -> Result<Option<SweepResult>, ExperimentError> {
+    if !dir.join(EPISODES_JSON).exists() {
+        return Ok(None);
+    }
+    let r = SweepResult::read(dir)?;
+    Ok(r.shard.is_none().then_some(r))
 }
 
 /// `mean [low, high]` with two decimals.

@@ -16,6 +16,7 @@ use ris_uav_env::{ObjectiveKind, PlannerConfig};
 use ris_uav_scenario::{ScenarioConfig, SweepParameter, SweepSetting, SweepSpec};
 use serde::{Deserialize, Serialize};
 
+use crate::findings::complete;
 use crate::fleet_trajectory::{
     FLEET_TRAJECTORY_JSON, FleetTrajectoryExperiment, FleetTrajectoryResult,
 };
@@ -279,15 +280,6 @@ fn render_pairs(out: &Path) -> Result<Vec<PathBuf>, ExperimentError> {
         )?);
     }
     Ok(written)
-}
-
-/// The whole (unsharded or merged) sweep result of `dir`, if there is one.
-pub(crate) fn complete(dir: &Path) -> Result<Option<SweepResult>, ExperimentError> {
-    if !dir.join(EPISODES_JSON).exists() {
-        return Ok(None);
-    }
-    let r = SweepResult::read(dir)?;
-    Ok(r.shard.is_none().then_some(r))
 }
 
 /// Runs the future-work experiments with `profile` into `out` and, unless
