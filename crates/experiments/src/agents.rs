@@ -50,7 +50,7 @@ impl AgentJob {
     ) -> AgentJob {
         match kind {
             AgentKind::Fleet => AgentJob::Fleet {
-                world: fleet_training_world(point, &training.fleet.clone().unwrap_or_default()),
+                world: fleet_training_world(point, &training.fleet_training()),
                 objective,
                 seed,
             },

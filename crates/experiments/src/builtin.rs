@@ -48,13 +48,7 @@ impl SweepMethod for Method {
             )?),
             (_, Some(SweepAgent::Fleet(agent))) => Box::new(FleetPlayer {
                 agent,
-                view: point
-                    .training
-                    .fleet
-                    .clone()
-                    .unwrap_or_default()
-                    .controller
-                    .view(),
+                view: point.training.fleet_training().controller.view(),
                 fleet: None,
                 obs: Vec::new(),
             }),

@@ -121,13 +121,7 @@ impl FleetTrajectoryExperiment {
             record_trace: true,
             ..EnvConfig::default()
         };
-        let view = self
-            .training
-            .fleet
-            .clone()
-            .unwrap_or_default()
-            .controller
-            .view();
+        let view = self.training.fleet_training().controller.view();
         let mut env = FleetEnv::new(RisUavEnv::new(self.scenario.clone(), env_config)?, view)?;
         let metrics = fly_fleet(&agent, &mut env, self.scenario_seed)?;
         Ok(self.result(env.inner(), metrics))

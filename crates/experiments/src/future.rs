@@ -20,11 +20,11 @@ use crate::findings::complete;
 use crate::fleet_trajectory::{
     FLEET_TRAJECTORY_JSON, FleetTrajectoryExperiment, FleetTrajectoryResult,
 };
+use crate::reproduce::run_sweep_dir;
 use crate::sweep::EPISODES_JSON;
 use crate::{
-    AgentCache, ExperimentError, FleetTraining, Method, PROGRESS_DIR, Progress, Runner, SeedRange,
-    Shard, SweepExperiment, SweepFigure, SweepResult, TEST_SEED_BASE, TrainingConfig,
-    write_findings, write_sweep_figure,
+    AgentCache, ExperimentError, FleetTraining, Method, Runner, SeedRange, Shard, SweepExperiment,
+    SweepFigure, SweepResult, TEST_SEED_BASE, TrainingConfig, write_findings, write_sweep_figure,
 };
 
 /// The experiment directories of a future-work run, in run order.
@@ -330,18 +330,9 @@ pub fn reproduce_future(
     let mut written = Vec::new();
     for (name, experiment) in &sweeps {
         let dir = out.join(name);
-        let progress_dir = dir.join(PROGRESS_DIR);
-        let done = resume
-            && !progress_dir.exists()
-            && SweepResult::read(&dir)
-                .is_ok_and(|r| r.experiment == *experiment && r.shard == shard);
-        if !done {
-            let progress = Progress::open(&progress_dir, &(experiment, shard), resume)?;
-            let result = experiment.run_resumable(shard, runner, &cache, &progress)?;
-            result.write(&dir)?;
-            progress.remove()?;
-        }
-        written.push(dir.join(EPISODES_JSON));
+        written.push(run_sweep_dir(
+            experiment, &dir, shard, runner, &cache, resume,
+        )?);
         if shard.is_none() {
             written.extend(render(&dir, name)?);
         }

@@ -246,18 +246,14 @@ pub fn reproduce(
             }
             _ => {
                 let experiment = profile.sweep(figure)?;
-                let progress_dir = dir.join(PROGRESS_DIR);
-                let done = resume
-                    && !progress_dir.exists()
-                    && SweepResult::read(&dir)
-                        .is_ok_and(|r| r.experiment == experiment && r.shard == shard);
-                if !done {
-                    let progress = Progress::open(&progress_dir, &(&experiment, shard), resume)?;
-                    let result = experiment.run_resumable(shard, runner, &cache, &progress)?;
-                    result.write(&dir)?;
-                    progress.remove()?;
-                }
-                written.push(dir.join(EPISODES_JSON));
+                written.push(run_sweep_dir(
+                    &experiment,
+                    &dir,
+                    shard,
+                    runner,
+                    &cache,
+                    resume,
+                )?);
             }
         }
         if shard.is_none() {
@@ -265,6 +261,32 @@ pub fn reproduce(
         }
     }
     Ok(written)
+}
+
+/// Runs `experiment` (the slice `shard`) into `dir` and returns the path of
+/// its `episodes.json`. The sweep records its progress in `dir/progress/`
+/// and removes it once the results are written; with `resume`, results
+/// already written for the same experiment and shard are kept, and an
+/// interrupted run continues from its progress.
+pub(crate) fn run_sweep_dir(
+    experiment: &SweepExperiment,
+    dir: &Path,
+    shard: Option<Shard>,
+    runner: &Runner,
+    cache: &AgentCache,
+    resume: bool,
+) -> Result<PathBuf, ExperimentError> {
+    let progress_dir = dir.join(PROGRESS_DIR);
+    let done = resume
+        && !progress_dir.exists()
+        && SweepResult::read(dir).is_ok_and(|r| r.experiment == *experiment && r.shard == shard);
+    if !done {
+        let progress = Progress::open(&progress_dir, &(experiment, shard), resume)?;
+        let result = experiment.run_resumable(shard, runner, cache, &progress)?;
+        result.write(dir)?;
+        progress.remove()?;
+    }
+    Ok(dir.join(EPISODES_JSON))
 }
 
 /// Name of a sweep's progress directory inside its experiment directory.

@@ -10,7 +10,7 @@ use std::path::Path;
 use indicatif::ProgressBar;
 use rayon::ThreadPool;
 use rayon::prelude::*;
-use ris_uav_env::{EnvConfig, ObjectiveKind, PlannerConfig, RisUavEnv};
+use ris_uav_env::{EnvConfig, FleetMetrics, ObjectiveKind, PlannerConfig, RisUavEnv};
 use ris_uav_scenario::{ScenarioConfig, SweepSpec};
 use serde::{Deserialize, Serialize};
 
@@ -973,6 +973,7 @@ impl SweepResult {
     /// episode.
     pub fn to_csv(&self) -> String {
         let fleet_columns = self.experiment.has_fleet_columns();
+        let no_fleet = FleetMetrics::default();
         let mut out = String::from(EPISODES_CSV_HEADER);
         if fleet_columns {
             out.push(',');
@@ -1001,7 +1002,7 @@ impl SweepResult {
             );
             if fleet_columns {
                 out.pop();
-                let f = r.fleet.clone().unwrap_or_default();
+                let f = r.fleet.as_ref().unwrap_or(&no_fleet);
                 let _ = writeln!(
                     out,
                     ",{},{},{},{},{},{}",

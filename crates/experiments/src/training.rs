@@ -189,6 +189,12 @@ impl TrainingConfig {
         Ok(())
     }
 
+    /// How the multi-UAV controller is trained: [`fleet`](Self::fleet), or
+    /// [`FleetTraining::default`] when it is `None`.
+    pub fn fleet_training(&self) -> FleetTraining {
+        self.fleet.clone().unwrap_or_default()
+    }
+
     /// The world and phase method the agent of a DRL method is trained in:
     /// with [`per_phase_method`](Self::per_phase_method) "no RIS" trains on the
     /// point's world with `M = 0` and BCD (the same MDP), the others on their own
@@ -298,7 +304,7 @@ pub fn train_fleet_agent(
     seed: u64,
 ) -> Result<TrainedAgent<usize>, ExperimentError> {
     training.validate()?;
-    let mut config = training.fleet.clone().unwrap_or_default().controller;
+    let mut config = training.fleet_training().controller;
     config.controller.ppo.seed = seed;
     let env = EnvConfig {
         objective,
