@@ -466,7 +466,7 @@ fn train_ours_then_evaluate_matches_the_library() {
     assert_eq!(refused.status.code(), Some(1));
 }
 
-/// A fleet: `train --uavs` trains one policy shared by the UAVs (MAPPO by
+/// A fleet: `train --uavs` trains one policy shared by the UAVs (IPPO by
 /// default), `evaluate --uavs N` flies it with any fleet size with the
 /// fleet's columns, and a resume naming another critic is refused.
 #[test]
@@ -515,7 +515,7 @@ fn train_a_fleet_then_fly_it_with_other_sizes() {
     let run: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["scenario"]["fleet"]["uavs"], 2);
-    assert_eq!(run["fleet"]["critic"], "centralised");
+    assert_eq!(run["fleet"]["critic"], "local");
     for uavs in ["1", "2", "3"] {
         let rows = ok_json(&[
             "evaluate",
@@ -541,12 +541,20 @@ fn train_a_fleet_then_fly_it_with_other_sizes() {
     assert_eq!(sampled.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&sampled.stderr).contains("act greedily"));
     let other = ris_uav(&[
-        "train", "--critic", "local", "--steps", "400", "--out", out, "--resume", "--quiet",
+        "train",
+        "--critic",
+        "centralised",
+        "--steps",
+        "400",
+        "--out",
+        out,
+        "--resume",
+        "--quiet",
     ]);
     assert_eq!(other.status.code(), Some(1));
     let message = String::from_utf8_lossy(&other.stderr);
     assert!(
-        message.contains("--critic: the run has centralised, this command local"),
+        message.contains("--critic: the run has local, this command centralised"),
         "{message}"
     );
     // The same source without `--uavs`: a world flag left out keeps the run's.

@@ -34,8 +34,8 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{
-    EnvConfig, Environment, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Planner, Policy,
-    RisUavEnv, episode_seed,
+    EnvConfig, Environment, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Planner, PlannerConfig,
+    Policy, RisUavEnv, episode_seed,
 };
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
@@ -55,9 +55,10 @@ pub enum Critic {
     /// MAPPO: the UAV's observation and the world's state (every device's
     /// position, window and data, the slot); the policy still reads only
     /// the UAV's observation.
-    #[default]
     Centralised,
-    /// IPPO: the UAV's observation only, as the policy.
+    /// IPPO: the UAV's observation only, as the policy (the default: it
+    /// learned better here, docs/marl.md).
+    #[default]
     Local,
 }
 
@@ -89,9 +90,10 @@ pub struct FleetControllerConfig {
 }
 
 impl FleetControllerConfig {
-    /// The recipe docs/marl.md reports: 240 episodes of the fleet planner
-    /// (`fast`), 30 epochs of imitation, then 240 000 world steps of PPO
-    /// with a small learning rate, a centralised critic, 3 neighbours.
+    /// The recipe docs/marl.md reports: 800 episodes of the fleet planner
+    /// with the [`teacher`](Self::teacher) budget, 30 epochs of imitation,
+    /// then 1 000 000 world steps of PPO (learning rate 3e-4, annealed), a
+    /// local critic (IPPO), 3 neighbours.
     pub fn ours() -> Self {
         let single = ControllerConfig::ours();
         FleetControllerConfig {
@@ -100,17 +102,31 @@ impl FleetControllerConfig {
                     num_envs: 4,
                     n_steps: 100,
                     minibatch_size: 400,
-                    total_timesteps: 240_000,
-                    learning_rate: 1e-4,
+                    total_timesteps: 1_000_000,
                     ..single.ppo
                 },
-                teacher_episodes: 240,
+                teacher: Self::teacher(),
+                teacher_episodes: 800,
                 imitation_epochs: 30,
                 imitation_minibatch: 256,
                 ..single
             },
             neighbours: 3,
-            critic: Critic::Centralised,
+            critic: Critic::Local,
+        }
+    }
+
+    /// The fleet planner's budget the recipe imitates: a beam of 2 states
+    /// and no value to go (no subgradient steps). Its best responses follow
+    /// what is in reach of each UAV (the devices' progress), not the
+    /// relaxation's view of the whole episode, so a policy on one UAV's
+    /// observation imitates it much better than the `fast` budget, which
+    /// also costs 3 times as much per episode (docs/marl.md, "What helped").
+    pub fn teacher() -> PlannerConfig {
+        PlannerConfig {
+            beam_width: 2,
+            replan_every_slots: 0,
+            dual_iterations: 0,
         }
     }
 

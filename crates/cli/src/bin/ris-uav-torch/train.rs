@@ -88,7 +88,7 @@ pub struct TrainArgs {
     world: WorldArgs,
     /// A fleet's value network: `centralised` (MAPPO: each UAV's observation
     /// and the world's state) or `local` (IPPO: each UAV's observation)
-    /// [default: centralised].
+    /// [default: local].
     #[arg(long, value_enum)]
     critic: Option<CriticName>,
     /// The formulation: `ours` (the learned controller: trajectory by the
@@ -265,7 +265,9 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         .filter(|_| uavs > 1)
         .map(|controller| FleetControllerConfig {
             controller,
-            critic: args.critic.map_or(Critic::Centralised, CriticName::critic),
+            critic: args
+                .critic
+                .map_or(FleetControllerConfig::ours().critic, CriticName::critic),
             ..FleetControllerConfig::ours()
         });
     let run = RunFile {
