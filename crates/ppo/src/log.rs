@@ -72,7 +72,9 @@ impl TrainLog {
                     reason: e.to_string(),
                 };
                 let mut w = BufWriter::new(File::create(path).map_err(err)?);
-                writeln!(w, "{CSV_HEADER}").map_err(err)?;
+                writeln!(w, "{CSV_HEADER}")
+                    .and_then(|_| w.flush())
+                    .map_err(err)?;
                 Some((w, name))
             }
             None => None,
@@ -88,8 +90,10 @@ impl TrainLog {
     /// (a run killed after its last checkpoint may have written later rows,
     /// or half of one), rewrites the file atomically and appends from there,
     /// so the finished file is the one an uninterrupted run writes (wall
-    /// times aside). A missing file is started afresh; one with another
-    /// header is an error naming it.
+    /// times aside). A missing file is started afresh, and so is one that
+    /// holds no more than a beginning of the header (a run killed between
+    /// creating the file and writing its header); one with another header
+    /// is an error naming it.
     pub fn resume(
         csv: &Path,
         iteration: u64,
@@ -108,6 +112,9 @@ impl TrainLog {
             }
             Err(e) => return Err(err(e.to_string())),
         };
+        if format!("{CSV_HEADER}\n").starts_with(&text) {
+            return Self::new(Some(csv), quiet, total_steps);
+        }
         let mut lines = text.split_inclusive('\n');
         match lines.next() {
             Some(header) if header.trim_end() == CSV_HEADER => {}
@@ -163,5 +170,50 @@ impl TrainLog {
     /// Removes the bar.
     pub fn finish(&self) {
         self.bar.finish_and_clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("ris-uav-log-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    /// A run killed between creating its curve and writing the header
+    /// leaves an empty file or a beginning of the header: resuming starts
+    /// the curve afresh, as with no file.
+    #[test]
+    fn a_curve_killed_before_its_header_is_started_afresh() {
+        for (name, text) in [("empty.csv", ""), ("half.csv", &CSV_HEADER[..12])] {
+            let path = scratch(name, text);
+            let log = TrainLog::resume(&path, 0, true, 10).unwrap();
+            drop(log);
+            assert_eq!(
+                std::fs::read_to_string(&path).unwrap(),
+                format!("{CSV_HEADER}\n")
+            );
+        }
+    }
+
+    /// Rows up to the checkpoint's iteration are kept, later and half rows
+    /// dropped; another header is refused.
+    #[test]
+    fn resuming_keeps_the_rows_up_to_the_checkpoint() {
+        let text = format!("{CSV_HEADER}\n1,a\n2,b\n3,c\n4,");
+        let path = scratch("rows.csv", &text);
+        drop(TrainLog::resume(&path, 2, true, 10).unwrap());
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            format!("{CSV_HEADER}\n1,a\n2,b\n")
+        );
+        let other = scratch("other.csv", "iteration,something_else\n1,a\n");
+        let e = TrainLog::resume(&other, 1, true, 10).unwrap_err();
+        assert!(e.to_string().contains("header differs"), "{e}");
     }
 }
