@@ -34,7 +34,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     config.controller.teacher.beam_width = arg(2, "10").parse()?;
     config.critic = match arg(3, "local").as_str() {
         "centralised" => Critic::Centralised,
-        _ => Critic::Local,
+        "local" => Critic::Local,
+        other => return Err(format!("critic `{other}`: `local` or `centralised`").into()),
     };
     config.controller.ppo.seed = arg(4, "1").parse()?;
     let evals: u64 = arg(5, "10").parse()?;
