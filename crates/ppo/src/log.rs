@@ -60,23 +60,34 @@ pub struct TrainLog {
     bar: ProgressBar,
 }
 
+/// Replaces the curve at `csv` with `text` atomically (written beside it,
+/// synced, renamed over it) and opens it to append, with its name.
+fn start_curve(csv: &Path, text: &str) -> Result<(BufWriter<File>, String), PpoError> {
+    let name = csv.display().to_string();
+    let tmp = csv.with_extension("csv.tmp");
+    let write = || -> std::io::Result<File> {
+        let mut f = File::create(&tmp)?;
+        f.write_all(text.as_bytes())?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, csv)?;
+        std::fs::OpenOptions::new().append(true).open(csv)
+    };
+    match write() {
+        Ok(file) => Ok((BufWriter::new(file), name)),
+        Err(e) => Err(PpoError::Log {
+            path: name,
+            reason: e.to_string(),
+        }),
+    }
+}
+
 impl TrainLog {
-    /// Creates (truncates) the CSV file and writes its header; `total_steps` is
-    /// the bar's length.
+    /// Creates (replaces) the CSV file with its header, atomically (a run
+    /// killed meanwhile leaves the old file or the new one, never a part of
+    /// the header); `total_steps` is the bar's length.
     pub fn new(csv: Option<&Path>, quiet: bool, total_steps: u64) -> Result<Self, PpoError> {
         let csv = match csv {
-            Some(path) => {
-                let name = path.display().to_string();
-                let err = |e: std::io::Error| PpoError::Log {
-                    path: name.clone(),
-                    reason: e.to_string(),
-                };
-                let mut w = BufWriter::new(File::create(path).map_err(err)?);
-                writeln!(w, "{CSV_HEADER}")
-                    .and_then(|_| w.flush())
-                    .map_err(err)?;
-                Some((w, name))
-            }
+            Some(path) => Some(start_curve(path, &format!("{CSV_HEADER}\n"))?),
             None => None,
         };
         Ok(TrainLog {
@@ -91,9 +102,9 @@ impl TrainLog {
     /// or half of one), rewrites the file atomically and appends from there,
     /// so the finished file is the one an uninterrupted run writes (wall
     /// times aside). A missing file is started afresh, and so is one that
-    /// holds no more than a beginning of the header (a run killed between
-    /// creating the file and writing its header); one with another header
-    /// is an error naming it.
+    /// holds no more than a beginning of the header (as earlier versions
+    /// left when killed between creating the file and writing its header);
+    /// one with another header is an error naming it.
     pub fn resume(
         csv: &Path,
         iteration: u64,
@@ -135,17 +146,8 @@ impl TrainLog {
         }) {
             kept.push_str(line);
         }
-        let tmp = csv.with_extension("csv.tmp");
-        let write = || -> std::io::Result<File> {
-            let mut f = File::create(&tmp)?;
-            f.write_all(kept.as_bytes())?;
-            f.sync_all()?;
-            std::fs::rename(&tmp, csv)?;
-            std::fs::OpenOptions::new().append(true).open(csv)
-        };
-        let file = write().map_err(|e| err(e.to_string()))?;
         Ok(TrainLog {
-            csv: Some((BufWriter::new(file), name.clone())),
+            csv: Some(start_curve(csv, &kept)?),
             bar: progress_bar(quiet, total_steps),
         })
     }

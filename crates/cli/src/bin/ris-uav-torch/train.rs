@@ -260,16 +260,14 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         ppo: config.clone(),
         ..base
     });
-    let fleet = controller
-        .clone()
-        .filter(|_| uavs > 1)
-        .map(|controller| FleetControllerConfig {
+    let fleet = controller.clone().filter(|_| uavs > 1).map(|controller| {
+        let ours = FleetControllerConfig::ours();
+        FleetControllerConfig {
             controller,
-            critic: args
-                .critic
-                .map_or(FleetControllerConfig::ours().critic, CriticName::critic),
-            ..FleetControllerConfig::ours()
-        });
+            critic: args.critic.map_or(ours.critic, CriticName::critic),
+            ..ours
+        }
+    });
     let run = RunFile {
         scenario,
         env,
