@@ -7,18 +7,22 @@
 //!
 //! ```text
 //! cargo run --release -p ris-uav-ppo --example study_fleet_imitation -- \
-//!     EPISODES BEAM CRITIC SEED EVALS VARIANTS DUAL
+//!     EPISODES BEAM CRITIC SEED EVALS VARIANTS DUAL ROLL_IN EPOCHS ROUNDS
 //! ```
 //!
 //! Positional, all optional: teacher episodes (240), the teacher's beam width
 //! (10, the `fast` budget), critic (`local` or `centralised`), seed (1),
 //! held-out scenarios (10), variants (`30:128`, comma-separated
-//! `EPOCHS:HIDDEN`), the teacher's subgradient steps (5, the `fast` budget).
+//! `EPOCHS:HIDDEN`), the teacher's subgradient steps (5, the `fast` budget),
+//! roll-in episodes per round (0: none; the teacher taking over from each
+//! fitted clone, [`fleet_roll_in_demonstrations`]), the epochs each round
+//! fits on all demonstrations so far (10) and the rounds (1).
 use std::time::Instant;
 
 use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, Planner, Policy, RisUavEnv, run_episode};
 use ris_uav_ppo::{
-    Critic, FleetControllerConfig, Ppo, fleet_envs, fleet_planner_demonstrations, fly_fleet,
+    Critic, FleetControllerConfig, Ppo, fleet_envs, fleet_planner_demonstrations,
+    fleet_roll_in_demonstrations, fly_fleet,
 };
 use ris_uav_scenario::ScenarioConfig;
 
@@ -41,6 +45,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let evals: u64 = arg(5, "10").parse()?;
     let variants = arg(6, "30:128");
     config.controller.teacher.dual_iterations = arg(7, "5").parse()?;
+    let roll_in: u64 = arg(8, "0").parse()?;
+    let roll_in_epochs: usize = arg(9, "10").parse()?;
+    let rounds: usize = arg(10, "1").parse()?;
 
     let t = Instant::now();
     let demos = fleet_planner_demonstrations(&world, env_config, &config)?;
@@ -68,17 +75,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             c.controller.imitation_minibatch,
             c.controller.imitation_learning_rate,
         )?;
-        let mut served = 0.0;
-        for seed in 1_000_000..1_000_000 + evals {
-            served += f64::from(fly_fleet(ppo.agent(), &mut env, seed)?.served);
-        }
+        let served = held_out(&ppo, &mut env, evals)?;
         println!(
-            "{variant}: loss {:.3} agree {:.3} fit {:.1} s served {:.2}",
+            "{variant}: loss {:.3} agree {:.3} fit {:.1} s served {served:.2}",
             s.imitation_loss,
             s.agreement,
             t.elapsed().as_secs_f64(),
-            served / evals as f64
         );
+        let mut all = demos.clone();
+        for round in 0..if roll_in > 0 { rounds } else { 0 } {
+            let t = Instant::now();
+            let mut r = c.clone();
+            // Each round its own scenarios.
+            r.controller.ppo.seed = c.controller.ppo.seed + 1000 * round as u64;
+            let more = fleet_roll_in_demonstrations(&world, env_config, &r, ppo.agent(), roll_in)?;
+            let played = t.elapsed().as_secs_f64();
+            all.extend(&more)?;
+            let s = ppo.imitate(
+                &all,
+                roll_in_epochs,
+                c.controller.imitation_minibatch,
+                c.controller.imitation_learning_rate,
+            )?;
+            let served = held_out(&ppo, &mut env, evals)?;
+            println!(
+                "  roll-in round {round}: {roll_in} episodes {} states ({played:.1} s), \
+                 {roll_in_epochs} epochs on {}: agree {:.3} served {served:.2} ({:.1} s)",
+                more.len(),
+                all.len(),
+                s.agreement,
+                t.elapsed().as_secs_f64()
+            );
+        }
     }
     let mut base = RisUavEnv::new(world, env_config)?;
     let mut teacher = Planner::new(config.controller.teacher)?;
@@ -97,4 +125,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     Ok(())
+}
+
+/// Mean served devices of the greedy policy on the first `evals` held-out
+/// scenarios.
+fn held_out(
+    ppo: &Ppo<FleetEnv>,
+    env: &mut FleetEnv,
+    evals: u64,
+) -> Result<f64, Box<dyn std::error::Error>> {
+    let mut served = 0.0;
+    for seed in 1_000_000..1_000_000 + evals {
+        served += f64::from(fly_fleet(ppo.agent(), env, seed)?.served);
+    }
+    Ok(served / evals as f64)
 }

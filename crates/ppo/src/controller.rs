@@ -248,6 +248,14 @@ pub fn planner_demonstrations(
     )
 }
 
+/// The threads a `teacher_threads` setting asks for (`0`: every core).
+pub(crate) fn max_threads(threads: usize) -> usize {
+    match threads {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        t => t,
+    }
+}
+
 /// The demonstrations `play` records on the episodes of `seeds`, a share of
 /// them per thread (`threads`; 0: every core), put together in seed order:
 /// each episode is a function of its seed, so the result does not depend on
@@ -261,10 +269,7 @@ pub(crate) fn demonstrations_on_threads<F>(
 where
     F: Fn(&[u64]) -> Result<Demonstrations, PpoError> + Sync,
 {
-    let threads = match threads {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-        t => t,
-    };
+    let threads = max_threads(threads);
     let chunk = seeds.len().div_ceil(threads.max(1)).max(1);
     let play = &play;
     let parts: Vec<Result<Demonstrations, PpoError>> = std::thread::scope(|scope| {

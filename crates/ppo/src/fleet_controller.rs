@@ -42,11 +42,14 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     Actor, Agent, ControllerConfig, Demonstrations, ImitationStats, IterationStats, Ppo, PpoConfig,
-    PpoError, collect_joint_demonstrations, controller::demonstrations_on_threads,
+    PpoError, collect_joint_demonstrations,
+    controller::{demonstrations_on_threads, max_threads},
 };
 
 /// Stream of the teacher's training scenarios, apart from the PPO environments'.
 const TEACHER_STREAM: usize = usize::MAX - 2;
+/// Stream of the roll-in scenarios, apart from the teacher's.
+const ROLL_IN_STREAM: usize = usize::MAX - 3;
 
 /// What the value network reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -219,40 +222,108 @@ pub fn fleet_planner_demonstrations(
     config: &FleetControllerConfig,
 ) -> Result<Demonstrations, PpoError> {
     let c = &config.controller;
-    let seed = c.ppo.seed;
-    let seeds: Vec<u64> = (0..c.teacher_episodes)
-        .map(|k| episode_seed(seed, TEACHER_STREAM, k))
-        .collect();
+    let seeds = stream_seeds(c.ppo.seed, TEACHER_STREAM, c.teacher_episodes);
+    demonstrations(world, env_config, config, &seeds, None)
+}
+
+/// The fleet planner taking over from `agent` on `episodes` training
+/// scenarios of the run seed (apart from the teacher's): in each, the agent
+/// flies every UAV for a number of slots drawn uniformly from the horizon,
+/// then the planner plans from the state it was left in and flies to the end
+/// ([`Actor::RollIn`]); only the planner's slots are recorded, as in
+/// [`fleet_planner_demonstrations`]. It shows the learner how to go on from
+/// the states its own mistakes lead to, at the teacher's cost per episode.
+pub fn fleet_roll_in_demonstrations(
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &FleetControllerConfig,
+    agent: &Agent<usize>,
+    episodes: u64,
+) -> Result<Demonstrations, PpoError> {
+    let seeds = stream_seeds(config.controller.ppo.seed, ROLL_IN_STREAM, episodes);
+    demonstrations(world, env_config, config, &seeds, Some(agent))
+}
+
+/// The `count` training scenario seeds of `stream`.
+fn stream_seeds(seed: u64, stream: usize, count: u64) -> Vec<u64> {
+    (0..count).map(|k| episode_seed(seed, stream, k)).collect()
+}
+
+/// The planner's demonstrations on `seeds`, with `learner` rolling in each
+/// episode when given.
+fn demonstrations(
+    world: &ScenarioConfig,
+    env_config: EnvConfig,
+    config: &FleetControllerConfig,
+    seeds: &[u64],
+    learner: Option<&Agent<usize>>,
+) -> Result<Demonstrations, PpoError> {
+    let c = &config.controller;
+    let horizon = world.time.horizon_slots as usize;
+    // libtorch's variables are not shared between threads: a copy per part.
+    let copies = match learner {
+        Some(agent) => (0..seeds.len().min(max_threads(c.teacher_threads)))
+            .map(|_| agent.try_clone())
+            .collect::<Result<Vec<_>, _>>()?,
+        None => Vec::new(),
+    };
+    let (copies, rolls_in) = (std::sync::Mutex::new(copies), learner.is_some());
     demonstrations_on_threads(
-        &seeds,
+        seeds,
         c.teacher_threads,
         "fleet teacher demonstrations",
         |part| {
+            let copy = copies
+                .lock()
+                .map_err(|_| PpoError::ThreadPanicked {
+                    what: "fleet teacher demonstrations",
+                })?
+                .pop();
+            let actor = match (rolls_in, &copy) {
+                (true, Some(agent)) => Actor::RollIn {
+                    agent,
+                    max_steps: horizon,
+                },
+                (false, _) => Actor::Teacher,
+                // There are as many copies as parts.
+                (true, None) => {
+                    return Err(PpoError::ThreadPanicked {
+                        what: "fleet roll-in demonstrations (no learner copy left)",
+                    });
+                }
+            };
             let mut env = FleetEnv::new(RisUavEnv::new(world.clone(), env_config)?, config.view())?;
             let mut planner = Planner::new(c.teacher)?;
             let (mut joint, mut mask) = (Vec::new(), vec![false; 5 * env.agents()]);
-            // The teacher acts: nothing is drawn from this generator.
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            collect_joint_demonstrations(
-                &mut env,
-                part.iter().copied(),
-                Actor::Teacher,
-                |e: &FleetEnv, labels: &mut [usize]| {
-                    planner.act_all(e.inner(), &mut joint)?;
-                    e.action_mask(&mut mask)?;
-                    for (u, (label, action)) in labels.iter_mut().zip(&joint).enumerate() {
-                        let m = action.movement.index();
-                        *label = if mask[5 * u + m] {
-                            m
-                        } else {
-                            Move::Hover.index()
-                        };
-                    }
-                    Ok(())
-                },
-                c.ppo.gamma,
-                &mut rng,
-            )
+            let mut demos = Demonstrations::new(env.observation_len(), 5);
+            for &episode in part {
+                // Draws the roll-in's length (the teacher and the greedy
+                // learner draw nothing), from the episode's seed so that the
+                // demonstrations do not depend on the threads.
+                let mut rng = ChaCha8Rng::seed_from_u64(episode);
+                let played = collect_joint_demonstrations(
+                    &mut env,
+                    [episode],
+                    actor,
+                    |e: &FleetEnv, labels: &mut [usize]| {
+                        planner.act_all(e.inner(), &mut joint)?;
+                        e.action_mask(&mut mask)?;
+                        for (u, (label, action)) in labels.iter_mut().zip(&joint).enumerate() {
+                            let m = action.movement.index();
+                            *label = if mask[5 * u + m] {
+                                m
+                            } else {
+                                Move::Hover.index()
+                            };
+                        }
+                        Ok(())
+                    },
+                    c.ppo.gamma,
+                    &mut rng,
+                )?;
+                demos.extend(&played)?;
+            }
+            Ok(demos)
         },
     )
 }

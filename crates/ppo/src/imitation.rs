@@ -126,6 +126,19 @@ pub enum Actor<'a> {
         /// Probability that the teacher acts in a step.
         teacher_share: f64,
     },
+    /// The learner rolls in, the teacher takes over (learning to search;
+    /// Chang et al. 2015): in each episode the learner acts greedily for a
+    /// number of steps drawn uniformly from `0..=max_steps`, unrecorded and
+    /// without asking the teacher, then the teacher acts to the end and its
+    /// steps are recorded. The teacher demonstrates from the states the
+    /// learner leads to, at the cost of one teacher episode (a planner plans
+    /// once at the hand-over), where DAgger asks it in every state.
+    RollIn {
+        /// The learner.
+        agent: &'a Agent<usize>,
+        /// Most steps the learner acts before the hand-over.
+        max_steps: usize,
+    },
 }
 
 /// Plays one episode per seed of `seeds` on `env`, asking `teacher` for its
@@ -173,7 +186,8 @@ where
 /// and every row of a step gets the team's discounted return as its value
 /// target. With
 /// [`Actor::Learner`], each row's action is the teacher's with probability
-/// `teacher_share`, else the learner's greedy choice on that row.
+/// `teacher_share`, else the learner's greedy choice on that row; with
+/// [`Actor::RollIn`], the learner acts on every row until the hand-over.
 pub fn collect_joint_demonstrations<E, T>(
     env: &mut E,
     seeds: impl IntoIterator<Item = u64>,
@@ -199,6 +213,13 @@ where
     let (mut labels, mut actions) = (vec![0; rows], vec![0; rows]);
     for seed in seeds {
         env.reset(seed, &mut obs)?;
+        if let Actor::RollIn { agent, max_steps } = actor {
+            let handover = rng.random_range(0..=max_steps);
+            if roll_in(env, agent, handover, &mut obs, &mut mask, &mut actions, rng)? {
+                // The learner finished the episode: nothing to demonstrate.
+                continue;
+            }
+        }
         let mut rewards = Vec::new();
         let mut episode = Demonstrations::new(obs_len, n);
         loop {
@@ -210,7 +231,7 @@ where
                     &mask[r * n..(r + 1) * n],
                 );
                 actions[r] = match actor {
-                    Actor::Teacher => labels[r],
+                    Actor::Teacher | Actor::RollIn { .. } => labels[r],
                     Actor::Learner {
                         agent,
                         teacher_share,
@@ -224,12 +245,7 @@ where
                 };
                 episode.push(row, allowed, labels[r], 0.0)?;
             }
-            let t = match actions.as_slice() {
-                [action] => env.step(action, &mut obs)?,
-                joint => env.step_joint(joint, &mut obs)?,
-            };
-            rewards.push(t.reward);
-            if t.done() {
+            if step_rows(env, &actions, &mut obs, &mut rewards)? {
                 break;
             }
         }
@@ -241,6 +257,52 @@ where
         demos.extend(&episode)?;
     }
     Ok(demos)
+}
+
+/// Steps `env` with one action per row, records the reward, and says
+/// whether the episode ended.
+fn step_rows<E: Environment<Action = usize>>(
+    env: &mut E,
+    actions: &[usize],
+    obs: &mut [f32],
+    rewards: &mut Vec<f64>,
+) -> Result<bool, PpoError> {
+    let t = match actions {
+        [action] => env.step(action, obs)?,
+        joint => env.step_joint(joint, obs)?,
+    };
+    rewards.push(t.reward);
+    Ok(t.done())
+}
+
+/// The learner's part of an [`Actor::RollIn`] episode: `steps` greedy steps
+/// on every row; says whether the episode ended in them.
+fn roll_in<E: Environment<Action = usize>>(
+    env: &mut E,
+    agent: &Agent<usize>,
+    steps: usize,
+    obs: &mut [f32],
+    mask: &mut [bool],
+    actions: &mut [usize],
+    rng: &mut dyn RngCore,
+) -> Result<bool, PpoError> {
+    let (obs_len, n) = (env.observation_len(), mask.len() / actions.len());
+    let mut rewards = Vec::new();
+    for _ in 0..steps {
+        env.action_mask(mask)?;
+        for (r, a) in actions.iter_mut().enumerate() {
+            *a = agent.act(
+                &obs[r * obs_len..(r + 1) * obs_len],
+                &mask[r * n..(r + 1) * n],
+                true,
+                rng,
+            )?;
+        }
+        if step_rows(env, actions, obs, &mut rewards)? {
+            return Ok(true);
+        }
+    }
+    Ok(false)
 }
 
 /// What [`Ppo::imitate`](crate::Ppo::imitate) reports.

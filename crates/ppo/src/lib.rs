@@ -48,6 +48,8 @@
 //!   with any number of UAVs): imitation of the planner, then PPO. An
 //!   environment of several [`agent_rows`](ris_uav_env::Environment::agent_rows)
 //!   gives each agent its own rollout column and the team's reward.
+//!   [`fleet_roll_in_demonstrations`] has the planner take over from a
+//!   learner mid-episode ([`Actor::RollIn`]) for further rounds of imitation.
 //! - [`TrainLog`]: CSV training curve and progress bar.
 //! - [`reexec_with_malloc_tuning`]: restarts a training program with glibc's
 //!   malloc tuned for libtorch ([`MALLOC_TUNING`]).
@@ -96,8 +98,8 @@ pub use controller::{
 };
 pub use error::PpoError;
 pub use fleet_controller::{
-    Critic, FleetControllerConfig, fleet_envs, fleet_planner_demonstrations, fly_fleet,
-    imitate_fleet_planner, train_fleet_controller,
+    Critic, FleetControllerConfig, fleet_envs, fleet_planner_demonstrations,
+    fleet_roll_in_demonstrations, fly_fleet, imitate_fleet_planner, train_fleet_controller,
 };
 pub use gae::{Gae, gae};
 pub use head::{ActionBatch, ActionHead, MASKED_LOGIT, Sample};

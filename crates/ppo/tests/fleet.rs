@@ -5,10 +5,13 @@
 
 use std::fs;
 
-use ris_uav_env::{EnvConfig, FleetEnv, RisUavEnv};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use ris_uav_env::{EnvConfig, FleetEnv, Move, RisUavEnv};
 use ris_uav_ppo::{
-    Critic, FleetControllerConfig, Ppo, PpoConfig, Resumed, fleet_envs,
-    fleet_planner_demonstrations, fly_fleet, imitate_fleet_planner,
+    Actor, Critic, FleetControllerConfig, Ppo, PpoConfig, Resumed, collect_joint_demonstrations,
+    fleet_envs, fleet_planner_demonstrations, fleet_roll_in_demonstrations, fly_fleet,
+    imitate_fleet_planner,
 };
 use ris_uav_scenario::ScenarioConfig;
 
@@ -101,6 +104,48 @@ fn a_shared_policy_trains_on_rows_and_flies_any_fleet() {
             assert!(f.min_separation_m.unwrap() >= 20.0);
         }
     }
+}
+
+/// The planner taking over from a learner records only its own slots (a
+/// row per UAV, fewer than whole episodes), the same on one thread as on
+/// two; a hand-over at the first slot is the teacher's own episode.
+#[test]
+fn the_planner_takes_over_from_the_learner() {
+    let mut config = config(Critic::Local);
+    config.controller.teacher_episodes = 4;
+    let ppo = Ppo::new(
+        config.controller.ppo.clone(),
+        fleet_envs(&world(3), EnvConfig::default(), &config).unwrap(),
+    )
+    .unwrap();
+    let rolled = |threads: usize| {
+        let mut c = config.clone();
+        c.controller.teacher_threads = threads;
+        fleet_roll_in_demonstrations(&world(3), EnvConfig::default(), &c, ppo.agent(), 4).unwrap()
+    };
+    let one = rolled(1);
+    assert_eq!(one, rolled(2));
+    assert_eq!(one.len() % 3, 0);
+    assert!(one.len() < 4 * 30 * 3, "{} states", one.len());
+
+    let mut env = fleet_envs(&world(3), EnvConfig::default(), &config)
+        .unwrap()
+        .remove(0);
+    let hover = |_: &FleetEnv, labels: &mut [usize]| {
+        labels.fill(Move::Hover.index());
+        Ok(())
+    };
+    let mut play = |actor: Actor<'_>| {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        collect_joint_demonstrations(&mut env, [3, 4], actor, hover, 0.95, &mut rng).unwrap()
+    };
+    let taught = play(Actor::Teacher);
+    assert_eq!(taught.len(), 2 * 30 * 3);
+    let handed_over = play(Actor::RollIn {
+        agent: ppo.agent(),
+        max_steps: 0,
+    });
+    assert_eq!(handed_over, taught);
 }
 
 /// A fleet run checkpointed mid-episode resumes exactly: every agent row of
