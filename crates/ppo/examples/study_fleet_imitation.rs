@@ -85,10 +85,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut all = demos.clone();
         for round in 0..if roll_in > 0 { rounds } else { 0 } {
             let t = Instant::now();
-            let mut r = c.clone();
-            // Each round its own scenarios.
-            r.controller.ppo.seed = c.controller.ppo.seed + 1000 * round as u64;
-            let more = fleet_roll_in_demonstrations(&world, env_config, &r, ppo.agent(), roll_in)?;
+            let first = round as u64 * roll_in;
+            let more =
+                fleet_roll_in_demonstrations(&world, env_config, &c, ppo.agent(), first, roll_in)?;
             let played = t.elapsed().as_secs_f64();
             all.extend(&more)?;
             let s = ppo.imitate(

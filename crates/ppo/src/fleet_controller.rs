@@ -222,12 +222,16 @@ pub fn fleet_planner_demonstrations(
     config: &FleetControllerConfig,
 ) -> Result<Demonstrations, PpoError> {
     let c = &config.controller;
-    let seeds = stream_seeds(c.ppo.seed, TEACHER_STREAM, c.teacher_episodes);
+    let seeds: Vec<u64> = (0..c.teacher_episodes)
+        .map(|k| episode_seed(c.ppo.seed, TEACHER_STREAM, k))
+        .collect();
     demonstrations(world, env_config, config, &seeds, None)
 }
 
 /// The fleet planner taking over from `agent` on `episodes` training
-/// scenarios of the run seed (apart from the teacher's): in each, the agent
+/// scenarios of the run seed, apart from the teacher's, from the roll-in
+/// stream's scenario `first` on (rounds of imitation pass
+/// `round · episodes` to see new scenarios each): in each, the agent
 /// flies every UAV for a number of slots drawn uniformly from the horizon,
 /// then the planner plans from the state it was left in and flies to the end
 /// ([`Actor::RollIn`]); only the planner's slots are recorded, as in
@@ -238,15 +242,14 @@ pub fn fleet_roll_in_demonstrations(
     env_config: EnvConfig,
     config: &FleetControllerConfig,
     agent: &Agent<usize>,
+    first: u64,
     episodes: u64,
 ) -> Result<Demonstrations, PpoError> {
-    let seeds = stream_seeds(config.controller.ppo.seed, ROLL_IN_STREAM, episodes);
+    let seed = config.controller.ppo.seed;
+    let seeds: Vec<u64> = (first..first.saturating_add(episodes))
+        .map(|k| episode_seed(seed, ROLL_IN_STREAM, k))
+        .collect();
     demonstrations(world, env_config, config, &seeds, Some(agent))
-}
-
-/// The `count` training scenario seeds of `stream`.
-fn stream_seeds(seed: u64, stream: usize, count: u64) -> Vec<u64> {
-    (0..count).map(|k| episode_seed(seed, stream, k)).collect()
 }
 
 /// The planner's demonstrations on `seeds`, with `learner` rolling in each

@@ -108,11 +108,11 @@ fn a_shared_policy_trains_on_rows_and_flies_any_fleet() {
 
 /// The planner taking over from a learner records only its own slots (a
 /// row per UAV, fewer than whole episodes), the same on one thread as on
-/// two; a hand-over at the first slot is the teacher's own episode.
+/// two and per scenario of its stream; a hand-over at the first slot is
+/// the teacher's own episode.
 #[test]
 fn the_planner_takes_over_from_the_learner() {
-    let mut config = config(Critic::Local);
-    config.controller.teacher_episodes = 4;
+    let config = config(Critic::Local);
     let ppo = Ppo::new(
         config.controller.ppo.clone(),
         fleet_envs(&world(3), EnvConfig::default(), &config).unwrap(),
@@ -121,10 +121,18 @@ fn the_planner_takes_over_from_the_learner() {
     let rolled = |threads: usize| {
         let mut c = config.clone();
         c.controller.teacher_threads = threads;
-        fleet_roll_in_demonstrations(&world(3), EnvConfig::default(), &c, ppo.agent(), 4).unwrap()
+        fleet_roll_in_demonstrations(&world(3), EnvConfig::default(), &c, ppo.agent(), 0, 4)
+            .unwrap()
     };
     let one = rolled(1);
     assert_eq!(one, rolled(2));
+    // Scenarios 2 and 3 of the stream, on their own, are the last two of
+    // the four.
+    let last =
+        fleet_roll_in_demonstrations(&world(3), EnvConfig::default(), &config, ppo.agent(), 2, 2)
+            .unwrap();
+    assert!(!last.is_empty() && last.len() < one.len());
+    assert!(one.choices().ends_with(last.choices()));
     assert_eq!(one.len() % 3, 0);
     assert!(one.len() < 4 * 30 * 3, "{} states", one.len());
 
