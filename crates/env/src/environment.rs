@@ -31,19 +31,50 @@ pub enum ActionSpace {
 /// that score items with one shared network (permutation-equivariant heads)
 /// instead of one output per item.
 ///
-/// Feature `f` of item `i` is `observation[feature_offsets[f] + i * item_stride]`;
-/// `global` lists the entries that describe no single item (for the RIS-UAV MDP:
-/// the UAV position and the slot).
+/// Feature `f` of item `i` is `observation[feature_offsets[f] + i * stride_f]`
+/// ([`entry`](Self::entry)), where `stride_f` is `feature_strides[f]`, or
+/// `item_stride` for every feature when `feature_strides` is empty; `global`
+/// lists the entries that describe no single item (for the RIS-UAV MDP: the
+/// UAV position and the slot).
+///
+/// ```
+/// use ris_uav_env::ItemLayout;
+///
+/// // Two items of two features side by side (`a0 b0 a1 b1`), then a third
+/// // feature stored feature-major (`c0 c1`), then one global entry.
+/// let layout = ItemLayout {
+///     items: 2,
+///     feature_offsets: vec![0, 1, 4],
+///     item_stride: 2,
+///     feature_strides: vec![2, 2, 1],
+///     global: vec![6],
+/// };
+/// assert_eq!(layout.entry(1, 0), 2);
+/// assert_eq!(layout.entry(1, 2), 5);
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ItemLayout {
     /// Number of items (devices).
     pub items: usize,
     /// Offset of each per-item feature's first item.
     pub feature_offsets: Vec<usize>,
-    /// Distance between consecutive items' entries of one feature.
+    /// Distance between consecutive items' entries of one feature (of every
+    /// feature, unless `feature_strides` says otherwise).
     pub item_stride: usize,
+    /// Each feature's own distance between consecutive items' entries, one per
+    /// entry of `feature_offsets`, for observations whose features are not all
+    /// laid out alike; empty: `item_stride` for every feature.
+    pub feature_strides: Vec<usize>,
     /// Indices of the global entries.
     pub global: Vec<usize>,
+}
+
+impl ItemLayout {
+    /// The observation index of feature `feature` of item `item`.
+    pub fn entry(&self, item: usize, feature: usize) -> usize {
+        let stride = self.feature_strides.get(feature).copied();
+        self.feature_offsets[feature] + item * stride.unwrap_or(self.item_stride)
+    }
 }
 
 /// What one [`Environment::step`] returns besides the next observation.

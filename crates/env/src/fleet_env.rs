@@ -41,7 +41,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::environment::check_len;
 use crate::{
-    ActionSpace, EnvError, Environment, Move, RisUavEnv, SlotInfo, TrajectoryConfig,
+    ActionSpace, EnvError, Environment, ItemLayout, Move, RisUavEnv, SlotInfo, TrajectoryConfig,
     TrajectoryView, Transition, UavAction, UavView, WorldView,
 };
 
@@ -356,6 +356,21 @@ impl Environment for FleetEnv {
     /// rest of the row is the critic's.
     fn policy_inputs(&self) -> Option<usize> {
         self.config.global_state.then(|| self.local_len())
+    }
+
+    /// The view's device blocks as items ([`TrajectoryView::item_layout`]),
+    /// each with one more feature: how much nearer the device is to this UAV
+    /// than to any other; global: the UAV's position, the slot and the
+    /// neighbours. The critic's global state is no part of it.
+    fn item_layout(&self) -> Option<ItemLayout> {
+        let mut layout = self.view.item_layout();
+        let neighbours = self.view.observation_len();
+        let nearer = neighbours + NEIGHBOUR_FEATURES * self.config.neighbours;
+        layout.feature_strides = vec![layout.item_stride; layout.feature_offsets.len()];
+        layout.feature_offsets.push(nearer);
+        layout.feature_strides.push(1);
+        layout.global.extend(neighbours..nearer);
+        Some(layout)
     }
 
     /// The world's state: the view holds only what it derives from it.

@@ -1341,6 +1341,7 @@ impl Environment for RisUavEnv {
             items: count,
             feature_offsets: (0..6).map(|f| u + f * count).collect(),
             item_stride: 1,
+            feature_strides: Vec::new(),
             global: (0..u).chain([u + 6 * count]).collect(),
         })
     }

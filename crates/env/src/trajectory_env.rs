@@ -41,8 +41,8 @@ use serde::{Deserialize, Serialize};
 use crate::environment::check_len;
 use crate::policy::GreedyDeadline;
 use crate::{
-    ActionSpace, EnvConfig, EnvError, Environment, Move, Policy, RisUavEnv, SlotInfo, Transition,
-    UavAction, WorldView,
+    ActionSpace, EnvConfig, EnvError, Environment, ItemLayout, Move, Policy, RisUavEnv, SlotInfo,
+    Transition, UavAction, WorldView,
 };
 
 /// Features per observed device.
@@ -117,6 +117,20 @@ impl TrajectoryView {
     /// Length of the observation: `3 + 12 K`.
     pub fn observation_len(&self) -> usize {
         3 + DEVICE_FEATURES * self.config.observed_devices
+    }
+
+    /// The observation as items, for an item-scoring network
+    /// ([`Environment::item_layout`]): the `K` device blocks of
+    /// [`DEVICE_FEATURES`] features each (empty blocks included), and the
+    /// global `[x_U/X, y_U/Y, n/N]`.
+    pub fn item_layout(&self) -> ItemLayout {
+        ItemLayout {
+            items: self.config.observed_devices,
+            feature_offsets: (3..3 + DEVICE_FEATURES).collect(),
+            item_stride: DEVICE_FEATURES,
+            feature_strides: Vec::new(),
+            global: vec![0, 1, 2],
+        }
     }
 
     /// The devices of the latest [`observe`](Self::observe)'s blocks, in
@@ -293,6 +307,11 @@ impl Environment for TrajectoryEnv {
 
     fn action_space(&self) -> ActionSpace {
         ActionSpace::Discrete { n: Move::ALL.len() }
+    }
+
+    /// [`TrajectoryView::item_layout`].
+    fn item_layout(&self) -> Option<ItemLayout> {
+        Some(self.view.item_layout())
     }
 
     fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), EnvError> {

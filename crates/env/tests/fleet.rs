@@ -428,6 +428,50 @@ fn one_agent_is_the_trajectory_formulation() {
     assert_eq!(agents.inner().metrics(), single.inner().metrics());
 }
 
+/// As items, a row is the trajectory view's device blocks, each with the
+/// "nearer to me" entry of its device, and the UAV's own entries and its
+/// neighbours as globals; the critic's state is in neither.
+#[test]
+fn a_row_as_items_is_each_device_block_with_its_nearer_entry() {
+    let world = RisUavEnv::new(fleet(3, 20, 20.0), EnvConfig::default()).unwrap();
+    let central = FleetEnvConfig {
+        global_state: true,
+        ..FleetEnvConfig::default()
+    };
+    let agents = FleetEnv::new(world, central).unwrap();
+    let layout = agents.item_layout().unwrap();
+    let single = TrajectoryEnv::new(
+        RisUavEnv::new(fleet(1, 20, 0.0), EnvConfig::default()).unwrap(),
+        TrajectoryConfig::default(),
+    )
+    .unwrap();
+    let blocks = single.item_layout().unwrap();
+    assert_eq!((blocks.items, blocks.feature_offsets.len()), (12, 12));
+    assert_eq!(blocks.global, [0, 1, 2]);
+    let (view, local) = (3 + 12 * 12, agents.policy_inputs().unwrap());
+    assert_eq!((layout.items, layout.feature_offsets.len()), (12, 13));
+    let globals: Vec<usize> = (0..3).chain(view..view + 9).collect();
+    assert_eq!(layout.global, globals);
+    for item in 0..12 {
+        for f in 0..12 {
+            assert_eq!(layout.entry(item, f), blocks.entry(item, f));
+            assert_eq!(layout.entry(item, f), 3 + 12 * item + f);
+        }
+        assert_eq!(layout.entry(item, 12), view + 9 + item);
+    }
+    let mut read: Vec<usize> = (0..12)
+        .flat_map(|i| (0..13).map(move |f| (i, f)))
+        .map(|(i, f)| layout.entry(i, f))
+        .chain(layout.global.iter().copied())
+        .collect();
+    read.sort_unstable();
+    assert_eq!(
+        read,
+        (0..local).collect::<Vec<_>>(),
+        "every own entry once, no critic entry"
+    );
+}
+
 /// Row `r`'s move at step `k`: the first the mask allows from `(k + r) % 5`
 /// on, for every row of `masks` (5 entries a row).
 fn cycling_moves(masks: &[bool], k: usize) -> Vec<usize> {

@@ -13,7 +13,8 @@
 //! Positional, all optional: teacher episodes (240), the teacher's beam width
 //! (10, the `fast` budget), critic (`local` or `centralised`), seed (1),
 //! held-out scenarios (10), variants (`30:128`, comma-separated
-//! `EPOCHS:HIDDEN`), the teacher's subgradient steps (5, the `fast` budget),
+//! `EPOCHS:HIDDEN` for the stacked MLP of that width, `EPOCHS:items:WIDTH` for
+//! the item scorer), the teacher's subgradient steps (5, the `fast` budget),
 //! roll-in episodes per round (0: none; the teacher taking over from each
 //! fitted clone, [`fleet_roll_in_demonstrations`]), the epochs each round
 //! fits on all demonstrations so far (10) and the rounds (1).
@@ -21,7 +22,7 @@ use std::time::Instant;
 
 use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, Planner, Policy, RisUavEnv, run_episode};
 use ris_uav_ppo::{
-    Critic, FleetControllerConfig, Ppo, fleet_envs, fleet_planner_demonstrations,
+    Critic, FleetControllerConfig, PolicyArch, Ppo, fleet_envs, fleet_planner_demonstrations,
     fleet_roll_in_demonstrations, fly_fleet,
 };
 use ris_uav_scenario::ScenarioConfig;
@@ -60,10 +61,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let mut env = FleetEnv::new(RisUavEnv::new(world.clone(), env_config)?, config.view())?;
     for variant in variants.split(',') {
-        let (epochs, hidden) = variant.split_once(':').ok_or("variant EPOCHS:HIDDEN")?;
+        let (epochs, net) = variant
+            .split_once(':')
+            .ok_or("variant EPOCHS:HIDDEN or EPOCHS:items:WIDTH")?;
         let mut c = config.clone();
         c.controller.imitation_epochs = epochs.parse()?;
-        c.controller.ppo.hidden = hidden.parse()?;
+        let ppo = &mut c.controller.ppo;
+        match net.strip_prefix("items:") {
+            Some(width) => {
+                ppo.policy_arch = PolicyArch::ItemScorer;
+                ppo.item_hidden = width.parse()?;
+            }
+            None => {
+                ppo.policy_arch = PolicyArch::Mlp;
+                ppo.hidden = net.parse()?;
+            }
+        }
+        c.validate()?;
         let t = Instant::now();
         let mut ppo = Ppo::new(
             c.controller.ppo.clone(),

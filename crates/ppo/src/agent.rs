@@ -82,8 +82,9 @@ impl AgentShape {
     /// is built on.
     ///
     /// # Errors
-    /// [`PpoError::BadItemLayout`] when the environment reports no layout or
-    /// the action space has no subset part.
+    /// [`PpoError::BadItemLayout`] when the environment reports no layout.
+    /// A discrete action space (no subset part) scores the moves alone, over
+    /// the layout's items.
     fn item_scorer_inputs(
         &self,
         head: ActionHead,
@@ -92,11 +93,9 @@ impl AgentShape {
             (Some(layout), ActionHead::ChoiceAndSubset { choices, items, .. }) => {
                 Ok((layout, choices, items))
             }
+            (Some(layout), ActionHead::Categorical { n }) => Ok((layout, n, layout.items)),
             (None, _) => Err(PpoError::BadItemLayout {
                 reason: "the environment reports no item layout".into(),
-            }),
-            (Some(_), ActionHead::Categorical { .. }) => Err(PpoError::BadItemLayout {
-                reason: "the action space has no subset part".into(),
             }),
         }
     }
@@ -191,6 +190,7 @@ impl<A: PolicyAction> Agent<A> {
                     &(vs.root() / ITEMS_PATH),
                     layout,
                     choices,
+                    matches!(head, ActionHead::ChoiceAndSubset { .. }),
                     shape.item_hidden,
                     &mut rng,
                 )?)

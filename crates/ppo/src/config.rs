@@ -16,8 +16,9 @@ pub enum PolicyArch {
     /// Our design beyond the paper: one small network shared by all items, on each
     /// item's features plus the global ones, with attention-pooled move logits
     /// ([`ItemScorer`](crate::ItemScorer)). Needs an environment that reports its
-    /// [`item_layout`](ris_uav_env::Environment::item_layout) and a
-    /// choice-and-subset action space.
+    /// [`item_layout`](ris_uav_env::Environment::item_layout); on a discrete
+    /// action space (the trajectory formulation's and the fleet's moves) it
+    /// outputs the move logits alone, pooled over the items.
     ItemScorer,
 }
 

@@ -78,6 +78,16 @@ pub enum PpoError {
         /// The number of options.
         n: usize,
     },
+    /// Two settings that cannot go together.
+    #[error("`{first}` cannot go with `{second}`: {reason}")]
+    Incompatible {
+        /// The first setting, as `field = value`.
+        first: &'static str,
+        /// The second setting, as `field = value`.
+        second: &'static str,
+        /// Why not.
+        reason: &'static str,
+    },
     /// The item scorer cannot be built on this environment's item layout (or the
     /// environment reports none).
     #[error("policy_arch `item_scorer` cannot use the environment's item layout: {reason}")]

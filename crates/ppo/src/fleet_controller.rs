@@ -41,8 +41,8 @@ use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::{
-    Actor, Agent, ControllerConfig, Demonstrations, ImitationStats, IterationStats, Ppo, PpoConfig,
-    PpoError, collect_joint_demonstrations,
+    Actor, Agent, ControllerConfig, Demonstrations, ImitationStats, IterationStats, PolicyArch,
+    Ppo, PpoConfig, PpoError, collect_joint_demonstrations,
     controller::{demonstrations_on_threads, max_threads},
 };
 
@@ -94,10 +94,33 @@ pub struct FleetControllerConfig {
 
 impl FleetControllerConfig {
     /// The recipe docs/marl.md reports: 800 episodes of the fleet planner
-    /// with the [`teacher`](Self::teacher) budget, 30 epochs of imitation,
-    /// then 1 000 000 world steps of PPO (learning rate 3e-4, annealed), a
-    /// local critic (IPPO), 3 neighbours.
+    /// with the [`teacher`](Self::teacher) budget, 60 epochs of imitation,
+    /// then 1 000 000 world steps of PPO (learning rate 3e-4, annealed), the
+    /// item scorer as the network ([`PolicyArch::ItemScorer`], width 64: one
+    /// small network reads each device the UAV sees, and the move is the
+    /// attention-weighted vote of the devices), a local critic (IPPO),
+    /// 3 neighbours.
     pub fn ours() -> Self {
+        let mlp = Self::mlp();
+        FleetControllerConfig {
+            controller: ControllerConfig {
+                ppo: PpoConfig {
+                    policy_arch: PolicyArch::ItemScorer,
+                    item_hidden: 64,
+                    ..mlp.controller.ppo
+                },
+                imitation_epochs: 60,
+                ..mlp.controller
+            },
+            ..mlp
+        }
+    }
+
+    /// The recipe with the stacked MLP over the whole row
+    /// ([`PolicyArch::Mlp`], 2 x 128) and 30 epochs of imitation, otherwise
+    /// as [`ours`](Self::ours): the recipe before the item scorer, and the
+    /// base of the MAPPO ablation ([`mappo`](Self::mappo)).
+    pub fn mlp() -> Self {
         let single = ControllerConfig::ours();
         FleetControllerConfig {
             controller: ControllerConfig {
@@ -106,6 +129,7 @@ impl FleetControllerConfig {
                     n_steps: 100,
                     minibatch_size: 400,
                     total_timesteps: 1_000_000,
+                    policy_arch: PolicyArch::Mlp,
                     ..single.ppo
                 },
                 teacher: Self::teacher(),
@@ -116,6 +140,16 @@ impl FleetControllerConfig {
             },
             neighbours: 3,
             critic: Critic::Local,
+        }
+    }
+
+    /// The MAPPO ablation: [`mlp`](Self::mlp) with a centralised critic (the
+    /// item scorer's value reads only the UAV's own devices, so MAPPO keeps
+    /// the MLP, whose value member reads the world's state).
+    pub fn mappo() -> Self {
+        FleetControllerConfig {
+            critic: Critic::Centralised,
+            ..Self::mlp()
         }
     }
 
@@ -142,10 +176,22 @@ impl FleetControllerConfig {
         }
     }
 
-    /// Checks every field.
+    /// Checks every field, and that a centralised critic comes with the
+    /// MLP (the item scorer's value is a sum over the UAV's own devices and
+    /// would not read the world's state).
     pub fn validate(&self) -> Result<(), PpoError> {
         self.controller.validate()?;
         self.view().validate()?;
+        if self.critic == Critic::Centralised
+            && self.controller.ppo.policy_arch == PolicyArch::ItemScorer
+        {
+            return Err(PpoError::Incompatible {
+                first: "critic = centralised",
+                second: "policy_arch = item_scorer",
+                reason: "the item scorer's value reads only the UAV's own devices, not the \
+                         world's state; a centralised critic needs policy_arch = mlp",
+            });
+        }
         Ok(())
     }
 }

@@ -1,6 +1,7 @@
 //! [`ItemScorer`]: a permutation-equivariant policy network for choice-and-subset
-//! actions (our design beyond the paper, selected by
-//! [`PolicyArch::ItemScorer`](crate::PolicyArch)).
+//! actions, and for discrete ones chosen by looking at items (a UAV's move
+//! among the devices it sees); our design beyond the paper, selected by
+//! [`PolicyArch::ItemScorer`](crate::PolicyArch).
 //!
 //! The paper's flat MLP maps the whole observation to one logit per device, so it
 //! must learn the same "is this device worth a channel" rule separately for each of
@@ -20,7 +21,8 @@
 //!   sum of per-device terms that depend on the device and the UAV; a flat MLP has
 //!   to discover that structure from 300 inputs, with noisy returns;
 //! - output `[move logits, s_1 .. s_I]`, the same layout as the MLP's, so masking,
-//!   Plackett-Luce sampling and log-probabilities are unchanged.
+//!   Plackett-Luce sampling and log-probabilities are unchanged; for a discrete
+//!   action space (no subset part) the move logits alone.
 //!
 //! Policy and value share the encoder (a shared trunk, trained by the combined PPO
 //! loss), so one pass gives both. Relabelling the items permutes the schedule
@@ -45,6 +47,10 @@ pub struct LayoutRecord {
     pub feature_offsets: Vec<usize>,
     /// Distance between consecutive items' entries of one feature.
     pub item_stride: usize,
+    /// Each feature's own stride, overriding `item_stride` (empty: none;
+    /// [`ItemLayout::feature_strides`]). Omitted from files when empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub feature_strides: Vec<usize>,
     /// Indices of the global entries.
     pub global: Vec<usize>,
 }
@@ -55,6 +61,7 @@ impl From<ItemLayout> for LayoutRecord {
             items: l.items,
             feature_offsets: l.feature_offsets,
             item_stride: l.item_stride,
+            feature_strides: l.feature_strides,
             global: l.global,
         }
     }
@@ -74,15 +81,19 @@ impl LayoutRecord {
         if self.feature_offsets.is_empty() {
             return Err(bad("it lists no per-item feature".into()));
         }
-        let last_item = self.items.saturating_sub(1) * self.item_stride;
-        let too_far = |i: usize| i >= observation_len;
-        if let Some(&f) = self
-            .feature_offsets
-            .iter()
-            .find(|&&f| too_far(f + last_item))
-        {
+        let features = self.feature_offsets.len();
+        if !self.feature_strides.is_empty() && self.feature_strides.len() != features {
             return Err(bad(format!(
-                "feature offset {f} + {last_item} lies past the observation's {observation_len} entries"
+                "it lists {} feature strides for {features} features",
+                self.feature_strides.len()
+            )));
+        }
+        let too_far = |i: usize| i >= observation_len;
+        let last = self.items.saturating_sub(1);
+        if let Some(f) = (0..features).find(|&f| too_far(self.entry(last, f))) {
+            return Err(bad(format!(
+                "feature {f} of item {last} (entry {}) lies past the observation's {observation_len} entries",
+                self.entry(last, f)
             )));
         }
         if let Some(&g) = self.global.iter().find(|&&g| too_far(g)) {
@@ -91,6 +102,13 @@ impl LayoutRecord {
             )));
         }
         Ok(())
+    }
+
+    /// The observation index of feature `feature` of item `item`
+    /// ([`ItemLayout::entry`]).
+    pub fn entry(&self, item: usize, feature: usize) -> usize {
+        let stride = self.feature_strides.get(feature).copied();
+        self.feature_offsets[feature] + item * stride.unwrap_or(self.item_stride)
     }
 }
 
@@ -104,6 +122,8 @@ pub struct ItemScorer {
     items: i64,
     features: i64,
     choices: i64,
+    /// Whether the head has a subset part (schedule logits after the moves).
+    schedule: bool,
     /// Encoder (2 `tanh` layers) and head (the third linear layer) in one network.
     net: Mlp,
 }
@@ -128,22 +148,20 @@ impl ItemScorer {
     /// head), orthogonally initialised from `rng` (gain `sqrt 2` for the encoder,
     /// 0.01 for the head, so the initial policy is near uniform and the initial
     /// value near 0), with the gathers precomputed once from `layout` (validate it
-    /// first).
+    /// first). `schedule` says whether the action has a subset part: the
+    /// logits are then the `choices` move logits and one schedule score per
+    /// item, else (a discrete action space of `choices`) the move logits alone.
     pub fn new<R: RngCore + ?Sized>(
         path: &nn::Path,
         layout: &LayoutRecord,
         choices: usize,
+        schedule: bool,
         hidden: i64,
         rng: &mut R,
     ) -> Result<Self, PpoError> {
         let features = layout.feature_offsets.len();
         let item_index: Vec<i64> = (0..layout.items)
-            .flat_map(|i| {
-                layout
-                    .feature_offsets
-                    .iter()
-                    .map(move |&f| (f + i * layout.item_stride) as i64)
-            })
+            .flat_map(|i| (0..features).map(move |f| layout.entry(i, f) as i64))
             .collect();
         let global: Vec<i64> = layout.global.iter().map(|&g| g as i64).collect();
         let net = Mlp::new_seeded(path, &network_config(layout, choices, hidden), rng)?;
@@ -153,6 +171,7 @@ impl ItemScorer {
             items: layout.items as i64,
             features: features as i64,
             choices: choices as i64,
+            schedule,
             net,
         })
     }
@@ -170,8 +189,8 @@ impl ItemScorer {
         Tensor::cat(&[items, global], 2)
     }
 
-    /// Logits `[B, choices + I]` (moves, then items) and values `[B]` of
-    /// observations `[B, L]`.
+    /// Logits `[B, choices + I]` (moves, then items; `[B, choices]` without a
+    /// schedule part) and values `[B]` of observations `[B, L]`.
     pub fn forward(&self, obs: &Tensor) -> (Tensor, Tensor) {
         let input = self.inputs(obs);
         let out = self.net.forward(&input);
@@ -180,7 +199,11 @@ impl ItemScorer {
         let values = out.select(2, 2).sum_dim_intlist(1, false, Kind::Float);
         let votes = out.narrow(2, 3, self.choices);
         let moves = attention.bmm(&votes).squeeze_dim(1);
-        (Tensor::cat(&[moves, scores], 1), values)
+        if self.schedule {
+            (Tensor::cat(&[moves, scores], 1), values)
+        } else {
+            (moves, values)
+        }
     }
 }
 
@@ -203,12 +226,13 @@ impl Network for ItemScorer {
         let trace = out.run_mlp(&self.net, &input.view([-1, width]))?;
         let (choices, items) = (self.choices as usize, self.items as usize);
         let len = trace.columns() / items;
-        out.logits.resize(len * (choices + items), 0.0);
+        let width = choices + if self.schedule { items } else { 0 };
+        out.logits.resize(len * width, 0.0);
         out.values.resize(len, 0.0);
         out.pool.resize(len * items, 0.0);
         let rows = out
             .logits
-            .chunks_exact_mut(choices + items)
+            .chunks_exact_mut(width)
             .zip(out.pool.chunks_exact_mut(items))
             .zip(&mut out.values);
         for (b, ((logits, alpha), value)) in rows.enumerate() {
@@ -233,7 +257,8 @@ impl Network for ItemScorer {
         let len = trace.columns() / items;
         out.d_raw_sized();
         out.d_pool.resize(items, 0.0);
-        let rows = d_logits.chunks_exact(choices + items).zip(d_values);
+        let width = choices + if self.schedule { items } else { 0 };
+        let rows = d_logits.chunks_exact(width).zip(d_values);
         for (b, (d_logits, &dv)) in rows.enumerate() {
             pool_gradient(out, len, b, choices, d_logits, dv);
         }
@@ -243,8 +268,8 @@ impl Network for ItemScorer {
 
 /// The item scorer's pooling for observation `b` of `len`, from its outputs
 /// `out` (`[1, 3 + choices, len * I]`, flat): the attention weights into
-/// `alpha` (length `I`), the head's logits (moves, then schedule scores) into
-/// `logits`; returns the value.
+/// `alpha` (length `I`), the head's logits (moves, then the schedule scores
+/// when `logits` has room for them) into `logits`; returns the value.
 fn pool_items(
     out: &[f32],
     len: usize,
@@ -278,7 +303,7 @@ fn pool_items(
 }
 
 /// Observation `b`'s gradient back through the pooling: from the gradient of
-/// its head logits `d_logits` (moves, then schedule scores) and of its value
+/// its head logits `d_logits` (moves, then schedule scores if any) and of its value
 /// `dv` to the outputs, into `out.d_raw`, with the forward pass's outputs and
 /// attention weights (`out.raw`, `out.pool`) of a batch of `len`.
 fn pool_gradient(
@@ -313,7 +338,7 @@ fn pool_gradient(
     }
     for (i, (a, d_alpha)) in alpha.iter().zip(&*d_pool).enumerate() {
         d_raw[at(1, i)] = (a * (d_alpha - mean)) as f32;
-        d_raw[at(0, i)] = d_logits[choices + i] as f32;
+        d_raw[at(0, i)] = d_logits.get(choices + i).map_or(0.0, |&d| d as f32);
         d_raw[at(2, i)] = dv as f32;
         for (c, d) in dm.iter().enumerate() {
             d_raw[at(3 + c, i)] = (a * d) as f32;
@@ -336,12 +361,13 @@ mod tests {
             items,
             feature_offsets: vec![1, 1 + items],
             item_stride: 1,
+            feature_strides: Vec::new(),
             global: vec![0, 1 + features * items],
         };
         layout.validate(2 + features * items, items).unwrap();
         let vs = nn::VarStore::new(tch::Device::Cpu);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let net = ItemScorer::new(&vs.root(), &layout, 5, 8, &mut rng).unwrap();
+        let net = ItemScorer::new(&vs.root(), &layout, 5, true, 8, &mut rng).unwrap();
         // Larger head weights than the 0.01 init, so the outputs differ visibly.
         tch::no_grad(|| {
             for (_, mut v) in vs.variables() {
@@ -379,12 +405,70 @@ mod tests {
         assert!((a[5] - a[6]).abs() > 1e-4, "scores {:?}", &a[5..]);
     }
 
+    /// On a discrete action (moves only) the logits are the moves', which a
+    /// relabelling of the items leaves unchanged, with features of different
+    /// strides gathered from their own entries.
+    #[test]
+    fn moves_alone_ignore_the_items_order() {
+        let items = 3usize;
+        // [g0, a0 b0 a1 b1 a2 b2, c0 c1 c2, g1]: a and b item by item, c apart.
+        let layout = LayoutRecord {
+            items,
+            feature_offsets: vec![1, 2, 7],
+            item_stride: 2,
+            feature_strides: vec![2, 2, 1],
+            global: vec![0, 10],
+        };
+        layout.validate(11, items).unwrap();
+        assert_eq!(
+            (0..items).map(|i| layout.entry(i, 2)).collect::<Vec<_>>(),
+            [7, 8, 9]
+        );
+        let vs = nn::VarStore::new(tch::Device::Cpu);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let net = ItemScorer::new(&vs.root(), &layout, 5, false, 8, &mut rng).unwrap();
+        tch::no_grad(|| {
+            for (_, mut v) in vs.variables() {
+                let scaled = &v * 50.0;
+                v.copy_(&scaled);
+            }
+        });
+        let obs: Vec<f32> = (0..11)
+            .map(|k| ((k * 7 % 11) as f32) / 10.0 - 0.5)
+            .collect();
+        let perm = [2usize, 0, 1];
+        let mut permuted = obs.clone();
+        for (new, &old) in perm.iter().enumerate() {
+            for f in 0..3 {
+                permuted[layout.entry(new, f)] = obs[layout.entry(old, f)];
+            }
+        }
+        let run = |o: &[f32]| {
+            let (l, _) = net.forward(&Tensor::from_slice(o).view([1, 11]));
+            Vec::<f32>::try_from(l.view([-1])).unwrap()
+        };
+        let (a, b) = (run(&obs), run(&permuted));
+        assert_eq!(a.len(), 5);
+        for m in 0..5 {
+            assert!((a[m] - b[m]).abs() < 1e-5, "move {m}: {} vs {}", a[m], b[m]);
+        }
+        // The third feature is read: changing it moves the logits.
+        let mut changed = obs.clone();
+        changed[8] += 1.0;
+        let c = run(&changed);
+        assert!(
+            a.iter().zip(&c).any(|(x, y)| (x - y).abs() > 1e-4),
+            "{a:?} {c:?}"
+        );
+    }
+
     #[test]
     fn bad_layouts_are_refused() {
         let layout = LayoutRecord {
             items: 3,
             feature_offsets: vec![0, 3],
             item_stride: 1,
+            feature_strides: Vec::new(),
             global: vec![6],
         };
         assert!(layout.validate(7, 3).is_ok());
@@ -393,6 +477,20 @@ mod tests {
                 layout.validate(obs_len, items),
                 Err(PpoError::BadItemLayout { .. })
             ));
+        }
+        // One stride per feature, and the last item's entries inside.
+        let strides = |feature_strides: Vec<usize>| LayoutRecord {
+            feature_strides,
+            ..layout.clone()
+        };
+        assert!(strides(vec![1, 1]).validate(7, 3).is_ok());
+        assert!(strides(vec![3, 1]).validate(7, 3).is_ok());
+        for bad in [vec![1], vec![1, 2], vec![4, 1]] {
+            let err = strides(bad.clone()).validate(7, 3);
+            assert!(
+                matches!(err, Err(PpoError::BadItemLayout { .. })),
+                "{bad:?}"
+            );
         }
     }
 }

@@ -41,7 +41,8 @@
 //!   as a policy through [`Agent::act`].
 //! - [`ItemScorer`] ([`PolicyArch::ItemScorer`], our design beyond the paper): a
 //!   permutation-equivariant policy and value over the environment's
-//!   [`ItemLayout`](ris_uav_env::ItemLayout).
+//!   [`ItemLayout`](ris_uav_env::ItemLayout), for the paper's joint action and
+//!   for moves alone (the multi-UAV controller's network).
 //! - [`train_controller`] (the learned single-UAV controller, ours) and
 //!   [`train_fleet_controller`] (one policy shared by a fleet's UAVs, with a
 //!   centralised critic, MAPPO, or a local one, IPPO; [`fly_fleet`] flies it

@@ -1,17 +1,17 @@
 //! The multi-UAV controller: one policy shared by the UAVs, each acting on
-//! its own row; a centralised critic the policy never reads; a policy
-//! trained with one fleet size flying others; a fleet run that resumes
-//! exactly.
+//! its own row; a centralised critic the policy never reads; the item
+//! scorer reading each device alike; a policy trained with one fleet size
+//! flying others; a fleet run that resumes exactly.
 
 use std::fs;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{EnvConfig, FleetEnv, Move, RisUavEnv};
+use ris_uav_env::{EnvConfig, Environment, FleetEnv, Move, RisUavEnv};
 use ris_uav_ppo::{
     Actor, Critic, FleetControllerConfig, Ppo, PpoConfig, Resumed, collect_joint_demonstrations,
     fleet_envs, fleet_planner_demonstrations, fleet_roll_in_demonstrations, fly_fleet,
-    imitate_fleet_planner,
+    imitate_fleet_planner, train_fleet_controller,
 };
 use ris_uav_scenario::ScenarioConfig;
 
@@ -26,9 +26,13 @@ fn world(uavs: u32) -> ScenarioConfig {
     c
 }
 
+/// The recipe of `critic` (MAPPO keeps the MLP, IPPO is the item scorer),
+/// shrunk.
 fn config(critic: Critic) -> FleetControllerConfig {
-    let mut c = FleetControllerConfig::ours();
-    c.critic = critic;
+    let mut c = match critic {
+        Critic::Centralised => FleetControllerConfig::mappo(),
+        Critic::Local => FleetControllerConfig::ours(),
+    };
     c.controller.teacher_episodes = 2;
     c.controller.teacher_threads = 1;
     c.controller.imitation_epochs = 2;
@@ -176,6 +180,50 @@ fn a_fleet_run_resumes_exactly() {
     assert_eq!(a, b);
     assert_eq!(weights(&ppo), weights(&resumed));
     fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The item scorer flies a fleet from each UAV's devices alone: its move
+/// logits do not change when the row's neighbour-free entries are
+/// permuted block by block, and it refuses a centralised critic, whose
+/// world state it could not read.
+#[test]
+fn the_item_scorer_reads_each_device_and_refuses_a_central_critic() {
+    use ris_uav_ppo::{PolicyArch, PpoError};
+    let config = config(Critic::Local);
+    assert_eq!(config.controller.ppo.policy_arch, PolicyArch::ItemScorer);
+    let mut ppo = Ppo::new(
+        config.controller.ppo.clone(),
+        fleet_envs(&world(3), EnvConfig::default(), &config).unwrap(),
+    )
+    .unwrap();
+    imitate_fleet_planner(&mut ppo, &world(3), EnvConfig::default(), &config).unwrap();
+    let env = RisUavEnv::new(world(3), EnvConfig::default()).unwrap();
+    let mut env = FleetEnv::new(env, config.view()).unwrap();
+    let mut rows = vec![0.0; 3 * env.observation_len()];
+    env.reset(7, &mut rows).unwrap();
+    let row = &rows[..env.observation_len()];
+    let (logits, _) = ppo.agent().evaluate_one(row).unwrap();
+    // Swap devices 0 and 1: their blocks and their "nearer" entries.
+    let mut swapped = row.to_vec();
+    let nearer = 3 + 12 * 12 + 9;
+    for f in 0..12 {
+        swapped.swap(3 + f, 3 + 12 + f);
+    }
+    swapped.swap(nearer, nearer + 1);
+    assert_ne!(row, &swapped[..]);
+    let (same, _) = ppo.agent().evaluate_one(&swapped).unwrap();
+    for (a, b) in logits.iter().zip(&same) {
+        assert!((a - b).abs() < 1e-5, "{logits:?} {same:?}");
+    }
+    let central = FleetControllerConfig {
+        critic: Critic::Centralised,
+        ..config
+    };
+    let err = central.validate().unwrap_err();
+    assert!(matches!(err, PpoError::Incompatible { .. }), "{err}");
+    assert!(err.to_string().contains("policy_arch = mlp"), "{err}");
+    let err = train_fleet_controller(&world(3), EnvConfig::default(), &central, |_| Ok(()));
+    assert!(matches!(err, Err(PpoError::Incompatible { .. })));
 }
 
 /// A policy reading none or more than the whole row, or an item scorer told

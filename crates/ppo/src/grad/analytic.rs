@@ -456,8 +456,9 @@ mod tests {
 
     /// The MLP on a 3-way categorical, the MLP on a choice-and-subset action
     /// (5 moves, 6 items, up to 3 drawn; observation: 2 features per item, 2
-    /// globals), the item scorer on the same, and the categorical MLP with its
-    /// policy on the first 3 of 5 entries (a centralised critic's layout).
+    /// globals), the item scorer on the same, the categorical MLP with its
+    /// policy on the first 3 of 5 entries (a centralised critic's layout), and
+    /// the item scorer on a 5-way categorical (features of mixed strides).
     fn shapes() -> Vec<AgentShape> {
         let subset = ActionSpace::ChoiceAndSubset {
             choices: 5,
@@ -490,6 +491,7 @@ mod tests {
                     items: ITEMS,
                     feature_offsets: vec![1, 1 + ITEMS],
                     item_stride: 1,
+                    feature_strides: Vec::new(),
                     global: vec![0, 1 + 2 * ITEMS],
                 }),
                 ..base.clone()
@@ -497,6 +499,22 @@ mod tests {
             // A policy on the first 3 entries beside a value on all 5.
             AgentShape {
                 policy_inputs: Some(3),
+                ..base.clone()
+            },
+            // The item scorer choosing one of 5 moves from its items, two
+            // features interleaved item by item and a third stored apart:
+            // [g0, a0 b0 .. a5 b5, c0 .. c5, g1].
+            AgentShape {
+                observation_len: 3 * ITEMS + 2,
+                action_space: ActionSpace::Discrete { n: 5 },
+                arch: PolicyArch::ItemScorer,
+                item_layout: Some(LayoutRecord {
+                    items: ITEMS,
+                    feature_offsets: vec![1, 2, 1 + 2 * ITEMS],
+                    item_stride: 2,
+                    feature_strides: vec![2, 2, 1],
+                    global: vec![0, 1 + 3 * ITEMS],
+                }),
                 ..base
             },
         ]
@@ -695,6 +713,7 @@ mod tests {
         analytic_equals_autograd::<ris_uav_env::UavAction>(&shapes[1]);
         analytic_equals_autograd::<ris_uav_env::UavAction>(&shapes[2]);
         analytic_equals_autograd::<usize>(&shapes[3]);
+        analytic_equals_autograd::<usize>(&shapes[4]);
     }
 
     fn infer_matches<A: crate::PolicyAction>(shape: &AgentShape) {
@@ -749,6 +768,7 @@ mod tests {
         infer_matches::<ris_uav_env::UavAction>(&shapes[1]);
         infer_matches::<ris_uav_env::UavAction>(&shapes[2]);
         infer_matches::<usize>(&shapes[3]);
+        infer_matches::<usize>(&shapes[4]);
     }
 
     /// A draw that allows only items far below the best score of an earlier

@@ -87,8 +87,9 @@ pub struct TrainArgs {
     #[command(flatten)]
     world: WorldArgs,
     /// A fleet's value network: `centralised` (MAPPO: each UAV's observation
-    /// and the world's state) or `local` (IPPO: each UAV's observation)
-    /// [default: local].
+    /// and the world's state; trains the MLP recipe, as the recipe's item
+    /// scorer cannot read the world's state) or `local` (IPPO: each UAV's
+    /// observation) [default: local].
     #[arg(long, value_enum)]
     critic: Option<CriticName>,
     /// The formulation: `ours` (the learned controller: trajectory by the
@@ -240,9 +241,15 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
     if args.critic.is_some() && uavs == 1 {
         return Err("--critic is for a fleet (`--uavs 2` or more)".into());
     }
+    // A centralised critic reads the world's state, which the recipe's item
+    // scorer cannot: MAPPO trains the MLP recipe.
+    let recipe = match args.critic {
+        Some(CriticName::Centralised) => FleetControllerConfig::mappo(),
+        _ => FleetControllerConfig::ours(),
+    };
     let base = match &args.controller_config {
         Some(path) => controller_config(path)?,
-        None if uavs > 1 => FleetControllerConfig::ours().controller,
+        None if uavs > 1 => recipe.controller.clone(),
         None => ControllerConfig::ours(),
     };
     let mut config = match (&args.ppo_config, formulation) {
@@ -260,14 +267,14 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         ppo: config.clone(),
         ..base
     });
-    let fleet = controller.clone().filter(|_| uavs > 1).map(|controller| {
-        let ours = FleetControllerConfig::ours();
-        FleetControllerConfig {
+    let fleet = controller
+        .clone()
+        .filter(|_| uavs > 1)
+        .map(|controller| FleetControllerConfig {
             controller,
-            critic: args.critic.map_or(ours.critic, CriticName::critic),
-            ..ours
-        }
-    });
+            critic: args.critic.map_or(recipe.critic, CriticName::critic),
+            ..recipe
+        });
     let run = RunFile {
         scenario,
         env,
