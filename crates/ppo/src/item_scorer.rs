@@ -108,7 +108,10 @@ impl LayoutRecord {
     /// ([`ItemLayout::entry`]).
     pub fn entry(&self, item: usize, feature: usize) -> usize {
         let stride = self.feature_strides.get(feature).copied();
-        self.feature_offsets[feature] + item * stride.unwrap_or(self.item_stride)
+        // Saturating: a huge offset or stride gives an entry past any
+        // observation, which the checks refuse, rather than an overflow.
+        let step = item.saturating_mul(stride.unwrap_or(self.item_stride));
+        self.feature_offsets[feature].saturating_add(step)
     }
 }
 
