@@ -136,7 +136,11 @@ impl<'a> Reader<'a> {
                 break;
             }
         }
-        (depth == 0 && !in_string && self.at > start).then(|| self.text[start..self.at].trim())
+        // Only JSON's whitespace is trimmed: any other (a vertical tab, a
+        // form feed, a no-break space) stays in the skeleton, where serde_json
+        // refuses it as it refuses the whole request.
+        (depth == 0 && !in_string && self.at > start)
+            .then(|| self.text[start..self.at].trim_matches([' ', '\t', '\n', '\r']))
     }
 
     /// `{"direct": [..], "cascaded": [..], "snr_scale": [..]}` in any order.
@@ -294,6 +298,26 @@ mod tests {
             skeleton,
             r#"{"problem":{"direct":[],"cascaded":[],"snr_scale":[]},"bits":2,"method":"bcd","seed":7}"#
         );
+    }
+
+    /// A member's value with whitespace that JSON does not allow around it
+    /// (fuzzing found a vertical tab) makes a skeleton serde_json refuses, as
+    /// it refuses the request: the fast path answers no invalid JSON.
+    #[test]
+    fn only_json_whitespace_is_trimmed_from_a_value() {
+        let plain = r#"{"problem": {"direct": [[1.0, 0.0]], "cascaded": [[0.0, 1.0]], "snr_scale": [1.0]}, "bits": 2, "method": "bcd"}"#;
+        for odd in ['\u{b}', '\u{c}', '\u{a0}'] {
+            let text = plain.replace(r#": "bcd""#, &format!(":{odd} \"bcd\""));
+            assert!(serde_json::from_str::<serde_json::Value>(&text).is_err());
+            let (_, skeleton) = split(&text).unwrap();
+            assert!(
+                serde_json::from_str::<serde_json::Value>(&skeleton).is_err(),
+                "{skeleton:?}"
+            );
+        }
+        let spaced = plain.replace(r#": "bcd""#, ": \t\r\n \"bcd\" \n");
+        let (_, skeleton) = split(&spaced).unwrap();
+        assert!(skeleton.ends_with(r#""method":"bcd"}"#), "{skeleton}");
     }
 
     #[test]
