@@ -179,6 +179,13 @@ impl ItemScorer {
         })
     }
 
+    /// Logits per observation: the moves, then a schedule score per item if
+    /// the head has a schedule part.
+    fn logits_width(&self) -> usize {
+        let items = if self.schedule { self.items } else { 0 };
+        (self.choices + items) as usize
+    }
+
     /// The shared network's input `[B, I, F + G]`: each item's features, then the
     /// global ones, gathered from observations `[B, L]`.
     fn inputs(&self, obs: &Tensor) -> Tensor {
@@ -229,7 +236,7 @@ impl Network for ItemScorer {
         let trace = out.run_mlp(&self.net, &input.view([-1, width]))?;
         let (choices, items) = (self.choices as usize, self.items as usize);
         let len = trace.columns() / items;
-        let width = choices + if self.schedule { items } else { 0 };
+        let width = self.logits_width();
         out.logits.resize(len * width, 0.0);
         out.values.resize(len, 0.0);
         out.pool.resize(len * items, 0.0);
@@ -260,8 +267,7 @@ impl Network for ItemScorer {
         let len = trace.columns() / items;
         out.d_raw_sized();
         out.d_pool.resize(items, 0.0);
-        let width = choices + if self.schedule { items } else { 0 };
-        let rows = d_logits.chunks_exact(width).zip(d_values);
+        let rows = d_logits.chunks_exact(self.logits_width()).zip(d_values);
         for (b, (d_logits, &dv)) in rows.enumerate() {
             pool_gradient(out, len, b, choices, d_logits, dv);
         }
@@ -354,6 +360,26 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
 
+    /// An item scorer of 5 moves and width 8 on `layout`, its weights 50 times
+    /// the 0.01-gain init so that the outputs differ visibly; the store holds
+    /// its variables.
+    fn scaled_scorer(
+        layout: &LayoutRecord,
+        schedule: bool,
+        seed: u64,
+    ) -> (nn::VarStore, ItemScorer) {
+        let vs = nn::VarStore::new(tch::Device::Cpu);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let net = ItemScorer::new(&vs.root(), layout, 5, schedule, 8, &mut rng).unwrap();
+        tch::no_grad(|| {
+            for (_, mut v) in vs.variables() {
+                let scaled = &v * 50.0;
+                v.copy_(&scaled);
+            }
+        });
+        (vs, net)
+    }
+
     /// Relabelling the items permutes the schedule logits and leaves the move
     /// logits and the value unchanged; the globals are read from their indices.
     #[test]
@@ -368,16 +394,7 @@ mod tests {
             global: vec![0, 1 + features * items],
         };
         layout.validate(2 + features * items, items).unwrap();
-        let vs = nn::VarStore::new(tch::Device::Cpu);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let net = ItemScorer::new(&vs.root(), &layout, 5, true, 8, &mut rng).unwrap();
-        // Larger head weights than the 0.01 init, so the outputs differ visibly.
-        tch::no_grad(|| {
-            for (_, mut v) in vs.variables() {
-                let scaled = &v * 50.0;
-                v.copy_(&scaled);
-            }
-        });
+        let (_vs, net) = scaled_scorer(&layout, true, 3);
         let obs: Vec<f32> = (0..10)
             .map(|k| ((k * 7 % 10) as f32) / 10.0 - 0.4)
             .collect();
@@ -427,15 +444,7 @@ mod tests {
             (0..items).map(|i| layout.entry(i, 2)).collect::<Vec<_>>(),
             [7, 8, 9]
         );
-        let vs = nn::VarStore::new(tch::Device::Cpu);
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
-        let net = ItemScorer::new(&vs.root(), &layout, 5, false, 8, &mut rng).unwrap();
-        tch::no_grad(|| {
-            for (_, mut v) in vs.variables() {
-                let scaled = &v * 50.0;
-                v.copy_(&scaled);
-            }
-        });
+        let (_vs, net) = scaled_scorer(&layout, false, 4);
         let obs: Vec<f32> = (0..11)
             .map(|k| ((k * 7 % 11) as f32) / 10.0 - 0.5)
             .collect();
