@@ -157,6 +157,16 @@ pub trait Environment {
         None
     }
 
+    /// Each agent row's own reward for the latest step, written into
+    /// `rewards` (one per [`agent_rows`](Self::agent_rows)), for a learner
+    /// that credits each agent with what it did rather than with the team's
+    /// reward; returns `false` (the default, writing nothing) when the rows
+    /// share the step's [`Transition::reward`].
+    fn agent_rewards(&self, rewards: &mut [f64]) -> Result<bool, EnvError> {
+        let _ = rewards;
+        Ok(false)
+    }
+
     /// One step of all [`agents`](Self::agents) together, `actions[a]` for
     /// agent `a`: the joint step of a multi-agent world. The default, for
     /// one agent, is [`step`](Self::step) with the one action; another

@@ -3,8 +3,9 @@
 //! UAV), for a policy shared by the agents and for PettingZoo's parallel API.
 //!
 //! **Agents** `0..U` act together each slot; the reward is the world's, shared
-//! by all (they cooperate). Agent `u`'s move is one of the 5; its `C` channels
-//! go to [`GreedyDeadline::schedule_at`](crate::GreedyDeadline::schedule_at)'s
+//! by all (they cooperate), and with [`AgentReward::Own`] each agent is also
+//! credited with its own completions ([`Environment::agent_rewards`]). Agent
+//! `u`'s move is one of the 5; its `C` channels go to [`GreedyDeadline::schedule_at`](crate::GreedyDeadline::schedule_at)'s
 //! choice at its landing position among the devices the agents before it left
 //! (so no device is scheduled twice), and the world plays the slot
 //! ([`RisUavEnv`]'s `step_joint`, with its separation rule).
@@ -41,8 +42,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::environment::check_len;
 use crate::{
-    ActionSpace, EnvError, Environment, ItemLayout, Move, RisUavEnv, SlotInfo, TrajectoryConfig,
-    TrajectoryView, Transition, UavAction, UavView, WorldView,
+    ActionSpace, EnvError, Environment, ItemLayout, Move, RisUavEnv, SeparationMode, SlotInfo,
+    TrajectoryConfig, TrajectoryView, Transition, UavAction, UavView, WorldView,
 };
 
 /// Entries per neighbour in an agent's observation: present, `x` and `y`
@@ -53,7 +54,40 @@ pub const NEIGHBOUR_FEATURES: usize = 3;
 /// [`ris_uav_scenario::MAX_UAVS`]` − 1`.
 pub const MAX_NEIGHBOURS: usize = ris_uav_scenario::MAX_UAVS as usize - 1;
 
-/// Settings of [`FleetEnv`]'s observation.
+/// What each agent's row of a [`FleetEnv`] step is rewarded with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AgentReward {
+    /// The team's reward, the world's, for every agent (the default).
+    #[default]
+    Team,
+    /// Each agent's own completions: the objective's
+    /// [`completion_credit`](crate::Objective::completion_credit) of every
+    /// device whose upload the agent's UAV completed in the slot. The agents'
+    /// episode sums add up to the team's return up to a term no action changes
+    /// (exactly for `served`; `aoi` adds minus the scenario's mean
+    /// `F_i − T_i + P_i`), and each agent's signal no longer carries the other
+    /// UAVs' completions. Needs an objective that credits completions
+    /// (`served`, `aoi`), no progress shaping and the separation shield.
+    Own,
+}
+
+impl AgentReward {
+    /// The name used on the command line (`team`, `own`).
+    pub fn name(self) -> &'static str {
+        match self {
+            AgentReward::Team => "team",
+            AgentReward::Own => "own",
+        }
+    }
+
+    /// Whether this is [`AgentReward::Team`] (serde skips the default).
+    pub fn is_team(&self) -> bool {
+        *self == AgentReward::Team
+    }
+}
+
+/// Settings of [`FleetEnv`]'s observation and agent rewards.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FleetEnvConfig {
@@ -65,16 +99,20 @@ pub struct FleetEnvConfig {
     /// Whether each row ends with the world's state for a centralised critic
     /// (module docs).
     pub global_state: bool,
+    /// What each agent's row is rewarded with.
+    #[serde(skip_serializing_if = "AgentReward::is_team")]
+    pub reward: AgentReward,
 }
 
 impl Default for FleetEnvConfig {
     /// 12 devices, 3 neighbours (a fleet of 4 sees every other UAV), no
-    /// global state.
+    /// global state, the team's reward.
     fn default() -> Self {
         FleetEnvConfig {
             trajectory: TrajectoryConfig::default(),
             neighbours: 3,
             global_state: false,
+            reward: AgentReward::Team,
         }
     }
 }
@@ -108,6 +146,8 @@ pub struct FleetEnv {
     taken: Vec<bool>,
     free: Vec<bool>,
     nearest: Vec<(f64, usize)>,
+    /// Each agent's own reward of the latest step ([`AgentReward::Own`]).
+    own: Vec<f64>,
 }
 
 impl FleetEnv {
@@ -115,6 +155,9 @@ impl FleetEnv {
     /// UAV as `config` says.
     pub fn new(env: RisUavEnv, config: FleetEnvConfig) -> Result<Self, EnvError> {
         config.validate()?;
+        if config.reward == AgentReward::Own {
+            own_rewards_apply(&env)?;
+        }
         let view = TrajectoryView::new(config.trajectory)?;
         let devices = env.scenario().devices.len();
         let u = env.uav_count();
@@ -126,6 +169,7 @@ impl FleetEnv {
             taken: vec![false; devices],
             free: vec![false; devices],
             nearest: Vec::with_capacity(u),
+            own: vec![0.0; u],
             view,
             config,
             env,
@@ -264,9 +308,67 @@ impl FleetEnv {
             self.actions[a] = action;
         }
         let t = self.env.step_joint(&self.actions, &mut self.state)?;
+        if self.config.reward == AgentReward::Own {
+            self.credit_completions()?;
+        }
         self.write_rows(observations)?;
         Ok(t)
     }
+
+    /// Each agent's own reward of the slot just played: the credits of the
+    /// devices whose upload its UAV completed. A credit that is missing or
+    /// not finite (a user's objective) is [`EnvError::Seam`].
+    fn credit_completions(&mut self) -> Result<(), EnvError> {
+        let (n, done) = (self.env.slot(), self.env.completed_at());
+        let (objective, devices) = (self.env.objective(), &self.env.scenario().devices);
+        for (own, action) in self.own.iter_mut().zip(&self.actions) {
+            *own = 0.0;
+            for &i in action.schedule.iter().filter(|&&i| done[i] == Some(n)) {
+                match objective.completion_credit(devices, i, n) {
+                    Some(credit) if credit.is_finite() => *own += credit,
+                    credit => {
+                        return Err(EnvError::Seam {
+                            seam: "objective",
+                            slot: n,
+                            problem: format!(
+                                "completion_credit of device {i} is {credit:?}, not a finite number"
+                            ),
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Checks that `env`'s reward splits into completions
+/// ([`AgentReward::Own`]'s conditions).
+fn own_rewards_apply(env: &RisUavEnv) -> Result<(), EnvError> {
+    let refuse = |expected: &'static str| {
+        Err(EnvError::InvalidConfig {
+            field: "reward",
+            value: AgentReward::Own.name().into(),
+            expected,
+        })
+    };
+    let devices = &env.scenario().devices;
+    let credits = devices.is_empty()
+        || env
+            .objective()
+            .completion_credit(devices, 0, devices[0].deadline)
+            .is_some();
+    if !credits {
+        return refuse("an objective that credits completions (served or aoi) for own rewards");
+    }
+    let config = env.config();
+    if config.shaping.progress_weight != 0.0 {
+        return refuse("no progress shaping (shaping.progress_weight = 0) for own rewards");
+    }
+    if config.separation != SeparationMode::Shield {
+        return refuse("the separation shield (separation = shield) for own rewards");
+    }
+    Ok(())
 }
 
 impl Environment for FleetEnv {
@@ -298,6 +400,7 @@ impl Environment for FleetEnv {
         )?;
         self.env.reset(seed, &mut self.state)?;
         self.view.reset();
+        self.own.fill(0.0);
         self.write_rows(observation)
     }
 
@@ -320,9 +423,21 @@ impl Environment for FleetEnv {
         self.env.uav_count()
     }
 
+    /// With [`AgentReward::Own`], each agent's completions of the latest
+    /// step; the team's reward otherwise (`false`).
+    fn agent_rewards(&self, rewards: &mut [f64]) -> Result<bool, EnvError> {
+        if self.config.reward == AgentReward::Team {
+            return Ok(false);
+        }
+        check_len("agent rewards", rewards.len(), self.own.len())?;
+        rewards.copy_from_slice(&self.own);
+        Ok(true)
+    }
+
     /// Every agent's move (`actions[u]`, an index into [`Move::ALL`]) with
     /// the rule's schedule, played as one slot; every agent's next row goes
-    /// into `observation`. The reward is shared.
+    /// into `observation`. The reward is the team's (each agent's own:
+    /// [`agent_rewards`](Environment::agent_rewards)).
     fn step_joint(
         &mut self,
         actions: &[usize],
@@ -382,6 +497,7 @@ impl Environment for FleetEnv {
     fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
         self.env.restore_state(state)?;
         self.view.reset();
+        self.own.fill(0.0);
         Ok(())
     }
 }

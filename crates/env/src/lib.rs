@@ -84,7 +84,7 @@ pub use channel_model::{
 pub use config::{EnvConfig, PhaseMethod, SeparationMode, Shaping};
 pub use environment::{ActionSpace, Environment, ItemLayout, Transition};
 pub use error::EnvError;
-pub use fleet_env::{FleetEnv, FleetEnvConfig, MAX_NEIGHBOURS, NEIGHBOUR_FEATURES};
+pub use fleet_env::{AgentReward, FleetEnv, FleetEnvConfig, MAX_NEIGHBOURS, NEIGHBOUR_FEATURES};
 pub use metrics::{DeviceSlot, EpisodeMetrics, FleetMetrics, FleetSlot, SlotInfo, SlotRecord};
 #[doc(no_inline)]
 pub use objective::{

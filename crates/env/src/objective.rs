@@ -251,6 +251,17 @@ pub trait Objective: Debug + Send + Sync + CloneObjective {
     fn higher_is_better(&self) -> bool {
         true
     }
+
+    /// What completing device `device`'s upload in slot `slot` is worth to
+    /// the UAV that completed it, for an objective whose episode value is,
+    /// up to a term no action changes, the sum of such credits: each UAV of
+    /// a fleet can then be rewarded with its own completions
+    /// ([`AgentReward::Own`](crate::AgentReward::Own)). `None` (the default)
+    /// when the objective does not split that way.
+    fn completion_credit(&self, devices: &[Device], device: usize, slot: u32) -> Option<f64> {
+        let _ = (devices, device, slot);
+        None
+    }
 }
 
 /// Cloning behind a `Box<dyn Objective>`. Implemented for every `Clone`
@@ -289,6 +300,11 @@ impl Objective for Served {
     fn summary(&self, metrics: &EpisodeMetrics) -> f64 {
         f64::from(metrics.served)
     }
+
+    /// 1: the served count is the number of completions.
+    fn completion_credit(&self, _: &[Device], _: usize, _: u32) -> Option<f64> {
+        Some(1.0)
+    }
 }
 
 /// Minus the Age of Information the slot adds (module docs), so an episode
@@ -322,6 +338,16 @@ impl Objective for AgeOfInformation {
 
     fn higher_is_better(&self) -> bool {
         false
+    }
+
+    /// The age the completion saves against a miss, `(F_i − c + P_i) / I`
+    /// for a completion in slot `c`: minus the mean AoI is
+    /// `−(1/I) Σ_i (F_i − T_i + P_i)`, set by the scenario, plus these
+    /// credits summed over the served devices.
+    fn completion_credit(&self, devices: &[Device], device: usize, slot: u32) -> Option<f64> {
+        let d = devices.get(device)?;
+        let saved = f64::from(d.deadline) - f64::from(slot) + f64::from(self.penalty.slots_for(d));
+        Some(saved / devices.len() as f64)
     }
 }
 

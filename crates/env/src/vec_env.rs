@@ -32,6 +32,9 @@ pub struct EnvStep<I> {
     pub finished: Option<EpisodeSummary>,
     /// The step's info; `None` only before the first step.
     pub info: Option<I>,
+    /// Each agent row's own reward ([`Environment::agent_rewards`]); empty
+    /// when the rows share [`reward`](Self::reward).
+    pub agent_rewards: Vec<f64>,
 }
 
 impl<I> Default for EnvStep<I> {
@@ -42,6 +45,7 @@ impl<I> Default for EnvStep<I> {
             truncated: false,
             finished: None,
             info: None,
+            agent_rewards: Vec::new(),
         }
     }
 }
@@ -137,6 +141,11 @@ impl<E: Environment> Slot<E> {
         };
         self.episode_return += t.reward;
         self.length += 1;
+        // Read before an ended episode's reset below.
+        result.agent_rewards.resize(actions.len(), 0.0);
+        if !self.env.agent_rewards(&mut result.agent_rewards)? {
+            result.agent_rewards.clear();
+        }
         result.finished = None;
         self.ended = t.done();
         if t.done() {

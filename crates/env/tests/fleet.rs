@@ -7,11 +7,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::Point3;
 use ris_uav_env::{
-    EnvConfig, EnvError, EnvStep, Environment, FleetEnv, FleetEnvConfig, GreedyDeadline, Move,
-    Planner, PlannerConfig, Policy, RandomWalk, RisUavEnv, SeparationMode, Stationary,
-    TrajectoryConfig, TrajectoryEnv, UavAction, VecEnv, episode_seed, run_episode, upper_bound,
+    AgentReward, EnvConfig, EnvError, EnvStep, Environment, EpisodeMetrics, FleetEnv,
+    FleetEnvConfig, GreedyDeadline, Move, Objective, ObjectiveKind, Planner, PlannerConfig, Policy,
+    RandomWalk, RisUavEnv, SeparationMode, Shaping, SlotEvents, Stationary, TrajectoryConfig,
+    TrajectoryEnv, UavAction, VecEnv, episode_seed, run_episode, upper_bound,
 };
-use ris_uav_scenario::{Scenario, ScenarioConfig};
+use ris_uav_scenario::{Device, Scenario, ScenarioConfig};
 
 fn fleet(uavs: u32, devices: u32, d_min: f64) -> ScenarioConfig {
     let mut c = ScenarioConfig::paper();
@@ -529,6 +530,211 @@ fn a_vector_of_fleets_steps_rows_of_agents() {
         assert_eq!(t.reward, rewards[0]);
         if !t.done() {
             assert_eq!(&obs[..], &rows[..3 * len]);
+        }
+    }
+}
+
+/// With own rewards each agent is credited with the devices its UAV
+/// completed (read from the world's trace): 1 each for `served`, adding up
+/// to the team's reward; for `aoi` the age each saves against a miss, whose
+/// episode sum is minus the mean AoI plus the scenario's mean
+/// `F_i − T_i + P_i`. The team's reward gives no agent rewards.
+#[test]
+fn each_agent_is_credited_with_what_its_uav_completed() {
+    let own = FleetEnvConfig {
+        reward: AgentReward::Own,
+        ..FleetEnvConfig::default()
+    };
+    for objective in [ObjectiveKind::Served, ObjectiveKind::Aoi] {
+        let config = EnvConfig {
+            objective,
+            record_trace: true,
+            ..EnvConfig::default()
+        };
+        let world = RisUavEnv::new(fleet(3, 40, 20.0), config).unwrap();
+        let mut agents = FleetEnv::new(world, own).unwrap();
+        let len = agents.observation_len();
+        let (mut obs, mut masks) = (vec![0.0; 3 * len], vec![false; 15]);
+        let mut rewards = [0.0; 3];
+        agents.reset(5, &mut obs).unwrap();
+        let (mut credited, mut k) = (0.0, 0);
+        while agents.inner().is_running() {
+            agents.action_mask(&mut masks).unwrap();
+            let t = agents
+                .step_joint(&cycling_moves(&masks, k), &mut obs)
+                .unwrap();
+            k += 1;
+            assert!(agents.agent_rewards(&mut rewards).unwrap());
+            let record = agents.inner().trace().last().unwrap();
+            let devices = &agents.inner().scenario().devices;
+            for (u, &got) in rewards.iter().enumerate() {
+                let want: f64 = record
+                    .completed
+                    .iter()
+                    .filter(|i| record.fleet[u].schedule.contains(i))
+                    .map(|&i| match objective {
+                        ObjectiveKind::Served => 1.0,
+                        _ => {
+                            let d = &devices[i];
+                            f64::from(2 * d.deadline - d.window_start - record.slot) / 40.0
+                        }
+                    })
+                    .sum();
+                assert!(
+                    (got - want).abs() < 1e-12,
+                    "{objective:?} UAV {u}: {got} vs {want}"
+                );
+            }
+            if objective == ObjectiveKind::Served {
+                assert_eq!(rewards.iter().sum::<f64>(), t.reward);
+            }
+            credited += rewards.iter().sum::<f64>();
+        }
+        let metrics = agents.inner().metrics();
+        assert!(metrics.served > 0);
+        match objective {
+            ObjectiveKind::Served => assert_eq!(credited, f64::from(metrics.served)),
+            _ => {
+                let devices = &agents.inner().scenario().devices;
+                let windows: u32 = devices
+                    .iter()
+                    .map(|d| 2 * (d.deadline - d.window_start))
+                    .sum();
+                let expected = f64::from(windows) / 40.0 - metrics.mean_aoi_slots;
+                assert!(
+                    (credited - expected).abs() < 1e-9,
+                    "{credited} vs {expected}"
+                );
+            }
+        }
+        // After a reset nothing is credited yet.
+        agents.reset(6, &mut obs).unwrap();
+        assert!(agents.agent_rewards(&mut rewards).unwrap());
+        assert_eq!(rewards, [0.0; 3]);
+    }
+    let world = RisUavEnv::new(fleet(3, 40, 20.0), EnvConfig::default()).unwrap();
+    let team = FleetEnv::new(world, FleetEnvConfig::default()).unwrap();
+    assert!(!team.agent_rewards(&mut [0.0; 3]).unwrap());
+    // Own rewards need a reward made of completions.
+    for config in [
+        EnvConfig {
+            objective: ObjectiveKind::EnergyEfficiency,
+            ..EnvConfig::default()
+        },
+        EnvConfig {
+            shaping: Shaping {
+                progress_weight: 0.5,
+            },
+            ..EnvConfig::default()
+        },
+        EnvConfig {
+            separation: SeparationMode::Penalty,
+            ..EnvConfig::default()
+        },
+    ] {
+        let world = RisUavEnv::new(fleet(3, 40, 20.0), config).unwrap();
+        assert!(matches!(
+            FleetEnv::new(world, own),
+            Err(EnvError::InvalidConfig {
+                field: "reward",
+                ..
+            })
+        ));
+    }
+}
+
+/// A user's objective that credits only device 0's completion.
+#[derive(Debug, Clone)]
+struct CreditsDeviceZero;
+
+impl Objective for CreditsDeviceZero {
+    fn name(&self) -> &str {
+        "device-zero"
+    }
+    fn reward(&self, events: &SlotEvents<'_>) -> f64 {
+        f64::from(events.served_now())
+    }
+    fn summary(&self, metrics: &EpisodeMetrics) -> f64 {
+        f64::from(metrics.served)
+    }
+    fn completion_credit(&self, _: &[Device], device: usize, _: u32) -> Option<f64> {
+        (device == 0).then_some(1.0)
+    }
+}
+
+/// A completion the objective gives no credit for is the objective's seam
+/// error, not a silent zero.
+#[test]
+fn a_missing_completion_credit_is_a_seam_error() {
+    let world = RisUavEnv::new(fleet(3, 40, 20.0), EnvConfig::default())
+        .unwrap()
+        .with_objective(Box::new(CreditsDeviceZero))
+        .unwrap();
+    let own = FleetEnvConfig {
+        reward: AgentReward::Own,
+        ..FleetEnvConfig::default()
+    };
+    let mut agents = FleetEnv::new(world, own).unwrap();
+    let mut obs = vec![0.0; 3 * agents.observation_len()];
+    let mut masks = vec![false; 15];
+    agents.reset(5, &mut obs).unwrap();
+    let mut k = 0;
+    let err = loop {
+        agents.action_mask(&mut masks).unwrap();
+        match agents.step_joint(&cycling_moves(&masks, k), &mut obs) {
+            Ok(t) => assert!(!t.done(), "no device but 0 completed"),
+            Err(e) => break e,
+        }
+        k += 1;
+    };
+    assert!(
+        matches!(
+            err,
+            EnvError::Seam {
+                seam: "objective",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(
+        err.to_string().contains("completion_credit of device"),
+        "{err}"
+    );
+}
+
+/// A vector of fleets hands each agent's own reward over, and none with the
+/// team's reward.
+#[test]
+fn a_vector_of_fleets_hands_over_the_agent_rewards() {
+    for (reward, rows) in [(AgentReward::Own, 3), (AgentReward::Team, 0)] {
+        let build = || {
+            let world = RisUavEnv::new(fleet(3, 40, 20.0), EnvConfig::default()).unwrap();
+            let view = FleetEnvConfig {
+                reward,
+                ..FleetEnvConfig::default()
+            };
+            FleetEnv::new(world, view).unwrap()
+        };
+        let len = build().observation_len();
+        let mut envs = VecEnv::new(vec![build(), build()], 3, 2).unwrap();
+        let mut obs = vec![0.0; 2 * 3 * len];
+        let (mut masks, mut out) = (vec![false; 2 * 3 * 5], vec![EnvStep::default(); 2]);
+        envs.reset(&mut obs).unwrap();
+        let (mut team, mut own) = (0.0, 0.0);
+        for k in 0..150 {
+            envs.action_masks(&mut masks).unwrap();
+            envs.step(&cycling_moves(&masks, k), &mut obs, &mut out)
+                .unwrap();
+            for step in &out {
+                assert_eq!(step.agent_rewards.len(), rows);
+                team += step.reward;
+                own += step.agent_rewards.iter().sum::<f64>();
+            }
+        }
+        assert!(team > 0.0);
+        if reward == AgentReward::Own {
+            assert_eq!(own, team);
         }
     }
 }

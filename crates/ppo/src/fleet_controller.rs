@@ -34,8 +34,8 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{
-    EnvConfig, Environment, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Planner, PlannerConfig,
-    Policy, RisUavEnv, episode_seed,
+    AgentReward, EnvConfig, Environment, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Planner,
+    PlannerConfig, Policy, RisUavEnv, TrajectoryConfig, episode_seed,
 };
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
@@ -90,6 +90,10 @@ pub struct FleetControllerConfig {
     pub neighbours: usize,
     /// What the value network reads.
     pub critic: Critic,
+    /// What each UAV's row is rewarded with in PPO and in the imitation's
+    /// value targets (the team's when a stored config does not say).
+    #[serde(default, skip_serializing_if = "AgentReward::is_team")]
+    pub reward: AgentReward,
 }
 
 impl FleetControllerConfig {
@@ -98,8 +102,9 @@ impl FleetControllerConfig {
     /// then 1 000 000 world steps of PPO (learning rate 3e-4, annealed), the
     /// item scorer as the network ([`PolicyArch::ItemScorer`], width 64: one
     /// small network reads each device the UAV sees, and the move is the
-    /// attention-weighted vote of the devices), a local critic (IPPO),
-    /// 3 neighbours.
+    /// attention-weighted vote of the devices) over a view of
+    /// [`OBSERVED_DEVICES`](Self::OBSERVED_DEVICES) devices, a local critic
+    /// (IPPO), 3 neighbours, the team's reward.
     pub fn ours() -> Self {
         let mlp = Self::mlp();
         FleetControllerConfig {
@@ -109,6 +114,9 @@ impl FleetControllerConfig {
                     item_hidden: 64,
                     ..mlp.controller.ppo
                 },
+                trajectory: TrajectoryConfig {
+                    observed_devices: Self::OBSERVED_DEVICES,
+                },
                 imitation_epochs: 60,
                 ..mlp.controller
             },
@@ -116,10 +124,17 @@ impl FleetControllerConfig {
         }
     }
 
+    /// Devices in each UAV's view in [`ours`](Self::ours): 16, where the
+    /// single-UAV view and [`mlp`](Self::mlp) see 12 (with 3 UAVs over the
+    /// `multi-uav` preset's 100 devices, 12 are about the devices awake;
+    /// 16 also show those about to wake; docs/marl.md).
+    pub const OBSERVED_DEVICES: usize = 16;
+
     /// The recipe with the stacked MLP over the whole row
-    /// ([`PolicyArch::Mlp`], 2 x 128) and 30 epochs of imitation, otherwise
-    /// as [`ours`](Self::ours): the recipe before the item scorer, and the
-    /// base of the MAPPO ablation ([`mappo`](Self::mappo)).
+    /// ([`PolicyArch::Mlp`], 2 x 128), 30 epochs of imitation and the
+    /// trajectory view's default 12 devices, otherwise as
+    /// [`ours`](Self::ours): the recipe before the item scorer, and the base
+    /// of the MAPPO ablation ([`mappo`](Self::mappo)).
     pub fn mlp() -> Self {
         let single = ControllerConfig::ours();
         FleetControllerConfig {
@@ -140,6 +155,7 @@ impl FleetControllerConfig {
             },
             neighbours: 3,
             critic: Critic::Local,
+            reward: AgentReward::Team,
         }
     }
 
@@ -167,12 +183,23 @@ impl FleetControllerConfig {
         }
     }
 
-    /// The observation of each UAV this recipe trains on.
+    /// The observation of each UAV this recipe trains on, with the team's
+    /// reward: what flying the trained policy needs ([`fly_fleet`]).
     pub fn view(&self) -> FleetEnvConfig {
         FleetEnvConfig {
             trajectory: self.controller.trajectory,
             neighbours: self.neighbours,
             global_state: self.critic == Critic::Centralised,
+            reward: AgentReward::Team,
+        }
+    }
+
+    /// [`view`](Self::view) with the agent rewards the recipe trains on
+    /// ([`reward`](Self::reward)).
+    pub fn training_view(&self) -> FleetEnvConfig {
+        FleetEnvConfig {
+            reward: self.reward,
+            ..self.view()
         }
     }
 
@@ -203,14 +230,20 @@ impl Default for FleetControllerConfig {
     }
 }
 
-/// The PPO environments of a fleet run: `num_envs` fleets of `world`.
+/// The PPO environments of a fleet run: `num_envs` fleets of `world`, each
+/// UAV rewarded as [`FleetControllerConfig::reward`] says.
 pub fn fleet_envs(
     world: &ScenarioConfig,
     env_config: EnvConfig,
     config: &FleetControllerConfig,
 ) -> Result<Vec<FleetEnv>, PpoError> {
     (0..config.controller.ppo.num_envs)
-        .map(|_| FleetEnv::new(RisUavEnv::new(world.clone(), env_config)?, config.view()))
+        .map(|_| {
+            FleetEnv::new(
+                RisUavEnv::new(world.clone(), env_config)?,
+                config.training_view(),
+            )
+        })
         .collect::<Result<_, _>>()
         .map_err(PpoError::from)
 }
@@ -341,7 +374,10 @@ fn demonstrations(
                     });
                 }
             };
-            let mut env = FleetEnv::new(RisUavEnv::new(world.clone(), env_config)?, config.view())?;
+            let mut env = FleetEnv::new(
+                RisUavEnv::new(world.clone(), env_config)?,
+                config.training_view(),
+            )?;
             let mut planner = Planner::new(c.teacher)?;
             let (mut joint, mut mask) = (Vec::new(), vec![false; 5 * env.agents()]);
             let mut demos = Demonstrations::new(env.observation_len(), 5);

@@ -58,6 +58,12 @@ impl Demonstrations {
         &self.teacher
     }
 
+    /// Each state's value target (the discounted return that followed it),
+    /// in order.
+    pub fn returns(&self) -> &[f32] {
+        &self.returns
+    }
+
     /// Adds one state: its observation, action mask (`true` = allowed), the
     /// teacher's choice (which the mask must allow) and a value target.
     pub fn push(
@@ -183,8 +189,9 @@ where
 /// [`collect_demonstrations`] for an environment of several
 /// [`agent_rows`](Environment::agent_rows): in each state `teacher` writes
 /// every row's (agent's) choice, each row is recorded as a state of its own,
-/// and every row of a step gets the team's discounted return as its value
-/// target. With
+/// and every row gets the discounted return of its rewards as its value
+/// target (its own, [`Environment::agent_rewards`], where the environment
+/// gives each row one; else the team's). With
 /// [`Actor::Learner`], each row's action is the teacher's with probability
 /// `teacher_share`, else the learner's greedy choice on that row; with
 /// [`Actor::RollIn`], the learner acts on every row until the hand-over.
@@ -220,7 +227,7 @@ where
                 continue;
             }
         }
-        let mut rewards = Vec::new();
+        let (mut rewards, mut own) = (Vec::new(), vec![0.0; rows]);
         let mut episode = Demonstrations::new(obs_len, n);
         loop {
             env.action_mask(&mut mask)?;
@@ -245,33 +252,46 @@ where
                 };
                 episode.push(row, allowed, labels[r], 0.0)?;
             }
-            if step_rows(env, &actions, &mut obs, &mut rewards)? {
+            if step_rows(env, &actions, &mut obs, &mut rewards, &mut own)? {
                 break;
             }
         }
-        let mut ret = 0.0;
-        for (targets, r) in episode.returns.chunks_exact_mut(rows).zip(&rewards).rev() {
-            ret = r + gamma * ret;
-            targets.fill(ret as f32);
+        let mut ret = vec![0.0; rows];
+        for (targets, r) in episode
+            .returns
+            .chunks_exact_mut(rows)
+            .zip(rewards.chunks_exact(rows))
+            .rev()
+        {
+            for ((target, ret), r) in targets.iter_mut().zip(&mut ret).zip(r) {
+                *ret = r + gamma * *ret;
+                *target = *ret as f32;
+            }
         }
         demos.extend(&episode)?;
     }
     Ok(demos)
 }
 
-/// Steps `env` with one action per row, records the reward, and says
-/// whether the episode ended.
+/// Steps `env` with one action per row, records each row's reward (its own
+/// when the environment gives one, else the team's; `own` is scratch of one
+/// per row), and says whether the episode ended.
 fn step_rows<E: Environment<Action = usize>>(
     env: &mut E,
     actions: &[usize],
     obs: &mut [f32],
     rewards: &mut Vec<f64>,
+    own: &mut [f64],
 ) -> Result<bool, PpoError> {
     let t = match actions {
         [action] => env.step(action, obs)?,
         joint => env.step_joint(joint, obs)?,
     };
-    rewards.push(t.reward);
+    if env.agent_rewards(own)? {
+        rewards.extend_from_slice(own);
+    } else {
+        rewards.extend(std::iter::repeat_n(t.reward, own.len()));
+    }
     Ok(t.done())
 }
 
@@ -287,7 +307,7 @@ fn roll_in<E: Environment<Action = usize>>(
     rng: &mut dyn RngCore,
 ) -> Result<bool, PpoError> {
     let (obs_len, n) = (env.observation_len(), mask.len() / actions.len());
-    let mut rewards = Vec::new();
+    let (mut rewards, mut own) = (Vec::new(), vec![0.0; actions.len()]);
     for _ in 0..steps {
         env.action_mask(mask)?;
         for (r, a) in actions.iter_mut().enumerate() {
@@ -298,7 +318,7 @@ fn roll_in<E: Environment<Action = usize>>(
                 rng,
             )?;
         }
-        if step_rows(env, actions, obs, &mut rewards)? {
+        if step_rows(env, actions, obs, &mut rewards, &mut own)? {
             return Ok(true);
         }
     }

@@ -380,8 +380,9 @@ where
 
     /// Runs the rollout: `n_steps` steps of every environment, each agent row
     /// acting with one sample of the policy (the rows of an environment share
-    /// its reward, each row its own column of the rollout); returns the
-    /// episodes that ended.
+    /// its reward unless it gives each its own, [`Environment::agent_rewards`];
+    /// each row is its own column of the rollout); returns the episodes that
+    /// ended.
     fn collect(&mut self) -> Result<EpisodesEnded, PpoError> {
         let head = self.agent.head();
         let (worlds, rows) = (self.envs.len(), self.envs.rows());
@@ -430,7 +431,16 @@ where
             let buf = &mut self.rollout;
             for (i, step) in self.out.iter().enumerate() {
                 let columns = row0 + i * rows..row0 + (i + 1) * rows;
-                buf.rewards[columns.clone()].fill(step.reward as f32);
+                if step.agent_rewards.is_empty() {
+                    buf.rewards[columns.clone()].fill(step.reward as f32);
+                } else {
+                    for (r, &own) in buf.rewards[columns.clone()]
+                        .iter_mut()
+                        .zip(&step.agent_rewards)
+                    {
+                        *r = own as f32;
+                    }
+                }
                 buf.dones[columns].fill(step.terminated || step.truncated);
                 if let Some(EpisodeSummary {
                     episode_return,

@@ -7,7 +7,7 @@ use std::fs;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{EnvConfig, Environment, FleetEnv, Move, RisUavEnv};
+use ris_uav_env::{AgentReward, EnvConfig, Environment, FleetEnv, Move, RisUavEnv};
 use ris_uav_ppo::{
     Actor, Critic, FleetControllerConfig, Ppo, PpoConfig, Resumed, collect_joint_demonstrations,
     fleet_envs, fleet_planner_demonstrations, fleet_roll_in_demonstrations, fly_fleet,
@@ -160,6 +160,48 @@ fn the_planner_takes_over_from_the_learner() {
     assert_eq!(handed_over, taught);
 }
 
+/// With own rewards the teacher's choices are the same, and each UAV's row
+/// is taught the return of its own completions: with the `served`
+/// objective the rows' targets add up to the team's, which every row gets
+/// with the team's reward.
+#[test]
+fn own_rewards_teach_each_row_its_own_return() {
+    let team = config(Critic::Local);
+    let own = FleetControllerConfig {
+        reward: AgentReward::Own,
+        ..team.clone()
+    };
+    let demos = |c: &FleetControllerConfig| {
+        fleet_planner_demonstrations(&world(3), EnvConfig::default(), c).unwrap()
+    };
+    let (shared, split) = (demos(&team), demos(&own));
+    assert_eq!(shared.choices(), split.choices());
+    let (shared, split) = (shared.returns(), split.returns());
+    assert_eq!(shared.len(), 2 * 30 * 3);
+    let mut differ = false;
+    for (team, own) in shared.chunks_exact(3).zip(split.chunks_exact(3)) {
+        assert!(team.iter().all(|&r| r == team[0]));
+        let sum: f32 = own.iter().sum();
+        assert!(
+            (sum - team[0]).abs() <= 1e-4 * team[0].max(1.0),
+            "{own:?} vs {team:?}"
+        );
+        differ |= own.iter().any(|&r| r != own[0]);
+    }
+    assert!(shared[0] > 0.0 && differ, "the teacher served nobody");
+    // The evaluation view flies with the team's reward, whatever trained.
+    assert_eq!(own.view(), team.view());
+    assert_eq!(own.training_view().reward, AgentReward::Own);
+    // A stored config that does not name the reward (every one before it
+    // could be chosen) is the team's, and the team's is not written.
+    let stored = serde_json::to_value(&team).unwrap();
+    assert!(stored.get("reward").is_none());
+    let read: FleetControllerConfig = serde_json::from_value(stored).unwrap();
+    assert_eq!(read, team);
+    let named = serde_json::to_value(&own).unwrap();
+    assert_eq!(named["reward"], "own");
+}
+
 /// A fleet run checkpointed mid-episode resumes exactly: every agent row of
 /// every world comes back (IPPO: no critic entries in the rows).
 #[test]
@@ -205,7 +247,8 @@ fn the_item_scorer_reads_each_device_and_refuses_a_central_critic() {
     let (logits, _) = ppo.agent().evaluate_one(row).unwrap();
     // Swap devices 0 and 1: their blocks and their "nearer" entries.
     let mut swapped = row.to_vec();
-    let nearer = 3 + 12 * 12 + 9;
+    let k = config.controller.trajectory.observed_devices;
+    let nearer = 3 + 12 * k + 9;
     for f in 0..12 {
         swapped.swap(3 + f, 3 + 12 + f);
     }

@@ -5,8 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use ris_uav::env::{
-    EnvConfig, Environment, FleetEnv, Policy, RisUavEnv, Shaping, TrajectoryEnv, TrajectoryView,
-    run_episode,
+    AgentReward, EnvConfig, Environment, FleetEnv, Policy, RisUavEnv, Shaping, TrajectoryEnv,
+    TrajectoryView, run_episode,
 };
 use ris_uav::ppo::{
     Agent, AgentPolicy, ControllerConfig, ControllerPolicy, Critic, FleetControllerConfig,
@@ -92,6 +92,12 @@ pub struct TrainArgs {
     /// observation) [default: local].
     #[arg(long, value_enum)]
     critic: Option<CriticName>,
+    /// What each UAV of a fleet is rewarded with in training: `team` (the
+    /// world's reward, the same for every UAV) or `own` (the objective's
+    /// credit for the devices its UAV completed; `served` and `aoi`)
+    /// [default: the recipe's, team].
+    #[arg(long, value_enum)]
+    agent_reward: Option<AgentRewardName>,
     /// The formulation: `ours` (the learned controller: trajectory by the
     /// network, schedule by rule, started by imitating the planner) or `paper`
     /// (the joint action and the paper's MLP, PPO from scratch).
@@ -156,6 +162,24 @@ impl CriticName {
         match self {
             CriticName::Centralised => Critic::Centralised,
             CriticName::Local => Critic::Local,
+        }
+    }
+}
+
+/// What each UAV of a fleet is rewarded with in training (`--agent-reward`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum AgentRewardName {
+    /// The world's reward, the same for every UAV.
+    Team,
+    /// The objective's credit for the devices the UAV completed.
+    Own,
+}
+
+impl AgentRewardName {
+    fn reward(self) -> AgentReward {
+        match self {
+            AgentRewardName::Team => AgentReward::Team,
+            AgentRewardName::Own => AgentReward::Own,
         }
     }
 }
@@ -241,6 +265,9 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
     if args.critic.is_some() && uavs == 1 {
         return Err("--critic is for a fleet (`--uavs 2` or more)".into());
     }
+    if args.agent_reward.is_some() && uavs == 1 {
+        return Err("--agent-reward is for a fleet (`--uavs 2` or more)".into());
+    }
     // A centralised critic reads the world's state, which the recipe's item
     // scorer cannot: MAPPO trains the MLP recipe.
     let recipe = match args.critic {
@@ -273,6 +300,9 @@ pub fn train(args: &TrainArgs) -> Result<(), Error> {
         .map(|controller| FleetControllerConfig {
             controller,
             critic: args.critic.map_or(recipe.critic, CriticName::critic),
+            reward: args
+                .agent_reward
+                .map_or(recipe.reward, AgentRewardName::reward),
             ..recipe
         });
     let run = RunFile {
@@ -447,6 +477,13 @@ fn differences_from_run(
             .as_ref()
             .map_or("no fleet".into(), |f| f.critic.name().into());
         differ("--critic", stored, c.critic().name().into());
+    }
+    if let Some(r) = args.agent_reward {
+        let stored = run
+            .fleet
+            .as_ref()
+            .map_or("no fleet".into(), |f| f.reward.name().into());
+        differ("--agent-reward", stored, r.reward().name().into());
     }
     let mut fields = Vec::new();
     let source = match (&args.source.config, &args.source.preset) {
