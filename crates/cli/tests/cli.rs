@@ -468,7 +468,8 @@ fn train_ours_then_evaluate_matches_the_library() {
 
 /// A fleet: `train --uavs` trains one policy shared by the UAVs (IPPO by
 /// default), `evaluate --uavs N` flies it with any fleet size with the
-/// fleet's columns, and a resume naming another critic is refused.
+/// fleet's columns, and a resume naming another critic or agent reward is
+/// refused.
 #[test]
 fn train_a_fleet_then_fly_it_with_other_sizes() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-train-fleet");
@@ -557,6 +558,21 @@ fn train_a_fleet_then_fly_it_with_other_sizes() {
         message.contains("--critic: the run has local, this command centralised"),
         "{message}"
     );
+    let selfish = ris_uav(&[
+        "train",
+        "--agent-reward",
+        "own",
+        "--out",
+        out,
+        "--resume",
+        "--quiet",
+    ]);
+    assert_eq!(selfish.status.code(), Some(1));
+    let message = String::from_utf8_lossy(&selfish.stderr);
+    assert!(
+        message.contains("--agent-reward: the run has team, this command own"),
+        "{message}"
+    );
     // The same source without `--uavs`: a world flag left out keeps the run's.
     let resumed = ris_uav(&[
         "train", "--config", world, "--steps", "400", "--out", out, "--resume", "--quiet",
@@ -575,6 +591,21 @@ fn train_a_fleet_then_fly_it_with_other_sizes() {
         (
             vec!["--preset", "paper", "--critic", "local"],
             "--critic is for a fleet",
+        ),
+        (
+            vec!["--preset", "paper", "--agent-reward", "own"],
+            "--agent-reward is for a fleet",
+        ),
+        (
+            vec![
+                "--preset",
+                "multi-uav",
+                "--agent-reward",
+                "own",
+                "--objective",
+                "energy-efficiency",
+            ],
+            "an objective that credits completions",
         ),
     ] {
         let fresh = dir.join("refused");
