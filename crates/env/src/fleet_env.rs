@@ -4,7 +4,8 @@
 //!
 //! **Agents** `0..U` act together each slot; the reward is the world's, shared
 //! by all (they cooperate), and with [`AgentReward::Own`] each agent is also
-//! credited with its own completions ([`Environment::agent_rewards`]). Agent
+//! credited with its own completions ([`Environment::agent_rewards`]; with
+//! [`AgentReward::Completions`], with the whole fleet's). Agent
 //! `u`'s move is one of the 5; its `C` channels go to [`GreedyDeadline::schedule_at`](crate::GreedyDeadline::schedule_at)'s
 //! choice at its landing position among the devices the agents before it left
 //! (so no device is scheduled twice), and the world plays the slot
@@ -70,14 +71,21 @@ pub enum AgentReward {
     /// UAVs' completions. Needs an objective that credits completions
     /// (`served`, `aoi`), no progress shaping and the separation shield.
     Own,
+    /// The whole fleet's completions, the same for every agent: the sum of
+    /// [`Own`](Self::Own)'s rewards. It is the team's reward moved to the
+    /// completions (equal for `served`; for `aoi` the episode sum differs
+    /// from the team's by the same scenario term as `Own`'s, without the
+    /// waiting count of each slot). The same conditions as `Own`.
+    Completions,
 }
 
 impl AgentReward {
-    /// The name used on the command line (`team`, `own`).
+    /// The name used on the command line (`team`, `own`, `completions`).
     pub fn name(self) -> &'static str {
         match self {
             AgentReward::Team => "team",
             AgentReward::Own => "own",
+            AgentReward::Completions => "completions",
         }
     }
 
@@ -146,7 +154,8 @@ pub struct FleetEnv {
     taken: Vec<bool>,
     free: Vec<bool>,
     nearest: Vec<(f64, usize)>,
-    /// Each agent's own reward of the latest step ([`AgentReward::Own`]).
+    /// Each agent's own reward of the latest step ([`AgentReward::Own`],
+    /// [`AgentReward::Completions`]).
     own: Vec<f64>,
 }
 
@@ -155,8 +164,8 @@ impl FleetEnv {
     /// UAV as `config` says.
     pub fn new(env: RisUavEnv, config: FleetEnvConfig) -> Result<Self, EnvError> {
         config.validate()?;
-        if config.reward == AgentReward::Own {
-            own_rewards_apply(&env)?;
+        if config.reward != AgentReward::Team {
+            own_rewards_apply(&env, config.reward)?;
         }
         let view = TrajectoryView::new(config.trajectory)?;
         let devices = env.scenario().devices.len();
@@ -308,7 +317,7 @@ impl FleetEnv {
             self.actions[a] = action;
         }
         let t = self.env.step_joint(&self.actions, &mut self.state)?;
-        if self.config.reward == AgentReward::Own {
+        if self.config.reward != AgentReward::Team {
             self.credit_completions()?;
         }
         self.write_rows(observations)?;
@@ -316,8 +325,9 @@ impl FleetEnv {
     }
 
     /// Each agent's own reward of the slot just played: the credits of the
-    /// devices whose upload its UAV completed. A credit that is missing or
-    /// not finite (a user's objective) is [`EnvError::Seam`].
+    /// devices whose upload its UAV completed, or with
+    /// [`AgentReward::Completions`] those of the whole fleet. A credit that
+    /// is missing or not finite (a user's objective) is [`EnvError::Seam`].
     fn credit_completions(&mut self) -> Result<(), EnvError> {
         let (n, done) = (self.env.slot(), self.env.completed_at());
         let (objective, devices) = (self.env.objective(), &self.env.scenario().devices);
@@ -338,17 +348,21 @@ impl FleetEnv {
                 }
             }
         }
+        if self.config.reward == AgentReward::Completions {
+            let fleet = self.own.iter().sum();
+            self.own.fill(fleet);
+        }
         Ok(())
     }
 }
 
-/// Checks that `env`'s reward splits into completions
-/// ([`AgentReward::Own`]'s conditions).
-fn own_rewards_apply(env: &RisUavEnv) -> Result<(), EnvError> {
+/// Checks that `env`'s reward splits into completions (the conditions of
+/// [`AgentReward::Own`] and [`AgentReward::Completions`], `reward`).
+fn own_rewards_apply(env: &RisUavEnv, reward: AgentReward) -> Result<(), EnvError> {
     let refuse = |expected: &'static str| {
         Err(EnvError::InvalidConfig {
             field: "reward",
-            value: AgentReward::Own.name().into(),
+            value: reward.name().into(),
             expected,
         })
     };
@@ -359,14 +373,14 @@ fn own_rewards_apply(env: &RisUavEnv) -> Result<(), EnvError> {
             .completion_credit(devices, 0, devices[0].deadline)
             .is_some();
     if !credits {
-        return refuse("an objective that credits completions (served or aoi) for own rewards");
+        return refuse("an objective that credits completions (served or aoi)");
     }
     let config = env.config();
     if config.shaping.progress_weight != 0.0 {
-        return refuse("no progress shaping (shaping.progress_weight = 0) for own rewards");
+        return refuse("no progress shaping (shaping.progress_weight = 0)");
     }
     if config.separation != SeparationMode::Shield {
-        return refuse("the separation shield (separation = shield) for own rewards");
+        return refuse("the separation shield (separation = shield)");
     }
     Ok(())
 }
@@ -423,8 +437,9 @@ impl Environment for FleetEnv {
         self.env.uav_count()
     }
 
-    /// With [`AgentReward::Own`], each agent's completions of the latest
-    /// step; the team's reward otherwise (`false`).
+    /// With [`AgentReward::Own`] or [`AgentReward::Completions`], each
+    /// agent's credits of the latest step; the team's reward otherwise
+    /// (`false`).
     fn agent_rewards(&self, rewards: &mut [f64]) -> Result<bool, EnvError> {
         if self.config.reward == AgentReward::Team {
             return Ok(false);

@@ -703,11 +703,16 @@ fn a_missing_completion_credit_is_a_seam_error() {
     );
 }
 
-/// A vector of fleets hands each agent's own reward over, and none with the
+/// A vector of fleets hands each agent's own reward over (with the fleet's
+/// completions, the team's `served` reward on every row), and none with the
 /// team's reward.
 #[test]
 fn a_vector_of_fleets_hands_over_the_agent_rewards() {
-    for (reward, rows) in [(AgentReward::Own, 3), (AgentReward::Team, 0)] {
+    for (reward, rows) in [
+        (AgentReward::Own, 3),
+        (AgentReward::Completions, 3),
+        (AgentReward::Team, 0),
+    ] {
         let build = || {
             let world = RisUavEnv::new(fleet(3, 40, 20.0), EnvConfig::default()).unwrap();
             let view = FleetEnvConfig {
@@ -730,11 +735,17 @@ fn a_vector_of_fleets_hands_over_the_agent_rewards() {
                 assert_eq!(step.agent_rewards.len(), rows);
                 team += step.reward;
                 own += step.agent_rewards.iter().sum::<f64>();
+                // The fleet's completions: every row the team's reward.
+                if reward == AgentReward::Completions {
+                    assert!(step.agent_rewards.iter().all(|&r| r == step.reward));
+                }
             }
         }
         assert!(team > 0.0);
-        if reward == AgentReward::Own {
-            assert_eq!(own, team);
+        match reward {
+            AgentReward::Own => assert_eq!(own, team),
+            AgentReward::Completions => assert_eq!(own, 3.0 * team),
+            _ => assert_eq!(own, 0.0),
         }
     }
 }

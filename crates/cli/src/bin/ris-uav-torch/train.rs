@@ -93,9 +93,10 @@ pub struct TrainArgs {
     #[arg(long, value_enum)]
     critic: Option<CriticName>,
     /// What each UAV of a fleet is rewarded with in training: `team` (the
-    /// world's reward, the same for every UAV) or `own` (the objective's
-    /// credit for the devices its UAV completed; `served` and `aoi`)
-    /// [default: the recipe's, team].
+    /// world's reward, the same for every UAV), `own` (the objective's
+    /// credit for the devices its UAV completed) or `completions` (the
+    /// credit for the devices the fleet completed, the same for every UAV);
+    /// the last two for `served` and `aoi` [default: the recipe's, team].
     #[arg(long, value_enum)]
     agent_reward: Option<AgentRewardName>,
     /// The formulation: `ours` (the learned controller: trajectory by the
@@ -173,6 +174,9 @@ enum AgentRewardName {
     Team,
     /// The objective's credit for the devices the UAV completed.
     Own,
+    /// The objective's credit for the devices the fleet completed, the same
+    /// for every UAV.
+    Completions,
 }
 
 impl AgentRewardName {
@@ -180,6 +184,7 @@ impl AgentRewardName {
         match self {
             AgentRewardName::Team => AgentReward::Team,
             AgentRewardName::Own => AgentReward::Own,
+            AgentRewardName::Completions => AgentReward::Completions,
         }
     }
 }
