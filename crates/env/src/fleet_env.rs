@@ -80,6 +80,25 @@ pub enum AgentReward {
 }
 
 impl AgentReward {
+    /// Every variant.
+    pub const ALL: [AgentReward; 3] = [
+        AgentReward::Team,
+        AgentReward::Own,
+        AgentReward::Completions,
+    ];
+
+    /// The variant called `name` ([`name`](Self::name)).
+    pub fn from_name(name: &str) -> Result<Self, EnvError> {
+        Self::ALL
+            .into_iter()
+            .find(|r| r.name() == name)
+            .ok_or_else(|| EnvError::InvalidConfig {
+                field: "agent_reward",
+                value: name.to_string(),
+                expected: "team, own or completions",
+            })
+    }
+
     /// The name used on the command line (`team`, `own`, `completions`).
     pub fn name(self) -> &'static str {
         match self {

@@ -615,6 +615,16 @@ fn each_agent_is_credited_with_what_its_uav_completed() {
     let world = RisUavEnv::new(fleet(3, 40, 20.0), EnvConfig::default()).unwrap();
     let team = FleetEnv::new(world, FleetEnvConfig::default()).unwrap();
     assert!(!team.agent_rewards(&mut [0.0; 3]).unwrap());
+    for reward in AgentReward::ALL {
+        assert_eq!(AgentReward::from_name(reward.name()).unwrap(), reward);
+    }
+    assert!(matches!(
+        AgentReward::from_name("selfish"),
+        Err(EnvError::InvalidConfig {
+            field: "agent_reward",
+            ..
+        })
+    ));
     // Own rewards need a reward made of completions.
     for config in [
         EnvConfig {

@@ -5,7 +5,9 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::{intern, pyclass, pymethods};
-use ris_uav_env::{Environment, FleetEnv, FleetEnvConfig, RisUavEnv, TrajectoryConfig};
+use ris_uav_env::{
+    AgentReward, Environment, FleetEnv, FleetEnvConfig, RisUavEnv, TrajectoryConfig,
+};
 
 use crate::config::scenario_config;
 use crate::convert::{metrics_dict, slot_info_into};
@@ -24,6 +26,8 @@ pub struct NativeFleet {
     masks: Vec<bool>,
     /// Every UAV's positions since the episode started (for rendering).
     paths: Vec<Vec<[f64; 2]>>,
+    /// Scratch: each agent's own reward of the latest step.
+    own: Vec<f64>,
 }
 
 impl NativeFleet {
@@ -55,9 +59,11 @@ impl NativeFleet {
     /// (JSON text) is laid over it, `uavs` and `min_separation` set the
     /// fleet's size and separation (a new size takes the default spread of
     /// starts), `env_config` (JSON text) the MDP's options and `phase` the
-    /// phase method; `observed_devices` sizes each agent's trajectory view.
+    /// phase method; `observed_devices` sizes each agent's trajectory view
+    /// and `agent_reward` (`team`, `own`, `completions`) says what each
+    /// agent is rewarded with.
     #[new]
-    #[pyo3(signature = (preset=None, toml_path=None, config=None, env_config="{}", phase=None, uavs=None, min_separation=None, observed_devices=12))]
+    #[pyo3(signature = (preset=None, toml_path=None, config=None, env_config="{}", phase=None, uavs=None, min_separation=None, observed_devices=12, agent_reward="team"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         preset: Option<&str>,
@@ -68,6 +74,7 @@ impl NativeFleet {
         uavs: Option<u32>,
         min_separation: Option<f64>,
         observed_devices: usize,
+        agent_reward: &str,
     ) -> PyResult<Self> {
         Ok(guard(|| {
             let mut scenario = scenario_config(preset, toml_path, config)?;
@@ -85,6 +92,7 @@ impl NativeFleet {
             let world = RisUavEnv::new(scenario, settings).map_err(invalid)?;
             let view = FleetEnvConfig {
                 trajectory: TrajectoryConfig { observed_devices },
+                reward: AgentReward::from_name(agent_reward).map_err(invalid)?,
                 ..FleetEnvConfig::default()
             };
             let env = FleetEnv::new(world, view).map_err(invalid)?;
@@ -92,6 +100,7 @@ impl NativeFleet {
                 obs: vec![0.0; env.agents() * env.observation_len()],
                 masks: vec![false; env.agents() * env.choices()],
                 paths: Vec::new(),
+                own: vec![0.0; env.agents()],
                 env,
             })
         })?)
@@ -177,6 +186,16 @@ impl NativeFleet {
         info.set_item(intern!(py, "contested_channels"), t.info.contested_channels)?;
         let (obs, masks) = self.views(py)?;
         Ok((obs, masks, t.reward, t.terminated, t.truncated, info))
+    }
+
+    /// Each agent's own reward of the latest step, or `None` when the
+    /// agents share the step's reward (`agent_reward="team"`).
+    fn agent_rewards<'py>(
+        &mut self,
+        py: Python<'py>,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        let given = self.env.agent_rewards(&mut self.own).map_err(invalid)?;
+        Ok(given.then(|| PyArray1::from_slice(py, &self.own)))
     }
 
     /// The global state (the world's observation, for a centralised critic).

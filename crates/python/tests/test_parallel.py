@@ -89,11 +89,40 @@ def test_render_draws_every_uav():
         ({"separation": "fence"}, "separation"),
         ({"separation_penalty": -1.0}, "separation_penalty"),
         ({"render_mode": "human"}, "render_mode"),
+        ({"agent_reward": "selfish"}, "agent_reward"),
+        ({"agent_reward": "own", "objective": "energy-efficiency"}, "reward"),
     ],
 )
 def test_bad_arguments_are_value_errors_naming_them(kwargs, needle):
     with pytest.raises(ValueError, match=needle):
         ris_uav.parallel_env(config=SMALL_FLEET, **kwargs)
+
+
+def test_agent_rewards_credit_each_uavs_completions():
+    # The same world and moves under the three agent rewards: each UAV's own
+    # completions add up to the team's reward (the devices served), and with
+    # the fleet's completions every agent gets the team's.
+    envs = {
+        r: ris_uav.parallel_env(config=SMALL_FLEET, agent_reward=r)
+        for r in ("team", "own", "completions")
+    }
+    obs = {r: e.reset(seed=4)[0] for r, e in envs.items()}
+    rng = np.random.default_rng(1)
+    served, split = 0.0, False
+    while envs["team"].agents:
+        team = obs["team"]
+        actions = {a: int(rng.choice(np.flatnonzero(team[a]["action_mask"]))) for a in team}
+        steps = {r: e.step(actions) for r, e in envs.items()}
+        obs = {r: step[0] for r, step in steps.items()}
+        shared = steps["team"][1]
+        reward = shared["uav_0"]
+        own = steps["own"][1]
+        assert sum(own.values()) == reward
+        assert all(r == reward for r in steps["completions"][1].values())
+        served += reward
+        split |= len(set(own.values())) > 1
+    assert served == envs["team"].metrics()["served"] > 0
+    assert split, "no slot credited the UAVs differently"
 
 
 def test_bad_actions_are_value_errors():

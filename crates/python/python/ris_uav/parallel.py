@@ -25,8 +25,8 @@ class RisUavParallelEnv(ParallelEnv):
     A move that would bring two UAVs closer than ``min_separation`` metres
     becomes hovering (``separation="shield"``, the default) or costs reward
     (``"penalty"``). The reward is shared: the devices served in the slot
-    (with the default objective). The episode ends after slot ``N`` for every
-    agent.
+    (with the default objective), unless ``agent_reward`` says otherwise. The
+    episode ends after slot ``N`` for every agent.
 
     Observations follow PettingZoo's masking convention: a dict with
     ``"observation"`` (``float32``, entries in ``[-3, 4]``: the trajectory
@@ -55,6 +55,12 @@ class RisUavParallelEnv(ParallelEnv):
         config, toml_path, phase, channel, rician_k_db, objective,
         aoi_miss_penalty, env_config, observed_devices: as for
             ``ris_uav.RisUavEnv``.
+        agent_reward: what each agent is rewarded with: ``"team"`` (default,
+            the world's reward, shared), ``"own"`` (the objective's credit for
+            the devices its UAV completed in the slot) or ``"completions"``
+            (the credit for the devices the fleet completed, the same for
+            every agent); the last two for the ``served`` and ``aoi``
+            objectives (docs/marl.md).
         render_mode: ``"rgb_array"`` or ``None``; ``render()`` draws every
             UAV, its path and its separation circle.
         render_size: ``(width, height)`` of the rendered image in pixels.
@@ -79,6 +85,7 @@ class RisUavParallelEnv(ParallelEnv):
         aoi_miss_penalty: Optional[int] = None,
         env_config: Optional[Mapping[str, Any]] = None,
         observed_devices: int = 12,
+        agent_reward: str = "team",
         render_mode: Optional[str] = None,
         render_size: Tuple[int, int] = (480, 480),
     ) -> None:
@@ -109,6 +116,7 @@ class RisUavParallelEnv(ParallelEnv):
                 else _config.check_float(min_separation, "min_separation")
             ),
             observed_devices=_config.check_int(observed_devices, "observed_devices"),
+            agent_reward=agent_reward,
         )
         self.possible_agents = [f"uav_{u}" for u in range(self._core.agents)]
         self.agents = []
@@ -177,7 +185,11 @@ class RisUavParallelEnv(ParallelEnv):
         obs, masks, reward, terminated, truncated, info = self._core.step(self._moves)
         agents = self.agents
         observations = self._observations(obs, masks)
-        rewards = {a: reward for a in agents}
+        own = self._core.agent_rewards()
+        if own is None:
+            rewards = {a: reward for a in agents}
+        else:
+            rewards = {a: float(own[u]) for u, a in enumerate(self.possible_agents)}
         terminations = {a: terminated for a in agents}
         truncations = {a: truncated for a in agents}
         infos = {a: dict(info) for a in agents}
