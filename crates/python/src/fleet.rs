@@ -26,8 +26,6 @@ pub struct NativeFleet {
     masks: Vec<bool>,
     /// Every UAV's positions since the episode started (for rendering).
     paths: Vec<Vec<[f64; 2]>>,
-    /// Scratch: each agent's own reward of the latest step.
-    own: Vec<f64>,
 }
 
 impl NativeFleet {
@@ -100,7 +98,6 @@ impl NativeFleet {
                 obs: vec![0.0; env.agents() * env.observation_len()],
                 masks: vec![false; env.agents() * env.choices()],
                 paths: Vec::new(),
-                own: vec![0.0; env.agents()],
                 env,
             })
         })?)
@@ -190,12 +187,10 @@ impl NativeFleet {
 
     /// Each agent's own reward of the latest step, or `None` when the
     /// agents share the step's reward (`agent_reward="team"`).
-    fn agent_rewards<'py>(
-        &mut self,
-        py: Python<'py>,
-    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
-        let given = self.env.agent_rewards(&mut self.own).map_err(invalid)?;
-        Ok(given.then(|| PyArray1::from_slice(py, &self.own)))
+    fn agent_rewards<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        let mut own = vec![0.0; self.env.agents()];
+        let given = self.env.agent_rewards(&mut own).map_err(invalid)?;
+        Ok(given.then(|| PyArray1::from_vec(py, own)))
     }
 
     /// The global state (the world's observation, for a centralised critic).
