@@ -82,7 +82,7 @@ impl FutureProfile {
     /// controller at its full recipe
     /// ([`FleetControllerConfig::ours`](ris_uav_ppo::FleetControllerConfig::ours)),
     /// the `fast` planner (its fleet search costs about 1 s per 3-UAV
-    /// episode on one core). About 45 minutes on 2 cores.
+    /// episode on one core). About an hour on 2 cores.
     pub fn full() -> FutureProfile {
         let quick = FutureProfile::quick();
         FutureProfile {
