@@ -271,9 +271,10 @@ impl Planner {
 
     /// Builds the model and the relaxation when the scenario or settings change.
     fn prepare(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
-        let current = self.world.as_ref().is_some_and(|w| {
-            w.model.scenario() == env.scenario() && w.model.config() == env.config()
-        });
+        let current = self
+            .world
+            .as_ref()
+            .is_some_and(|w| w.model.same_world_as(env));
         if current {
             return Ok(());
         }
@@ -540,9 +541,10 @@ impl Planner {
     /// Builds the fleet's model and relaxation when the scenario or settings
     /// change.
     fn prepare_fleet(&mut self, env: &RisUavEnv) -> Result<(), EnvError> {
-        let current = self.fleet.as_ref().is_some_and(|f| {
-            f.model.scenario() == env.scenario() && f.model.config() == env.config()
-        });
+        let current = self
+            .fleet
+            .as_ref()
+            .is_some_and(|f| f.model.same_world_as(env));
         if current {
             return Ok(());
         }

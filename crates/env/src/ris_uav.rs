@@ -421,7 +421,9 @@ impl RisUavEnv {
     /// The snapshot must come from this environment or a copy of it playing the
     /// same scenario: a snapshot of another scenario (a different seed or device
     /// count) is [`EnvError::SnapshotMismatch`] and changes nothing. Reuses this
-    /// environment's buffers: no allocation.
+    /// environment's buffers: no allocation. The trace comes back only where
+    /// this environment records one ([`EnvConfig::record_trace`]); otherwise
+    /// it stays empty.
     pub fn restore(&mut self, snapshot: &EnvSnapshot) -> Result<(), EnvError> {
         if snapshot.scenario_seed != self.scenario.seed
             || snapshot.devices != self.scenario.devices.len()
@@ -443,7 +445,13 @@ impl RisUavEnv {
         self.los_rng.clone_from(&snapshot.los_rng);
         self.fading_rng.clone_from(&snapshot.fading_rng);
         self.random.rng_mut().clone_from(&snapshot.phase_rng);
-        self.trace.clone_from(&snapshot.trace);
+        // A copy that does not record (a planner's model) keeps its trace
+        // empty, as `trace` promises, and its snapshots small.
+        if self.config.record_trace {
+            self.trace.clone_from(&snapshot.trace);
+        } else {
+            self.trace.clear();
+        }
         Ok(())
     }
 
@@ -458,6 +466,17 @@ impl RisUavEnv {
     pub(crate) fn stop_recording(&mut self) {
         self.config.record_trace = false;
         self.trace.clear();
+    }
+
+    /// Whether `other` plays the same world: the same scenario and settings,
+    /// whether or not either records its trace (a search copy that stopped
+    /// recording still models the world it was copied from).
+    pub(crate) fn same_world_as(&self, other: &RisUavEnv) -> bool {
+        let untraced = |config: &EnvConfig| EnvConfig {
+            record_trace: false,
+            ..*config
+        };
+        self.scenario == other.scenario && untraced(&self.config) == untraced(&other.config)
     }
 
     /// Metrics of the episode so far.

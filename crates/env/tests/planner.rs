@@ -206,6 +206,29 @@ fn the_planner_is_deterministic() {
 }
 
 #[test]
+fn recording_the_trace_changes_nothing_the_planner_does() {
+    // The planner builds its model once per world and plays its plan; a world
+    // that records its trace is the same world (one UAV and a fleet of two).
+    for uavs in [1, 2] {
+        let mut world = small(20, 16, 60);
+        world.fleet.uavs = uavs;
+        world.fleet.starts.clear();
+        let slots = world.time.horizon_slots as usize;
+        let mut plain = RisUavEnv::new(world.clone(), EnvConfig::default()).unwrap();
+        let mut recording = RisUavEnv::new(world, traced()).unwrap();
+        for seed in 0..3 {
+            let mut a = Planner::new(PlannerConfig::fast()).unwrap();
+            let mut b = Planner::new(PlannerConfig::fast()).unwrap();
+            let unrecorded = run_episode(&mut plain, &mut a, seed).unwrap();
+            let recorded = run_episode(&mut recording, &mut b, seed).unwrap();
+            assert_eq!(recorded, unrecorded, "{uavs} UAVs, seed {seed}");
+            assert_eq!(recording.trace().len(), slots);
+            assert!(plain.trace().is_empty());
+        }
+    }
+}
+
+#[test]
 fn the_planner_beats_greedy_deadline_clearly() {
     let mut env = RisUavEnv::new(small(50, 16, 100), EnvConfig::default()).unwrap();
     let mut greedy = GreedyDeadline::new();
