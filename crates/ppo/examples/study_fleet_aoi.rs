@@ -18,80 +18,15 @@
 //! episode of 3 UAVs).
 use std::path::Path;
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{
-    ActionSpace, EnvConfig, Environment, FleetEnv, GreedyDeadline, Planner, PlannerConfig, Policy,
-    RisUavEnv,
+    ActionSpace, EnvConfig, Environment, FleetEnv, GreedyDeadline, Planner, PlannerConfig,
+    RisUavEnv, run_episode,
 };
-use ris_uav_ppo::{Agent, FleetControllerConfig};
+use ris_uav_ppo::{Agent, FleetControllerConfig, fly_fleet};
 use ris_uav_scenario::ScenarioConfig;
 
 /// First held-out scenario seed (docs/marl.md's).
 const FIRST_TEST_SEED: u64 = 1_000_000;
-
-/// Records the slot just played as the first-bit slot of every device that
-/// now holds bits and had none before.
-fn note_first_bits(env: &RisUavEnv, first_bit: &mut [Option<u32>]) {
-    for (first, &bits) in first_bit.iter_mut().zip(env.fetched()) {
-        if bits > 0.0 && first.is_none() {
-            *first = Some(env.slot());
-        }
-    }
-}
-
-/// Plays `policy` on `env` for the episode of `seed`, noting first bits.
-fn play(
-    env: &mut RisUavEnv,
-    policy: &mut dyn Policy<RisUavEnv>,
-    seed: u64,
-    ages: &mut Ages,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let mut obs = vec![0.0; env.observation_len()];
-    let mut first_bit = vec![None; env.scenario().devices.len()];
-    let mut actions = Vec::new();
-    env.reset(seed, &mut obs)?;
-    policy.reset(seed);
-    while env.is_running() {
-        policy.act_all(env, &mut actions)?;
-        env.step_joint(&actions, &mut obs)?;
-        note_first_bits(env, &mut first_bit);
-    }
-    ages.add(env, &first_bit);
-    Ok(())
-}
-
-/// Flies `agent` greedily on every UAV of `env` for the episode of `seed`
-/// (as [`ris_uav_ppo::fly_fleet`] does), noting first bits.
-fn fly(
-    agent: &Agent<usize>,
-    env: &mut FleetEnv,
-    seed: u64,
-    ages: &mut Ages,
-) -> Result<(), Box<dyn std::error::Error>> {
-    let (len, rows) = (env.observation_len(), env.agent_rows());
-    let (mut obs, mut mask, mut moves) =
-        (vec![0.0; rows * len], vec![false; rows * 5], vec![0; rows]);
-    let mut first_bit = vec![None; env.inner().scenario().devices.len()];
-    // Greedy acting draws nothing from it.
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    env.reset(seed, &mut obs)?;
-    while env.inner().is_running() {
-        env.action_mask(&mut mask)?;
-        for (r, m) in moves.iter_mut().enumerate() {
-            *m = agent.act(
-                &obs[r * len..(r + 1) * len],
-                &mask[r * 5..(r + 1) * 5],
-                true,
-                &mut rng,
-            )?;
-        }
-        env.step_joint(&moves, &mut obs)?;
-        note_first_bits(env.inner(), &mut first_bit);
-    }
-    ages.add(env.inner(), &first_bit);
-    Ok(())
-}
 
 /// Sums over a method's episodes.
 #[derive(Default)]
@@ -106,10 +41,16 @@ struct Ages {
 }
 
 impl Ages {
-    /// Adds the episode that `env` has just finished, with the slot in which
-    /// each device's first bit arrived ([`note_first_bits`]).
-    fn add(&mut self, env: &RisUavEnv, first_bit: &[Option<u32>]) {
+    /// Adds the episode that `env` has just finished (its trace recorded):
+    /// the slot of each device's first bit is the first slot it sent any.
+    fn add(&mut self, env: &RisUavEnv) {
         let devices = &env.scenario().devices;
+        let mut first_bit = vec![None; devices.len()];
+        for record in env.trace() {
+            for sent in record.sent.iter().filter(|s| s.bits > 0.0) {
+                first_bit[sent.device].get_or_insert(record.slot);
+            }
+        }
         for ((device, completed), first) in devices.iter().zip(env.completed_at()).zip(first_bit) {
             match (completed, first) {
                 (Some(c), Some(f)) => {
@@ -168,7 +109,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut world = ScenarioConfig::preset("multi-uav")?;
     world.fleet.uavs = uavs;
     world.fleet.starts.clear();
-    let env_config = EnvConfig::default();
+    let env_config = EnvConfig {
+        record_trace: true,
+        ..EnvConfig::default()
+    };
     let mut env = FleetEnv::new(RisUavEnv::new(world.clone(), env_config)?, fleet.view())?;
     let agent = Agent::load(
         Path::new(run_dir),
@@ -180,10 +124,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut learned, mut greedy, mut planned) =
         (Ages::default(), Ages::default(), Ages::default());
     for seed in FIRST_TEST_SEED..FIRST_TEST_SEED + evals {
-        fly(&agent, &mut env, seed, &mut learned)?;
-        play(&mut plain, &mut GreedyDeadline::new(), seed, &mut greedy)?;
+        fly_fleet(&agent, &mut env, seed)?;
+        learned.add(env.inner());
+        run_episode(&mut plain, &mut GreedyDeadline::new(), seed)?;
+        greedy.add(&plain);
         if let Some(budget) = planner {
-            play(&mut plain, &mut Planner::new(budget)?, seed, &mut planned)?;
+            run_episode(&mut plain, &mut Planner::new(budget)?, seed)?;
+            planned.add(&plain);
         }
     }
     println!("{uavs} UAVs, {evals} held-out scenarios; ages in slots, per served device");
