@@ -445,6 +445,9 @@ fn train_ours_then_evaluate_matches_the_library() {
     let fleet = ris_uav(&["evaluate", "--checkpoint", out, "--uavs", "3"]);
     assert_eq!(fleet.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&fleet.stderr).contains("trained to fly one UAV"));
+    let ahead = ris_uav(&["evaluate", "--checkpoint", out, "--lookahead", "10"]);
+    assert_eq!(ahead.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&ahead.stderr).contains("only a fleet's agents"));
     let resumed = ris_uav(&[
         "train", "--preset", "fig4", "--steps", "1600", "--out", out, "--resume", "--quiet",
     ]);
@@ -541,6 +544,27 @@ fn train_a_fleet_then_fly_it_with_other_sizes() {
     let sampled = ris_uav(&["evaluate", "--checkpoint", out, "--sample"]);
     assert_eq!(sampled.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&sampled.stderr).contains("act greedily"));
+    // A lookahead to the episode's end serves at least what the agents
+    // alone serve, scenario by scenario; a horizon of 0 is refused.
+    let fly = |extra: &[&str]| {
+        let mut args = vec!["evaluate", "--checkpoint", out, "--seeds", "0..2"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--format", "json"]);
+        ok_json(&args)
+    };
+    let (alone, ahead) = (fly(&[]), fly(&["--lookahead", "50"]));
+    for (a, b) in alone
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(ahead.as_array().unwrap())
+    {
+        assert_eq!(b["policy"], "marl-ours-lookahead");
+        assert!(b["served"].as_u64().unwrap() >= a["served"].as_u64().unwrap());
+    }
+    let zero = ris_uav(&["evaluate", "--checkpoint", out, "--lookahead", "0"]);
+    assert_eq!(zero.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&zero.stderr).contains("horizon_slots"));
     let other = ris_uav(&[
         "train",
         "--critic",

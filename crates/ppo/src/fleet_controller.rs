@@ -413,19 +413,10 @@ fn demonstrations(
     )
 }
 
-/// Plays the episode of `seed` in `env` with `agent` choosing every UAV's
-/// move greedily (the most probable allowed move on each UAV's row), and
-/// returns the episode's metrics ([`FleetEnv::inner`] holds the fleet's).
-/// `env` may have another number of UAVs than the agent was trained with;
-/// its rows must have the agent's length and the agent's part of them
-/// (the same view settings and, with a centralised critic, the same number
-/// of devices).
-pub fn fly_fleet(
-    agent: &Agent<usize>,
-    env: &mut FleetEnv,
-    seed: u64,
-) -> Result<EpisodeMetrics, PpoError> {
-    let (len, rows) = (env.observation_len(), env.agent_rows());
+/// Checks that `env`'s rows are the ones `agent` was trained on: their
+/// length, and where the policy's part ends.
+pub(crate) fn check_fleet_rows(agent: &Agent<usize>, env: &FleetEnv) -> Result<(), PpoError> {
+    let len = env.observation_len();
     if agent.shape().observation_len != len {
         return Err(PpoError::LengthMismatch {
             field: "fleet observation row",
@@ -442,6 +433,23 @@ pub fn fly_fleet(
             current: format!("{:?}", env.policy_inputs()),
         });
     }
+    Ok(())
+}
+
+/// Plays the episode of `seed` in `env` with `agent` choosing every UAV's
+/// move greedily (the most probable allowed move on each UAV's row), and
+/// returns the episode's metrics ([`FleetEnv::inner`] holds the fleet's).
+/// `env` may have another number of UAVs than the agent was trained with;
+/// its rows must have the agent's length and the agent's part of them
+/// (the same view settings and, with a centralised critic, the same number
+/// of devices).
+pub fn fly_fleet(
+    agent: &Agent<usize>,
+    env: &mut FleetEnv,
+    seed: u64,
+) -> Result<EpisodeMetrics, PpoError> {
+    check_fleet_rows(agent, env)?;
+    let (len, rows) = (env.observation_len(), env.agent_rows());
     let mut obs = vec![0.0; rows * len];
     let mut mask = vec![false; rows * 5];
     let mut moves = vec![0; rows];

@@ -51,6 +51,10 @@
 //!   gives each agent its own rollout column and the team's reward.
 //!   [`fleet_roll_in_demonstrations`] has the planner take over from a
 //!   learner mid-episode ([`Actor::RollIn`]) for further rounds of imitation.
+//!   [`fly_fleet_lookahead`] improves a fleet's base policy (the controller,
+//!   or a rule: [`PolicyMoves`]) at execution by trying each UAV's moves on
+//!   copies of the world (the rollout algorithm; centralised, as the
+//!   planner is).
 //! - [`TrainLog`]: CSV training curve and progress bar.
 //! - [`reexec_with_malloc_tuning`]: restarts a training program with glibc's
 //!   malloc tuned for libtorch ([`MALLOC_TUNING`]).
@@ -76,6 +80,7 @@ mod head;
 mod imitation;
 mod item_scorer;
 mod log;
+mod lookahead;
 mod malloc;
 mod net;
 mod network;
@@ -109,6 +114,7 @@ pub use imitation::{
 };
 pub use item_scorer::{ItemScorer, LayoutRecord};
 pub use log::{CSV_HEADER, TrainLog, csv_row};
+pub use lookahead::{FleetMoves, LookaheadConfig, PolicyMoves, fly_fleet_lookahead};
 pub use malloc::{MALLOC_TUNING, reexec_with_malloc_tuning};
 pub use network::{Mlp, MlpConfig};
 pub use policy::{AgentPolicy, ControllerPolicy};

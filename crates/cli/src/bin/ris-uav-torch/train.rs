@@ -10,8 +10,9 @@ use ris_uav::env::{
 };
 use ris_uav::ppo::{
     Agent, AgentPolicy, ControllerConfig, ControllerPolicy, Critic, FleetControllerConfig,
-    ImitationStats, PolicyAction, Ppo, PpoConfig, Resumed, TrainLog, controller_envs, fleet_envs,
-    fly_fleet, imitate_fleet_planner, imitate_planner,
+    ImitationStats, LookaheadConfig, PolicyAction, Ppo, PpoConfig, Resumed, TrainLog,
+    controller_envs, fleet_envs, fly_fleet, fly_fleet_lookahead, imitate_fleet_planner,
+    imitate_planner,
 };
 use ris_uav::scenario::ScenarioConfig;
 use ris_uav_experiments::io::{read_json, write_json_atomic};
@@ -696,6 +697,11 @@ pub struct EvaluateArgs {
     /// Sample actions instead of taking the most probable one.
     #[arg(long)]
     sample: bool,
+    /// A fleet's agents only: improve their moves at execution with a
+    /// lookahead of this many slots on copies of the world (the rollout
+    /// algorithm, one UAV at a time; centralised, as the planner is).
+    #[arg(long, value_name = "SLOTS")]
+    lookahead: Option<u32>,
     /// Output format. A table ends with the summary over the seeds.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
@@ -728,6 +734,11 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
         .ok_or_else(|| format!("the run's phase method {phases:?} has no name here"))?;
     if let Some(fleet) = &run.fleet {
         return evaluate_fleet(args, fleet, scenario, env_config, name);
+    }
+    if args.lookahead.is_some() {
+        return Err(
+            "--lookahead: only a fleet's agents (`ris-uav train --uavs N`) look ahead".into(),
+        );
     }
     if scenario.fleet.uavs != 1 {
         return Err(format!(
@@ -785,13 +796,28 @@ fn evaluate_fleet(
     }
     let mut env = FleetEnv::new(RisUavEnv::new(scenario, env_config)?, fleet.view())?;
     let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
-    let agent = Agent::load(&args.checkpoint, env.observation_len(), space)?;
+    let mut agent = Agent::load(&args.checkpoint, env.observation_len(), space)?;
+    let lookahead = args.lookahead.map(|horizon_slots| LookaheadConfig {
+        horizon_slots,
+        ..LookaheadConfig::default()
+    });
+    if let Some(config) = &lookahead {
+        config.validate()?;
+    }
+    let policy = if lookahead.is_some() {
+        "marl-ours-lookahead"
+    } else {
+        "marl-ours"
+    };
     let mut rows = Vec::with_capacity(args.seeds.0.len());
     for &seed in &args.seeds.0 {
-        let metrics = fly_fleet(&agent, &mut env, seed)?;
+        let metrics = match &lookahead {
+            Some(config) => fly_fleet_lookahead(&mut agent, &mut env, seed, config)?,
+            None => fly_fleet(&agent, &mut env, seed)?,
+        };
         rows.push(Row {
             seed,
-            policy: "marl-ours".to_string(),
+            policy: policy.to_string(),
             phases,
             metrics,
             reference: None,
