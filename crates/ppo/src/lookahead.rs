@@ -110,7 +110,7 @@ pub trait FleetMoves {
     /// masks `masks` (`worlds.len() × U × 5`), as the worlds wrote them.
     fn fleet_moves(
         &mut self,
-        worlds: &[&FleetEnv],
+        worlds: &[FleetEnv],
         rows: &[f32],
         masks: &[bool],
         moves: &mut Vec<usize>,
@@ -123,7 +123,7 @@ pub trait FleetMoves {
 impl FleetMoves for Agent<usize> {
     fn fleet_moves(
         &mut self,
-        worlds: &[&FleetEnv],
+        worlds: &[FleetEnv],
         rows: &[f32],
         masks: &[bool],
         moves: &mut Vec<usize>,
@@ -197,7 +197,7 @@ impl<P: Policy<RisUavEnv>> FleetMoves for PolicyMoves<P> {
 
     fn fleet_moves(
         &mut self,
-        worlds: &[&FleetEnv],
+        worlds: &[FleetEnv],
         _rows: &[f32],
         _masks: &[bool],
         moves: &mut Vec<usize>,
@@ -229,7 +229,7 @@ pub fn fly_fleet_lookahead(
     env.reset(seed, &mut rows)?;
     while env.inner().is_running() {
         env.action_mask(&mut mask)?;
-        base.fleet_moves(&[&*env], &rows, &mask, &mut chosen)?;
+        base.fleet_moves(std::slice::from_ref(env), &rows, &mask, &mut chosen)?;
         check_moves(chosen.len(), u)?;
         for a in (0..config.sweeps).flat_map(|_| 0..u) {
             let own = chosen[a];
@@ -255,12 +255,13 @@ pub fn fly_fleet_lookahead(
     Ok(env.inner().metrics())
 }
 
-/// Scratch of one slot's trials: the copies of the world, their rows, the
-/// base's moves for them and their rewards so far.
+/// Scratch of one slot's trials: the copies of the world, their rows and
+/// masks (copy by copy), the base's moves for them and their rewards so far.
 #[derive(Default)]
 struct Trials {
     copies: Vec<FleetEnv>,
     rows: Vec<f32>,
+    masks: Vec<bool>,
     moves: Vec<usize>,
     totals: Vec<f64>,
 }
@@ -281,7 +282,7 @@ impl Trials {
     /// The reward each of `candidates` (UAV `a`'s moves, the others' from
     /// `chosen`) gathers over `horizon` slots of copies of `env`, the base
     /// flying after the first; the copies step side by side so that the base
-    /// reads all their rows at once.
+    /// reads all their rows at once, where they lie.
     fn run(
         &mut self,
         base: &mut dyn FleetMoves,
@@ -297,6 +298,7 @@ impl Trials {
         self.copies
             .extend(std::iter::repeat_with(|| env.clone()).take(n));
         self.rows.resize(n * u * len, 0.0);
+        self.masks.resize(n * u * MOVES, false);
         self.totals.clear();
         let mut joint = chosen.to_vec();
         for ((copy, &m), rows) in self
@@ -308,27 +310,29 @@ impl Trials {
             joint[a] = m;
             self.totals.push(copy.step_joint(&joint, rows)?.reward);
         }
-        let mut live: Vec<usize> = Vec::with_capacity(n);
-        let (mut rows, mut masks) = (Vec::new(), Vec::new());
         for _ in 1..horizon {
-            live.clear();
-            live.extend((0..n).filter(|&c| self.copies[c].inner().is_running()));
-            if live.is_empty() {
+            // The copies are at the same slot and the world's episodes end at
+            // its horizon, so they end together.
+            if !self.copies[0].inner().is_running() {
                 break;
             }
-            rows.clear();
-            masks.clear();
-            masks.resize(live.len() * u * MOVES, false);
-            for (&c, mask) in live.iter().zip(masks.chunks_exact_mut(u * MOVES)) {
-                self.copies[c].action_mask(mask)?;
-                rows.extend_from_slice(&self.rows[c * u * len..(c + 1) * u * len]);
+            for (copy, mask) in self
+                .copies
+                .iter()
+                .zip(self.masks.chunks_exact_mut(u * MOVES))
+            {
+                copy.action_mask(mask)?;
             }
-            let worlds: Vec<&FleetEnv> = live.iter().map(|&c| &self.copies[c]).collect();
-            base.fleet_moves(&worlds, &rows, &masks, &mut self.moves)?;
-            check_moves(self.moves.len(), live.len() * u)?;
-            for (&c, joint) in live.iter().zip(self.moves.chunks_exact(u)) {
-                let out = &mut self.rows[c * u * len..(c + 1) * u * len];
-                self.totals[c] += self.copies[c].step_joint(joint, out)?.reward;
+            base.fleet_moves(&self.copies, &self.rows, &self.masks, &mut self.moves)?;
+            check_moves(self.moves.len(), n * u)?;
+            let steps = self
+                .copies
+                .iter_mut()
+                .zip(self.moves.chunks_exact(u))
+                .zip(self.rows.chunks_exact_mut(u * len))
+                .zip(&mut self.totals);
+            for (((copy, joint), out), total) in steps {
+                *total += copy.step_joint(joint, out)?.reward;
             }
         }
         Ok(&self.totals)

@@ -44,7 +44,7 @@ fn base_return(base: &mut dyn FleetMoves, env: &mut FleetEnv, seed: u64) -> f64 
     let mut total = 0.0;
     while env.inner().is_running() {
         env.action_mask(&mut mask).unwrap();
-        base.fleet_moves(&[&*env], &rows, &mask, &mut moves)
+        base.fleet_moves(std::slice::from_ref(env), &rows, &mask, &mut moves)
             .unwrap();
         total += env.step_joint(&moves, &mut rows).unwrap().reward;
     }
@@ -154,7 +154,7 @@ struct OneMove;
 impl FleetMoves for OneMove {
     fn fleet_moves(
         &mut self,
-        worlds: &[&FleetEnv],
+        worlds: &[FleetEnv],
         _rows: &[f32],
         _masks: &[bool],
         moves: &mut Vec<usize>,
