@@ -18,11 +18,13 @@
 //! episode of 3 UAVs).
 use std::path::Path;
 
+mod common;
+
 use ris_uav_env::{
     ActionSpace, EnvConfig, Environment, FleetEnv, GreedyDeadline, Planner, PlannerConfig,
     RisUavEnv, run_episode,
 };
-use ris_uav_ppo::{Agent, FleetControllerConfig, fly_fleet};
+use ris_uav_ppo::{Agent, fly_fleet};
 use ris_uav_scenario::ScenarioConfig;
 
 /// First held-out scenario seed (docs/marl.md's).
@@ -98,14 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
 
     // The run's own controller settings give the view it was trained on.
-    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(
-        Path::new(run_dir).join("run.json"),
-    )?)?;
-    let fleet: FleetControllerConfig = serde_json::from_value(
-        run.get("fleet")
-            .cloned()
-            .ok_or("run.json has no `fleet`: not a multi-UAV run")?,
-    )?;
+    let (fleet, _) = common::fleet_run(run_dir)?;
     let mut world = ScenarioConfig::preset("multi-uav")?;
     world.fleet.uavs = uavs;
     world.fleet.starts.clear();

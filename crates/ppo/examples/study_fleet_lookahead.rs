@@ -18,13 +18,12 @@
 use std::path::Path;
 use std::time::Instant;
 
+mod common;
+
 use ris_uav_env::{
-    ActionSpace, EnvConfig, Environment, EpisodeMetrics, FleetEnv, GreedyDeadline, RisUavEnv,
-    run_episode,
+    ActionSpace, Environment, EpisodeMetrics, FleetEnv, GreedyDeadline, RisUavEnv, run_episode,
 };
-use ris_uav_ppo::{
-    Agent, FleetControllerConfig, LookaheadConfig, PolicyMoves, fly_fleet, fly_fleet_lookahead,
-};
+use ris_uav_ppo::{Agent, LookaheadConfig, PolicyMoves, fly_fleet, fly_fleet_lookahead};
 use ris_uav_scenario::ScenarioConfig;
 
 /// First held-out scenario seed (docs/marl.md's).
@@ -82,19 +81,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     tch::set_num_threads(1);
 
     // The run's own settings give the view and the objective it was trained on.
-    let run: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(
-        Path::new(run_dir).join("run.json"),
-    )?)?;
-    let fleet: FleetControllerConfig = serde_json::from_value(
-        run.get("fleet")
-            .cloned()
-            .ok_or("run.json has no `fleet`: not a multi-UAV run")?,
-    )?;
-    let mut env_config: EnvConfig = serde_json::from_value(
-        run.get("env")
-            .cloned()
-            .ok_or("run.json has no `env` settings")?,
-    )?;
+    let (fleet, mut env_config) = common::fleet_run(run_dir)?;
     if let Some(objective) = args.get(5) {
         env_config.objective = serde_json::from_value(objective.as_str().into())?;
     }

@@ -384,6 +384,20 @@ where
         minibatch: usize,
         learning_rate: f64,
     ) -> Result<ImitationStats, PpoError> {
+        let value_coef = self.config.vf_coef;
+        self.imitate_with_value_coef(demos, epochs, minibatch, learning_rate, value_coef)
+    }
+
+    /// [`imitate`](Self::imitate) with `value_coef` in place of the run's
+    /// `vf_coef` (0: the value network is not fitted).
+    pub(crate) fn imitate_with_value_coef(
+        &mut self,
+        demos: &Demonstrations,
+        epochs: usize,
+        minibatch: usize,
+        learning_rate: f64,
+        value_coef: f64,
+    ) -> Result<ImitationStats, PpoError> {
         let head = self.agent.head();
         let ActionHead::Categorical { n } = head else {
             return Err(PpoError::UnsupportedActionSpace {
@@ -430,7 +444,7 @@ where
         let c = &self.config;
         let coefs = LossCoefs {
             clip: c.clip_coef,
-            vf_coef: c.vf_coef,
+            vf_coef: value_coef,
             ent_coef: 0.0,
             clip_vloss: false,
             imitation_coef: 1.0,

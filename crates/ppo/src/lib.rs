@@ -54,7 +54,9 @@
 //!   [`fly_fleet_lookahead`] improves a fleet's base policy (the controller,
 //!   or a rule: [`PolicyMoves`]) at execution by trying each UAV's moves on
 //!   copies of the world (the rollout algorithm; centralised, as the
-//!   planner is).
+//!   planner is); [`Lookahead`] gives its joint move one state at a time,
+//!   the expert that [`fleet_lookahead_demonstrations`] and
+//!   [`fit_to_expert`] teach the controller (expert iteration).
 //! - [`TrainLog`]: CSV training curve and progress bar.
 //! - [`reexec_with_malloc_tuning`]: restarts a training program with glibc's
 //!   malloc tuned for libtorch ([`MALLOC_TUNING`]).
@@ -73,6 +75,7 @@ mod config;
 mod controller;
 mod distribution;
 mod error;
+mod expert_iteration;
 mod fleet_controller;
 mod gae;
 mod grad;
@@ -103,6 +106,9 @@ pub use controller::{
     planner_demonstrations, train_controller,
 };
 pub use error::PpoError;
+pub use expert_iteration::{
+    ExpertIterationConfig, fit_to_expert, fleet_lookahead_demonstrations, improve_by_lookahead,
+};
 pub use fleet_controller::{
     Critic, FleetControllerConfig, fleet_envs, fleet_planner_demonstrations,
     fleet_roll_in_demonstrations, fly_fleet, imitate_fleet_planner, train_fleet_controller,
@@ -114,7 +120,7 @@ pub use imitation::{
 };
 pub use item_scorer::{ItemScorer, LayoutRecord};
 pub use log::{CSV_HEADER, TrainLog, csv_row};
-pub use lookahead::{FleetMoves, LookaheadConfig, PolicyMoves, fly_fleet_lookahead};
+pub use lookahead::{FleetMoves, Lookahead, LookaheadConfig, PolicyMoves, fly_fleet_lookahead};
 pub use malloc::{MALLOC_TUNING, reexec_with_malloc_tuning};
 pub use network::{Mlp, MlpConfig};
 pub use policy::{AgentPolicy, ControllerPolicy};

@@ -219,19 +219,103 @@ pub fn fly_fleet_lookahead(
     seed: u64,
     config: &LookaheadConfig,
 ) -> Result<EpisodeMetrics, PpoError> {
-    config.validate()?;
+    let mut lookahead = Lookahead::new(*config)?;
     let (u, len) = (env.agent_rows(), env.observation_len());
     let mut rows = vec![0.0; u * len];
-    let mut mask = vec![false; u * MOVES];
     let mut chosen = Vec::with_capacity(u);
-    let mut trials = Trials::default();
     base.reset(seed);
     env.reset(seed, &mut rows)?;
     while env.inner().is_running() {
-        env.action_mask(&mut mask)?;
-        base.fleet_moves(std::slice::from_ref(env), &rows, &mask, &mut chosen)?;
+        lookahead.improve(base, env, &rows, &mut chosen)?;
+        env.step_joint(&chosen, &mut rows)?;
+    }
+    Ok(env.inner().metrics())
+}
+
+/// The lookahead of [`fly_fleet_lookahead`] one state at a time: the joint
+/// move it flies from a world's current state, for a teacher whose moves a
+/// policy learns (expert iteration,
+/// [`fleet_lookahead_demonstrations`](crate::fleet_lookahead_demonstrations)).
+/// It keeps the scratch of its trials between calls.
+#[derive(Debug)]
+pub struct Lookahead {
+    config: LookaheadConfig,
+    min_gain: f64,
+    trials: Trials,
+    rows: Vec<f32>,
+    mask: Vec<bool>,
+}
+
+impl Lookahead {
+    /// A lookahead with `config` (validated).
+    pub fn new(config: LookaheadConfig) -> Result<Self, PpoError> {
+        config.validate()?;
+        Ok(Lookahead {
+            config,
+            min_gain: 0.0,
+            trials: Trials::default(),
+            rows: Vec::new(),
+            mask: Vec::new(),
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &LookaheadConfig {
+        &self.config
+    }
+
+    /// The lookahead keeping the settled move (the base's, in the first
+    /// pass) unless another gathers more than `gain` more reward, in the
+    /// world's reward units (0 by default: any more). `gain` must be finite
+    /// and at least 0.
+    pub fn with_min_gain(mut self, gain: f64) -> Result<Self, PpoError> {
+        if !(gain.is_finite() && gain >= 0.0) {
+            return Err(PpoError::OutOfRange {
+                field: "min_gain",
+                value: gain,
+                range: "[0, inf)",
+            });
+        }
+        self.min_gain = gain;
+        Ok(self)
+    }
+
+    /// The joint move (one index into [`Move::ALL`] per UAV, into `moves`)
+    /// the lookahead over `base` flies from `env`'s current state. A base
+    /// with a memory of its own should have been [`reset`](FleetMoves::reset)
+    /// for the episode.
+    pub fn moves(
+        &mut self,
+        base: &mut dyn FleetMoves,
+        env: &FleetEnv,
+        moves: &mut Vec<usize>,
+    ) -> Result<(), PpoError> {
+        // The rows are written by the world; a copy spares `env` the scratch.
+        let mut here = env.clone();
+        let mut rows = std::mem::take(&mut self.rows);
+        rows.resize(env.agent_rows() * env.observation_len(), 0.0);
+        here.observe(&mut rows)?;
+        let improved = self.improve(base, env, &rows, moves);
+        self.rows = rows;
+        improved
+    }
+
+    /// [`moves`](Self::moves) given the state's rows `rows`, as the world
+    /// last wrote them.
+    fn improve(
+        &mut self,
+        base: &mut dyn FleetMoves,
+        env: &FleetEnv,
+        rows: &[f32],
+        chosen: &mut Vec<usize>,
+    ) -> Result<(), PpoError> {
+        let u = env.agent_rows();
+        self.mask.resize(u * MOVES, false);
+        env.action_mask(&mut self.mask)?;
+        base.fleet_moves(std::slice::from_ref(env), rows, &self.mask, chosen)?;
         check_moves(chosen.len(), u)?;
-        for a in (0..config.sweeps).flat_map(|_| 0..u) {
+        let mask = &self.mask;
+        for a in (0..self.config.sweeps).flat_map(|_| 0..u) {
             let own = chosen[a];
             // The move settled so far (the base's in the first pass) first,
             // so that a tie keeps it.
@@ -241,23 +325,26 @@ pub fn fly_fleet_lookahead(
             if candidates.len() == 1 {
                 continue;
             }
-            let totals = trials.run(base, env, &chosen, a, &candidates, config.horizon_slots)?;
+            let totals =
+                self.trials
+                    .run(base, env, chosen, a, &candidates, self.config.horizon_slots)?;
             let mut best = 0;
             for (c, &total) in totals.iter().enumerate() {
                 if total > totals[best] {
                     best = c;
                 }
             }
-            chosen[a] = candidates[best];
+            if totals[best] > totals[0] + self.min_gain {
+                chosen[a] = candidates[best];
+            }
         }
-        env.step_joint(&chosen, &mut rows)?;
+        Ok(())
     }
-    Ok(env.inner().metrics())
 }
 
 /// Scratch of one slot's trials: the copies of the world, their rows and
 /// masks (copy by copy), the base's moves for them and their rewards so far.
-#[derive(Default)]
+#[derive(Debug, Default)]
 struct Trials {
     copies: Vec<FleetEnv>,
     rows: Vec<f32>,

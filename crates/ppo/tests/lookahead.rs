@@ -2,14 +2,18 @@
 //! with a horizon to the episode's end it never returns less than its base,
 //! for a rule and for a network, for the served and the AoI objective; a
 //! horizon or a pass count of 0, and a base that moves too few UAVs, are
-//! refused.
+//! refused. Expert iteration: the lookahead one state at a time flies the
+//! episode `fly_fleet_lookahead` flies; its labels do not depend on the
+//! threads; the fit lowers the loss on them; bad settings are refused by
+//! name.
 
 use ris_uav_env::{
     EnvConfig, Environment, FleetEnv, GreedyDeadline, ObjectiveKind, RisUavEnv, Stationary,
 };
 use ris_uav_ppo::{
-    FleetControllerConfig, FleetMoves, LookaheadConfig, PolicyMoves, Ppo, PpoError, fleet_envs,
-    fly_fleet, fly_fleet_lookahead,
+    ExpertIterationConfig, FleetControllerConfig, FleetMoves, Lookahead, LookaheadConfig,
+    PolicyMoves, Ppo, PpoError, fit_to_expert, fleet_envs, fleet_lookahead_demonstrations,
+    fly_fleet, fly_fleet_lookahead, improve_by_lookahead,
 };
 use ris_uav_scenario::ScenarioConfig;
 
@@ -177,4 +181,177 @@ fn a_base_that_moves_too_few_uavs_is_refused() {
             ..
         })
     ));
+}
+
+fn aoi() -> EnvConfig {
+    EnvConfig {
+        objective: ObjectiveKind::Aoi,
+        ..EnvConfig::default()
+    }
+}
+
+/// A short lookahead over few scenarios, the expert flying.
+fn expert(threads: usize) -> (FleetControllerConfig, ExpertIterationConfig) {
+    let mut config = FleetControllerConfig::ours();
+    config.controller.teacher_threads = threads;
+    config.controller.imitation_minibatch = 60;
+    let expert = ExpertIterationConfig {
+        episodes: 3,
+        lookahead: LookaheadConfig {
+            horizon_slots: 4,
+            sweeps: 1,
+        },
+        min_gain: 0.0,
+        teacher_share: 1.0,
+        epochs: 40,
+        learning_rate: 1e-3,
+    };
+    (config, expert)
+}
+
+/// Stepping the world with `Lookahead::moves` (which writes the rows from a
+/// copy of the world) gives the episode `fly_fleet_lookahead` flies (which
+/// reads the rows each step wrote).
+#[test]
+fn the_lookahead_state_by_state_flies_the_lookaheads_episode() {
+    let config = LookaheadConfig {
+        horizon_slots: 6,
+        sweeps: 1,
+    };
+    let fleet = FleetControllerConfig::ours();
+    let mut env = FleetEnv::new(RisUavEnv::new(world(), aoi()).unwrap(), fleet.view()).unwrap();
+    let mut greedy = PolicyMoves::new(GreedyDeadline::new());
+    // The network reads the rows, the rule does not.
+    let envs = fleet_envs(&world(), aoi(), &fleet).unwrap();
+    let mut agent = Ppo::new(fleet.controller.ppo.clone(), envs)
+        .unwrap()
+        .into_agent();
+    for seed in 0..2 {
+        let bases: [&mut dyn FleetMoves; 2] = [&mut greedy, &mut agent];
+        for base in bases {
+            let flown = fly_fleet_lookahead(base, &mut env, seed, &config).unwrap();
+            let mut lookahead = Lookahead::new(config).unwrap();
+            let (u, len) = (env.agent_rows(), env.observation_len());
+            let (mut rows, mut moves) = (vec![0.0; u * len], Vec::new());
+            base.reset(seed);
+            env.reset(seed, &mut rows).unwrap();
+            while env.inner().is_running() {
+                lookahead.moves(base, &env, &mut moves).unwrap();
+                env.step_joint(&moves, &mut rows).unwrap();
+            }
+            assert_eq!(env.inner().metrics(), flown, "seed {seed}");
+        }
+    }
+}
+
+/// One demonstration per UAV and slot, the same on one thread and on two;
+/// with no margin the lookahead changes some of the untrained network's
+/// moves, with a margin beyond any slot's reward none; and the fit lowers
+/// the loss on the labels.
+#[test]
+fn the_experts_labels_are_learned_and_do_not_depend_on_the_threads() {
+    let (one, expert_config) = expert(1);
+    let (two, _) = expert(2);
+    let envs = || fleet_envs(&world(), aoi(), &one).unwrap();
+    let mut ppo = Ppo::new(one.controller.ppo.clone(), envs()).unwrap();
+    let demos =
+        fleet_lookahead_demonstrations(&world(), aoi(), &one, ppo.agent(), &expert_config, 0)
+            .unwrap();
+    let again =
+        fleet_lookahead_demonstrations(&world(), aoi(), &two, ppo.agent(), &expert_config, 0)
+            .unwrap();
+    assert_eq!(demos.len(), 3 * 30 * 2);
+    assert_eq!(demos.choices(), again.choices());
+    assert_eq!(demos.returns(), again.returns());
+    assert!(ppo.agent().agreement(&demos).unwrap() < 1.0);
+    // The AoI reward of a slot is at most 1 + the largest miss penalty over
+    // the devices (every device waiting, every one missing): 100 is beyond
+    // what any horizon of 4 slots can gain.
+    let unchanged = ExpertIterationConfig {
+        min_gain: 100.0,
+        ..expert_config
+    };
+    let own =
+        fleet_lookahead_demonstrations(&world(), aoi(), &one, ppo.agent(), &unchanged, 0).unwrap();
+    assert_eq!(ppo.agent().agreement(&own).unwrap(), 1.0);
+
+    let short = ExpertIterationConfig {
+        epochs: 1,
+        ..expert_config
+    };
+    let first = fit_to_expert(&mut ppo, &demos, &one, &short).unwrap();
+    let mut longer = Ppo::new(one.controller.ppo.clone(), envs()).unwrap();
+    let fitted = improve_by_lookahead(&mut longer, &world(), aoi(), &one, &expert_config).unwrap();
+    assert!(
+        fitted.imitation_loss < first.imitation_loss,
+        "loss {} after {} epochs, {} after 1",
+        fitted.imitation_loss,
+        expert_config.epochs,
+        first.imitation_loss
+    );
+}
+
+#[test]
+fn bad_settings_are_refused_by_name() {
+    let good = ExpertIterationConfig::default();
+    assert!(good.validate().is_ok());
+    let cases = [
+        (
+            ExpertIterationConfig {
+                episodes: 0,
+                ..good
+            },
+            "expert_iteration.episodes",
+        ),
+        (
+            ExpertIterationConfig { epochs: 0, ..good },
+            "expert_iteration.epochs",
+        ),
+        (
+            ExpertIterationConfig {
+                min_gain: -0.1,
+                ..good
+            },
+            "expert_iteration.min_gain",
+        ),
+        (
+            ExpertIterationConfig {
+                teacher_share: 1.5,
+                ..good
+            },
+            "expert_iteration.teacher_share",
+        ),
+        (
+            ExpertIterationConfig {
+                learning_rate: f64::NAN,
+                ..good
+            },
+            "expert_iteration.learning_rate",
+        ),
+        (
+            ExpertIterationConfig {
+                lookahead: LookaheadConfig {
+                    horizon_slots: 0,
+                    sweeps: 1,
+                },
+                ..good
+            },
+            "horizon_slots",
+        ),
+    ];
+    let lookahead = Lookahead::new(LookaheadConfig::default()).unwrap();
+    assert!(matches!(
+        lookahead.with_min_gain(f64::NAN),
+        Err(PpoError::OutOfRange {
+            field: "min_gain",
+            ..
+        })
+    ));
+    for (config, name) in cases {
+        let field = match config.validate() {
+            Err(PpoError::InvalidCount { field, .. } | PpoError::OutOfRange { field, .. }) => field,
+            other => panic!("{name}: {other:?}"),
+        };
+        assert_eq!(field, name);
+    }
 }
