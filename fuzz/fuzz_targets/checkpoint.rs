@@ -20,7 +20,8 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
-use ris_uav_env::{ActionSpace, UavAction};
+use ris_uav_env::UavAction;
+use ris_uav_rl::ActionSpace;
 use ris_uav_ppo::{Checkpoint, SIDECAR};
 use serde_json::Value;
 

@@ -6,7 +6,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use ris_uav_ppo::{ControllerConfig, PpoConfig};
+use ris_uav_ppo::PpoConfig;
+use ris_uav_agents::ControllerConfig;
 
 fn ppo(config: &PpoConfig) {
     if config.validate().is_ok() {

@@ -295,7 +295,7 @@ fn train_then_evaluate_matches_the_library() {
 
     let mut env = RisUavEnv::new(ScenarioConfig::fig4(), EnvConfig::default()).unwrap();
     let agent = ris_uav::ppo::Agent::load(&dir, env.observation_len(), env.action_space()).unwrap();
-    let mut policy = ris_uav::ppo::AgentPolicy::new(agent, true);
+    let mut policy = ris_uav::agents::AgentPolicy::new(agent, true);
     for (seed, row) in rows.as_array().unwrap().iter().enumerate() {
         let m = run_episode(&mut env, &mut policy, seed as u64).unwrap();
         assert_eq!(row["served"], m.served);
@@ -388,7 +388,7 @@ fn train_then_evaluate_matches_the_library() {
 fn train_ours_then_evaluate_matches_the_library() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-train-ours");
     let _ = std::fs::remove_dir_all(&dir);
-    let mut config = ris_uav::ppo::ControllerConfig::ours();
+    let mut config = ris_uav::agents::ControllerConfig::ours();
     config.teacher_episodes = 6;
     config.imitation_epochs = 3;
     config.imitation_minibatch = 100;
@@ -431,9 +431,9 @@ fn train_ours_then_evaluate_matches_the_library() {
         "json",
     ]);
     let view = ris_uav::env::TrajectoryView::new(config.trajectory).unwrap();
-    let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
+    let space = ris_uav::rl::ActionSpace::Discrete { n: 5 };
     let agent = ris_uav::ppo::Agent::load(&dir, view.observation_len(), space).unwrap();
-    let mut policy = ris_uav::ppo::ControllerPolicy::new(agent, view, true).unwrap();
+    let mut policy = ris_uav::agents::ControllerPolicy::new(agent, view, true).unwrap();
     let mut env = RisUavEnv::new(ScenarioConfig::fig4(), EnvConfig::default()).unwrap();
     for (seed, row) in rows.as_array().unwrap().iter().enumerate() {
         let m = run_episode(&mut env, &mut policy, seed as u64).unwrap();
@@ -477,7 +477,7 @@ fn train_ours_then_evaluate_matches_the_library() {
 fn train_a_fleet_then_fly_it_with_other_sizes() {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-train-fleet");
     let _ = std::fs::remove_dir_all(&dir);
-    let mut config = ris_uav::ppo::FleetControllerConfig::ours().controller;
+    let mut config = ris_uav::agents::FleetControllerConfig::ours().controller;
     config.teacher_episodes = 2;
     config.imitation_epochs = 2;
     config.imitation_minibatch = 100;

@@ -9,9 +9,8 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ris_uav_env::{
-    EnvConfig, Environment, Planner, PlannerConfig, RisUavEnv, run_episode, upper_bound,
-};
+use ris_uav_env::{EnvConfig, Planner, PlannerConfig, RisUavEnv, run_episode, upper_bound};
+use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;
 
 fn env() -> RisUavEnv {

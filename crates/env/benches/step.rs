@@ -14,9 +14,8 @@
 #![allow(missing_docs)]
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use ris_uav_env::{
-    EnvConfig, EnvStep, Environment, FleetEnv, FleetEnvConfig, Move, RisUavEnv, UavAction, VecEnv,
-};
+use ris_uav_env::{EnvConfig, FleetEnv, FleetEnvConfig, Move, RisUavEnv, UavAction};
+use ris_uav_rl::{EnvStep, Environment, VecEnv};
 use ris_uav_scenario::ScenarioConfig;
 
 /// The action of step `k`: a move cycling through the 5 and the first `C`

@@ -12,9 +12,10 @@
 use std::time::Instant;
 
 use ris_uav_env::{
-    EnvConfig, EnvError, Environment, GreedyDeadline, Move, Planner, PlannerConfig, Policy,
-    RandomWalk, RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
+    EnvConfig, EnvError, GreedyDeadline, Move, Planner, PlannerConfig, Policy, RandomWalk,
+    RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
 };
+use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;
 
 /// Tries every move, follows it with GreedyDeadline for `horizon` slots on a

@@ -1,5 +1,6 @@
 //! The RIS-UAV action: a move and a schedule (Sec. IV-A, "Action").
 
+use ris_uav_rl::{ActionSpace, PolicyAction, RlError};
 use serde::{Deserialize, Serialize};
 
 use crate::EnvError;
@@ -35,12 +36,15 @@ impl Move {
         self as usize
     }
 
-    /// The move of index `i`, or [`EnvError::UnknownChoice`].
+    /// The move of index `i`, or [`RlError::UnknownChoice`](ris_uav_rl::RlError::UnknownChoice).
     pub fn from_index(i: usize) -> Result<Move, EnvError> {
-        Move::ALL.get(i).copied().ok_or(EnvError::UnknownChoice {
-            choice: i,
-            n: Move::ALL.len(),
-        })
+        Move::ALL
+            .get(i)
+            .copied()
+            .ok_or(EnvError::Rl(RlError::UnknownChoice {
+                choice: i,
+                n: Move::ALL.len(),
+            }))
     }
 
     /// The unit step `(dx, dy)` of this move.
@@ -68,5 +72,69 @@ impl UavAction {
     /// A move with a schedule.
     pub fn new(movement: Move, schedule: Vec<usize>) -> Self {
         UavAction { movement, schedule }
+    }
+}
+
+/// The RIS-UAV action for a learner, in [`ActionSpace::ChoiceAndSubset`] with
+/// the paper's 5 moves: the choice is the move `a_U^n`, the subset the
+/// schedule `a_i^n` (Sec. IV-A).
+impl PolicyAction for UavAction {
+    fn initial(space: &ActionSpace) -> Result<Self, RlError> {
+        match space {
+            ActionSpace::ChoiceAndSubset { choices: 5, .. } => {
+                Ok(UavAction::new(Move::Hover, Vec::new()))
+            }
+            other => Err(RlError::UnsupportedActionSpace {
+                action: "UavAction",
+                space: format!("{other:?}"),
+            }),
+        }
+    }
+
+    fn assign(&mut self, choice: usize, subset: &[usize]) -> Result<(), RlError> {
+        self.movement = Move::ALL
+            .get(choice)
+            .copied()
+            .ok_or(RlError::UnknownChoice {
+                choice,
+                n: Move::ALL.len(),
+            })?;
+        self.schedule.clear();
+        self.schedule.extend_from_slice(subset);
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sample_maps_onto_move_and_schedule() {
+        let space = ActionSpace::ChoiceAndSubset {
+            choices: 5,
+            items: 4,
+            max_chosen: 2,
+        };
+        let mut a = UavAction::initial(&space).unwrap();
+        a.assign(2, &[3, 1]).unwrap();
+        assert_eq!(a, UavAction::new(Move::Forward, vec![3, 1]));
+        assert!(matches!(
+            a.assign(5, &[]),
+            Err(RlError::UnknownChoice { choice: 5, n: 5 })
+        ));
+        assert!(UavAction::initial(&ActionSpace::Discrete { n: 5 }).is_err());
+        let six = ActionSpace::ChoiceAndSubset {
+            choices: 6,
+            items: 4,
+            max_chosen: 2,
+        };
+        assert!(matches!(
+            UavAction::initial(&six),
+            Err(RlError::UnsupportedActionSpace {
+                action: "UavAction",
+                ..
+            })
+        ));
     }
 }

@@ -75,7 +75,8 @@ fn axis(start: f64, v: f64, size: f64) -> (i64, usize) {
 /// 2·10⁷ entries.
 ///
 /// ```
-/// use ris_uav_env::{EnvConfig, Environment, GreedyDeadline, RisUavEnv, run_episode, upper_bound};
+/// use ris_uav_env::{EnvConfig, GreedyDeadline, RisUavEnv, run_episode, upper_bound};
+/// use ris_uav_rl::Environment;
 /// use ris_uav_scenario::ScenarioConfig;
 ///
 /// let mut config = ScenarioConfig::preset("paper")?;

@@ -35,6 +35,7 @@ use ris_uav_scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
 use crate::EnvError;
+use ris_uav_rl::RlError;
 
 /// The built-in channel models, by name (the config surface of
 /// [`ChannelModel`]).
@@ -236,18 +237,18 @@ fn check_request(
     let k = request.devices.len();
     let m = if request.ris { p.cache.elements() } else { 0 };
     if per_link != k {
-        return Err(EnvError::BufferLength {
+        return Err(EnvError::Rl(RlError::BufferLength {
             name,
             expected: k,
             got: per_link,
-        });
+        }));
     }
     match cascaded {
-        Some(got) if got != k * m => Err(EnvError::BufferLength {
+        Some(got) if got != k * m => Err(EnvError::Rl(RlError::BufferLength {
             name: "cascaded",
             expected: k * m,
             got,
-        }),
+        })),
         _ => Ok(()),
     }
 }

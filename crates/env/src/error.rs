@@ -1,5 +1,6 @@
 //! The error type of this crate.
 
+use ris_uav_rl::RlError;
 use thiserror::Error;
 
 /// Everything that can go wrong building or stepping an environment.
@@ -16,36 +17,6 @@ pub enum EnvError {
         /// What it must be.
         expected: &'static str,
     },
-    /// A caller-owned buffer has the wrong length.
-    #[error("buffer `{name}` has length {got}, expected {expected}")]
-    BufferLength {
-        /// Which buffer.
-        name: &'static str,
-        /// Length required.
-        expected: usize,
-        /// Length passed.
-        got: usize,
-    },
-    /// `step` was called before `reset`, or after the episode ended.
-    #[error("the episode is over (or was never started): call reset first")]
-    EpisodeOver,
-    /// A joint step with another number of actions than the world has
-    /// agents (UAVs).
-    #[error("{got} actions for a world of {expected} agents: one action per UAV")]
-    ActionCount {
-        /// Actions given.
-        got: usize,
-        /// Agents of the world.
-        expected: usize,
-    },
-    /// A discrete choice outside `0..n`.
-    #[error("action choice {choice} is out of range 0..{n}")]
-    UnknownChoice {
-        /// The choice given.
-        choice: usize,
-        /// Number of choices.
-        n: usize,
-    },
     /// A scheduled device index outside `0..devices`.
     #[error("scheduled device {index} does not exist (the scenario has {devices} devices)")]
     UnknownDevice {
@@ -60,6 +31,12 @@ pub enum EnvError {
         /// The repeated index.
         index: usize,
     },
+    /// The environment protocol refused a call (a buffer of the wrong length,
+    /// a step past the episode's end, an action count, a choice or an episode
+    /// state the world cannot use) or a user's own code behind a seam or a
+    /// policy failed ([`RlError::User`], which [`EnvError::user`] makes).
+    #[error(transparent)]
+    Rl(#[from] RlError),
     /// The scenario config is invalid or could not be generated.
     #[error(transparent)]
     Scenario(#[from] ris_uav_scenario::ScenarioError),
@@ -97,18 +74,6 @@ pub enum EnvError {
         /// The environment's scenario.
         env: String,
     },
-    /// The environment cannot put back an episode state
-    /// ([`Environment::restore_state`](crate::Environment::restore_state)'s
-    /// default).
-    #[error("this environment cannot restore an episode state (it does not snapshot)")]
-    SnapshotUnsupported,
-    /// An episode state that cannot be restored here: unreadable, written by
-    /// another kind of environment, or inconsistent with this one's world.
-    #[error("episode state cannot be restored: {reason}")]
-    BadSnapshot {
-        /// What is wrong with it.
-        reason: String,
-    },
     /// A seam filled by a user (channel model, objective, phase solver)
     /// answered something the world cannot use; the episode ends there.
     #[error("the {seam} failed in slot {slot}: {problem}")]
@@ -120,23 +85,12 @@ pub enum EnvError {
         /// What was wrong with its answer.
         problem: String,
     },
-    /// An error of a user's own code behind a seam or a policy, kept as the
-    /// source ([`EnvError::user`] wraps one).
-    #[error("{0}")]
-    User(#[source] Box<dyn std::error::Error + Send + Sync + 'static>),
-    /// The thread stepping some of a `VecEnv`'s environments panicked (an
-    /// environment's `step` or `reset` did); the vector cannot go on.
-    #[error("the thread stepping environments {first}.. of the vector panicked")]
-    WorkerPanicked {
-        /// The first environment of that thread's share.
-        first: usize,
-    },
 }
 
 impl EnvError {
     /// Wraps an error of a user's own code (a channel model, objective,
     /// solver or policy of their crate) so it travels as this crate's error
-    /// with its source kept.
+    /// ([`RlError::User`]) with its source kept.
     ///
     /// ```
     /// use ris_uav_env::EnvError;
@@ -145,6 +99,6 @@ impl EnvError {
     /// assert!(std::error::Error::source(&e).is_some());
     /// ```
     pub fn user(error: impl std::error::Error + Send + Sync + 'static) -> Self {
-        EnvError::User(Box::new(error))
+        EnvError::Rl(RlError::user(error))
     }
 }

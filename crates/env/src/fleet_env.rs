@@ -42,11 +42,11 @@
 use ris_uav_channel::horizontal_distance;
 use serde::{Deserialize, Serialize};
 
-use crate::environment::check_len;
 use crate::{
-    ActionSpace, EnvError, Environment, ItemLayout, Move, RisUavEnv, SeparationMode, SlotInfo,
-    TrajectoryConfig, TrajectoryView, Transition, UavAction, UavView, WorldView,
+    EnvError, Move, RisUavEnv, SeparationMode, SlotInfo, TrajectoryConfig, TrajectoryView,
+    UavAction, UavView, WorldView,
 };
+use ris_uav_rl::{ActionSpace, Environment, ItemLayout, RlError, Transition, check_len};
 
 /// Entries per neighbour in an agent's observation: present, `x` and `y`
 /// offset.
@@ -314,10 +314,10 @@ impl FleetEnv {
     ) -> Result<Transition<SlotInfo>, EnvError> {
         let u = self.env.uav_count();
         if moves.len() != u {
-            return Err(EnvError::ActionCount {
+            return Err(EnvError::Rl(RlError::ActionCount {
                 got: moves.len(),
                 expected: u,
-            });
+            }));
         }
         check_len(
             "observations",
@@ -325,7 +325,7 @@ impl FleetEnv {
             u * self.observation_len(),
         )?;
         if !self.env.is_running() {
-            return Err(EnvError::EpisodeOver);
+            return Err(EnvError::Rl(RlError::EpisodeOver));
         }
         self.taken.fill(false);
         for (a, &choice) in moves.iter().enumerate() {
@@ -406,6 +406,7 @@ fn own_rewards_apply(env: &RisUavEnv, reward: AgentReward) -> Result<(), EnvErro
 }
 
 impl Environment for FleetEnv {
+    type Error = EnvError;
     type Action = usize;
     type Info = SlotInfo;
 
@@ -439,7 +440,7 @@ impl Environment for FleetEnv {
     }
 
     /// The one agent's move; a fleet of several is
-    /// [`EnvError::ActionCount`] (use [`step_joint`](Self::step_joint)).
+    /// [`RlError::ActionCount`](ris_uav_rl::RlError::ActionCount) (use [`step_joint`](Self::step_joint)).
     fn step(
         &mut self,
         action: &usize,

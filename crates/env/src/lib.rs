@@ -1,10 +1,11 @@
-//! The MDP of RIS-assisted UAV data collection (Sec. IV-A of the paper), baseline
-//! policies and vectorised environments, behind a gym-like [`Environment`] trait.
+//! The world of RIS-assisted UAV data collection: the MDP (Sec. IV-A of the
+//! paper) with its seams, baseline policies, the planner and the upper bound,
+//! and its trajectory and fleet views, each an
+//! [`Environment`](ris_uav_rl::Environment) of the `ris-uav-rl` protocol.
 //!
 //! ```
-//! use ris_uav_env::{
-//!     EnvConfig, Environment, GreedyDeadline, Move, RisUavEnv, UavAction, run_episode,
-//! };
+//! use ris_uav_env::{EnvConfig, GreedyDeadline, Move, RisUavEnv, UavAction, run_episode};
+//! use ris_uav_rl::Environment;
 //! use ris_uav_scenario::ScenarioConfig;
 //!
 //! // The paper's world (I = 50, M = 100, C = 3), a new scenario per reset seed,
@@ -45,20 +46,13 @@
 //!   [`PhaseSolver`], and [`WorldView`], the state a policy reads.
 //! - [`Policy`] and the baselines [`RandomWalk`], [`Stationary`] (the paper's)
 //!   and [`GreedyDeadline`] (ours), for any [`WorldView`].
-//! - [`VecEnv`]: many environments with same-step autoreset, on a thread pool,
-//!   with results independent of the thread count.
 //! - [`stats`]: means and 95 % confidence intervals over test scenarios and
 //!   training seeds.
-//! - [`CartPole`]: a task unrelated to RIS, proving learners written against
-//!   [`Environment`] are generic.
 
 mod action;
 mod bound;
-pub mod cartpole;
 pub mod channel_model;
 mod config;
-mod environment;
-mod episode_state;
 mod error;
 mod fleet_env;
 mod metrics;
@@ -69,20 +63,16 @@ pub mod policy;
 mod ris_uav;
 pub mod stats;
 mod trajectory_env;
-mod vec_env;
 mod world;
 
 pub use action::{Move, UavAction};
 pub use bound::{UpperBound, upper_bound};
-#[doc(no_inline)]
-pub use cartpole::CartPole;
 #[doc(no_inline)]
 pub use channel_model::{
     ChannelKind, ChannelModel, CloneChannelModel, LinkRequest, PaperChannel, RateCase, RateScratch,
     RicianChannel, SlotDraws,
 };
 pub use config::{EnvConfig, PhaseMethod, SeparationMode, Shaping};
-pub use environment::{ActionSpace, Environment, ItemLayout, Transition};
 pub use error::EnvError;
 pub use fleet_env::{AgentReward, FleetEnv, FleetEnvConfig, MAX_NEIGHBOURS, NEIGHBOUR_FEATURES};
 pub use metrics::{DeviceSlot, EpisodeMetrics, FleetMetrics, FleetSlot, SlotInfo, SlotRecord};
@@ -100,7 +90,6 @@ pub use ris_uav::{EnvSnapshot, RisUavEnv, ScenarioSource};
 pub use trajectory_env::{
     DEVICE_FEATURES, MAX_OBSERVED_DEVICES, TrajectoryConfig, TrajectoryEnv, TrajectoryView,
 };
-pub use vec_env::{EnvStep, EpisodeInFlight, EpisodeSummary, VecEnv, VecEnvState, episode_seed};
 pub use world::{UavView, WorldView};
 
 /// The crate README's example, compiled and run as a doctest so it stays true.

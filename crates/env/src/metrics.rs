@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::Move;
 
-/// Per-step details returned in [`Transition::info`](crate::Transition::info).
+/// Per-step details returned in [`Transition::info`](ris_uav_rl::Transition::info).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 #[non_exhaustive]
 pub struct SlotInfo {

@@ -59,7 +59,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::bound::Relaxation;
 use crate::policy::deadline_first;
-use crate::{EnvError, EnvSnapshot, Environment, Move, Policy, RisUavEnv, UavAction, WorldView};
+use crate::{EnvError, EnvSnapshot, Move, Policy, RisUavEnv, UavAction, WorldView};
+use ris_uav_rl::Environment;
 
 /// Weight of the data share collected from unfinished devices in a state's score.
 const PROGRESS_WEIGHT: f64 = 0.5;

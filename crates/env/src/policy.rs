@@ -18,9 +18,9 @@ use ris_uav_channel::{Point3, horizontal_distance};
 
 use crate::world::{landing, toward};
 use crate::{
-    EnvError, Environment, EpisodeMetrics, Move, RateCase, RateScratch, RisUavEnv, UavAction,
-    UavView, WorldView,
+    EnvError, EpisodeMetrics, Move, RateCase, RateScratch, RisUavEnv, UavAction, UavView, WorldView,
 };
+use ris_uav_rl::Environment;
 
 /// A decision rule for the RIS-UAV MDP over worlds of type `W` (by default
 /// the paper's [`RisUavEnv`]). It sees the world's full state (heuristics need
@@ -81,7 +81,7 @@ pub fn run_episode<W>(
     seed: u64,
 ) -> Result<EpisodeMetrics, EnvError>
 where
-    W: WorldView + Environment<Action = UavAction>,
+    W: WorldView + Environment<Action = UavAction, Error = EnvError>,
 {
     let mut obs = vec![0.0; env.observation_len()];
     env.reset(seed, &mut obs)?;

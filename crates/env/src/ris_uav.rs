@@ -11,15 +11,14 @@ use ris_uav_phase::{
 use ris_uav_scenario::{Scenario, ScenarioConfig};
 use serde::{Deserialize, Serialize};
 
-use crate::environment::check_len;
-use crate::episode_state::{RngState, bad_state, from_bytes, to_bytes};
 use crate::metrics::{DeviceSlot, EpisodeMetrics, FleetMetrics, FleetSlot, SlotInfo, SlotRecord};
 use crate::objective::{SlotEvents, aoi_summary, delivered_bits};
 use crate::{
-    ActionSpace, ChannelModel, EnvConfig, EnvError, Environment, ItemLayout, LinkRequest,
-    Objective, PhaseMethod, PhaseSolver, RateCase, RateScratch, SeparationMode, SlotDraws,
-    Transition, UavAction, WorldView,
+    ChannelModel, EnvConfig, EnvError, LinkRequest, Objective, PhaseMethod, PhaseSolver, RateCase,
+    RateScratch, SeparationMode, SlotDraws, UavAction, WorldView,
 };
+use ris_uav_rl::snapshot::{RngState, bad_state, from_bytes, to_bytes};
+use ris_uav_rl::{ActionSpace, Environment, ItemLayout, RlError, Transition, check_len};
 
 /// Where each episode's world comes from.
 #[derive(Debug, Clone, PartialEq)]
@@ -76,7 +75,7 @@ const FADING_STREAM: u64 = 0x4661_6469_6E67_2121;
 /// UAV: the moves, the separation rule ([`SeparationMode`]), each device to
 /// the first UAV in UAV order that scheduled it, every UAV's links filled at
 /// its position and one RIS configuration for all of them; `step` is one
-/// UAV's and refuses a fleet ([`EnvError::ActionCount`]).
+/// UAV's and refuses a fleet ([`RlError::ActionCount`](ris_uav_rl::RlError::ActionCount)).
 ///
 /// **Action**: [`UavAction`]; schedules longer than `C`, with duplicates or with
 /// unknown devices are errors and leave the state unchanged. The
@@ -941,7 +940,8 @@ impl EpisodeState {
             return Err(bad_state(format!(
                 "slot {} (running: {}) in an episode of {horizon} slots",
                 self.slot, self.running
-            )));
+            ))
+            .into());
         }
         if let Some(m) = self
             .meters
@@ -951,7 +951,8 @@ impl EpisodeState {
             return Err(bad_state(format!(
                 "an energy meter counts {} hover and {} moving slots after slot {}",
                 m.hover_slots, m.moving_slots, self.slot
-            )));
+            ))
+            .into());
         }
         let per_device = [
             ("fetched", self.fetched.len()),
@@ -962,34 +963,37 @@ impl EpisodeState {
                 return Err(bad_state(format!(
                     "`{field}` has {len} entries for {} devices",
                     self.devices
-                )));
+                ))
+                .into());
             }
         }
         if let Some(u) = self.fetched.iter().find(|u| !(u.is_finite() && **u >= 0.0)) {
-            return Err(bad_state(format!("bits received {u}")));
+            return Err(bad_state(format!("bits received {u}")).into());
         }
         if let Some(c) = self.completed_at.iter().flatten().find(|&&c| c > self.slot) {
             return Err(bad_state(format!(
                 "a device completed in slot {c}, after the last slot played {}",
                 self.slot
-            )));
+            ))
+            .into());
         }
         if self.meters.len() != self.positions.len() || self.positions.is_empty() {
             return Err(bad_state(format!(
                 "{} energy meters for {} UAVs",
                 self.meters.len(),
                 self.positions.len()
-            )));
+            ))
+            .into());
         }
         if let Some(p) = self
             .positions
             .iter()
             .find(|p| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()))
         {
-            return Err(bad_state(format!("UAV position {p:?}")));
+            return Err(bad_state(format!("UAV position {p:?}")).into());
         }
         if !self.total_reward.is_finite() {
-            return Err(bad_state(format!("total reward {}", self.total_reward)));
+            return Err(bad_state(format!("total reward {}", self.total_reward)).into());
         }
         let mut meters = Vec::with_capacity(self.meters.len());
         for reading in &self.meters {
@@ -1129,6 +1133,7 @@ impl WorldView for RisUavEnv {
 }
 
 impl Environment for RisUavEnv {
+    type Error = EnvError;
     type Action = UavAction;
     type Info = SlotInfo;
 
@@ -1182,7 +1187,7 @@ impl Environment for RisUavEnv {
 
     /// One UAV's slot; a world of several UAVs is stepped with
     /// [`step_joint`](Environment::step_joint), one action per UAV (this is
-    /// [`EnvError::ActionCount`] there).
+    /// [`RlError::ActionCount`](ris_uav_rl::RlError::ActionCount) there).
     fn step(
         &mut self,
         action: &UavAction,
@@ -1204,13 +1209,13 @@ impl Environment for RisUavEnv {
     ) -> Result<Transition<SlotInfo>, EnvError> {
         check_len("observation", observation.len(), self.observation_len())?;
         if actions.len() != self.positions.len() {
-            return Err(EnvError::ActionCount {
+            return Err(EnvError::Rl(RlError::ActionCount {
                 got: actions.len(),
                 expected: self.positions.len(),
-            });
+            }));
         }
         if !self.running {
-            return Err(EnvError::EpisodeOver);
+            return Err(EnvError::Rl(RlError::EpisodeOver));
         }
         for action in actions {
             self.check_schedule(&action.schedule)?;
@@ -1378,7 +1383,10 @@ impl Environment for RisUavEnv {
     /// its seed: an environment drawing its scenarios regenerates it, one
     /// playing a fixed world must play the same one.
     fn snapshot_state(&self) -> Result<Option<Vec<u8>>, EnvError> {
-        to_bytes(STATE_KIND, EpisodeState::of(&self.snapshot())).map(Some)
+        Ok(Some(to_bytes(
+            STATE_KIND,
+            EpisodeState::of(&self.snapshot()),
+        )?))
     }
 
     /// Puts back a state of [`snapshot_state`](Environment::snapshot_state):
@@ -1395,7 +1403,8 @@ impl Environment for RisUavEnv {
                 "a state of {} UAVs, restored into a world of {}",
                 state.positions.len(),
                 self.positions.len()
-            )));
+            ))
+            .into());
         }
         let horizon = match &self.source {
             ScenarioSource::Generate(config) => config.time.horizon_slots,

@@ -38,12 +38,9 @@
 use ris_uav_channel::horizontal_distance;
 use serde::{Deserialize, Serialize};
 
-use crate::environment::check_len;
 use crate::policy::GreedyDeadline;
-use crate::{
-    ActionSpace, EnvConfig, EnvError, Environment, ItemLayout, Move, Policy, RisUavEnv, SlotInfo,
-    Transition, UavAction, WorldView,
-};
+use crate::{EnvConfig, EnvError, Move, Policy, RisUavEnv, SlotInfo, UavAction, WorldView};
+use ris_uav_rl::{ActionSpace, Environment, ItemLayout, RlError, Transition, check_len};
 
 /// Features per observed device.
 pub const DEVICE_FEATURES: usize = 12;
@@ -298,6 +295,7 @@ impl TrajectoryEnv {
 }
 
 impl Environment for TrajectoryEnv {
+    type Error = EnvError;
     type Action = usize;
     type Info = SlotInfo;
 
@@ -328,7 +326,7 @@ impl Environment for TrajectoryEnv {
     ) -> Result<Transition<SlotInfo>, EnvError> {
         check_len("observation", observation.len(), self.observation_len())?;
         if !self.env.is_running() {
-            return Err(EnvError::EpisodeOver);
+            return Err(EnvError::Rl(RlError::EpisodeOver));
         }
         let full = self.view.action_for(&self.env, *action)?;
         let t = self.env.step(&full, &mut self.inner_obs)?;

@@ -6,6 +6,7 @@ use ris_uav_channel::{Point3, horizontal_distance};
 use ris_uav_scenario::Scenario;
 
 use crate::{EnvError, EpisodeMetrics, Move, RateCase, RateScratch};
+use ris_uav_rl::check_len;
 
 /// What a policy may read of the world's state: the scenario, the slot, the
 /// UAV's position, each device's progress, and the channel's best-case rates
@@ -15,7 +16,7 @@ use crate::{EnvError, EpisodeMetrics, Move, RateCase, RateScratch};
 /// The baselines ([`GreedyDeadline`](crate::GreedyDeadline),
 /// [`RandomWalk`](crate::RandomWalk), [`Stationary`](crate::Stationary)) act
 /// on any `WorldView`; [`run_episode`](crate::run_episode) plays any world
-/// that is also an [`Environment`](crate::Environment) with
+/// that is also an [`Environment`](ris_uav_rl::Environment) with
 /// [`UavAction`](crate::UavAction)s.
 ///
 /// A wrapper implements the required methods by delegation ([docs/extending.md](https://github.com/ris-uav/ris-uav/blob/main/docs/extending.md)
@@ -144,7 +145,7 @@ impl<'a, W: WorldView + ?Sized> UavView<'a, W> {
             value: uav.to_string(),
             expected: "the index of one of the world's UAVs",
         })?;
-        crate::environment::check_len("taken", taken.len(), world.scenario().devices.len())?;
+        check_len("taken", taken.len(), world.scenario().devices.len())?;
         Ok(UavView {
             world,
             position,

@@ -4,9 +4,10 @@
 //! are tested at their maximum and just past it.
 
 use ris_uav_env::{
-    CartPole, EnvConfig, EnvError, Environment, MAX_OBSERVED_DEVICES, Move, Planner, PlannerConfig,
-    RisUavEnv, TrajectoryConfig, UavAction, VecEnv, upper_bound,
+    EnvConfig, EnvError, MAX_OBSERVED_DEVICES, Move, Planner, PlannerConfig, RisUavEnv,
+    TrajectoryConfig, UavAction, upper_bound,
 };
+use ris_uav_rl::{Environment, RlError};
 use ris_uav_scenario::ScenarioConfig;
 
 /// Asserts `result` is `InvalidConfig` for `field` with `value` (as text).
@@ -206,7 +207,7 @@ fn stepping_before_reset_is_refused() {
     let action = UavAction::new(Move::Hover, vec![]);
     assert!(matches!(
         env.step(&action, &mut obs),
-        Err(EnvError::EpisodeOver)
+        Err(EnvError::Rl(RlError::EpisodeOver))
     ));
 }
 
@@ -216,7 +217,7 @@ fn an_observation_buffer_of_the_wrong_length_is_refused() {
     let len = env.observation_len();
     let mut obs = vec![0.0; len + 1];
     match env.reset(1, &mut obs) {
-        Err(EnvError::BufferLength { expected, got, .. }) => {
+        Err(EnvError::Rl(RlError::BufferLength { expected, got, .. })) => {
             assert_eq!((expected, got), (len, len + 1));
         }
         other => panic!("expected BufferLength, got {other:?}"),
@@ -234,31 +235,6 @@ fn restoring_a_snapshot_of_another_scenario_is_refused() {
         other.restore(&snapshot),
         Err(EnvError::SnapshotMismatch { .. })
     ));
-}
-
-#[test]
-fn a_cartpole_choice_out_of_range_is_refused() {
-    let mut env = CartPole::default();
-    let mut obs = [0.0; 4];
-    env.reset(1, &mut obs).unwrap();
-    assert!(matches!(
-        env.step(&2, &mut obs),
-        Err(EnvError::UnknownChoice { choice: 2, n: 2 })
-    ));
-}
-
-#[test]
-fn a_vector_of_no_environments_is_refused() {
-    assert_invalid(
-        VecEnv::<CartPole>::new(Vec::new(), 1, 1),
-        "envs",
-        "0 environments",
-    );
-}
-
-#[test]
-fn a_vector_on_zero_threads_is_refused() {
-    assert_invalid(VecEnv::new(vec![CartPole::default()], 1, 0), "threads", "0");
 }
 
 #[test]

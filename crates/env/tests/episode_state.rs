@@ -7,9 +7,10 @@ use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{
-    ActionSpace, CartPole, ChannelKind, EnvConfig, EnvError, EnvStep, Environment, Move,
-    PhaseMethod, RisUavEnv, TrajectoryConfig, TrajectoryEnv, Transition, UavAction, VecEnv,
+    ChannelKind, EnvConfig, EnvError, Move, PhaseMethod, RisUavEnv, TrajectoryConfig,
+    TrajectoryEnv, UavAction,
 };
+use ris_uav_rl::{CartPole, EnvStep, Environment, RlError, Transition, VecEnv};
 use ris_uav_scenario::{Scenario, ScenarioConfig};
 
 fn small(devices: u32, horizon: u32) -> ScenarioConfig {
@@ -127,23 +128,6 @@ fn the_trajectory_formulation_continues_exactly() {
     assert_eq!(env.inner().metrics(), copy.inner().metrics());
 }
 
-#[test]
-fn cartpole_continues_exactly_and_keeps_its_step_limit() {
-    let mut env = CartPole::with_max_steps(40);
-    let mut obs = [0.0f32; 4];
-    env.reset(5, &mut obs).unwrap();
-    play(&mut env, &[1, 0, 1, 1]);
-    let state = env.snapshot_state().unwrap().unwrap();
-    let mut copy = CartPole::with_max_steps(40);
-    copy.restore_state(&state).unwrap();
-    let actions: Vec<usize> = (0..50).map(|k| k % 2).collect();
-    assert_eq!(play(&mut env, &actions), play(&mut copy, &actions));
-    assert!(matches!(
-        CartPole::new().restore_state(&state),
-        Err(EnvError::BadSnapshot { .. })
-    ));
-}
-
 /// A vector restored from a snapshot, on another thread count, goes on as
 /// the original across episode ends (the horizon is 6 slots).
 #[test]
@@ -192,7 +176,7 @@ fn a_restored_vector_continues_exactly() {
     let short = VecEnv::new(envs().into_iter().take(2).collect(), 0, 1);
     assert!(matches!(
         short.unwrap().restore(&state),
-        Err(EnvError::BadSnapshot { .. })
+        Err(EnvError::Rl(RlError::BadSnapshot { .. }))
     ));
 }
 
@@ -243,51 +227,14 @@ fn unusable_states_are_typed_errors_that_change_nothing() {
         uncounted.into_bytes(),
     ] {
         let e = env.restore_state(&bad).unwrap_err();
-        assert!(matches!(e, EnvError::BadSnapshot { .. }), "{e}");
+        assert!(
+            matches!(e, EnvError::Rl(RlError::BadSnapshot { .. })),
+            "{e}"
+        );
     }
     assert!(env.snapshot().same_state(&before));
     env.restore_state(&own).unwrap();
     assert!(env.snapshot().same_state(&before));
-}
-
-/// An environment of a user's that does not snapshot says so, and refuses
-/// a state; a vector of them has no snapshot.
-#[test]
-fn environments_without_snapshots_say_so() {
-    struct Counter(u32);
-    impl Environment for Counter {
-        type Action = usize;
-        type Info = ();
-        fn observation_len(&self) -> usize {
-            1
-        }
-        fn action_space(&self) -> ActionSpace {
-            ActionSpace::Discrete { n: 2 }
-        }
-        fn reset(&mut self, _seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
-            self.0 = 0;
-            obs[0] = 0.0;
-            Ok(())
-        }
-        fn step(&mut self, _a: &usize, obs: &mut [f32]) -> Result<Transition<()>, EnvError> {
-            self.0 += 1;
-            obs[0] = self.0 as f32;
-            Ok(Transition {
-                reward: 1.0,
-                terminated: self.0 == 3,
-                truncated: false,
-                info: (),
-            })
-        }
-    }
-    let mut env = Counter(0);
-    assert_eq!(env.snapshot_state().unwrap(), None);
-    assert!(matches!(
-        env.restore_state(b"{}"),
-        Err(EnvError::SnapshotUnsupported)
-    ));
-    let vec = VecEnv::new(vec![Counter(0), Counter(0)], 1, 1).unwrap();
-    assert_eq!(vec.snapshot().unwrap(), None);
 }
 
 /// A fleet's state (every UAV's position and energy, its counters) restores

@@ -7,11 +7,12 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::Point3;
 use ris_uav_env::{
-    AgentReward, EnvConfig, EnvError, EnvStep, Environment, EpisodeMetrics, FleetEnv,
-    FleetEnvConfig, GreedyDeadline, Move, Objective, ObjectiveKind, Planner, PlannerConfig, Policy,
-    RandomWalk, RisUavEnv, SeparationMode, Shaping, SlotEvents, Stationary, TrajectoryConfig,
-    TrajectoryEnv, UavAction, VecEnv, episode_seed, run_episode, upper_bound,
+    AgentReward, EnvConfig, EnvError, EpisodeMetrics, FleetEnv, FleetEnvConfig, GreedyDeadline,
+    Move, Objective, ObjectiveKind, Planner, PlannerConfig, Policy, RandomWalk, RisUavEnv,
+    SeparationMode, Shaping, SlotEvents, Stationary, TrajectoryConfig, TrajectoryEnv, UavAction,
+    run_episode, upper_bound,
 };
+use ris_uav_rl::{EnvStep, Environment, RlError, VecEnv, episode_seed};
 use ris_uav_scenario::{Device, Scenario, ScenarioConfig};
 
 fn fleet(uavs: u32, devices: u32, d_min: f64) -> ScenarioConfig {
@@ -186,10 +187,10 @@ fn fleets_refuse_what_flies_one_uav() {
     let one = UavAction::new(Move::Forward, vec![]);
     assert!(matches!(
         env.step(&one, &mut obs),
-        Err(EnvError::ActionCount {
+        Err(EnvError::Rl(RlError::ActionCount {
             got: 1,
             expected: 3
-        })
+        }))
     ));
     assert!(env.snapshot().same_state(&before));
     let mut paper = RisUavEnv::new(ScenarioConfig::paper(), EnvConfig::default()).unwrap();
@@ -198,10 +199,10 @@ fn fleets_refuse_what_flies_one_uav() {
     let three = vec![one.clone(), one.clone(), one];
     assert!(matches!(
         paper.step_joint(&three, &mut paper_obs),
-        Err(EnvError::ActionCount {
+        Err(EnvError::Rl(RlError::ActionCount {
             got: 3,
             expected: 1
-        })
+        }))
     ));
     let named = |e: EnvError| {
         matches!(
@@ -379,10 +380,10 @@ fn the_fleet_as_agents_sees_and_masks_each_uav() {
     }
     assert!(matches!(
         agents.step_joint(&[0, 0], &mut obs),
-        Err(EnvError::ActionCount {
+        Err(EnvError::Rl(RlError::ActionCount {
             got: 2,
             expected: 3
-        })
+        }))
     ));
     assert!(matches!(
         FleetEnv::new(

@@ -3,9 +3,8 @@
 use proptest::prelude::*;
 use ris_uav_channel::Point3;
 use ris_uav_energy::{PropulsionModel, trajectory_energy};
-use ris_uav_env::{
-    EnvConfig, EnvError, EnvStep, Environment, Move, PhaseMethod, RisUavEnv, UavAction, VecEnv,
-};
+use ris_uav_env::{EnvConfig, EnvError, Move, PhaseMethod, RisUavEnv, UavAction};
+use ris_uav_rl::{EnvStep, Environment, RlError, VecEnv};
 use ris_uav_scenario::{Device, Scenario, ScenarioConfig};
 
 fn obs_for(env: &RisUavEnv) -> Vec<f32> {
@@ -116,7 +115,7 @@ fn bad_actions_are_errors_and_change_nothing() {
     let mut obs = obs_for(&env);
     assert!(matches!(
         env.step(&UavAction::new(Move::Hover, vec![]), &mut obs),
-        Err(EnvError::EpisodeOver)
+        Err(EnvError::Rl(RlError::EpisodeOver))
     ));
     env.reset(1, &mut obs).unwrap();
     let before = obs.clone();
@@ -141,7 +140,7 @@ fn bad_actions_are_errors_and_change_nothing() {
     let mut short = vec![0.0; 3];
     assert!(matches!(
         env.reset(1, &mut short),
-        Err(EnvError::BufferLength { .. })
+        Err(EnvError::Rl(RlError::BufferLength { .. }))
     ));
 }
 
@@ -283,7 +282,7 @@ fn same_seed_same_episode() {
 
 /// Each step's observations and (reward, finished episode) of every
 /// environment.
-type StepLog = Vec<(Vec<f32>, Vec<(f64, Option<ris_uav_env::EpisodeSummary>)>)>;
+type StepLog = Vec<(Vec<f32>, Vec<(f64, Option<ris_uav_rl::EpisodeSummary>)>)>;
 
 /// 100 steps of a 4-environment `VecEnv` seeded `seed` on `threads`
 /// threads. `start` gets the new vector and resets it into the observations.

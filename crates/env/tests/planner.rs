@@ -6,9 +6,10 @@ use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::Point3;
 use ris_uav_energy::trajectory_energy;
 use ris_uav_env::{
-    EnvConfig, EnvError, Environment, GreedyDeadline, Move, PhaseMethod, Planner, PlannerConfig,
-    Policy, RandomWalk, RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
+    EnvConfig, EnvError, GreedyDeadline, Move, PhaseMethod, Planner, PlannerConfig, Policy,
+    RandomWalk, RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
 };
+use ris_uav_rl::Environment;
 use ris_uav_scenario::{Device, Scenario, ScenarioConfig};
 
 fn small(devices: u32, elements: u32, horizon: u32) -> ScenarioConfig {

@@ -1,9 +1,10 @@
 //! Baseline policies: determinism, behaviour, and the ranking they should show.
 
 use ris_uav_env::{
-    CartPole, EnvConfig, EnvStep, Environment, GreedyDeadline, Policy, RandomWalk, RateScheduler,
-    RisUavEnv, Stationary, VecEnv, episode_seed, run_episode,
+    EnvConfig, GreedyDeadline, Policy, RandomWalk, RateScheduler, RisUavEnv, Stationary,
+    run_episode,
 };
+use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;
 
 fn config() -> ScenarioConfig {
@@ -97,44 +98,6 @@ fn greedy_deadline_beats_the_papers_baselines() {
 }
 
 #[test]
-fn cartpole_runs_and_vec_env_resets_it() {
-    let mut pole = CartPole::new();
-    let mut obs = [0.0f32; 4];
-    pole.reset(0, &mut obs).unwrap();
-    assert!(obs.iter().all(|o| o.abs() <= 0.05));
-    // Always pushing right tips the pole over well before 500 steps.
-    let mut steps = 0;
-    loop {
-        steps += 1;
-        let t = pole.step(&1, &mut obs).unwrap();
-        assert_eq!(t.reward, 1.0);
-        if t.done() {
-            assert!(t.terminated && !t.truncated);
-            break;
-        }
-    }
-    assert!((5..60).contains(&steps), "{steps}");
-    assert!(pole.step(&1, &mut obs).is_err());
-    assert!(pole.reset(0, &mut obs).is_ok() && pole.step(&2, &mut obs).is_err());
-
-    let mut venv = VecEnv::new(vec![CartPole::new(), CartPole::new()], 0, 1).unwrap();
-    let mut obs = [0.0f32; 8];
-    let mut out = vec![EnvStep::default(); 2];
-    venv.reset(&mut obs).unwrap();
-    let mut finished = 0;
-    for _ in 0..200 {
-        venv.step(&[1, 1], &mut obs, &mut out).unwrap();
-        for o in &out {
-            if let Some(s) = o.finished {
-                assert_eq!(s.episode_return, f64::from(s.length));
-                finished += 1;
-            }
-        }
-    }
-    assert!(finished >= 4, "{finished}");
-}
-
-#[test]
 fn greedy_copes_with_devices_it_cannot_reach() {
     // A huge area, slow UAV and tiny rates far away: the feasibility arithmetic
     // must not overflow, and the policy just hovers or heads somewhere valid.
@@ -207,121 +170,4 @@ fn in_the_ris_regime_the_ris_multiplies_served_devices() {
     );
     assert!(none < half && half < full, "{none} {half} {full}");
     assert!(full > 4.0 * none, "M = 100 gives {full}, no RIS {none}");
-}
-
-#[test]
-fn vec_env_keeps_the_final_observation_of_an_ended_episode() {
-    // On one thread, and on two (environment 1 then lives on a worker).
-    for threads in [1, 2] {
-        final_observation_on(threads);
-    }
-}
-
-fn final_observation_on(threads: usize) {
-    // Episodes of 3 steps (truncated), pushing left and right in turn so the
-    // pole stays up; a lone CartPole on the same seeds is the reference.
-    let seed = 7;
-    let mut venv = VecEnv::new(
-        vec![CartPole::with_max_steps(3), CartPole::with_max_steps(3)],
-        seed,
-        threads,
-    )
-    .unwrap();
-    let mut obs = [0.0f32; 8];
-    let mut out = vec![EnvStep::default(); 2];
-    venv.reset(&mut obs).unwrap();
-    let mut lone = CartPole::with_max_steps(3);
-    let mut want = [0.0f32; 4];
-    lone.reset(episode_seed(seed, 1, 0), &mut want).unwrap();
-    let mut final_obs = [0.0f32; 4];
-    for (step, action) in [0usize, 1, 0].into_iter().enumerate() {
-        // Before an episode has ended there is no final observation.
-        assert!(venv.final_observation(1, &mut final_obs).is_err());
-        venv.step(&[action, action], &mut obs, &mut out).unwrap();
-        lone.step(&action, &mut want).unwrap();
-        assert_eq!(out[1].truncated, step == 2);
-    }
-    venv.final_observation(1, &mut final_obs).unwrap();
-    assert_eq!(final_obs, want);
-    // The step's own observation is already the next episode's first.
-    lone.reset(episode_seed(seed, 1, 1), &mut want).unwrap();
-    assert_eq!(&obs[4..], &want);
-    assert_ne!(final_obs, want);
-    // Wrong buffer length and index are errors, not panics.
-    assert!(venv.final_observation(1, &mut [0.0; 3]).is_err());
-    assert!(venv.final_observation(2, &mut final_obs).is_err());
-    // The next step starts a new episode: no final observation again.
-    venv.step(&[1, 1], &mut obs, &mut out).unwrap();
-    assert!(venv.final_observation(0, &mut final_obs).is_err());
-    // Each environment is reachable wherever it lives.
-    assert_eq!(venv.with_env(1, |e| e.observation_len()), Some(4));
-    assert_eq!(venv.with_env(2, |e| e.observation_len()), None);
-}
-
-/// An environment that panics on its third step when `faulty`.
-struct Fragile {
-    faulty: bool,
-    steps: u32,
-}
-
-impl Environment for Fragile {
-    type Action = usize;
-    type Info = ();
-
-    fn observation_len(&self) -> usize {
-        1
-    }
-
-    fn action_space(&self) -> ris_uav_env::ActionSpace {
-        ris_uav_env::ActionSpace::Discrete { n: 2 }
-    }
-
-    fn reset(&mut self, _seed: u64, observation: &mut [f32]) -> Result<(), ris_uav_env::EnvError> {
-        self.steps = 0;
-        observation[0] = 0.0;
-        Ok(())
-    }
-
-    fn step(
-        &mut self,
-        _action: &usize,
-        observation: &mut [f32],
-    ) -> Result<ris_uav_env::Transition<()>, ris_uav_env::EnvError> {
-        self.steps += 1;
-        assert!(!(self.faulty && self.steps == 3), "a faulty environment");
-        observation[0] = self.steps as f32;
-        Ok(ris_uav_env::Transition {
-            reward: 1.0,
-            terminated: false,
-            truncated: false,
-            info: (),
-        })
-    }
-}
-
-/// A panic on a worker thread is an error of the step, not a hang, and the
-/// vector can still be dropped.
-#[test]
-fn a_panicking_worker_is_an_error() {
-    let envs = (0..4)
-        .map(|i| Fragile {
-            faulty: i == 3,
-            steps: 0,
-        })
-        .collect();
-    let mut venv = VecEnv::new(envs, 0, 2).unwrap();
-    let mut obs = [0.0f32; 4];
-    let mut out = vec![EnvStep::default(); 4];
-    venv.reset(&mut obs).unwrap();
-    for _ in 0..2 {
-        venv.step(&[0; 4], &mut obs, &mut out).unwrap();
-    }
-    assert_eq!(obs, [2.0; 4]);
-    let err = venv.step(&[0; 4], &mut obs, &mut out).unwrap_err();
-    assert_eq!(
-        err.to_string(),
-        "the thread stepping environments 2.. of the vector panicked"
-    );
-    assert!(venv.step(&[0; 4], &mut obs, &mut out).is_err());
-    drop(venv);
 }

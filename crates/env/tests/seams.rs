@@ -5,12 +5,12 @@
 use num_complex::Complex64;
 use ris_uav_channel::Point3;
 use ris_uav_env::{
-    AoiPenalty, ChannelKind, ChannelModel, EnvConfig, EnvError, Environment, EpisodeMetrics,
-    GreedyDeadline, LinkRequest, Move, Objective, ObjectiveKind, PaperChannel, RateCase,
-    RateScratch, RisUavEnv, SlotDraws, SlotEvents, SlotInfo, Stationary, Transition, UavAction,
-    WorldView, run_episode, upper_bound,
+    AoiPenalty, ChannelKind, ChannelModel, EnvConfig, EnvError, EpisodeMetrics, GreedyDeadline,
+    LinkRequest, Move, Objective, ObjectiveKind, PaperChannel, RateCase, RateScratch, RisUavEnv,
+    SlotDraws, SlotEvents, SlotInfo, Stationary, UavAction, WorldView, run_episode, upper_bound,
 };
 use ris_uav_phase::{Bcd, Codebook, PhaseError, ProblemRef, SolveStats, Solver};
+use ris_uav_rl::{Environment, RlError, Transition};
 use ris_uav_scenario::{Device, Scenario, ScenarioConfig};
 
 /// The two-device world of the MDP's hand-worked test: devices right below
@@ -415,7 +415,7 @@ fn a_users_bad_channel_answers_are_seam_errors() {
         assert!(!env.is_running(), "the episode ends at a seam error");
         let mut obs = vec![0.0; env.observation_len()];
         let again = env.step(&UavAction::new(Move::Hover, vec![]), &mut obs);
-        assert!(matches!(again, Err(EnvError::EpisodeOver)));
+        assert!(matches!(again, Err(EnvError::Rl(RlError::EpisodeOver))));
     }
 }
 
@@ -554,12 +554,13 @@ impl WorldView for Wrapper {
 }
 
 impl Environment for Wrapper {
+    type Error = EnvError;
     type Action = UavAction;
     type Info = SlotInfo;
     fn observation_len(&self) -> usize {
         self.inner.observation_len()
     }
-    fn action_space(&self) -> ris_uav_env::ActionSpace {
+    fn action_space(&self) -> ris_uav_rl::ActionSpace {
         self.inner.action_space()
     }
     fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), EnvError> {
@@ -745,7 +746,7 @@ fn a_failed_reset_leaves_no_episode_to_step() {
     assert!(std::error::Error::source(&e).is_some());
     assert!(!env.is_running());
     let step = env.step(&UavAction::new(Move::Hover, vec![]), &mut obs);
-    assert!(matches!(step, Err(EnvError::EpisodeOver)));
+    assert!(matches!(step, Err(EnvError::Rl(RlError::EpisodeOver))));
 }
 
 #[test]
@@ -778,19 +779,19 @@ fn the_built_in_models_refuse_bad_requests() {
     ));
     assert!(matches!(
         fill(&[0], 2, 8),
-        Err(EnvError::BufferLength {
+        Err(EnvError::Rl(RlError::BufferLength {
             name: "direct",
             expected: 1,
             got: 2
-        })
+        }))
     ));
     assert!(matches!(
         fill(&[0], 1, 7),
-        Err(EnvError::BufferLength {
+        Err(EnvError::Rl(RlError::BufferLength {
             name: "cascaded",
             expected: 8,
             got: 7
-        })
+        }))
     ));
     let mut scratch = RateScratch::default();
     let request = LinkRequest {
@@ -801,11 +802,11 @@ fn the_built_in_models_refuse_bad_requests() {
     let short = model.best_case_bits(&request, RateCase::Planning, &mut scratch, &mut [0.0]);
     assert!(matches!(
         short,
-        Err(EnvError::BufferLength {
+        Err(EnvError::Rl(RlError::BufferLength {
             name: "bits",
             expected: 2,
             got: 1
-        })
+        }))
     ));
 }
 

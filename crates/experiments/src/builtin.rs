@@ -1,11 +1,13 @@
 //! How the built-in [`Method`]s play: each is a [`SweepMethod`], the same
 //! door a user's method enters a sweep by.
 
+use ris_uav_agents::{AgentPolicy, ControllerPolicy, fly_fleet};
 use ris_uav_env::{
-    Environment, EpisodeMetrics, FleetEnv, FleetEnvConfig, GreedyDeadline, Planner, RandomWalk,
-    RisUavEnv, Stationary, TrajectoryView, upper_bound,
+    EpisodeMetrics, FleetEnv, FleetEnvConfig, GreedyDeadline, Planner, RandomWalk, RisUavEnv,
+    Stationary, TrajectoryView, upper_bound,
 };
-use ris_uav_ppo::{Agent, AgentPolicy, ControllerPolicy, fly_fleet};
+use ris_uav_ppo::Agent;
+use ris_uav_rl::Environment;
 
 use crate::spec::{AgentKind, MethodSpec, Player, SweepAgent, SweepMethod, SweepPoint};
 use crate::{ExperimentError, Method};
@@ -87,7 +89,7 @@ impl Player for Bound {
 
 /// [`Method::MarlBcdOurs`]'s player: the shared policy moves every UAV
 /// from its own row of a [`FleetEnv`] over a copy of the sweep's world
-/// (`ris_uav_ppo::fly_fleet`, greedy); the sweep's world is then put in the
+/// (`ris_uav_agents::fly_fleet`, greedy); the sweep's world is then put in the
 /// episode's final state, so that it reports the fleet's metrics as after
 /// any other method.
 struct FleetPlayer {

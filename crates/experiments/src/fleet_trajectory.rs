@@ -6,10 +6,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
+use ris_uav_agents::fly_fleet;
 use ris_uav_env::{
     EnvConfig, EpisodeMetrics, FleetEnv, FleetMetrics, ObjectiveKind, PhaseMethod, RisUavEnv,
 };
-use ris_uav_ppo::fly_fleet;
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 

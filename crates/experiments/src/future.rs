@@ -80,7 +80,7 @@ impl FutureProfile {
 
     /// 100 test scenarios, training seeds 1, 2 and 3, the multi-UAV
     /// controller at its full recipe
-    /// ([`FleetControllerConfig::ours`](ris_uav_ppo::FleetControllerConfig::ours)),
+    /// ([`FleetControllerConfig::ours`](ris_uav_agents::FleetControllerConfig::ours)),
     /// the `fast` planner (its fleet search costs about 1 s per 3-UAV
     /// episode on one core). About an hour on 2 cores.
     pub fn full() -> FutureProfile {

@@ -18,7 +18,7 @@ pub enum Method {
     /// The paper's proposal: PPO trajectory and schedule, BCD phases.
     DrlBcd,
     /// Ours: the learned controller (PPO trajectory taught by the planner,
-    /// earliest-deadline schedule, BCD phases; `ris_uav_ppo::train_controller`).
+    /// earliest-deadline schedule, BCD phases; `ris_uav_agents::train_controller`).
     DrlBcdOurs,
     /// The paper's "Random Walk UAV": random moves, rate-based schedule, BCD.
     RandomWalkBcd,
@@ -40,7 +40,7 @@ pub enum Method {
     UpperBound,
     /// Ours, for a fleet of UAVs: the multi-UAV controller, one policy
     /// shared by the UAVs, each on its own view (taught by the fleet
-    /// planner, then PPO; `ris_uav_ppo::train_fleet_controller`), with the
+    /// planner, then PPO; `ris_uav_agents::train_fleet_controller`), with the
     /// earliest-deadline schedule and BCD phases.
     MarlBcdOurs,
 }

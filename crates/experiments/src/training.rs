@@ -12,11 +12,11 @@
 //! [`TrainingConfig::seeds`], so that the figures can show the spread between
 //! runs beside the spread between test scenarios.
 
-use ris_uav_env::{EnvConfig, ObjectiveKind, PhaseMethod, RisUavEnv, Shaping, UavAction};
-use ris_uav_ppo::{
-    Agent, ControllerConfig, FleetControllerConfig, IterationStats, Ppo, PpoConfig,
-    train_controller, train_fleet_controller,
+use ris_uav_agents::{
+    ControllerConfig, FleetControllerConfig, train_controller, train_fleet_controller,
 };
+use ris_uav_env::{EnvConfig, ObjectiveKind, PhaseMethod, RisUavEnv, Shaping, UavAction};
+use ris_uav_ppo::{Agent, IterationStats, Ppo, PpoConfig};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 

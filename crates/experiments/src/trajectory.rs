@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 use rayon::prelude::*;
+use ris_uav_agents::{AgentPolicy, ControllerPolicy};
 use ris_uav_env::{
     EnvConfig, EpisodeMetrics, PhaseMethod, Policy, RisUavEnv, TrajectoryView, run_episode,
 };
-use ris_uav_ppo::{AgentPolicy, ControllerPolicy};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 

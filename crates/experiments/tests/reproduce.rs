@@ -7,12 +7,13 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use ris_uav_env::stats::Interval;
-use ris_uav_env::{EnvConfig, Environment, Move, PhaseMethod, RisUavEnv, UavAction};
+use ris_uav_env::{EnvConfig, Move, PhaseMethod, RisUavEnv, UavAction};
 use ris_uav_experiments::{
     CLAIMS_MD, EPISODES_CSV_HEADER, Figure, Method, Profile, Runner, Shard, SweepFigure,
     SweepResult, merge_dirs, redraw_convergence_figure, redraw_sweep_figure, reproduce,
     write_claims,
 };
+use ris_uav_rl::Environment;
 use ris_uav_scenario::{DataSize, ScenarioConfig};
 
 fn tiny() -> Profile {

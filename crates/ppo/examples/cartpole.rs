@@ -10,8 +10,8 @@ use std::path::Path;
 use std::process::ExitCode;
 
 use rand::SeedableRng;
-use ris_uav_env::{CartPole, Environment};
 use ris_uav_ppo::{Ppo, PpoConfig, PpoError, ROLLING_EPISODES, TrainLog};
+use ris_uav_rl::{CartPole, Environment};
 
 const GOAL: f64 = 475.0;
 

@@ -5,15 +5,13 @@ use std::marker::PhantomData;
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::ActionSpace;
+use ris_uav_rl::{ActionSpace, PolicyAction};
 use tch::{Device, Kind, Tensor, nn};
 
 use crate::item_scorer::network_config as item_network;
 use crate::net::{MlpPair, Network};
 use crate::network::stacked_parameter_count;
-use crate::{
-    ActionHead, ItemScorer, LayoutRecord, MlpConfig, PolicyAction, PolicyArch, PpoError, Sample,
-};
+use crate::{ActionHead, ItemScorer, LayoutRecord, MlpConfig, PolicyArch, PpoError, Sample};
 
 /// Shape of an agent: what a checkpoint must agree with to be loaded into it.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -35,7 +33,7 @@ pub struct AgentShape {
     pub item_layout: Option<LayoutRecord>,
     /// The leading entries of an observation the policy reads, the rest
     /// being the value network's only (a centralised critic's global state,
-    /// [`Environment::policy_inputs`](ris_uav_env::Environment::policy_inputs));
+    /// [`Environment::policy_inputs`](ris_uav_rl::Environment::policy_inputs));
     /// `None`: the policy reads the whole observation. MLP only.
     pub policy_inputs: Option<usize>,
 }
@@ -46,7 +44,7 @@ impl AgentShape {
     /// without building it; saturates at `u64::MAX`.
     ///
     /// ```
-    /// use ris_uav_env::ActionSpace;
+    /// use ris_uav_rl::ActionSpace;
     /// use ris_uav_ppo::{AgentShape, PolicyArch};
     ///
     /// let shape = AgentShape {
@@ -275,7 +273,7 @@ impl<A: PolicyAction> Agent<A> {
     }
 
     /// The action for one observation and its action mask (see
-    /// [`ris_uav_env::Environment::action_mask`]): sampled from the policy, or with
+    /// [`ris_uav_rl::Environment::action_mask`]): sampled from the policy, or with
     /// `greedy` its most probable action (argmax move, the `C` highest-logit allowed
     /// devices). `rng` is used only when sampling.
     pub fn act<R: RngCore + ?Sized>(

@@ -11,12 +11,12 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{ActionSpace, Environment, EpisodeInFlight, VecEnvState};
+use ris_uav_rl::{ActionSpace, Environment, EpisodeInFlight, PolicyAction, VecEnvState};
 use serde::{Deserialize, Serialize};
 use tch::Tensor;
 
 use crate::ppo::{Progress, Resumed, config_seed_env};
-use crate::{Agent, AgentShape, LayoutRecord, PolicyAction, Ppo, PpoConfig, PpoError};
+use crate::{Agent, AgentShape, LayoutRecord, Ppo, PpoConfig, PpoError};
 
 /// Name of the sidecar in a checkpoint directory.
 pub const SIDECAR: &str = "checkpoint.json";
@@ -349,7 +349,7 @@ where
         named.sort_by(|a, b| a.0.cmp(&b.0));
         let tensors = named.iter().map(|(n, t)| (n.clone(), t.size())).collect();
         named.extend(self.adam.state());
-        let in_flight = self.envs.snapshot()?;
+        let in_flight = self.envs.snapshot().map_err(PpoError::env)?;
         if let Some(state) = &in_flight {
             for (i, e) in state.envs.iter().enumerate() {
                 named.push((state_tensor(i), Tensor::from_slice(&e.state)));
@@ -575,10 +575,12 @@ impl Checkpoint {
         if obs.len() != ppo.obs.len() {
             return Err(mismatch("observations in flight", obs.len(), ppo.obs.len()));
         }
-        ppo.envs.restore(&VecEnvState {
-            seed: episodes.seed,
-            envs,
-        })?;
+        ppo.envs
+            .restore(&VecEnvState {
+                seed: episodes.seed,
+                envs,
+            })
+            .map_err(PpoError::env)?;
         ppo.obs.copy_from_slice(&obs);
         Ok(())
     }

@@ -16,7 +16,7 @@ pub enum PolicyArch {
     /// Our design beyond the paper: one small network shared by all items, on each
     /// item's features plus the global ones, with attention-pooled move logits
     /// ([`ItemScorer`](crate::ItemScorer)). Needs an environment that reports its
-    /// [`item_layout`](ris_uav_env::Environment::item_layout); on a discrete
+    /// [`item_layout`](ris_uav_rl::Environment::item_layout); on a discrete
     /// action space (the trajectory formulation's and the fleet's moves) it
     /// outputs the move logits alone, pooled over the items.
     ItemScorer,
@@ -87,7 +87,7 @@ pub struct PpoConfig {
     pub num_envs: usize,
     /// Steps per environment per rollout; a rollout holds `num_envs * n_steps`
     /// transitions (the "batch"), times the environments'
-    /// [`agent_rows`](ris_uav_env::Environment::agent_rows) for several agents
+    /// [`agent_rows`](ris_uav_rl::Environment::agent_rows) for several agents
     /// (checked against [`MAX_BATCH_SIZE`] when the run is built).
     pub n_steps: usize,
     /// Environment steps of the whole run (sets the number of iterations and the
@@ -395,14 +395,17 @@ impl PpoConfig {
     }
 }
 
-/// `InvalidCount` naming `field` and the limit `name = max` when `value`
-/// exceeds it.
-pub(crate) fn at_most(
-    field: &'static str,
-    value: u64,
-    max: u64,
-    name: &str,
-) -> Result<(), PpoError> {
+/// [`PpoError::InvalidCount`] naming `field` and the limit `name = max` when
+/// `value` exceeds it: the check of every size limit of [`PpoConfig`], for
+/// the configs of learners built around one.
+///
+/// ```
+/// use ris_uav_ppo::{MAX_UPDATE_EPOCHS, at_most};
+/// assert!(at_most("epochs", 10, MAX_UPDATE_EPOCHS as u64, "MAX_UPDATE_EPOCHS").is_ok());
+/// let e = at_most("epochs", u64::MAX, MAX_UPDATE_EPOCHS as u64, "MAX_UPDATE_EPOCHS").unwrap_err();
+/// assert!(e.to_string().starts_with("`epochs` = 18446744073709551615: at most MAX_UPDATE_EPOCHS"));
+/// ```
+pub fn at_most(field: &'static str, value: u64, max: u64, name: &str) -> Result<(), PpoError> {
     if value > max {
         return Err(PpoError::InvalidCount {
             field,

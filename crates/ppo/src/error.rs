@@ -1,5 +1,6 @@
 //! The error type of this crate.
 
+use ris_uav_rl::RlError;
 use thiserror::Error;
 
 /// Everything that can go wrong in `ris-uav-ppo`, each naming the bad field and value.
@@ -54,14 +55,6 @@ pub enum PpoError {
         /// The first member's value.
         expected: i64,
     },
-    /// The environment's action space is not one the action type can represent.
-    #[error("action type `{action}` cannot act in the action space {space}")]
-    UnsupportedActionSpace {
-        /// The Rust action type.
-        action: &'static str,
-        /// The environment's space, in words.
-        space: String,
-    },
     /// The action mask allows no choice at all where one is required.
     #[error("the action mask of `{part}` allows nothing")]
     EmptyMask {
@@ -95,9 +88,15 @@ pub enum PpoError {
         /// What is wrong with the layout.
         reason: String,
     },
-    /// The environment failed (its error kept as the source).
+    /// The environment protocol refused a call (an action type that cannot
+    /// act in the environment's space, a buffer of the wrong length, ...).
     #[error("environment error: {0}")]
-    Env(#[from] ris_uav_env::EnvError),
+    Rl(#[from] RlError),
+    /// The environment failed with an error of its own
+    /// ([`Environment::Error`](ris_uav_rl::Environment::Error), kept as the
+    /// source: downcast it to the environment's type to match on it).
+    #[error("environment error: {0}")]
+    Env(#[source] Box<dyn std::error::Error + Send + Sync + 'static>),
     /// A worker thread of the crate (a teacher's demonstrations) panicked.
     #[error("the thread playing {what} panicked")]
     ThreadPanicked {
@@ -140,5 +139,13 @@ pub enum PpoError {
 impl From<tch::TchError> for PpoError {
     fn from(e: tch::TchError) -> Self {
         PpoError::Torch(e.to_string())
+    }
+}
+
+impl PpoError {
+    /// Wraps an environment's own error ([`PpoError::Env`]), as the learner
+    /// does with every error its environments return.
+    pub fn env(error: impl std::error::Error + Send + Sync + 'static) -> Self {
+        PpoError::Env(Box::new(error))
     }
 }

@@ -28,7 +28,7 @@
 //! drawn from the policy is the exact entropy of the ordered draw.
 
 use rand::RngCore;
-use ris_uav_env::ActionSpace;
+use ris_uav_rl::ActionSpace;
 use tch::{Kind, Tensor};
 
 use crate::PpoError;

@@ -6,19 +6,19 @@
 //! (`-log p(teacher's choice)`, plus the value loss on the demonstrations'
 //! discounted returns so the critic starts warm).
 //!
-//! For environments with a [`Discrete`](ris_uav_env::ActionSpace::Discrete)
+//! For environments with a [`Discrete`](ris_uav_rl::ActionSpace::Discrete)
 //! action space (one choice per step): CartPole, or the RIS-UAV
-//! [`TrajectoryEnv`](ris_uav_env::TrajectoryEnv), whose teacher can be the
+//! `TrajectoryEnv` (ris-uav-env), whose teacher can be the
 //! planner.
 
 use rand::seq::SliceRandom;
 use rand::{Rng, RngCore};
-use ris_uav_env::{ActionSpace, EnvError, Environment};
+use ris_uav_rl::{ActionSpace, Environment, PolicyAction, RlError};
 use tch::Tensor;
 
 use crate::grad::LossCoefs;
 use crate::ppo::{Schedule, epochs_of_minibatches};
-use crate::{ActionHead, Agent, PolicyAction, Ppo, PpoError, Rollout};
+use crate::{ActionHead, Agent, Ppo, PpoError, Rollout};
 
 /// States with a teacher's choice and a value target, for imitation.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -164,7 +164,7 @@ pub fn collect_demonstrations<E, T>(
 ) -> Result<Demonstrations, PpoError>
 where
     E: Environment<Action = usize>,
-    T: FnMut(&E) -> Result<usize, EnvError>,
+    T: FnMut(&E) -> Result<usize, E::Error>,
 {
     if env.agent_rows() != 1 {
         return Err(PpoError::LengthMismatch {
@@ -205,13 +205,14 @@ pub fn collect_joint_demonstrations<E, T>(
 ) -> Result<Demonstrations, PpoError>
 where
     E: Environment<Action = usize>,
-    T: FnMut(&E, &mut [usize]) -> Result<(), EnvError>,
+    T: FnMut(&E, &mut [usize]) -> Result<(), E::Error>,
 {
     let ActionSpace::Discrete { n } = env.action_space() else {
-        return Err(PpoError::UnsupportedActionSpace {
+        return Err(RlError::UnsupportedActionSpace {
             action: "usize (imitation)",
             space: format!("{:?}", env.action_space()),
-        });
+        }
+        .into());
     };
     let (obs_len, rows) = (env.observation_len(), env.agent_rows());
     let mut demos = Demonstrations::new(obs_len, n);
@@ -219,7 +220,7 @@ where
     let mut mask = vec![true; rows * n];
     let (mut labels, mut actions) = (vec![0; rows], vec![0; rows]);
     for seed in seeds {
-        env.reset(seed, &mut obs)?;
+        env.reset(seed, &mut obs).map_err(PpoError::env)?;
         if let Actor::RollIn { agent, max_steps } = actor {
             let handover = rng.random_range(0..=max_steps);
             if roll_in(env, agent, handover, &mut obs, &mut mask, &mut actions, rng)? {
@@ -230,8 +231,8 @@ where
         let (mut rewards, mut own) = (Vec::new(), vec![0.0; rows]);
         let mut episode = Demonstrations::new(obs_len, n);
         loop {
-            env.action_mask(&mut mask)?;
-            teacher(env, &mut labels)?;
+            env.action_mask(&mut mask).map_err(PpoError::env)?;
+            teacher(env, &mut labels).map_err(PpoError::env)?;
             for r in 0..rows {
                 let (row, allowed) = (
                     &obs[r * obs_len..(r + 1) * obs_len],
@@ -284,10 +285,10 @@ fn step_rows<E: Environment<Action = usize>>(
     own: &mut [f64],
 ) -> Result<bool, PpoError> {
     let t = match actions {
-        [action] => env.step(action, obs)?,
-        joint => env.step_joint(joint, obs)?,
+        [action] => env.step(action, obs).map_err(PpoError::env)?,
+        joint => env.step_joint(joint, obs).map_err(PpoError::env)?,
     };
-    if env.agent_rewards(own)? {
+    if env.agent_rewards(own).map_err(PpoError::env)? {
         rewards.extend_from_slice(own);
     } else {
         rewards.extend(std::iter::repeat_n(t.reward, own.len()));
@@ -309,7 +310,7 @@ fn roll_in<E: Environment<Action = usize>>(
     let (obs_len, n) = (env.observation_len(), mask.len() / actions.len());
     let (mut rewards, mut own) = (Vec::new(), vec![0.0; actions.len()]);
     for _ in 0..steps {
-        env.action_mask(mask)?;
+        env.action_mask(mask).map_err(PpoError::env)?;
         for (r, a) in actions.iter_mut().enumerate() {
             *a = agent.act(
                 &obs[r * obs_len..(r + 1) * obs_len],
@@ -390,7 +391,7 @@ where
 
     /// [`imitate`](Self::imitate) with `value_coef` in place of the run's
     /// `vf_coef` (0: the value network is not fitted).
-    pub(crate) fn imitate_with_value_coef(
+    pub fn imitate_with_value_coef(
         &mut self,
         demos: &Demonstrations,
         epochs: usize,
@@ -400,10 +401,11 @@ where
     ) -> Result<ImitationStats, PpoError> {
         let head = self.agent.head();
         let ActionHead::Categorical { n } = head else {
-            return Err(PpoError::UnsupportedActionSpace {
+            return Err(RlError::UnsupportedActionSpace {
                 action: "imitation (a categorical head)",
                 space: format!("{:?}", self.agent.shape().action_space),
-            });
+            }
+            .into());
         };
         let obs_len = self.agent.shape().observation_len;
         if demos.obs_len != obs_len || demos.choices != n {

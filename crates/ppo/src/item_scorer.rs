@@ -30,7 +30,7 @@
 //! (tested).
 
 use rand::RngCore;
-use ris_uav_env::ItemLayout;
+use ris_uav_rl::ItemLayout;
 use serde::{Deserialize, Serialize};
 use tch::{Kind, Tensor, nn};
 

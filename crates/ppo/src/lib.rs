@@ -1,10 +1,11 @@
-//! Proximal Policy Optimization for ris-uav on [`tch`] (libtorch): the paper's
-//! Algorithm 1, written the way CleanRL's `ppo.py` writes it, generic over the
-//! env crate's [`Environment`](ris_uav_env::Environment) trait.
+//! Proximal Policy Optimization on [`tch`] (libtorch) for any environment of
+//! the [`ris_uav_rl`] protocol: the RIS-UAV paper's Algorithm 1, written the
+//! way CleanRL's `ppo.py` writes it. It knows nothing of RIS or UAVs; the
+//! world's learned controllers are built on it in `ris-uav-agents`.
 //!
 //! ```
-//! use ris_uav_env::CartPole;
 //! use ris_uav_ppo::{Ppo, PpoConfig};
+//! use ris_uav_rl::{ActionSpace, CartPole, Environment, RlError, Transition};
 //!
 //! // rl-zoo's CartPole hyperparameters, 8 environments, 4 iterations.
 //! let config = PpoConfig { total_timesteps: 1024, ..PpoConfig::cartpole_zoo() };
@@ -21,12 +22,42 @@
 //! # use rand::SeedableRng;
 //! let push: usize = ppo.agent().act(&[0.0, 0.0, 0.05, 0.0], &[true, true], true, &mut rng)?;
 //! assert!(push < 2);
+//!
+//! // An environment of one's own: say the hidden bit of the observation.
+//! #[derive(Clone)]
+//! struct Echo { bit: usize, steps: u32 }
+//! impl Environment for Echo {
+//!     type Error = RlError;
+//!     type Action = usize;
+//!     type Info = ();
+//!     fn observation_len(&self) -> usize { 1 }
+//!     fn action_space(&self) -> ActionSpace { ActionSpace::Discrete { n: 2 } }
+//!     fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), RlError> {
+//!         (self.bit, self.steps) = ((seed % 2) as usize, 0);
+//!         obs[0] = self.bit as f32;
+//!         Ok(())
+//!     }
+//!     fn step(&mut self, action: &usize, obs: &mut [f32]) -> Result<Transition<()>, RlError> {
+//!         let reward = f64::from(u8::from(*action == self.bit));
+//!         self.steps += 1;
+//!         self.bit = 1 - self.bit;
+//!         obs[0] = self.bit as f32;
+//!         Ok(Transition { reward, terminated: false, truncated: self.steps == 8, info: () })
+//!     }
+//! }
+//! let config = PpoConfig { total_timesteps: 4096, ..PpoConfig::cartpole_zoo() };
+//! let envs = vec![Echo { bit: 0, steps: 0 }; config.num_envs];
+//! let mut ppo = Ppo::new(config, envs)?;
+//! while !ppo.is_done() {
+//!     ppo.train_iteration()?;
+//! }
+//! assert_eq!(ppo.agent().act(&[1.0], &[true, true], true, &mut rng)?, 1);
 //! # Ok::<(), ris_uav_ppo::PpoError>(())
 //! ```
 //!
 //! - [`PpoConfig`]: every hyperparameter; `Default` (CleanRL's values with the
 //!   paper's learning rate), [`PpoConfig::paper`], [`PpoConfig::cartpole_zoo`].
-//! - [`Ppo`]: rollouts from a `VecEnv`, GAE ([`gae`]), clipped surrogate, value
+//! - [`Ppo`]: rollouts from a [`VecEnv`](ris_uav_rl::VecEnv), GAE ([`gae`]), clipped surrogate, value
 //!   loss (optionally clipped), entropy bonus, global grad-norm clipping, shuffled
 //!   minibatch epochs, lr/clip annealing, target-KL stop; [`Ppo::save`] and
 //!   [`Ppo::resume`] (atomic checkpoints, see [`Checkpoint`]); [`Ppo::imitate`]
@@ -34,29 +65,25 @@
 //!   loss's gradient is derived by hand ([`Gradients::Analytic`], the default,
 //!   tested against autograd, 1.6-2x faster) or taken from libtorch's autograd
 //!   ([`Gradients::Autograd`], the reference), behind one seam.
-//! - [`ActionHead`]: masked categorical, and the RIS-UAV head: categorical over
-//!   moves plus a Plackett-Luce schedule of devices (exact log-probabilities).
-//! - [`PolicyAction`]: maps samples onto `usize` or [`ris_uav_env::UavAction`].
+//! - [`ActionHead`]: masked categorical, and a categorical over choices plus a
+//!   Plackett-Luce subset of items (exact log-probabilities); the environment's
+//!   action type maps a sample onto itself through
+//!   [`PolicyAction`](ris_uav_rl::PolicyAction).
 //! - [`Agent`]: the paper's networks (3 linear layers, 64 `tanh` units), usable
 //!   as a policy through [`Agent::act`].
-//! - [`ItemScorer`] ([`PolicyArch::ItemScorer`], our design beyond the paper): a
-//!   permutation-equivariant policy and value over the environment's
-//!   [`ItemLayout`](ris_uav_env::ItemLayout), for the paper's joint action and
-//!   for moves alone (the multi-UAV controller's network).
-//! - [`train_controller`] (the learned single-UAV controller, ours) and
-//!   [`train_fleet_controller`] (one policy shared by a fleet's UAVs, with a
-//!   centralised critic, MAPPO, or a local one, IPPO; [`fly_fleet`] flies it
-//!   with any number of UAVs): imitation of the planner, then PPO. An
-//!   environment of several [`agent_rows`](ris_uav_env::Environment::agent_rows)
-//!   gives each agent its own rollout column and the team's reward.
-//!   [`fleet_roll_in_demonstrations`] has the planner take over from a
-//!   learner mid-episode ([`Actor::RollIn`]) for further rounds of imitation.
-//!   [`fly_fleet_lookahead`] improves a fleet's base policy (the controller,
-//!   or a rule: [`PolicyMoves`]) at execution by trying each UAV's moves on
-//!   copies of the world (the rollout algorithm; centralised, as the
-//!   planner is); [`Lookahead`] gives its joint move one state at a time,
-//!   the expert that [`fleet_lookahead_demonstrations`] and
-//!   [`fit_to_expert`] teach the controller (expert iteration).
+//! - [`ItemScorer`] ([`PolicyArch::ItemScorer`]): a permutation-equivariant
+//!   policy and value over the environment's
+//!   [`ItemLayout`](ris_uav_rl::ItemLayout), for a choice-and-subset action
+//!   and for choices alone.
+//! - An environment of several
+//!   [`agent_rows`](ris_uav_rl::Environment::agent_rows) gives each agent its
+//!   own rollout column and the team's reward (or each row's own,
+//!   [`agent_rewards`](ris_uav_rl::Environment::agent_rewards)), with the
+//!   value on each row or on a global state (a centralised critic,
+//!   [`policy_inputs`](ris_uav_rl::Environment::policy_inputs)).
+//!   [`collect_demonstrations`] and [`collect_joint_demonstrations`] record a
+//!   teacher's choices, from its episodes or the learner's (DAgger,
+//!   [`Actor`]).
 //! - [`TrainLog`]: CSV training curve and progress bar.
 //! - [`reexec_with_malloc_tuning`]: restarts a training program with glibc's
 //!   malloc tuned for libtorch ([`MALLOC_TUNING`]).
@@ -67,31 +94,24 @@
 //! [scripts/libtorch.sh](https://github.com/ris-uav/ris-uav/blob/main/scripts/libtorch.sh) once at the root of a checkout
 //! (see the [README](https://github.com/ris-uav/ris-uav#readme)).
 
-mod action;
 mod adam;
 mod agent;
 mod checkpoint;
 mod config;
-mod controller;
 mod distribution;
 mod error;
-mod expert_iteration;
-mod fleet_controller;
 mod gae;
 mod grad;
 mod head;
 mod imitation;
 mod item_scorer;
 mod log;
-mod lookahead;
 mod malloc;
 mod net;
 mod network;
-mod policy;
 mod ppo;
 mod rollout;
 
-pub use action::PolicyAction;
 pub use adam::Adam;
 pub use agent::{Agent, AgentShape};
 pub use checkpoint::{
@@ -99,20 +119,9 @@ pub use checkpoint::{
 };
 pub use config::{
     Gradients, MAX_BATCH_SIZE, MAX_HIDDEN, MAX_HIDDEN_LAYERS, MAX_N_STEPS, MAX_NUM_ENVS,
-    MAX_THREADS, MAX_UPDATE_EPOCHS, PolicyArch, PpoConfig,
-};
-pub use controller::{
-    ControllerConfig, MAX_TEACHER_EPISODES, controller_envs, imitate_planner,
-    planner_demonstrations, train_controller,
+    MAX_THREADS, MAX_UPDATE_EPOCHS, PolicyArch, PpoConfig, at_most,
 };
 pub use error::PpoError;
-pub use expert_iteration::{
-    ExpertIterationConfig, fit_to_expert, fleet_lookahead_demonstrations, improve_by_lookahead,
-};
-pub use fleet_controller::{
-    Critic, FleetControllerConfig, fleet_envs, fleet_planner_demonstrations,
-    fleet_roll_in_demonstrations, fly_fleet, imitate_fleet_planner, train_fleet_controller,
-};
 pub use gae::{Gae, gae};
 pub use head::{ActionBatch, ActionHead, MASKED_LOGIT, Sample};
 pub use imitation::{
@@ -120,10 +129,8 @@ pub use imitation::{
 };
 pub use item_scorer::{ItemScorer, LayoutRecord};
 pub use log::{CSV_HEADER, TrainLog, csv_row};
-pub use lookahead::{FleetMoves, Lookahead, LookaheadConfig, PolicyMoves, fly_fleet_lookahead};
 pub use malloc::{MALLOC_TUNING, reexec_with_malloc_tuning};
 pub use network::{Mlp, MlpConfig};
-pub use policy::{AgentPolicy, ControllerPolicy};
 pub use ppo::{GoalReached, IterationStats, Ppo, ROLLING_EPISODES, Resumed};
 pub use rollout::{Rollout, RolloutTensors};
 

@@ -10,13 +10,11 @@ use std::time::Instant;
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{EnvStep, Environment, EpisodeSummary, VecEnv};
+use ris_uav_rl::{EnvStep, Environment, EpisodeSummary, PolicyAction, VecEnv};
 
 use crate::grad::{GradientPath, LossCoefs, LossStats, gradient_path};
 use crate::rollout::Rollout;
-use crate::{
-    ActionHead, Adam, Agent, AgentShape, Gae, PolicyAction, PolicyArch, PpoConfig, PpoError, Sample,
-};
+use crate::{ActionHead, Adam, Agent, AgentShape, Gae, PolicyArch, PpoConfig, PpoError, Sample};
 
 /// Episodes in the rolling mean of [`Ppo::rolling_return`] (SB3's 20).
 pub const ROLLING_EPISODES: usize = 20;
@@ -199,7 +197,7 @@ where
         tch::set_num_threads(config.torch_threads);
         let shape = agent.shape().clone();
         let head = agent.head();
-        let mut envs = VecEnv::new(envs, env_seed, config.env_threads)?;
+        let mut envs = VecEnv::new(envs, env_seed, config.env_threads).map_err(PpoError::env)?;
         // One rollout column per agent row: `n` for single-agent environments.
         let (worlds, n) = (envs.len(), envs.len() * envs.rows());
         if n.checked_mul(config.n_steps)
@@ -215,7 +213,7 @@ where
             });
         }
         let mut obs = vec![0.0; n * shape.observation_len];
-        envs.reset(&mut obs)?;
+        envs.reset(&mut obs).map_err(PpoError::env)?;
         let action = E::Action::initial(&shape.action_space)?;
         let mut adam = Adam::new(
             agent.var_store(),
@@ -395,7 +393,9 @@ where
         self.rollout.any_forbidden = false;
         let mut ended = EpisodesEnded::default();
         for t in 0..self.config.n_steps {
-            self.envs.action_masks(&mut self.masks)?;
+            self.envs
+                .action_masks(&mut self.masks)
+                .map_err(PpoError::env)?;
             let row0 = t * n;
             self.rollout.obs[row0 * obs_len..(row0 + n) * obs_len].copy_from_slice(&self.obs);
             self.evaluate_current()?;
@@ -426,7 +426,8 @@ where
                 );
             }
             self.envs
-                .step(&self.actions, &mut self.obs, &mut self.out)?;
+                .step(&self.actions, &mut self.obs, &mut self.out)
+                .map_err(PpoError::env)?;
             self.progress.env_steps += worlds as u64;
             let buf = &mut self.rollout;
             for (i, step) in self.out.iter().enumerate() {
@@ -498,7 +499,9 @@ where
             if step.truncated && !step.terminated {
                 let m = self.truncated.len();
                 let last = &mut self.final_obs[m * block..(m + 1) * block];
-                self.envs.final_observation(i, last)?;
+                self.envs
+                    .final_observation(i, last)
+                    .map_err(PpoError::env)?;
                 self.truncated.push(i);
             }
         }
@@ -655,6 +658,6 @@ pub(crate) fn config_seed_env(config: &PpoConfig, iteration: u64) -> u64 {
     if iteration == 0 {
         config.seed
     } else {
-        ris_uav_env::episode_seed(config.seed, usize::MAX, iteration)
+        ris_uav_rl::episode_seed(config.seed, usize::MAX, iteration)
     }
 }

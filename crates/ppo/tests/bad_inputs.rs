@@ -4,8 +4,8 @@
 //! maximum and just past it.
 
 use ris_uav_ppo::{
-    ControllerConfig, MAX_BATCH_SIZE, MAX_HIDDEN, MAX_HIDDEN_LAYERS, MAX_N_STEPS, MAX_NUM_ENVS,
-    MAX_TEACHER_EPISODES, MAX_THREADS, MAX_UPDATE_EPOCHS, MlpConfig, PpoConfig, PpoError,
+    MAX_BATCH_SIZE, MAX_HIDDEN, MAX_HIDDEN_LAYERS, MAX_N_STEPS, MAX_NUM_ENVS, MAX_THREADS,
+    MAX_UPDATE_EPOCHS, MlpConfig, PpoConfig, PpoError,
 };
 
 /// Asserts `config` is refused with `InvalidCount` for `field` and `value`,
@@ -309,116 +309,4 @@ fn an_unknown_config_field_is_refused() {
         .replacen("\"gamma\"", "\"gama\"", 1);
     let err = serde_json::from_str::<PpoConfig>(&json).unwrap_err();
     assert!(err.to_string().contains("gama"), "{err}");
-}
-
-/// Asserts the controller config is refused with `InvalidCount` for `field`.
-fn assert_controller_count(config: &ControllerConfig, field: &str, value: u64) {
-    match config.validate() {
-        Err(PpoError::InvalidCount {
-            field: got,
-            value: v,
-            ..
-        }) => assert_eq!((got, v), (field, value)),
-        other => panic!("expected InvalidCount for {field}, got {other:?}"),
-    }
-}
-
-#[test]
-fn controller_sizes_at_their_maximum_are_accepted() {
-    let c = ControllerConfig {
-        teacher_episodes: MAX_TEACHER_EPISODES,
-        imitation_epochs: MAX_UPDATE_EPOCHS,
-        imitation_minibatch: MAX_BATCH_SIZE,
-        teacher_threads: MAX_THREADS,
-        ..ControllerConfig::ours()
-    };
-    c.validate().unwrap();
-}
-
-#[test]
-fn teacher_episodes_past_the_maximum_are_refused() {
-    let c = ControllerConfig {
-        teacher_episodes: MAX_TEACHER_EPISODES + 1,
-        ..ControllerConfig::ours()
-    };
-    assert_controller_count(&c, "teacher_episodes", 100_001);
-    assert!(c.validate().unwrap_err().to_string().contains("100000"));
-}
-
-#[test]
-fn imitation_epochs_past_the_maximum_are_refused() {
-    let c = ControllerConfig {
-        imitation_epochs: MAX_UPDATE_EPOCHS + 1,
-        ..ControllerConfig::ours()
-    };
-    assert_controller_count(&c, "imitation_epochs", 10_001);
-}
-
-#[test]
-fn an_imitation_minibatch_past_the_maximum_is_refused() {
-    let c = ControllerConfig {
-        imitation_minibatch: MAX_BATCH_SIZE + 1,
-        ..ControllerConfig::ours()
-    };
-    assert_controller_count(&c, "imitation_minibatch", (1 << 32) + 1);
-}
-
-#[test]
-fn teacher_threads_past_the_maximum_are_refused() {
-    let c = ControllerConfig {
-        teacher_threads: MAX_THREADS + 1,
-        ..ControllerConfig::ours()
-    };
-    assert_controller_count(&c, "teacher_threads", 1025);
-}
-
-#[test]
-fn zero_teacher_episodes_are_refused() {
-    let c = ControllerConfig {
-        teacher_episodes: 0,
-        ..ControllerConfig::ours()
-    };
-    assert_controller_count(&c, "teacher_episodes", 0);
-}
-
-#[test]
-fn zero_imitation_minibatch_is_refused() {
-    let c = ControllerConfig {
-        imitation_minibatch: 0,
-        ..ControllerConfig::ours()
-    };
-    assert_controller_count(&c, "imitation_minibatch", 0);
-}
-
-#[test]
-fn a_nan_imitation_learning_rate_is_refused() {
-    let c = ControllerConfig {
-        imitation_learning_rate: f64::NAN,
-        ..ControllerConfig::ours()
-    };
-    assert!(matches!(
-        c.validate(),
-        Err(PpoError::OutOfRange {
-            field: "imitation_learning_rate",
-            ..
-        })
-    ));
-}
-
-#[test]
-fn a_controller_teacher_past_the_beam_maximum_is_refused() {
-    let mut c = ControllerConfig::ours();
-    c.teacher.beam_width = u32::MAX;
-    let err = c.validate().unwrap_err();
-    assert!(
-        matches!(&err, PpoError::Env(e) if e.to_string().contains("beam_width")),
-        "{err}"
-    );
-    // The environment's error travels as the source, typed.
-    let source =
-        std::error::Error::source(&err).and_then(|s| s.downcast_ref::<ris_uav_env::EnvError>());
-    assert!(
-        matches!(source, Some(ris_uav_env::EnvError::InvalidConfig { .. })),
-        "{source:?}"
-    );
 }

@@ -6,11 +6,8 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use ris_uav_env::{
-    ActionSpace, CartPole, EnvConfig, EnvError, Environment, RisUavEnv, TrajectoryEnv, Transition,
-};
 use ris_uav_ppo::{Agent, Checkpoint, Ppo, PpoConfig, PpoError, Resumed, SIDECAR};
-use ris_uav_scenario::ScenarioConfig;
+use ris_uav_rl::{ActionSpace, CartPole, Environment, RlError, Transition};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("ris-uav-ppo-test-{}-{name}", std::process::id()));
@@ -66,7 +63,7 @@ fn save_load_gives_identical_outputs() {
 }
 
 /// Every network variable's values, by name.
-fn weights<A: ris_uav_ppo::PolicyAction>(agent: &Agent<A>) -> Vec<(String, Vec<f32>)> {
+fn weights<A: ris_uav_rl::PolicyAction>(agent: &Agent<A>) -> Vec<(String, Vec<f32>)> {
     let mut vars: Vec<_> = agent
         .var_store()
         .variables()
@@ -80,8 +77,8 @@ fn weights<A: ris_uav_ppo::PolicyAction>(agent: &Agent<A>) -> Vec<(String, Vec<f
 /// The iterations' statistics, wall time aside.
 fn curve<E>(ppo: &mut Ppo<E>, iterations: usize) -> Vec<ris_uav_ppo::IterationStats>
 where
-    E: ris_uav_env::Environment + Send + 'static,
-    E::Action: ris_uav_ppo::PolicyAction,
+    E: ris_uav_rl::Environment + Send + 'static,
+    E::Action: ris_uav_rl::PolicyAction,
 {
     (0..iterations)
         .map(|_| {
@@ -116,51 +113,6 @@ fn a_resumed_run_equals_the_uninterrupted_one() {
     fs::remove_dir_all(&dir).unwrap();
 }
 
-/// The paper's MDP and the trajectory formulation resume exactly too: their
-/// episodes (100 slots) are always in flight at a checkpoint.
-#[test]
-fn ris_uav_runs_resume_exactly() {
-    let mut world = ScenarioConfig::paper();
-    world.devices.count = 12;
-    world.ris.elements = 8;
-    let config = PpoConfig {
-        num_envs: 2,
-        n_steps: 24,
-        minibatch_size: 24,
-        update_epochs: 2,
-        ..PpoConfig::default()
-    };
-    let dir = scratch("ris-uav-resume");
-    let paper = || {
-        (0..2)
-            .map(|_| RisUavEnv::new(world.clone(), EnvConfig::default()).unwrap())
-            .collect::<Vec<_>>()
-    };
-    let mut ppo = Ppo::new(config.clone(), paper()).unwrap();
-    curve(&mut ppo, 2);
-    ppo.save(&dir).unwrap();
-    let mut resumed = Ppo::resume(&dir, paper()).unwrap();
-    assert_eq!(resumed.resumed(), Some(Resumed::Exactly));
-    assert_eq!(curve(&mut ppo, 2), curve(&mut resumed, 2));
-    assert_eq!(weights(ppo.agent()), weights(resumed.agent()));
-
-    let trajectory = || {
-        (0..2)
-            .map(|_| {
-                TrajectoryEnv::generate(world.clone(), EnvConfig::default(), Default::default())
-                    .unwrap()
-            })
-            .collect::<Vec<_>>()
-    };
-    let mut ppo = Ppo::new(config, trajectory()).unwrap();
-    curve(&mut ppo, 2);
-    ppo.save(&dir).unwrap();
-    let mut resumed = Ppo::resume(&dir, trajectory()).unwrap();
-    assert_eq!(curve(&mut ppo, 2), curve(&mut resumed, 2));
-    assert_eq!(weights(ppo.agent()), weights(resumed.agent()));
-    fs::remove_dir_all(&dir).unwrap();
-}
-
 /// Environments that cannot snapshot resume as before: the episodes restart
 /// (the same way on every resume) and the run says so.
 #[test]
@@ -168,6 +120,7 @@ fn environments_without_snapshots_restart_their_episodes() {
     /// CartPole behind a wrapper that keeps the trait's defaults.
     struct Opaque(CartPole);
     impl Environment for Opaque {
+        type Error = RlError;
         type Action = usize;
         type Info = ();
         fn observation_len(&self) -> usize {
@@ -176,10 +129,10 @@ fn environments_without_snapshots_restart_their_episodes() {
         fn action_space(&self) -> ActionSpace {
             ActionSpace::Discrete { n: 2 }
         }
-        fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
+        fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), RlError> {
             self.0.reset(seed, obs)
         }
-        fn step(&mut self, a: &usize, obs: &mut [f32]) -> Result<Transition<()>, EnvError> {
+        fn step(&mut self, a: &usize, obs: &mut [f32]) -> Result<Transition<()>, RlError> {
             self.0.step(a, obs)
         }
     }
@@ -350,11 +303,9 @@ fn a_full_disk_keeps_the_previous_checkpoint() {
 }
 
 /// The parameter count computed from an agent's widths equals the number of
-/// values its variable store holds, for MLPs of several depths and widths and
-/// for the item scorer on the paper MDP's item layout.
+/// values its variable store holds, for MLPs of several depths and widths.
 #[test]
 fn parameter_counts_match_the_built_agents() {
-    use ris_uav_env::{EnvConfig, Environment, RisUavEnv, UavAction};
     use ris_uav_ppo::{AgentShape, PolicyArch};
     let numel =
         |vs: &tch::nn::VarStore| -> u64 { vs.variables().values().map(|t| t.numel() as u64).sum() };
@@ -378,29 +329,6 @@ fn parameter_counts_match_the_built_agents() {
             shape.parameter_count().unwrap(),
             numel(agent.var_store()),
             "{shape:?}"
-        );
-    }
-    let env = RisUavEnv::new(
-        ris_uav_scenario::ScenarioConfig::paper(),
-        EnvConfig::default(),
-    )
-    .unwrap();
-    for (arch, item_hidden) in [(PolicyArch::Mlp, 64), (PolicyArch::ItemScorer, 32)] {
-        let shape = AgentShape {
-            observation_len: env.observation_len(),
-            action_space: env.action_space(),
-            hidden: 16,
-            hidden_layers: 2,
-            arch,
-            item_hidden,
-            item_layout: env.item_layout().map(Into::into),
-            policy_inputs: None,
-        };
-        let agent: Agent<UavAction> = Agent::new(shape.clone(), 0).unwrap();
-        assert_eq!(
-            shape.parameter_count().unwrap(),
-            numel(agent.var_store()),
-            "{arch:?}"
         );
     }
 }

@@ -6,8 +6,8 @@
 use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::ActionSpace;
 use ris_uav_ppo::{ActionBatch, ActionHead, Sample};
+use ris_uav_rl::ActionSpace;
 use tch::{Kind, Tensor};
 
 fn subset_head(choices: usize, items: usize, max_chosen: usize) -> ActionHead {

@@ -4,8 +4,8 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{ActionSpace, CartPole, EnvError, Environment, Transition, UavAction};
 use ris_uav_ppo::{Ppo, PpoConfig, PpoError};
+use ris_uav_rl::{ActionSpace, CartPole, Environment, PolicyAction, RlError, Transition};
 
 /// A random policy scores about 22 on CartPole; the zoo hyperparameters pass
 /// 150 well before 20k steps (about 300 at 18k for seed 1 in the example). A
@@ -94,7 +94,8 @@ impl ValuableItems {
 }
 
 impl Environment for ValuableItems {
-    type Action = UavAction;
+    type Error = RlError;
+    type Action = MoveAndSchedule;
     type Info = ();
 
     fn observation_len(&self) -> usize {
@@ -109,15 +110,19 @@ impl Environment for ValuableItems {
         }
     }
 
-    fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), EnvError> {
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) -> Result<(), RlError> {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.step = 0;
         self.draw(obs);
         Ok(())
     }
 
-    fn step(&mut self, action: &UavAction, obs: &mut [f32]) -> Result<Transition<()>, EnvError> {
-        let mut reward = if action.movement.index() % 2 == self.parity {
+    fn step(
+        &mut self,
+        action: &MoveAndSchedule,
+        obs: &mut [f32],
+    ) -> Result<Transition<()>, RlError> {
+        let mut reward = if action.movement % 2 == self.parity {
             1.0
         } else {
             0.0
@@ -136,8 +141,40 @@ impl Environment for ValuableItems {
         })
     }
 
-    fn action_mask(&self, mask: &mut [bool]) -> Result<(), EnvError> {
+    fn action_mask(&self, mask: &mut [bool]) -> Result<(), RlError> {
         mask.copy_from_slice(&self.available);
+        Ok(())
+    }
+}
+
+/// The toy's action: one of 5 moves and a schedule of items.
+#[derive(Debug, Clone, PartialEq)]
+struct MoveAndSchedule {
+    movement: usize,
+    schedule: Vec<usize>,
+}
+
+impl PolicyAction for MoveAndSchedule {
+    fn initial(space: &ActionSpace) -> Result<Self, RlError> {
+        match space {
+            ActionSpace::ChoiceAndSubset { choices: 5, .. } => Ok(MoveAndSchedule {
+                movement: 0,
+                schedule: Vec::new(),
+            }),
+            other => Err(RlError::UnsupportedActionSpace {
+                action: "MoveAndSchedule",
+                space: format!("{other:?}"),
+            }),
+        }
+    }
+
+    fn assign(&mut self, choice: usize, subset: &[usize]) -> Result<(), RlError> {
+        if choice >= 5 {
+            return Err(RlError::UnknownChoice { choice, n: 5 });
+        }
+        self.movement = choice;
+        self.schedule.clear();
+        self.schedule.extend_from_slice(subset);
         Ok(())
     }
 }
@@ -156,9 +193,9 @@ fn random_return() -> f64 {
             while schedule.len() < 2 && !avail.is_empty() {
                 schedule.push(avail.swap_remove(rng.random_range(0..avail.len())));
             }
-            let m = ris_uav_env::Move::from_index(rng.random_range(0..5)).unwrap();
+            let movement = rng.random_range(0..5);
             total += env
-                .step(&UavAction::new(m, schedule), &mut obs)
+                .step(&MoveAndSchedule { movement, schedule }, &mut obs)
                 .unwrap()
                 .reward;
         }
@@ -197,53 +234,6 @@ fn subset_head_learns_the_valuable_items() {
         end > 1.5 * random,
         "return only rose from {start} to {end} (random {random})"
     );
-}
-
-/// One iteration on the RIS-UAV paper preset (the item scorer, Plackett-Luce
-/// schedules under real masks, two minibatches per epoch) with analytic
-/// gradients and with autograd, from the same seed: the same rollout and, after
-/// eight Adam steps, the same networks up to float rounding.
-#[test]
-fn analytic_and_autograd_iterations_agree_on_the_paper_preset() {
-    use ris_uav_env::{EnvConfig, RisUavEnv};
-    use ris_uav_ppo::Gradients;
-    let run = |gradients| {
-        let config = PpoConfig {
-            gradients,
-            ..PpoConfig::ris_uav()
-        };
-        let scenario = ris_uav_scenario::ScenarioConfig::preset("paper").unwrap();
-        let envs = (0..config.num_envs)
-            .map(|_| RisUavEnv::new(scenario.clone(), EnvConfig::default()).unwrap())
-            .collect();
-        let mut ppo = Ppo::new(config, envs).unwrap();
-        let stats = ppo.train_iteration().unwrap();
-        let mut vars = ppo
-            .agent()
-            .var_store()
-            .variables()
-            .into_iter()
-            .collect::<Vec<_>>();
-        vars.sort_by(|a, b| a.0.cmp(&b.0));
-        (stats, vars)
-    };
-    let (fast, fast_vars) = run(Gradients::Analytic);
-    let (reference, reference_vars) = run(Gradients::Autograd);
-    assert_eq!(fast.mean_return, reference.mean_return);
-    for (a, b) in [
-        (fast.policy_loss, reference.policy_loss),
-        (fast.value_loss, reference.value_loss),
-        (fast.entropy, reference.entropy),
-    ] {
-        assert!((a - b).abs() < 1e-4 * b.abs().max(1.0), "{a} vs {b}");
-    }
-    for ((name, a), (_, b)) in fast_vars.iter().zip(&reference_vars) {
-        let diff = (a - b).abs().max().double_value(&[]);
-        assert!(
-            diff < 1e-5,
-            "`{name}` differs by {diff} after one iteration"
-        );
-    }
 }
 
 /// The run plays the environments it is given: their count is the run's

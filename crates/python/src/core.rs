@@ -3,9 +3,10 @@
 //! environment alike.
 
 use ris_uav_env::{
-    ActionSpace, EnvConfig, EnvError, Environment, EpisodeMetrics, Move, RisUavEnv, SlotInfo,
-    TrajectoryConfig, TrajectoryEnv, Transition, UavAction,
+    EnvConfig, EnvError, EpisodeMetrics, Move, RisUavEnv, SlotInfo, TrajectoryConfig,
+    TrajectoryEnv, UavAction,
 };
+use ris_uav_rl::{ActionSpace, Environment, Transition};
 use ris_uav_scenario::ScenarioConfig;
 
 use crate::error::{Failure, invalid};
@@ -240,6 +241,7 @@ fn wrong_action() -> EnvError {
 }
 
 impl Environment for CoreEnv {
+    type Error = EnvError;
     type Action = CoreAction;
     type Info = StepInfo;
 

@@ -4,7 +4,7 @@ use numpy::{PyArray1, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::{intern, pyclass, pymethods};
-use ris_uav_env::Environment;
+use ris_uav_rl::Environment;
 
 use crate::config::{env_config, scenario_config};
 use crate::convert::{metrics_dict, scenario_dict, slot_info_into, state_dict};

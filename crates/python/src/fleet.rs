@@ -5,9 +5,8 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::{intern, pyclass, pymethods};
-use ris_uav_env::{
-    AgentReward, Environment, FleetEnv, FleetEnvConfig, RisUavEnv, TrajectoryConfig,
-};
+use ris_uav_env::{AgentReward, FleetEnv, FleetEnvConfig, RisUavEnv, TrajectoryConfig};
+use ris_uav_rl::Environment;
 
 use crate::config::scenario_config;
 use crate::convert::{metrics_dict, slot_info_into};

@@ -16,7 +16,7 @@
 //!   array drawn with plotters.
 //! - `Fleet`: a fleet of UAVs as agents choosing their moves, the core of
 //!   `ris_uav.parallel_env` (PettingZoo's parallel API).
-//! - `VecEnv`: `n` environments of `ris_uav_env::VecEnv` stepped in one call
+//! - `VecEnv`: `n` environments of `ris_uav_rl::VecEnv` stepped in one call
 //!   on worker threads with the interpreter detached, numpy arrays in and out,
 //!   same-step autoreset.
 //! - `Policy`: `GreedyDeadline`, `Stationary`, `RandomWalk` and the planner;
@@ -44,7 +44,7 @@ use pyo3::prelude::*;
 /// with at its `episode`-th episode).
 #[pyfunction]
 fn episode_seed(seed: u64, env: usize, episode: u64) -> u64 {
-    ris_uav_env::episode_seed(seed, env, episode)
+    ris_uav_rl::episode_seed(seed, env, episode)
 }
 
 /// The scenario presets as `(name, description)` pairs.

@@ -6,9 +6,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::{pyclass, pymethods};
 use ris_uav_env::{
-    Environment, EpisodeMetrics, GreedyDeadline, Planner, PlannerConfig, Policy, RandomWalk,
-    Stationary, UavAction, upper_bound,
+    EpisodeMetrics, GreedyDeadline, Planner, PlannerConfig, Policy, RandomWalk, Stationary,
+    UavAction, upper_bound,
 };
+use ris_uav_rl::Environment;
 
 use crate::convert::metrics_dict;
 use crate::core::{CoreAction, CoreEnv, Encoding};

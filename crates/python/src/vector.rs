@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::{intern, pyclass, pymethods};
-use ris_uav_env::{EnvStep, Environment, VecEnv};
+use ris_uav_rl::{EnvStep, Environment, VecEnv};
 
 use crate::config::scenario_config;
 use crate::convert::{METRICS, is_count, metrics_dict};

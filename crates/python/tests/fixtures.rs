@@ -14,14 +14,15 @@ use num_complex::Complex64;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{
-    EnvConfig, Environment, GreedyDeadline, Move, PhaseMethod, Planner, PlannerConfig, Policy,
-    RandomWalk, RisUavEnv, SlotInfo, Stationary, TrajectoryConfig, TrajectoryEnv, Transition,
-    UavAction, run_episode, upper_bound,
+    EnvConfig, GreedyDeadline, Move, PhaseMethod, Planner, PlannerConfig, Policy, RandomWalk,
+    RisUavEnv, SlotInfo, Stationary, TrajectoryConfig, TrajectoryEnv, UavAction, run_episode,
+    upper_bound,
 };
 use ris_uav_phase::{
     AlignTo, Bcd, BcdConfig, BcdInit, Codebook, ExactSingleUser, Exhaustive, ExhaustiveConfig,
     ProblemRef, QuantisedAlignment, RandomPhases, Solver,
 };
+use ris_uav_rl::{Environment, Transition};
 use ris_uav_scenario::ScenarioConfig;
 use serde_json::{Value, json};
 

@@ -8,11 +8,13 @@
 //! | [`phase`] | `ris-uav-phase` | discrete RIS phases: BCD (Algorithm 2), exhaustive, random, quantised alignment, exact single-device optimum |
 //! | [`energy`] | `ris-uav-energy` | rotary-wing propulsion power (eq. 13 / Zeng 2019), trajectory energy, energy efficiency |
 //! | [`scenario`] | `ris-uav-scenario` | TOML/JSON configs, presets, seeded scenarios |
-//! | [`env`](mod@env) | `ris-uav-env` | the MDP, baseline policies, vectorised environments |
-//! | `ppo` (feature `ppo`, default) | `ris-uav-ppo` | PPO on tch (libtorch) |
+//! | [`rl`] | `ris-uav-rl` | the environment protocol (single and multi-agent), action spaces, snapshots, `VecEnv`, CartPole; no RIS in it |
+//! | [`env`](mod@env) | `ris-uav-env` | the RIS world: the MDP, its seams, baseline policies, planner and bound, trajectory and fleet views |
+//! | `ppo` (feature `ppo`, default) | `ris-uav-ppo` | PPO on tch (libtorch) for any environment of `rl`; no RIS in it |
+//! | `agents` (feature `ppo`) | `ris-uav-agents` | the learned controllers: `ppo` trained on `env`'s world, lookahead, expert iteration |
 //!
-//! With `default-features = false` everything but `ppo` is available and
-//! nothing links libtorch.
+//! With `default-features = false` everything but `ppo` and `agents` is
+//! available and nothing links libtorch.
 //!
 //! # A five-minute tour
 //!
@@ -56,7 +58,8 @@
 //!
 //! ```
 //! # #[cfg(feature = "ppo")] {
-//! use ris_uav::ppo::{AgentPolicy, Ppo, PpoConfig};
+//! use ris_uav::ppo::{Ppo, PpoConfig};
+//! use ris_uav::agents::AgentPolicy;
 //! use ris_uav::prelude::*;
 //!
 //! let world = ScenarioConfig::preset("fig4")?; // 10 devices, M = 50
@@ -94,7 +97,7 @@
 //! ```
 //! # #[cfg(feature = "ppo")] {
 //! use ris_uav::env::{TrajectoryView, upper_bound};
-//! use ris_uav::ppo::{ControllerConfig, ControllerPolicy, train_controller};
+//! use ris_uav::agents::{ControllerConfig, ControllerPolicy, train_controller};
 //! use ris_uav::prelude::*;
 //!
 //! let world = ScenarioConfig::preset("fig4")?; // 10 devices, M = 50
@@ -114,17 +117,22 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+/// The learned controllers of the world (`ris-uav-agents`, feature `ppo`).
+#[cfg(feature = "ppo")]
+pub use ris_uav_agents as agents;
 /// Channel physics (`ris-uav-channel`).
 pub use ris_uav_channel as channel;
 /// UAV propulsion energy (`ris-uav-energy`).
 pub use ris_uav_energy as energy;
-/// The MDP, policies and vectorised environments (`ris-uav-env`).
+/// The RIS world: the MDP, its seams and policies (`ris-uav-env`).
 pub use ris_uav_env as env;
 /// Discrete RIS phase optimisation (`ris-uav-phase`).
 pub use ris_uav_phase as phase;
-/// The PPO agent (`ris-uav-ppo`, feature `ppo`).
+/// The PPO agent, for any environment (`ris-uav-ppo`, feature `ppo`).
 #[cfg(feature = "ppo")]
 pub use ris_uav_ppo as ppo;
+/// The environment protocol, `VecEnv` and CartPole (`ris-uav-rl`).
+pub use ris_uav_rl as rl;
 /// Configs, presets and scenario generation (`ris-uav-scenario`).
 pub use ris_uav_scenario as scenario;
 
@@ -135,11 +143,11 @@ pub mod prelude {
     };
     pub use ris_uav_energy::{PropulsionConfig, PropulsionModel};
     pub use ris_uav_env::{
-        EnvConfig, Environment, EpisodeMetrics, GreedyDeadline, Move, PhaseMethod, Planner,
-        PlannerConfig, Policy, RandomWalk, RisUavEnv, Stationary, UavAction, VecEnv, run_episode,
-        upper_bound,
+        EnvConfig, EpisodeMetrics, GreedyDeadline, Move, PhaseMethod, Planner, PlannerConfig,
+        Policy, RandomWalk, RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
     };
     pub use ris_uav_phase::{Bcd, Codebook, ExactSingleUser, ProblemRef, Solver};
+    pub use ris_uav_rl::{Environment, VecEnv};
     pub use ris_uav_scenario::{Scenario, ScenarioConfig};
 
     /// The seeded generator the workspace uses everywhere, and its seeding trait.

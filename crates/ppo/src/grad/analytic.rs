@@ -33,12 +33,13 @@
 //! From the logits and values on, each network differentiates itself (the item
 //! scorer's pooling included, see its [`Network`] implementation).
 
+use ris_uav_rl::PolicyAction;
 use tch::Tensor;
 
 use super::path::{GradientPath, LossCoefs, LossStats};
 use crate::distribution::ActionScore;
 use crate::net::{Network, Outputs, ParamGrads};
-use crate::{ActionHead, Adam, Agent, PolicyAction, PpoError, Rollout};
+use crate::{ActionHead, Adam, Agent, PpoError, Rollout};
 
 /// The analytic path: the network's gradient views into the optimiser's
 /// buffer, the rollout's layout and the buffers reused between minibatches.
@@ -445,7 +446,7 @@ mod tests {
 
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
-    use ris_uav_env::ActionSpace;
+    use ris_uav_rl::ActionSpace;
     use tch::Kind;
 
     use super::*;
@@ -453,6 +454,35 @@ mod tests {
     use crate::{AgentShape, LayoutRecord, PolicyArch, Sample};
 
     const ITEMS: usize = 6;
+
+    /// A choice and a subset, as sampled: the action of the subset shapes.
+    #[derive(Debug, Clone)]
+    struct Subset {
+        choice: usize,
+        items: Vec<usize>,
+    }
+
+    impl PolicyAction for Subset {
+        fn initial(space: &ActionSpace) -> Result<Self, ris_uav_rl::RlError> {
+            match space {
+                ActionSpace::ChoiceAndSubset { .. } => Ok(Subset {
+                    choice: 0,
+                    items: Vec::new(),
+                }),
+                other => Err(ris_uav_rl::RlError::UnsupportedActionSpace {
+                    action: "Subset",
+                    space: format!("{other:?}"),
+                }),
+            }
+        }
+
+        fn assign(&mut self, choice: usize, subset: &[usize]) -> Result<(), ris_uav_rl::RlError> {
+            self.choice = choice;
+            self.items.clear();
+            self.items.extend_from_slice(subset);
+            Ok(())
+        }
+    }
 
     /// The MLP on a 3-way categorical, the MLP on a choice-and-subset action
     /// (5 moves, 6 items, up to 3 drawn; observation: 2 features per item, 2
@@ -520,7 +550,7 @@ mod tests {
         ]
     }
 
-    fn agent<A: crate::PolicyAction>(shape: &AgentShape, seed: u64) -> Agent<A> {
+    fn agent<A: ris_uav_rl::PolicyAction>(shape: &AgentShape, seed: u64) -> Agent<A> {
         let agent = Agent::new(shape.clone(), seed).unwrap();
         // Non-zero biases and outputs far from the near-uniform init, so every
         // term of the loss matters.
@@ -545,7 +575,7 @@ mod tests {
     /// masks, with rollout log-probabilities and values moved away from the
     /// current ones (so ratios and value changes fall on both sides of the clip
     /// range) and mixed-sign advantages.
-    fn rollout<A: crate::PolicyAction>(agent: &Agent<A>, masked: bool) -> Rollout {
+    fn rollout<A: ris_uav_rl::PolicyAction>(agent: &Agent<A>, masked: bool) -> Rollout {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let head = agent.head();
         let obs_len = agent.shape().observation_len;
@@ -605,7 +635,7 @@ mod tests {
         r
     }
 
-    fn grads_of<A: crate::PolicyAction>(agent: &Agent<A>) -> HashMap<String, Tensor> {
+    fn grads_of<A: ris_uav_rl::PolicyAction>(agent: &Agent<A>) -> HashMap<String, Tensor> {
         agent
             .var_store()
             .variables()
@@ -617,7 +647,7 @@ mod tests {
     /// The analytic loss's statistics and gradients equal autograd's for the same
     /// loss, for every network and head, over value clipping, entropy bonus,
     /// advantage normalisation, masks and minibatches drawn out of order.
-    fn analytic_equals_autograd<A: crate::PolicyAction>(shape: &AgentShape) {
+    fn analytic_equals_autograd<A: ris_uav_rl::PolicyAction>(shape: &AgentShape) {
         let reference = agent::<A>(shape, 3);
         let mut fast = agent::<A>(shape, 3);
         fast.var_store_mut().copy(reference.var_store()).unwrap();
@@ -710,13 +740,13 @@ mod tests {
     fn analytic_gradients_equal_autograd() {
         let shapes = shapes();
         analytic_equals_autograd::<usize>(&shapes[0]);
-        analytic_equals_autograd::<ris_uav_env::UavAction>(&shapes[1]);
-        analytic_equals_autograd::<ris_uav_env::UavAction>(&shapes[2]);
+        analytic_equals_autograd::<Subset>(&shapes[1]);
+        analytic_equals_autograd::<Subset>(&shapes[2]);
         analytic_equals_autograd::<usize>(&shapes[3]);
         analytic_equals_autograd::<usize>(&shapes[4]);
     }
 
-    fn infer_matches<A: crate::PolicyAction>(shape: &AgentShape) {
+    fn infer_matches<A: ris_uav_rl::PolicyAction>(shape: &AgentShape) {
         let a = agent::<A>(shape, 5);
         let (head, obs_len) = (a.head(), shape.observation_len);
         let x: Vec<f32> = (0..7 * obs_len)
@@ -765,8 +795,8 @@ mod tests {
     fn infer_into_equals_infer() {
         let shapes = shapes();
         infer_matches::<usize>(&shapes[0]);
-        infer_matches::<ris_uav_env::UavAction>(&shapes[1]);
-        infer_matches::<ris_uav_env::UavAction>(&shapes[2]);
+        infer_matches::<Subset>(&shapes[1]);
+        infer_matches::<Subset>(&shapes[2]);
         infer_matches::<usize>(&shapes[3]);
         infer_matches::<usize>(&shapes[4]);
     }
@@ -838,7 +868,7 @@ mod tests {
             err.to_string(),
             "sampled `choice` index 7 is out of range 0..3"
         );
-        let a = agent::<ris_uav_env::UavAction>(&shapes[2], 1);
+        let a = agent::<Subset>(&shapes[2], 1);
         let mut r = rollout(&a, false);
         r.subset[4] = ITEMS as i64;
         r.drawn[4] = 1.0;

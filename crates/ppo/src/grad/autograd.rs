@@ -5,7 +5,9 @@
 use tch::{Kind, Tensor};
 
 use super::path::{GradientPath, LossCoefs, LossStats};
-use crate::{Adam, Agent, PolicyAction, PpoError, Rollout, RolloutTensors};
+use ris_uav_rl::PolicyAction;
+
+use crate::{Adam, Agent, PpoError, Rollout, RolloutTensors};
 
 /// The autograd path's view of the rollout being learned from.
 #[derive(Debug, Default)]

@@ -17,7 +17,9 @@ mod analytic;
 mod autograd;
 mod path;
 
-use crate::{Adam, Agent, Gradients, PolicyAction, PpoError};
+use ris_uav_rl::PolicyAction;
+
+use crate::{Adam, Agent, Gradients, PpoError};
 
 use analytic::Analytic;
 use autograd::Autograd;

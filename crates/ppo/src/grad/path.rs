@@ -2,7 +2,9 @@
 //! coefficients and terms, and the [`GradientPath`] trait (in a module of its
 //! own, below both the paths and [`super`], which picks one).
 
-use crate::{Adam, Agent, PolicyAction, PpoError, Rollout};
+use ris_uav_rl::PolicyAction;
+
+use crate::{Adam, Agent, PpoError, Rollout};
 
 /// The loss's coefficients for one update.
 #[derive(Debug, Clone, Copy)]

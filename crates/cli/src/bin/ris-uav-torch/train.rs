@@ -4,16 +4,18 @@
 
 use std::path::{Path, PathBuf};
 
+use ris_uav::agents::{
+    AgentPolicy, ControllerConfig, ControllerPolicy, Critic, FleetControllerConfig,
+    LookaheadConfig, controller_envs, fleet_envs, fly_fleet, fly_fleet_lookahead,
+    imitate_fleet_planner, imitate_planner,
+};
 use ris_uav::env::{
-    AgentReward, EnvConfig, Environment, FleetEnv, Policy, RisUavEnv, Shaping, TrajectoryEnv,
-    TrajectoryView, run_episode,
+    AgentReward, EnvConfig, FleetEnv, Policy, RisUavEnv, Shaping, TrajectoryEnv, TrajectoryView,
+    run_episode,
 };
-use ris_uav::ppo::{
-    Agent, AgentPolicy, ControllerConfig, ControllerPolicy, Critic, FleetControllerConfig,
-    ImitationStats, LookaheadConfig, PolicyAction, Ppo, PpoConfig, Resumed, TrainLog,
-    controller_envs, fleet_envs, fly_fleet, fly_fleet_lookahead, imitate_fleet_planner,
-    imitate_planner,
-};
+use ris_uav::ppo::{Agent, ImitationStats, Ppo, PpoConfig, Resumed, TrainLog};
+use ris_uav::rl::Environment;
+use ris_uav::rl::PolicyAction;
 use ris_uav::scenario::ScenarioConfig;
 use ris_uav_experiments::io::{read_json, write_json_atomic};
 use serde::{Deserialize, Serialize};
@@ -751,7 +753,7 @@ pub fn evaluate(args: &EvaluateArgs) -> Result<(), Error> {
     let mut policy: Box<dyn Policy> = match (run.formulation, run.controller) {
         (Formulation::Ours, Some(controller)) => {
             let view = TrajectoryView::new(controller.trajectory)?;
-            let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
+            let space = ris_uav::rl::ActionSpace::Discrete { n: 5 };
             let agent = Agent::load(&args.checkpoint, view.observation_len(), space)?;
             Box::new(ControllerPolicy::new(agent, view, !args.sample)?)
         }
@@ -795,7 +797,7 @@ fn evaluate_fleet(
         return Err("--sample: a fleet's agents act greedily here (the most probable move)".into());
     }
     let mut env = FleetEnv::new(RisUavEnv::new(scenario, env_config)?, fleet.view())?;
-    let space = ris_uav::env::ActionSpace::Discrete { n: 5 };
+    let space = ris_uav::rl::ActionSpace::Discrete { n: 5 };
     let mut agent = Agent::load(&args.checkpoint, env.observation_len(), space)?;
     let lookahead = args.lookahead.map(|horizon_slots| LookaheadConfig {
         horizon_slots,

@@ -7,14 +7,14 @@
 //! threads; the fit lowers the loss on them; bad settings are refused by
 //! name.
 
-use ris_uav_env::{
-    EnvConfig, Environment, FleetEnv, GreedyDeadline, ObjectiveKind, RisUavEnv, Stationary,
-};
-use ris_uav_ppo::{
+use ris_uav_agents::{
     ExpertIterationConfig, FleetControllerConfig, FleetMoves, Lookahead, LookaheadConfig,
-    PolicyMoves, Ppo, PpoError, fit_to_expert, fleet_envs, fleet_lookahead_demonstrations,
-    fly_fleet, fly_fleet_lookahead, improve_by_lookahead,
+    PolicyMoves, fit_to_expert, fleet_envs, fleet_lookahead_demonstrations, fly_fleet,
+    fly_fleet_lookahead, improve_by_lookahead,
 };
+use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, ObjectiveKind, RisUavEnv, Stationary};
+use ris_uav_ppo::{Ppo, PpoError};
+use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;
 
 /// 2 UAVs over 24 devices, 30 slots.

@@ -1,19 +1,36 @@
-//! The byte form of the built-in environments' episode states
-//! ([`Environment::snapshot_state`](crate::Environment::snapshot_state)):
-//! JSON with a tag naming the environment, so that a state is never put back
-//! into another kind of environment, and random streams written as their exact
-//! ChaCha position. Floats round-trip exactly (serde_json's `float_roundtrip`).
+//! A byte form for episode states
+//! ([`Environment::snapshot_state`](crate::Environment::snapshot_state)), the
+//! one the built-in environments use and any environment may: JSON with a tag
+//! naming the environment, so that a state is never put back into another
+//! kind of environment, and random streams written as their exact ChaCha
+//! position. Floats round-trip exactly (serde_json's `float_roundtrip`).
+//!
+//! ```
+//! use ris_uav_rl::snapshot::{RngState, from_bytes, to_bytes};
+//! use rand::{RngCore, SeedableRng};
+//! use rand_chacha::ChaCha8Rng;
+//!
+//! let mut rng = ChaCha8Rng::seed_from_u64(7);
+//! rng.next_u64();
+//! let bytes = to_bytes("my-task", (3u32, RngState::of(&rng)))?;
+//! let (step, stream): (u32, RngState) = from_bytes("my-task", &bytes)?;
+//! assert_eq!(step, 3);
+//! assert_eq!(stream.rng()?.next_u64(), rng.next_u64());
+//! assert!(from_bytes::<(u32, RngState)>("cartpole", &bytes).is_err());
+//! # Ok::<(), ris_uav_rl::RlError>(())
+//! ```
 
 use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::EnvError;
+use crate::RlError;
 
-/// A ChaCha8 stream: seed (hex), stream and word position (decimal, a `u128`).
+/// The exact position of a ChaCha8 stream: seed (hex), stream and word
+/// position (decimal, a `u128`).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub(crate) struct RngState {
+pub struct RngState {
     seed: String,
     stream: u64,
     word_pos: String,
@@ -21,7 +38,7 @@ pub(crate) struct RngState {
 
 impl RngState {
     /// The position of `rng`.
-    pub(crate) fn of(rng: &ChaCha8Rng) -> Self {
+    pub fn of(rng: &ChaCha8Rng) -> Self {
         RngState {
             seed: rng.get_seed().iter().map(|b| format!("{b:02x}")).collect(),
             stream: rng.get_stream(),
@@ -30,7 +47,7 @@ impl RngState {
     }
 
     /// The generator at this position.
-    pub(crate) fn rng(&self) -> Result<ChaCha8Rng, EnvError> {
+    pub fn rng(&self) -> Result<ChaCha8Rng, RlError> {
         use rand::SeedableRng;
         let bad = |what: &str| bad_state(format!("random stream {what}"));
         if self.seed.len() != 64 || !self.seed.is_ascii() {
@@ -60,8 +77,9 @@ struct Tagged<T> {
     state: T,
 }
 
-/// `state` as the bytes of environment `kind`.
-pub(crate) fn to_bytes<T: Serialize>(kind: &str, state: T) -> Result<Vec<u8>, EnvError> {
+/// `state` as the bytes of an environment of kind `kind` (the tag that
+/// [`from_bytes`] checks).
+pub fn to_bytes<T: Serialize>(kind: &str, state: T) -> Result<Vec<u8>, RlError> {
     serde_json::to_vec(&Tagged {
         environment: kind.to_string(),
         state,
@@ -69,9 +87,9 @@ pub(crate) fn to_bytes<T: Serialize>(kind: &str, state: T) -> Result<Vec<u8>, En
     .map_err(|e| bad_state(format!("cannot be written: {e}")))
 }
 
-/// The state of environment `kind` in `bytes`: an error if they are not one,
-/// or are another environment's.
-pub(crate) fn from_bytes<T: DeserializeOwned>(kind: &str, bytes: &[u8]) -> Result<T, EnvError> {
+/// The state of an environment of kind `kind` in `bytes`:
+/// [`RlError::BadSnapshot`] if they are not one, or are another kind's.
+pub fn from_bytes<T: DeserializeOwned>(kind: &str, bytes: &[u8]) -> Result<T, RlError> {
     #[derive(Deserialize)]
     struct Tag {
         environment: String,
@@ -89,9 +107,10 @@ pub(crate) fn from_bytes<T: DeserializeOwned>(kind: &str, bytes: &[u8]) -> Resul
     Ok(tagged.state)
 }
 
-/// [`EnvError::BadSnapshot`] with `reason`.
-pub(crate) fn bad_state(reason: impl Into<String>) -> EnvError {
-    EnvError::BadSnapshot {
+/// [`RlError::BadSnapshot`] with `reason`, for an environment's own checks
+/// of a state it reads.
+pub fn bad_state(reason: impl Into<String>) -> RlError {
+    RlError::BadSnapshot {
         reason: reason.into(),
     }
 }

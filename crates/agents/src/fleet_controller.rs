@@ -13,7 +13,7 @@
 //!
 //! ```no_run
 //! use ris_uav_env::{EnvConfig, FleetEnv, RisUavEnv};
-//! use ris_uav_ppo::{FleetControllerConfig, fly_fleet, train_fleet_controller};
+//! use ris_uav_agents::{FleetControllerConfig, fly_fleet, train_fleet_controller};
 //! use ris_uav_scenario::ScenarioConfig;
 //!
 //! let world = ScenarioConfig::preset("multi-uav")?;
@@ -34,17 +34,20 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{
-    AgentReward, EnvConfig, Environment, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Planner,
-    PlannerConfig, Policy, RisUavEnv, TrajectoryConfig, episode_seed,
+    AgentReward, EnvConfig, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Planner, PlannerConfig,
+    Policy, RisUavEnv, TrajectoryConfig,
 };
+use ris_uav_rl::{Environment, episode_seed};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::{
-    Actor, Agent, ControllerConfig, Demonstrations, ImitationStats, IterationStats, PolicyArch,
-    Ppo, PpoConfig, PpoError, collect_joint_demonstrations,
-    controller::{demonstrations_on_threads, max_threads},
+use ris_uav_ppo::{
+    Actor, Agent, Demonstrations, ImitationStats, IterationStats, PolicyArch, Ppo, PpoConfig,
+    PpoError, collect_joint_demonstrations,
 };
+
+use crate::ControllerConfig;
+use crate::controller::{demonstrations_on_threads, max_threads};
 
 /// Stream of the teacher's training scenarios, apart from the PPO environments'.
 const TEACHER_STREAM: usize = usize::MAX - 2;
@@ -208,7 +211,7 @@ impl FleetControllerConfig {
     /// would not read the world's state).
     pub fn validate(&self) -> Result<(), PpoError> {
         self.controller.validate()?;
-        self.view().validate()?;
+        self.view().validate().map_err(PpoError::env)?;
         if self.critic == Critic::Centralised
             && self.controller.ppo.policy_arch == PolicyArch::ItemScorer
         {
@@ -245,7 +248,7 @@ pub fn fleet_envs(
             )
         })
         .collect::<Result<_, _>>()
-        .map_err(PpoError::from)
+        .map_err(PpoError::env)
 }
 
 /// Trains the multi-UAV controller on random worlds of `world` (its fleet
@@ -375,10 +378,11 @@ fn demonstrations(
                 }
             };
             let mut env = FleetEnv::new(
-                RisUavEnv::new(world.clone(), env_config)?,
+                RisUavEnv::new(world.clone(), env_config).map_err(PpoError::env)?,
                 config.training_view(),
-            )?;
-            let mut planner = Planner::new(c.teacher)?;
+            )
+            .map_err(PpoError::env)?;
+            let mut planner = Planner::new(c.teacher).map_err(PpoError::env)?;
             let (mut joint, mut mask) = (Vec::new(), vec![false; 5 * env.agents()]);
             let mut demos = Demonstrations::new(env.observation_len(), 5);
             for &episode in part {
@@ -455,9 +459,9 @@ pub fn fly_fleet(
     let mut moves = vec![0; rows];
     // Greedy acting draws nothing from it.
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    env.reset(seed, &mut obs)?;
+    env.reset(seed, &mut obs).map_err(PpoError::env)?;
     while env.inner().is_running() {
-        env.action_mask(&mut mask)?;
+        env.action_mask(&mut mask).map_err(PpoError::env)?;
         for (r, m) in moves.iter_mut().enumerate() {
             *m = agent.act(
                 &obs[r * len..(r + 1) * len],
@@ -466,7 +470,7 @@ pub fn fly_fleet(
                 &mut rng,
             )?;
         }
-        env.step_joint(&moves, &mut obs)?;
+        env.step_joint(&moves, &mut obs).map_err(PpoError::env)?;
     }
     Ok(env.inner().metrics())
 }

@@ -23,8 +23,10 @@
 //! preset with `H = 50` on one core (docs/marl.md).
 //!
 //! ```no_run
-//! use ris_uav_env::{ActionSpace, EnvConfig, Environment, FleetEnv, RisUavEnv};
-//! use ris_uav_ppo::{Agent, FleetControllerConfig, LookaheadConfig, fly_fleet_lookahead};
+//! use ris_uav_env::{EnvConfig, FleetEnv, RisUavEnv};
+//! use ris_uav_rl::{ActionSpace, Environment};
+//! use ris_uav_ppo::Agent;
+//! use ris_uav_agents::{FleetControllerConfig, LookaheadConfig, fly_fleet_lookahead};
 //! use ris_uav_scenario::ScenarioConfig;
 //!
 //! let config = FleetControllerConfig::ours();
@@ -43,12 +45,13 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{Environment, EpisodeMetrics, FleetEnv, Move, Policy, RisUavEnv, UavAction};
+use ris_uav_env::{EpisodeMetrics, FleetEnv, Move, Policy, RisUavEnv, UavAction};
+use ris_uav_rl::Environment;
 use serde::{Deserialize, Serialize};
 use tch::Tensor;
 
 use crate::fleet_controller::check_fleet_rows;
-use crate::{Agent, PpoError, Sample};
+use ris_uav_ppo::{Agent, PpoError, Sample};
 
 /// Moves per UAV.
 const MOVES: usize = Move::ALL.len();
@@ -204,7 +207,9 @@ impl<P: Policy<RisUavEnv>> FleetMoves for PolicyMoves<P> {
     ) -> Result<(), PpoError> {
         moves.clear();
         for world in worlds {
-            self.policy.act_all(world.inner(), &mut self.actions)?;
+            self.policy
+                .act_all(world.inner(), &mut self.actions)
+                .map_err(PpoError::env)?;
             moves.extend(self.actions.iter().map(|a| a.movement.index()));
         }
         Ok(())
@@ -224,10 +229,10 @@ pub fn fly_fleet_lookahead(
     let mut rows = vec![0.0; u * len];
     let mut chosen = Vec::with_capacity(u);
     base.reset(seed);
-    env.reset(seed, &mut rows)?;
+    env.reset(seed, &mut rows).map_err(PpoError::env)?;
     while env.inner().is_running() {
         lookahead.improve(base, env, &rows, &mut chosen)?;
-        env.step_joint(&chosen, &mut rows)?;
+        env.step_joint(&chosen, &mut rows).map_err(PpoError::env)?;
     }
     Ok(env.inner().metrics())
 }
@@ -294,7 +299,7 @@ impl Lookahead {
         let mut here = env.clone();
         let mut rows = std::mem::take(&mut self.rows);
         rows.resize(env.agent_rows() * env.observation_len(), 0.0);
-        here.observe(&mut rows)?;
+        here.observe(&mut rows).map_err(PpoError::env)?;
         let improved = self.improve(base, env, &rows, moves);
         self.rows = rows;
         improved
@@ -311,7 +316,7 @@ impl Lookahead {
     ) -> Result<(), PpoError> {
         let u = env.agent_rows();
         self.mask.resize(u * MOVES, false);
-        env.action_mask(&mut self.mask)?;
+        env.action_mask(&mut self.mask).map_err(PpoError::env)?;
         base.fleet_moves(std::slice::from_ref(env), rows, &self.mask, chosen)?;
         check_moves(chosen.len(), u)?;
         let mask = &self.mask;
@@ -395,7 +400,8 @@ impl Trials {
             .zip(self.rows.chunks_exact_mut(u * len))
         {
             joint[a] = m;
-            self.totals.push(copy.step_joint(&joint, rows)?.reward);
+            self.totals
+                .push(copy.step_joint(&joint, rows).map_err(PpoError::env)?.reward);
         }
         for _ in 1..horizon {
             // The copies are at the same slot and the world's episodes end at
@@ -408,7 +414,7 @@ impl Trials {
                 .iter()
                 .zip(self.masks.chunks_exact_mut(u * MOVES))
             {
-                copy.action_mask(mask)?;
+                copy.action_mask(mask).map_err(PpoError::env)?;
             }
             base.fleet_moves(&self.copies, &self.rows, &self.masks, &mut self.moves)?;
             check_moves(self.moves.len(), n * u)?;
@@ -419,7 +425,7 @@ impl Trials {
                 .zip(self.rows.chunks_exact_mut(u * len))
                 .zip(&mut self.totals);
             for (((copy, joint), out), total) in steps {
-                *total += copy.step_joint(joint, out)?.reward;
+                *total += copy.step_joint(joint, out).map_err(PpoError::env)?.reward;
             }
         }
         Ok(&self.totals)

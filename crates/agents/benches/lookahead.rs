@@ -7,11 +7,11 @@
 //! rows.
 
 use criterion::Criterion;
-use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, ObjectiveKind, RisUavEnv};
-use ris_uav_ppo::{
-    FleetControllerConfig, LookaheadConfig, PolicyMoves, Ppo, fleet_envs, fly_fleet,
-    fly_fleet_lookahead,
+use ris_uav_agents::{
+    FleetControllerConfig, LookaheadConfig, PolicyMoves, fleet_envs, fly_fleet, fly_fleet_lookahead,
 };
+use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, ObjectiveKind, RisUavEnv};
+use ris_uav_ppo::Ppo;
 use ris_uav_scenario::ScenarioConfig;
 
 fn lookahead(c: &mut Criterion) {

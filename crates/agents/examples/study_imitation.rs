@@ -12,12 +12,11 @@
 //! imitation epochs (60), hidden units (128), PPO steps after imitation (0),
 //! PPO learning rate (3e-4), teacher budget (`fast` or `strong`), seed (1),
 //! entropy coefficient (0).
+use ris_uav_agents::{ControllerConfig, ControllerPolicy, controller_envs, imitate_planner};
 use ris_uav_env::{
     EnvConfig, GreedyDeadline, PlannerConfig, RisUavEnv, TrajectoryView, run_episode,
 };
-use ris_uav_ppo::{
-    Agent, ControllerConfig, ControllerPolicy, Ppo, controller_envs, imitate_planner,
-};
+use ris_uav_ppo::{Agent, Ppo};
 use ris_uav_scenario::ScenarioConfig;
 use std::time::Instant;
 

@@ -7,10 +7,11 @@
 
 use std::path::Path;
 
+use ris_uav_agents::AgentPolicy;
 use ris_uav_env::{
     EnvConfig, GreedyDeadline, Policy, RandomWalk, RisUavEnv, Shaping, Stationary, run_episode,
 };
-use ris_uav_ppo::{AgentPolicy, Ppo, PpoConfig, TrainLog};
+use ris_uav_ppo::{Ppo, PpoConfig, TrainLog};
 use ris_uav_scenario::ScenarioConfig;
 
 /// Held-out scenario seeds: never drawn by the training `VecEnv` streams in practice

@@ -4,14 +4,16 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use ris_uav_agents::{ControllerConfig, ControllerPolicy, MAX_TEACHER_EPISODES, train_controller};
 use ris_uav_env::{
-    EnvConfig, Environment, GreedyDeadline, Policy, RisUavEnv, TrajectoryConfig, TrajectoryEnv,
-    TrajectoryView, run_episode,
+    EnvConfig, GreedyDeadline, Policy, RisUavEnv, TrajectoryConfig, TrajectoryEnv, TrajectoryView,
+    run_episode,
 };
 use ris_uav_ppo::{
-    Actor, Agent, ControllerConfig, ControllerPolicy, Demonstrations, Ppo, PpoConfig,
-    collect_demonstrations, train_controller,
+    Actor, Agent, Demonstrations, MAX_BATCH_SIZE, MAX_THREADS, MAX_UPDATE_EPOCHS, Ppo, PpoConfig,
+    PpoError, collect_demonstrations,
 };
+use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;
 
 /// 8 devices in 150 m x 150 m, M = 16, 40 slots of which each device is awake
@@ -198,4 +200,119 @@ fn demonstrations_refuse_what_does_not_fit() {
     let mut config = ControllerConfig::ours();
     config.teacher_episodes = 0;
     assert!(config.validate().is_err());
+}
+
+// The census of bad controller configurations: each size at its maximum
+// and just past it, each refused with a typed error naming the field.
+
+/// Asserts the controller config is refused with `InvalidCount` for `field`.
+fn assert_controller_count(config: &ControllerConfig, field: &str, value: u64) {
+    match config.validate() {
+        Err(PpoError::InvalidCount {
+            field: got,
+            value: v,
+            ..
+        }) => assert_eq!((got, v), (field, value)),
+        other => panic!("expected InvalidCount for {field}, got {other:?}"),
+    }
+}
+
+#[test]
+fn controller_sizes_at_their_maximum_are_accepted() {
+    let c = ControllerConfig {
+        teacher_episodes: MAX_TEACHER_EPISODES,
+        imitation_epochs: MAX_UPDATE_EPOCHS,
+        imitation_minibatch: MAX_BATCH_SIZE,
+        teacher_threads: MAX_THREADS,
+        ..ControllerConfig::ours()
+    };
+    c.validate().unwrap();
+}
+
+#[test]
+fn teacher_episodes_past_the_maximum_are_refused() {
+    let c = ControllerConfig {
+        teacher_episodes: MAX_TEACHER_EPISODES + 1,
+        ..ControllerConfig::ours()
+    };
+    assert_controller_count(&c, "teacher_episodes", 100_001);
+    assert!(c.validate().unwrap_err().to_string().contains("100000"));
+}
+
+#[test]
+fn imitation_epochs_past_the_maximum_are_refused() {
+    let c = ControllerConfig {
+        imitation_epochs: MAX_UPDATE_EPOCHS + 1,
+        ..ControllerConfig::ours()
+    };
+    assert_controller_count(&c, "imitation_epochs", 10_001);
+}
+
+#[test]
+fn an_imitation_minibatch_past_the_maximum_is_refused() {
+    let c = ControllerConfig {
+        imitation_minibatch: MAX_BATCH_SIZE + 1,
+        ..ControllerConfig::ours()
+    };
+    assert_controller_count(&c, "imitation_minibatch", (1 << 32) + 1);
+}
+
+#[test]
+fn teacher_threads_past_the_maximum_are_refused() {
+    let c = ControllerConfig {
+        teacher_threads: MAX_THREADS + 1,
+        ..ControllerConfig::ours()
+    };
+    assert_controller_count(&c, "teacher_threads", 1025);
+}
+
+#[test]
+fn zero_teacher_episodes_are_refused() {
+    let c = ControllerConfig {
+        teacher_episodes: 0,
+        ..ControllerConfig::ours()
+    };
+    assert_controller_count(&c, "teacher_episodes", 0);
+}
+
+#[test]
+fn zero_imitation_minibatch_is_refused() {
+    let c = ControllerConfig {
+        imitation_minibatch: 0,
+        ..ControllerConfig::ours()
+    };
+    assert_controller_count(&c, "imitation_minibatch", 0);
+}
+
+#[test]
+fn a_nan_imitation_learning_rate_is_refused() {
+    let c = ControllerConfig {
+        imitation_learning_rate: f64::NAN,
+        ..ControllerConfig::ours()
+    };
+    assert!(matches!(
+        c.validate(),
+        Err(PpoError::OutOfRange {
+            field: "imitation_learning_rate",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn a_controller_teacher_past_the_beam_maximum_is_refused() {
+    let mut c = ControllerConfig::ours();
+    c.teacher.beam_width = u32::MAX;
+    let err = c.validate().unwrap_err();
+    assert!(
+        matches!(&err, PpoError::Env(e) if e.to_string().contains("beam_width")),
+        "{err}"
+    );
+    // The environment's error travels as the source, typed.
+    let source =
+        std::error::Error::source(&err).and_then(|s| s.downcast_ref::<ris_uav_env::EnvError>());
+    assert!(
+        matches!(source, Some(ris_uav_env::EnvError::InvalidConfig { .. })),
+        "{source:?}"
+    );
 }

@@ -5,8 +5,7 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::Duration;
 
-use crate::environment::check_len;
-use crate::{EnvError, Environment};
+use crate::{Environment, RlError, check_len};
 
 /// Return and length of an episode that ended during a [`VecEnv::step`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -118,7 +117,7 @@ impl<E: Environment> Slot<E> {
         i: usize,
         episode: u64,
         obs: &mut [f32],
-    ) -> Result<(), EnvError> {
+    ) -> Result<(), E::Error> {
         self.episode = episode;
         self.episode_return = 0.0;
         self.length = 0;
@@ -134,7 +133,7 @@ impl<E: Environment> Slot<E> {
         actions: &[E::Action],
         obs: &mut [f32],
         result: &mut EnvStep<E::Info>,
-    ) -> Result<(), EnvError> {
+    ) -> Result<(), E::Error> {
         let t = match actions {
             [action] => self.env.step(action, obs)?,
             _ => self.env.step_joint(actions, obs)?,
@@ -189,7 +188,7 @@ struct Share<E: Environment> {
     obs: Vec<f32>,
     out: Vec<EnvStep<E::Info>>,
     masks: Vec<bool>,
-    result: Result<(), EnvError>,
+    result: Result<(), E::Error>,
 }
 
 impl<E: Environment> Share<E> {
@@ -210,7 +209,7 @@ impl<E: Environment> Share<E> {
         actions: &[E::Action],
         obs: &mut [f32],
         out: &mut [EnvStep<E::Info>],
-    ) -> Result<(), EnvError> {
+    ) -> Result<(), E::Error> {
         let (first, seed, rows) = (self.first, self.seed, self.rows);
         let obs = obs.chunks_mut(obs_len);
         match self.job {
@@ -285,7 +284,7 @@ impl Drop for Gone<'_> {
 const SPINS: u32 = 200_000;
 
 impl<E: Environment + Send + 'static> Worker<E> {
-    fn start(share: Share<E>, obs_len: usize) -> Result<Self, EnvError> {
+    fn start(share: Share<E>, obs_len: usize) -> Result<Self, E::Error> {
         let sync = Arc::new(Hand {
             share: Mutex::new(share),
             posted: AtomicU64::new(0),
@@ -299,7 +298,7 @@ impl<E: Environment + Send + 'static> Worker<E> {
         let thread = std::thread::Builder::new()
             .name("ris-uav-vec-env".into())
             .spawn(move || hand.serve(obs_len))
-            .map_err(|e| EnvError::InvalidConfig {
+            .map_err(|e| RlError::InvalidConfig {
                 field: "threads",
                 value: format!("a worker thread ({e})"),
                 expected: "a thread count the system can start",
@@ -362,14 +361,15 @@ impl<E: Environment> Hand<E> {
 
     /// Waits until the worker has finished every posted job; an error if its
     /// thread is gone (it panicked).
-    fn wait(&self) -> Result<(), EnvError> {
+    fn wait(&self) -> Result<(), E::Error> {
         let posted = self.posted.load(Ordering::SeqCst);
         let mut spins = 0u32;
         while self.finished.load(Ordering::SeqCst) != posted {
             if self.gone.load(Ordering::SeqCst) {
-                return Err(EnvError::WorkerPanicked {
+                return Err(RlError::WorkerPanicked {
                     first: self.lock().first,
-                });
+                }
+                .into());
             }
             spins = spins.saturating_add(1);
             if spins < SPINS {
@@ -428,8 +428,8 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// Wraps `envs` (at least one, all with the same observation length,
     /// action space, rows and policy inputs), seeded `seed`, stepping on `threads` threads
     /// (>= 1; at most one per environment is used).
-    pub fn new(envs: Vec<E>, seed: u64, threads: usize) -> Result<Self, EnvError> {
-        let first = envs.first().ok_or(EnvError::InvalidConfig {
+    pub fn new(envs: Vec<E>, seed: u64, threads: usize) -> Result<Self, E::Error> {
+        let first = envs.first().ok_or(RlError::InvalidConfig {
             field: "envs",
             value: "0 environments".into(),
             expected: "at least one environment",
@@ -446,32 +446,36 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
                 || e.agent_rows() != rows
                 || e.policy_inputs() != policy_inputs
         }) {
-            return Err(EnvError::InvalidConfig {
+            return Err(RlError::InvalidConfig {
                 field: "envs",
                 value: "environments of different shapes".into(),
                 expected: "one observation length, action space, number of rows and policy inputs",
-            });
+            }
+            .into());
         }
         if rows == 0 {
-            return Err(EnvError::InvalidConfig {
+            return Err(RlError::InvalidConfig {
                 field: "envs",
                 value: "0 agent rows".into(),
                 expected: "at least one row per environment",
-            });
+            }
+            .into());
         }
         if obs_len == 0 {
-            return Err(EnvError::InvalidConfig {
+            return Err(RlError::InvalidConfig {
                 field: "envs",
                 value: "observation length 0".into(),
                 expected: "observations of at least one entry",
-            });
+            }
+            .into());
         }
         if threads == 0 {
-            return Err(EnvError::InvalidConfig {
+            return Err(RlError::InvalidConfig {
                 field: "threads",
                 value: "0".into(),
                 expected: "at least 1",
-            });
+            }
+            .into());
         }
         let len = envs.len();
         let block = obs_len * rows;
@@ -501,7 +505,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
             first += n;
         }
         let mut shares = shares.into_iter();
-        let own = shares.next().ok_or(EnvError::InvalidConfig {
+        let own = shares.next().ok_or(RlError::InvalidConfig {
             field: "envs",
             value: "0 environments".into(),
             expected: "at least one environment",
@@ -571,12 +575,12 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// vector of environments built the same way needs to go on exactly
     /// ([`restore`](Self::restore)), together with the observations of the
     /// latest step, which the caller holds.
-    pub fn snapshot(&self) -> Result<Option<VecEnvState>, EnvError> {
+    pub fn snapshot(&self) -> Result<Option<VecEnvState>, E::Error> {
         let mut envs = Vec::with_capacity(self.len);
         for i in 0..self.len {
             let episode = self
                 .with_slot(i, |slot| {
-                    Ok::<_, EnvError>(slot.env.snapshot_state()?.map(|state| EpisodeInFlight {
+                    Ok::<_, E::Error>(slot.env.snapshot_state()?.map(|state| EpisodeInFlight {
                         episode: slot.episode,
                         episode_return: slot.episode_return,
                         length: slot.length,
@@ -603,7 +607,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// naming it (the environments before it are restored already).
     ///
     /// ```
-    /// use ris_uav_env::{CartPole, EnvStep, VecEnv};
+    /// use ris_uav_rl::{CartPole, EnvStep, VecEnv};
     ///
     /// let envs = || (0..3).map(|_| CartPole::new()).collect::<Vec<_>>();
     /// let mut a = VecEnv::new(envs(), 7, 1)?;
@@ -617,17 +621,18 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// a.step(&[0, 0, 1], &mut obs, &mut out)?;
     /// b.step(&[0, 0, 1], &mut obs_b, &mut out_b)?;
     /// assert_eq!((obs, out), (obs_b, out_b));
-    /// # Ok::<(), ris_uav_env::EnvError>(())
+    /// # Ok::<(), ris_uav_rl::RlError>(())
     /// ```
-    pub fn restore(&mut self, state: &VecEnvState) -> Result<(), EnvError> {
+    pub fn restore(&mut self, state: &VecEnvState) -> Result<(), E::Error> {
         if state.envs.len() != self.len {
-            return Err(EnvError::BadSnapshot {
+            return Err(RlError::BadSnapshot {
                 reason: format!(
                     "a state of {} environments, restored into a vector of {}",
                     state.envs.len(),
                     self.len
                 ),
-            });
+            }
+            .into());
         }
         for (i, episode) in state.envs.iter().enumerate() {
             self.with_slot_mut(i, |slot| {
@@ -636,10 +641,10 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
                 slot.episode_return = episode.episode_return;
                 slot.length = episode.length;
                 slot.ended = false;
-                Ok::<_, EnvError>(())
+                Ok::<_, E::Error>(())
             })
             .unwrap_or(Ok(()))
-            .map_err(|e| EnvError::BadSnapshot {
+            .map_err(|e| RlError::BadSnapshot {
                 reason: format!("environment {i}: {e}"),
             })?;
         }
@@ -667,7 +672,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// already the next episode's first. An error if `i` is out of range, if
     /// `out` has the wrong length, or if no episode of environment `i` ended in
     /// the latest step.
-    pub fn final_observation(&self, i: usize, out: &mut [f32]) -> Result<(), EnvError> {
+    pub fn final_observation(&self, i: usize, out: &mut [f32]) -> Result<(), E::Error> {
         check_len("final observation", out.len(), self.rows * self.obs_len)?;
         let ended = self
             .with_slot(i, |slot| {
@@ -676,24 +681,25 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
                 }
                 slot.ended
             })
-            .ok_or(EnvError::InvalidConfig {
+            .ok_or(RlError::InvalidConfig {
                 field: "env",
                 value: i.to_string(),
                 expected: "the index of one of the environments",
             })?;
         if !ended {
-            return Err(EnvError::InvalidConfig {
+            return Err(RlError::InvalidConfig {
                 field: "env",
                 value: i.to_string(),
                 expected: "an environment whose episode ended in the latest step",
-            });
+            }
+            .into());
         }
         Ok(())
     }
 
     /// Resets every environment to the first episode of its stream and writes the
     /// observations into `observations` (`[n, rows, observation_len]`).
-    pub fn reset(&mut self, observations: &mut [f32]) -> Result<(), EnvError> {
+    pub fn reset(&mut self, observations: &mut [f32]) -> Result<(), E::Error> {
         check_len(
             "observations",
             observations.len(),
@@ -715,7 +721,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// written into `observations` (`[n, rows, observation_len]`).
     ///
     /// ```
-    /// use ris_uav_env::{CartPole, Environment, VecEnv};
+    /// use ris_uav_rl::{CartPole, Environment, VecEnv};
     ///
     /// let envs = || (0..4).map(|_| CartPole::new()).collect::<Vec<_>>();
     /// let (mut fresh, mut reused) = (VecEnv::new(envs(), 7, 2)?, VecEnv::new(envs(), 0, 2)?);
@@ -723,9 +729,9 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// fresh.reset(&mut a)?;
     /// reused.reseed(7, &mut b)?;
     /// assert_eq!((a, reused.seed()), (b, 7));
-    /// # Ok::<(), ris_uav_env::EnvError>(())
+    /// # Ok::<(), ris_uav_rl::RlError>(())
     /// ```
-    pub fn reseed(&mut self, seed: u64, observations: &mut [f32]) -> Result<(), EnvError> {
+    pub fn reseed(&mut self, seed: u64, observations: &mut [f32]) -> Result<(), E::Error> {
         check_len(
             "observations",
             observations.len(),
@@ -739,7 +745,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
     /// `[n, rows, mask_len]`, where `mask_len` is `n` choices for
     /// [`ActionSpace::Discrete`](crate::ActionSpace::Discrete) and `items` for
     /// [`ActionSpace::ChoiceAndSubset`](crate::ActionSpace::ChoiceAndSubset).
-    pub fn action_masks(&self, masks: &mut [bool]) -> Result<(), EnvError> {
+    pub fn action_masks(&self, masks: &mut [bool]) -> Result<(), E::Error> {
         let width = self.rows
             * match self.action_space() {
                 crate::ActionSpace::Discrete { n } => n,
@@ -783,7 +789,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
         actions: &[E::Action],
         observations: &mut [f32],
         out: &mut [EnvStep<E::Info>],
-    ) -> Result<(), EnvError> {
+    ) -> Result<(), E::Error> {
         let n = self.len();
         check_len("actions", actions.len(), n * self.rows)?;
         check_len(
@@ -803,7 +809,7 @@ impl<E: Environment + Send + 'static> VecEnv<E> {
         actions: &[E::Action],
         observations: &mut [f32],
         out: &mut [EnvStep<E::Info>],
-    ) -> Result<(), EnvError> {
+    ) -> Result<(), E::Error> {
         let (seed, obs_len, rows) = (self.seed, self.obs_len * self.rows, self.rows);
         for worker in &self.workers {
             {

@@ -4,9 +4,10 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{EnvError, Environment, Policy, RisUavEnv, TrajectoryView, UavAction};
+use ris_uav_env::{EnvError, Policy, RisUavEnv, TrajectoryView, UavAction};
+use ris_uav_rl::Environment;
 
-use crate::{Agent, PpoError};
+use ris_uav_ppo::{Agent, PpoError};
 
 /// An [`Agent`] acting on [`RisUavEnv`]: it reads the observation and the action
 /// mask and either takes the most probable action (`greedy`) or samples one from

@@ -20,11 +20,12 @@
 //! fits on all demonstrations so far (10) and the rounds (1).
 use std::time::Instant;
 
-use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, Planner, Policy, RisUavEnv, run_episode};
-use ris_uav_ppo::{
-    Critic, FleetControllerConfig, PolicyArch, Ppo, fleet_envs, fleet_planner_demonstrations,
+use ris_uav_agents::{
+    Critic, FleetControllerConfig, fleet_envs, fleet_planner_demonstrations,
     fleet_roll_in_demonstrations, fly_fleet,
 };
+use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, Planner, Policy, RisUavEnv, run_episode};
+use ris_uav_ppo::{PolicyArch, Ppo};
 use ris_uav_scenario::ScenarioConfig;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -12,9 +12,8 @@ use rand_chacha::ChaCha8Rng;
 
 use serde::{Deserialize, Serialize};
 
-use crate::environment::check_len;
-use crate::episode_state::{bad_state, from_bytes, to_bytes};
-use crate::{ActionSpace, EnvError, Environment, Transition};
+use crate::snapshot::{bad_state, from_bytes, to_bytes};
+use crate::{ActionSpace, Environment, RlError, Transition, check_len};
 
 const GRAVITY: f64 = 9.8;
 const MASS_CART: f64 = 1.0;
@@ -72,6 +71,7 @@ impl CartPole {
 }
 
 impl Environment for CartPole {
+    type Error = RlError;
     type Action = usize;
     type Info = ();
 
@@ -83,10 +83,10 @@ impl Environment for CartPole {
         ActionSpace::Discrete { n: 2 }
     }
 
-    fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), EnvError> {
+    fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), RlError> {
         check_len("observation", observation.len(), 4)?;
         if self.max_steps == 0 {
-            return Err(EnvError::InvalidConfig {
+            return Err(RlError::InvalidConfig {
                 field: "max_steps",
                 value: "0".into(),
                 expected: "at least 1",
@@ -102,20 +102,16 @@ impl Environment for CartPole {
         Ok(())
     }
 
-    fn step(
-        &mut self,
-        action: &usize,
-        observation: &mut [f32],
-    ) -> Result<Transition<()>, EnvError> {
+    fn step(&mut self, action: &usize, observation: &mut [f32]) -> Result<Transition<()>, RlError> {
         check_len("observation", observation.len(), 4)?;
         if !self.running {
-            return Err(EnvError::EpisodeOver);
+            return Err(RlError::EpisodeOver);
         }
         let force = match action {
             0 => -FORCE,
             1 => FORCE,
             &other => {
-                return Err(EnvError::UnknownChoice {
+                return Err(RlError::UnknownChoice {
                     choice: other,
                     n: 2,
                 });
@@ -147,7 +143,7 @@ impl Environment for CartPole {
     }
 
     /// The state, the step count and whether the episode runs, as JSON.
-    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, EnvError> {
+    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, RlError> {
         let state = CartPoleState {
             state: self.state,
             steps: self.steps,
@@ -159,7 +155,7 @@ impl Environment for CartPole {
 
     /// Puts back a state of a CartPole with the same step limit (finite
     /// numbers, at most that many steps taken).
-    fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), RlError> {
         let s: CartPoleState = from_bytes(STATE_KIND, state)?;
         if s.max_steps != self.max_steps {
             return Err(bad_state(format!(

@@ -1,5 +1,5 @@
 //! Study behind docs/marl.md's "Expert iteration": how much of the
-//! lookahead at execution ([`ris_uav_ppo::Lookahead`]) a trained multi-UAV
+//! lookahead at execution ([`ris_uav_agents::Lookahead`]) a trained multi-UAV
 //! controller keeps once fitted to the lookahead's moves
 //! ([`fleet_lookahead_demonstrations`], [`fit_to_expert`]), flown alone on
 //! each UAV's observation, on held-out scenarios with 3, 2 and 4 UAVs.
@@ -21,11 +21,12 @@ use std::time::Instant;
 
 mod common;
 
-use ris_uav_env::{EnvConfig, EpisodeMetrics, FleetEnv, RisUavEnv};
-use ris_uav_ppo::{
-    Agent, ExpertIterationConfig, FleetControllerConfig, LookaheadConfig, Ppo, fit_to_expert,
+use ris_uav_agents::{
+    ExpertIterationConfig, FleetControllerConfig, LookaheadConfig, fit_to_expert,
     fleet_lookahead_demonstrations, fly_fleet,
 };
+use ris_uav_env::{EnvConfig, EpisodeMetrics, FleetEnv, RisUavEnv};
+use ris_uav_ppo::{Agent, Ppo};
 use ris_uav_scenario::ScenarioConfig;
 
 /// First held-out scenario seed (docs/marl.md's).
@@ -82,7 +83,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         env_config.objective = serde_json::from_value(objective.as_str().into())?;
     }
     let world = ScenarioConfig::preset("multi-uav")?;
-    let envs = ris_uav_ppo::fleet_envs(&world, env_config, &fleet)?;
+    let envs = ris_uav_agents::fleet_envs(&world, env_config, &fleet)?;
     let ppo = Ppo::resume(Path::new(run_dir), envs)?;
     println!(
         "{:<10} {:>7} {:>9} {:>7} {:>7} {:>10} {:>8}",
@@ -114,7 +115,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             learning_rate: lr.parse()?,
             ..expert
         };
-        let envs = ris_uav_ppo::fleet_envs(&world, env_config, &fleet)?;
+        let envs = ris_uav_agents::fleet_envs(&world, env_config, &fleet)?;
         let mut ppo = Ppo::resume(Path::new(run_dir), envs)?;
         let t = Instant::now();
         let stats = fit_to_expert(&mut ppo, &demos, &fleet, &expert)?;

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
+use ris_uav_agents::FleetControllerConfig;
 use ris_uav_env::EnvConfig;
-use ris_uav_ppo::FleetControllerConfig;
 
 /// The fleet recipe (its view, the one the agent was trained on) and the
 /// world's settings (its objective) stored in `run_dir`'s `run.json`.

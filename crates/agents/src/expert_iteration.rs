@@ -19,7 +19,8 @@
 //! ```no_run
 //! use std::path::Path;
 //! use ris_uav_env::{EnvConfig, ObjectiveKind};
-//! use ris_uav_ppo::{ExpertIterationConfig, FleetControllerConfig, Ppo, fleet_envs, improve_by_lookahead};
+//! use ris_uav_ppo::Ppo;
+//! use ris_uav_agents::{ExpertIterationConfig, FleetControllerConfig, fleet_envs, improve_by_lookahead};
 //! use ris_uav_scenario::ScenarioConfig;
 //!
 //! let world = ScenarioConfig::preset("multi-uav")?;
@@ -34,15 +35,17 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{EnvConfig, Environment, FleetEnv, RisUavEnv, episode_seed};
+use ris_uav_env::{EnvConfig, FleetEnv, RisUavEnv};
+use ris_uav_rl::{Environment, episode_seed};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::controller::{demonstrations_on_threads, max_threads};
-use crate::{
-    Actor, Agent, Demonstrations, FleetControllerConfig, ImitationStats, Lookahead,
-    LookaheadConfig, Ppo, PpoError, collect_joint_demonstrations,
+use ris_uav_ppo::{
+    Actor, Agent, Demonstrations, ImitationStats, Ppo, PpoError, collect_joint_demonstrations,
 };
+
+use crate::{FleetControllerConfig, Lookahead, LookaheadConfig};
 
 /// Stream of the expert iteration's scenarios, apart from the teacher's and
 /// the roll-in's.
@@ -174,9 +177,10 @@ pub fn fleet_lookahead_demonstrations(
                     what: "fleet expert iteration (no agent copy left)",
                 })?;
             let mut env = FleetEnv::new(
-                RisUavEnv::new(world.clone(), env_config)?,
+                RisUavEnv::new(world.clone(), env_config).map_err(PpoError::env)?,
                 config.training_view(),
-            )?;
+            )
+            .map_err(PpoError::env)?;
             let mut lookahead = Lookahead::new(expert.lookahead)?.with_min_gain(expert.min_gain)?;
             let mut joint = Vec::new();
             let mut demos = Demonstrations::new(env.observation_len(), 5);

@@ -12,7 +12,7 @@
 //!
 //! ```no_run
 //! use ris_uav_env::EnvConfig;
-//! use ris_uav_ppo::{ControllerConfig, train_controller};
+//! use ris_uav_agents::{ControllerConfig, train_controller};
 //! use ris_uav_scenario::ScenarioConfig;
 //!
 //! let world = ScenarioConfig::preset("paper")?;
@@ -25,13 +25,12 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{
-    EnvConfig, Planner, PlannerConfig, TrajectoryConfig, TrajectoryEnv, episode_seed,
-};
+use ris_uav_env::{EnvConfig, Planner, PlannerConfig, TrajectoryConfig, TrajectoryEnv};
+use ris_uav_rl::episode_seed;
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::{
+use ris_uav_ppo::{
     Actor, Demonstrations, ImitationStats, IterationStats, Ppo, PpoConfig, PpoError,
     collect_demonstrations,
 };
@@ -101,8 +100,8 @@ impl ControllerConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), PpoError> {
         self.ppo.validate()?;
-        self.trajectory.validate()?;
-        self.teacher.validate()?;
+        self.trajectory.validate().map_err(PpoError::env)?;
+        self.teacher.validate().map_err(PpoError::env)?;
         for (field, value) in [
             ("teacher_episodes", self.teacher_episodes),
             ("imitation_epochs", self.imitation_epochs as u64),
@@ -126,23 +125,23 @@ impl ControllerConfig {
             (
                 "imitation_epochs",
                 self.imitation_epochs as u64,
-                crate::MAX_UPDATE_EPOCHS as u64,
+                ris_uav_ppo::MAX_UPDATE_EPOCHS as u64,
                 "MAX_UPDATE_EPOCHS",
             ),
             (
                 "imitation_minibatch",
                 self.imitation_minibatch as u64,
-                crate::MAX_BATCH_SIZE as u64,
+                ris_uav_ppo::MAX_BATCH_SIZE as u64,
                 "MAX_BATCH_SIZE",
             ),
             (
                 "teacher_threads",
                 self.teacher_threads as u64,
-                crate::MAX_THREADS as u64,
+                ris_uav_ppo::MAX_THREADS as u64,
                 "MAX_THREADS",
             ),
         ] {
-            crate::config::at_most(field, value, max, name)?;
+            ris_uav_ppo::at_most(field, value, max, name)?;
         }
         let lr = self.imitation_learning_rate;
         if !(lr.is_finite() && lr > 0.0) {
@@ -173,7 +172,7 @@ pub fn controller_envs(
     (0..config.ppo.num_envs)
         .map(|_| TrajectoryEnv::generate(world.clone(), env_config, config.trajectory))
         .collect::<Result<_, _>>()
-        .map_err(PpoError::from)
+        .map_err(PpoError::env)
 }
 
 /// Trains the controller on random worlds of `world`: imitation of the planner
@@ -232,8 +231,9 @@ pub fn planner_demonstrations(
         config.teacher_threads,
         "teacher demonstrations",
         |part| {
-            let mut env = TrajectoryEnv::generate(world.clone(), env_config, config.trajectory)?;
-            let mut planner = Planner::new(config.teacher)?;
+            let mut env = TrajectoryEnv::generate(world.clone(), env_config, config.trajectory)
+                .map_err(PpoError::env)?;
+            let mut planner = Planner::new(config.teacher).map_err(PpoError::env)?;
             // The teacher acts: nothing is drawn from this generator.
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             collect_demonstrations(

@@ -15,8 +15,11 @@
 //! any of its variables is set, as `ris-uav train` does.
 
 use criterion::Criterion;
-use ris_uav_env::{EnvConfig, Environment, RisUavEnv, TrajectoryEnv};
-use ris_uav_ppo::{ControllerConfig, PolicyAction, Ppo, PpoConfig, controller_envs};
+use ris_uav_agents::{ControllerConfig, controller_envs};
+use ris_uav_env::{EnvConfig, RisUavEnv, TrajectoryEnv};
+use ris_uav_ppo::{Ppo, PpoConfig};
+use ris_uav_rl::Environment;
+use ris_uav_rl::PolicyAction;
 use ris_uav_scenario::ScenarioConfig;
 
 fn bench_run<E>(c: &mut Criterion, name: &str, mut ppo: Ppo<E>)

@@ -20,10 +20,10 @@ use std::time::Instant;
 
 mod common;
 
-use ris_uav_env::{
-    ActionSpace, Environment, EpisodeMetrics, FleetEnv, GreedyDeadline, RisUavEnv, run_episode,
-};
-use ris_uav_ppo::{Agent, LookaheadConfig, PolicyMoves, fly_fleet, fly_fleet_lookahead};
+use ris_uav_agents::{LookaheadConfig, PolicyMoves, fly_fleet, fly_fleet_lookahead};
+use ris_uav_env::{EpisodeMetrics, FleetEnv, GreedyDeadline, RisUavEnv, run_episode};
+use ris_uav_ppo::Agent;
+use ris_uav_rl::{ActionSpace, Environment};
 use ris_uav_scenario::ScenarioConfig;
 
 /// First held-out scenario seed (docs/marl.md's).

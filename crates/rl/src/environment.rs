@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::EnvError;
+use crate::RlError;
 
 /// The structure of an environment's actions, so a learner can build a matching
 /// policy head without knowing the environment.
@@ -38,7 +38,7 @@ pub enum ActionSpace {
 /// UAV position and the slot).
 ///
 /// ```
-/// use ris_uav_env::ItemLayout;
+/// use ris_uav_rl::ItemLayout;
 ///
 /// // Two items of two features side by side (`a0 b0 a1 b1`), then a third
 /// // feature stored feature-major (`c0 c1`), then one global entry.
@@ -107,8 +107,12 @@ impl<I> Transition<I> {
 /// written into caller-owned buffers, so stepping allocates nothing. After an
 /// episode ends (`terminated || truncated`), call [`reset`](Self::reset) before
 /// stepping again; stepping a finished episode is an error
-/// ([`EnvError::EpisodeOver`]).
+/// ([`RlError::EpisodeOver`]).
 pub trait Environment {
+    /// The environment's error: its own failures beside the protocol's
+    /// ([`RlError`], which converts into it). An environment with no errors
+    /// of its own uses `RlError` itself.
+    type Error: std::error::Error + From<RlError> + Send + Sync + 'static;
     /// One action.
     type Action: Clone + Send + Sync;
     /// Per-step details ([`Transition::info`]).
@@ -122,14 +126,14 @@ pub trait Environment {
     fn action_space(&self) -> ActionSpace;
 
     /// Starts a new episode drawn with `seed` and writes its first observation.
-    fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), EnvError>;
+    fn reset(&mut self, seed: u64, observation: &mut [f32]) -> Result<(), Self::Error>;
 
     /// Applies `action`, writes the next observation and returns the transition.
     fn step(
         &mut self,
         action: &Self::Action,
         observation: &mut [f32],
-    ) -> Result<Transition<Self::Info>, EnvError>;
+    ) -> Result<Transition<Self::Info>, Self::Error>;
 
     /// How many agents act in each step (1, the default; a world of `U`
     /// UAVs has `U`).
@@ -162,7 +166,7 @@ pub trait Environment {
     /// that credits each agent with what it did rather than with the team's
     /// reward; returns `false` (the default, writing nothing) when the rows
     /// share the step's [`Transition::reward`].
-    fn agent_rewards(&self, rewards: &mut [f64]) -> Result<bool, EnvError> {
+    fn agent_rewards(&self, rewards: &mut [f64]) -> Result<bool, Self::Error> {
         let _ = rewards;
         Ok(false)
     }
@@ -170,18 +174,19 @@ pub trait Environment {
     /// One step of all [`agents`](Self::agents) together, `actions[a]` for
     /// agent `a`: the joint step of a multi-agent world. The default, for
     /// one agent, is [`step`](Self::step) with the one action; another
-    /// number of actions is [`EnvError::ActionCount`].
+    /// number of actions is [`RlError::ActionCount`].
     fn step_joint(
         &mut self,
         actions: &[Self::Action],
         observation: &mut [f32],
-    ) -> Result<Transition<Self::Info>, EnvError> {
+    ) -> Result<Transition<Self::Info>, Self::Error> {
         match actions {
             [action] => self.step(action, observation),
-            _ => Err(EnvError::ActionCount {
+            _ => Err(RlError::ActionCount {
                 got: actions.len(),
                 expected: 1,
-            }),
+            }
+            .into()),
         }
     }
 
@@ -190,7 +195,7 @@ pub trait Environment {
     /// [`ActionSpace::Discrete`] `mask` has length `n` and marks allowed choices
     /// (times the [`agent_rows`](Self::agent_rows), row by row). The default
     /// allows everything.
-    fn action_mask(&self, mask: &mut [bool]) -> Result<(), EnvError> {
+    fn action_mask(&self, mask: &mut [bool]) -> Result<(), Self::Error> {
         mask.fill(true);
         Ok(())
     }
@@ -216,7 +221,7 @@ pub trait Environment {
     /// flight (reproducible, not identical).
     ///
     /// ```
-    /// use ris_uav_env::{CartPole, Environment};
+    /// use ris_uav_rl::{CartPole, Environment};
     ///
     /// let (mut env, mut obs) = (CartPole::new(), [0.0f32; 4]);
     /// env.reset(7, &mut obs)?;
@@ -227,9 +232,9 @@ pub trait Environment {
     /// let (mut a, mut b) = ([0.0f32; 4], [0.0f32; 4]);
     /// assert_eq!(env.step(&0, &mut a)?, copy.step(&0, &mut b)?);
     /// assert_eq!(a, b);
-    /// # Ok::<(), ris_uav_env::EnvError>(())
+    /// # Ok::<(), ris_uav_rl::RlError>(())
     /// ```
-    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, EnvError> {
+    fn snapshot_state(&self) -> Result<Option<Vec<u8>>, Self::Error> {
         Ok(None)
     }
 
@@ -239,19 +244,29 @@ pub trait Environment {
     /// [`step`](Self::step) continues the episode exactly. A state this
     /// environment cannot use (unreadable, of another kind of environment or
     /// another world) is an error and changes nothing. The default refuses
-    /// with [`EnvError::SnapshotUnsupported`].
-    fn restore_state(&mut self, state: &[u8]) -> Result<(), EnvError> {
+    /// with [`RlError::SnapshotUnsupported`].
+    fn restore_state(&mut self, state: &[u8]) -> Result<(), Self::Error> {
         let _ = state;
-        Err(EnvError::SnapshotUnsupported)
+        Err(RlError::SnapshotUnsupported.into())
     }
 }
 
-/// Checks that a caller's buffer has the length the environment needs.
-pub(crate) fn check_len(name: &'static str, got: usize, expected: usize) -> Result<(), EnvError> {
+/// Checks that a caller's buffer has the length the environment needs
+/// ([`RlError::BufferLength`] naming it otherwise).
+///
+/// ```
+/// use ris_uav_rl::{RlError, check_len};
+/// assert!(check_len("observation", 4, 4).is_ok());
+/// assert!(matches!(
+///     check_len("observation", 3, 4),
+///     Err(RlError::BufferLength { name: "observation", expected: 4, got: 3 })
+/// ));
+/// ```
+pub fn check_len(name: &'static str, got: usize, expected: usize) -> Result<(), RlError> {
     if got == expected {
         Ok(())
     } else {
-        Err(EnvError::BufferLength {
+        Err(RlError::BufferLength {
             name,
             expected,
             got,

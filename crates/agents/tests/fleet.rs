@@ -7,12 +7,13 @@ use std::fs;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{AgentReward, EnvConfig, Environment, FleetEnv, Move, RisUavEnv};
-use ris_uav_ppo::{
-    Actor, Critic, FleetControllerConfig, Ppo, PpoConfig, Resumed, collect_joint_demonstrations,
-    fleet_envs, fleet_planner_demonstrations, fleet_roll_in_demonstrations, fly_fleet,
-    imitate_fleet_planner, train_fleet_controller,
+use ris_uav_agents::{
+    Critic, FleetControllerConfig, fleet_envs, fleet_planner_demonstrations,
+    fleet_roll_in_demonstrations, fly_fleet, imitate_fleet_planner, train_fleet_controller,
 };
+use ris_uav_env::{AgentReward, EnvConfig, FleetEnv, Move, RisUavEnv};
+use ris_uav_ppo::{Actor, Ppo, PpoConfig, Resumed, collect_joint_demonstrations};
+use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;
 
 /// 3 UAVs over 16 devices, 30 slots.
@@ -274,8 +275,8 @@ fn the_item_scorer_reads_each_device_and_refuses_a_central_critic() {
 /// on rows of another length is refused by name.
 #[test]
 fn bad_policy_inputs_and_rows_are_refused() {
-    use ris_uav_env::ActionSpace;
     use ris_uav_ppo::{Agent, AgentShape, PolicyArch, PpoError};
+    use ris_uav_rl::ActionSpace;
     let shape = |policy_inputs: Option<usize>, arch: PolicyArch| AgentShape {
         observation_len: 10,
         action_space: ActionSpace::Discrete { n: 5 },

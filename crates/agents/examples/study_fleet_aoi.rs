@@ -20,11 +20,12 @@ use std::path::Path;
 
 mod common;
 
+use ris_uav_agents::fly_fleet;
 use ris_uav_env::{
-    ActionSpace, EnvConfig, Environment, FleetEnv, GreedyDeadline, Planner, PlannerConfig,
-    RisUavEnv, run_episode,
+    EnvConfig, FleetEnv, GreedyDeadline, Planner, PlannerConfig, RisUavEnv, run_episode,
 };
-use ris_uav_ppo::{Agent, fly_fleet};
+use ris_uav_ppo::Agent;
+use ris_uav_rl::{ActionSpace, Environment};
 use ris_uav_scenario::ScenarioConfig;
 
 /// First held-out scenario seed (docs/marl.md's).
