@@ -9,11 +9,12 @@ use num_complex::Complex64;
 use ris_uav_channel::{Point3, distance, horizontal_distance};
 use ris_uav_env::stats::Interval;
 use ris_uav_env::{
-    ChannelModel, EnvConfig, EnvError, EpisodeMetrics, GreedyDeadline, LinkRequest, Move,
-    Objective, PaperChannel, Policy, RateCase, RateScheduler, RateScratch, RisUavEnv, SlotDraws,
-    SlotEvents, UavAction, WorldView, run_episode,
+    ChannelModel, EnvConfig, EnvError, EpisodeMetrics, LinkRequest, Move, Objective, PaperChannel,
+    Policy, RateCase, RateScheduler, RateScratch, RisUavEnv, SlotDraws, SlotEvents, UavAction,
+    WorldView, run_episode,
 };
 use ris_uav_phase::{Codebook, PhaseError, ProblemRef, SolveStats, Solver};
+use ris_uav_plan::GreedyDeadline;
 use ris_uav_scenario::{Scenario, ScenarioConfig};
 
 /// A channel of our own: the paper's, with the direct link's propagation

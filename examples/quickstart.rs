@@ -5,11 +5,9 @@
 
 use ris_uav_channel::{Channel, ChannelBatch, Complex64, LinkBudgetSetup, link_budget};
 use ris_uav_energy::{PropulsionModel, SpeedSearch, characteristic_speeds};
-use ris_uav_env::{
-    EnvConfig, EpisodeMetrics, GreedyDeadline, PhaseMethod, Policy, RandomWalk, RisUavEnv,
-    Stationary, run_episode,
-};
+use ris_uav_env::{EnvConfig, EpisodeMetrics, PhaseMethod, Policy, RisUavEnv, run_episode};
 use ris_uav_phase::{Bcd, Codebook, ExactSingleUser, ProblemRef, RandomPhases, Solver};
+use ris_uav_plan::{GreedyDeadline, RandomWalk, Stationary};
 use ris_uav_scenario::{Scenario, ScenarioConfig};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

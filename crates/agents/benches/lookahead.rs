@@ -10,7 +10,8 @@ use criterion::Criterion;
 use ris_uav_agents::{
     FleetControllerConfig, LookaheadConfig, PolicyMoves, fleet_envs, fly_fleet, fly_fleet_lookahead,
 };
-use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, ObjectiveKind, RisUavEnv};
+use ris_uav_env::{EnvConfig, FleetEnv, ObjectiveKind, RisUavEnv};
+use ris_uav_plan::GreedyDeadline;
 use ris_uav_ppo::Ppo;
 use ris_uav_scenario::ScenarioConfig;
 

@@ -8,7 +8,7 @@
 //! the devices that received bits but missed their deadline.
 //!
 //! ```text
-//! cargo run --release -p ris-uav-ppo --example study_fleet_aoi -- \
+//! cargo run --release -p ris-uav-agents --example study_fleet_aoi -- \
 //!     RUN_DIR UAVS EVALS PLANNER
 //! ```
 //!
@@ -21,9 +21,8 @@ use std::path::Path;
 mod common;
 
 use ris_uav_agents::fly_fleet;
-use ris_uav_env::{
-    EnvConfig, FleetEnv, GreedyDeadline, Planner, PlannerConfig, RisUavEnv, run_episode,
-};
+use ris_uav_env::{EnvConfig, FleetEnv, RisUavEnv, run_episode};
+use ris_uav_plan::{GreedyDeadline, Planner, PlannerConfig};
 use ris_uav_ppo::Agent;
 use ris_uav_rl::{ActionSpace, Environment};
 use ris_uav_scenario::ScenarioConfig;

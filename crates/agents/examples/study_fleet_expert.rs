@@ -5,7 +5,7 @@
 //! each UAV's observation, on held-out scenarios with 3, 2 and 4 UAVs.
 //!
 //! ```text
-//! cargo run --release -p ris-uav-ppo --example study_fleet_expert -- \
+//! cargo run --release -p ris-uav-agents --example study_fleet_expert -- \
 //!     RUN_DIR EPISODES HORIZON SHARE FITS OBJECTIVE EVALS MIN_GAIN
 //! ```
 //!

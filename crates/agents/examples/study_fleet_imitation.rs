@@ -6,7 +6,7 @@
 //! scenarios.
 //!
 //! ```text
-//! cargo run --release -p ris-uav-ppo --example study_fleet_imitation -- \
+//! cargo run --release -p ris-uav-agents --example study_fleet_imitation -- \
 //!     EPISODES BEAM CRITIC SEED EVALS VARIANTS DUAL ROLL_IN EPOCHS ROUNDS
 //! ```
 //!
@@ -24,7 +24,8 @@ use ris_uav_agents::{
     Critic, FleetControllerConfig, fleet_envs, fleet_planner_demonstrations,
     fleet_roll_in_demonstrations, fly_fleet,
 };
-use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, Planner, Policy, RisUavEnv, run_episode};
+use ris_uav_env::{EnvConfig, FleetEnv, Policy, RisUavEnv, run_episode};
+use ris_uav_plan::{GreedyDeadline, Planner};
 use ris_uav_ppo::{PolicyArch, Ppo};
 use ris_uav_scenario::ScenarioConfig;
 

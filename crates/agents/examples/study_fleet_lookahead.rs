@@ -4,7 +4,7 @@
 //! GreedyDeadline, on the same held-out scenarios.
 //!
 //! ```text
-//! cargo run --release -p ris-uav-ppo --example study_fleet_lookahead -- \
+//! cargo run --release -p ris-uav-agents --example study_fleet_lookahead -- \
 //!     RUN_DIR UAVS EVALS HORIZON OBJECTIVE BASE SWEEPS
 //! ```
 //!
@@ -21,7 +21,8 @@ use std::time::Instant;
 mod common;
 
 use ris_uav_agents::{LookaheadConfig, PolicyMoves, fly_fleet, fly_fleet_lookahead};
-use ris_uav_env::{EpisodeMetrics, FleetEnv, GreedyDeadline, RisUavEnv, run_episode};
+use ris_uav_env::{EpisodeMetrics, FleetEnv, RisUavEnv, run_episode};
+use ris_uav_plan::GreedyDeadline;
 use ris_uav_ppo::Agent;
 use ris_uav_rl::{ActionSpace, Environment};
 use ris_uav_scenario::ScenarioConfig;

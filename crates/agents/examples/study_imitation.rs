@@ -4,7 +4,7 @@
 //! PPO steps, and GreedyDeadline's on the same 100 scenarios.
 //!
 //! ```text
-//! cargo run --release -p ris-uav-ppo --example study_imitation -- \
+//! cargo run --release -p ris-uav-agents --example study_imitation -- \
 //!     PRESET EPISODES EPOCHS HIDDEN PPO_STEPS PPO_LR BUDGET SEED ENT
 //! ```
 //!
@@ -13,9 +13,8 @@
 //! PPO learning rate (3e-4), teacher budget (`fast` or `strong`), seed (1),
 //! entropy coefficient (0).
 use ris_uav_agents::{ControllerConfig, ControllerPolicy, controller_envs, imitate_planner};
-use ris_uav_env::{
-    EnvConfig, GreedyDeadline, PlannerConfig, RisUavEnv, TrajectoryView, run_episode,
-};
+use ris_uav_env::{EnvConfig, RisUavEnv, TrajectoryView, run_episode};
+use ris_uav_plan::{GreedyDeadline, PlannerConfig};
 use ris_uav_ppo::{Agent, Ppo};
 use ris_uav_scenario::ScenarioConfig;
 use std::time::Instant;

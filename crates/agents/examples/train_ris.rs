@@ -2,15 +2,14 @@
 //! and compares its greedy policy with the baselines on 100 held-out scenarios.
 //!
 //! ```text
-//! cargo run --release -p ris-uav-ppo --example train_ris [-- --steps N] [--arch mlp|item_scorer] [--gradients analytic|autograd] [--shaping W] [--seed S] [--csv path] ...
+//! cargo run --release -p ris-uav-agents --example train_ris [-- --steps N] [--arch mlp|item_scorer] [--gradients analytic|autograd] [--shaping W] [--seed S] [--csv path] ...
 //! ```
 
 use std::path::Path;
 
 use ris_uav_agents::AgentPolicy;
-use ris_uav_env::{
-    EnvConfig, GreedyDeadline, Policy, RandomWalk, RisUavEnv, Shaping, Stationary, run_episode,
-};
+use ris_uav_env::{EnvConfig, Policy, RisUavEnv, Shaping, run_episode};
+use ris_uav_plan::{GreedyDeadline, RandomWalk, Stationary};
 use ris_uav_ppo::{Ppo, PpoConfig, TrainLog};
 use ris_uav_scenario::ScenarioConfig;
 

@@ -25,7 +25,8 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{EnvConfig, Planner, PlannerConfig, TrajectoryConfig, TrajectoryEnv};
+use ris_uav_env::{EnvConfig, TrajectoryConfig, TrajectoryEnv};
+use ris_uav_plan::{Planner, PlannerConfig};
 use ris_uav_rl::episode_seed;
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};

@@ -34,9 +34,10 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{
-    AgentReward, EnvConfig, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Planner, PlannerConfig,
-    Policy, RisUavEnv, TrajectoryConfig,
+    AgentReward, EnvConfig, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Policy, RisUavEnv,
+    TrajectoryConfig,
 };
+use ris_uav_plan::{Planner, PlannerConfig};
 use ris_uav_rl::{Environment, episode_seed};
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};

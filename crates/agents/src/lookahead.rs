@@ -2,7 +2,7 @@
 //! "Rollout, Policy Iteration, and Distributed Reinforcement Learning",
 //! 2020), one UAV at a time, over a base policy of the fleet's moves (a
 //! trained controller, [`Agent`], or a rule such as
-//! [`GreedyDeadline`](ris_uav_env::GreedyDeadline), [`PolicyMoves`]).
+//! [`GreedyDeadline`](ris_uav_plan::GreedyDeadline), [`PolicyMoves`]).
 //!
 //! Each slot the base proposes every UAV's move; then, UAV by UAV, each move
 //! the UAV's mask allows is tried on a copy of the world, with the moves
@@ -171,9 +171,9 @@ impl FleetMoves for Agent<usize> {
 }
 
 /// A rule of the env crate (a [`Policy`] that flies a fleet, e.g.
-/// [`GreedyDeadline`](ris_uav_env::GreedyDeadline)) as a base: its move for
+/// [`GreedyDeadline`](ris_uav_plan::GreedyDeadline)) as a base: its move for
 /// each UAV (the world's rule then schedules, as for any base). A rule that
-/// draws random numbers ([`RandomWalk`](ris_uav_env::RandomWalk)) draws them
+/// draws random numbers ([`RandomWalk`](ris_uav_plan::RandomWalk)) draws them
 /// in the trials too, so a trial does not replay its own episode and the
 /// cost improvement of the module docs does not hold for it.
 #[derive(Debug, Clone)]

@@ -6,9 +6,9 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_agents::{ControllerConfig, ControllerPolicy, MAX_TEACHER_EPISODES, train_controller};
 use ris_uav_env::{
-    EnvConfig, GreedyDeadline, Policy, RisUavEnv, TrajectoryConfig, TrajectoryEnv, TrajectoryView,
-    run_episode,
+    EnvConfig, Policy, RisUavEnv, TrajectoryConfig, TrajectoryEnv, TrajectoryView, run_episode,
 };
+use ris_uav_plan::GreedyDeadline;
 use ris_uav_ppo::{
     Actor, Agent, Demonstrations, MAX_BATCH_SIZE, MAX_THREADS, MAX_UPDATE_EPOCHS, Ppo, PpoConfig,
     PpoError, collect_demonstrations,

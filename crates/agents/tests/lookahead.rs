@@ -12,7 +12,8 @@ use ris_uav_agents::{
     PolicyMoves, fit_to_expert, fleet_envs, fleet_lookahead_demonstrations, fly_fleet,
     fly_fleet_lookahead, improve_by_lookahead,
 };
-use ris_uav_env::{EnvConfig, FleetEnv, GreedyDeadline, ObjectiveKind, RisUavEnv, Stationary};
+use ris_uav_env::{EnvConfig, FleetEnv, ObjectiveKind, RisUavEnv};
+use ris_uav_plan::{GreedyDeadline, Stationary};
 use ris_uav_ppo::{Ppo, PpoError};
 use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;

@@ -2,9 +2,10 @@
 //! metrics, optionally against the planner and the upper bound.
 
 use ris_uav_env::{
-    EnvConfig, EpisodeMetrics, FleetMetrics, GreedyDeadline, PhaseMethod, Planner, PlannerConfig,
-    Policy, RandomWalk, RisUavEnv, SlotRecord, Stationary, run_episode, upper_bound,
+    EnvConfig, EpisodeMetrics, FleetMetrics, PhaseMethod, Policy, RisUavEnv, SlotRecord,
+    run_episode,
 };
+use ris_uav_plan::{GreedyDeadline, Planner, PlannerConfig, RandomWalk, Stationary, upper_bound};
 use serde::Serialize;
 
 use crate::args::{ConfigSource, Error, Format, Seeds, WorldArgs, parse_seeds};

@@ -483,7 +483,7 @@ fn ris_scaled_amplitude(direct: f64, row: &[Complex64], scale: f64) -> f64 {
 /// Best-case rates: [`RateCase::Planning`] is the mean channel (the LoS part,
 /// as [`PaperChannel`]); [`RateCase::Ceiling`] takes each element at its mean
 /// power, `Σ_m |a_m| (1+K)/K`. Fading has no finite ceiling, so under this
-/// model [`upper_bound`](crate::upper_bound) bounds the mean-power channel,
+/// model the upper bound (`ris_uav_plan::upper_bound`) bounds the mean-power channel,
 /// not every draw.
 #[derive(Debug, Clone, Default)]
 pub struct RicianChannel {

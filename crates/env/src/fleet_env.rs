@@ -7,7 +7,7 @@
 //! credited with its own completions ([`Environment::agent_rewards`]; with
 //! [`AgentReward::Completions`], with the whole fleet's). Agent `u`'s move is
 //! one of the 5; its `C` channels go to
-//! [`GreedyDeadline::schedule_at`](crate::GreedyDeadline::schedule_at)'s
+//! [`DeadlineRule::schedule_at`](crate::DeadlineRule::schedule_at)'s
 //! choice at its landing position among the devices the agents before it left
 //! (so no device is scheduled twice), and the world plays the slot
 //! ([`RisUavEnv`]'s `step_joint`, with its separation rule).

@@ -4,7 +4,8 @@
 //! [`Environment`](ris_uav_rl::Environment) of the `ris-uav-rl` protocol.
 //!
 //! ```
-//! use ris_uav_env::{EnvConfig, GreedyDeadline, Move, RisUavEnv, UavAction, run_episode};
+//! use ris_uav_env::{EnvConfig, Move, RisUavEnv, UavAction, run_episode};
+//! use ris_uav_plan::GreedyDeadline;
 //! use ris_uav_rl::Environment;
 //! use ris_uav_scenario::ScenarioConfig;
 //!
@@ -44,13 +45,14 @@
 //!   [`RicianChannel`]), [`Objective`] (served devices, Age of Information,
 //!   energy efficiency), any phase [`Solver`](ris_uav_phase::Solver) as a
 //!   [`PhaseSolver`], and [`WorldView`], the state a policy reads.
-//! - [`Policy`] and the baselines [`RandomWalk`], [`Stationary`] (the paper's)
-//!   and [`GreedyDeadline`] (ours), for any [`WorldView`].
+//! - [`Policy`], the decision seam over any [`WorldView`], with
+//!   [`per_uav`] (a one-UAV rule flies a fleet) and [`run_episode`]; the
+//!   world's scheduling rules [`RateScheduler`] and [`DeadlineRule`]. The
+//!   baselines, the planner and the upper bound are in `ris-uav-plan`.
 //! - [`stats`]: means and 95 % confidence intervals over test scenarios and
 //!   training seeds.
 
 mod action;
-mod bound;
 pub mod channel_model;
 mod config;
 mod error;
@@ -58,15 +60,14 @@ mod fleet_env;
 mod metrics;
 pub mod objective;
 mod phase_solver;
-pub mod planner;
-pub mod policy;
+mod policy;
 mod ris_uav;
+mod rules;
 pub mod stats;
 mod trajectory_env;
 mod world;
 
 pub use action::{Move, UavAction};
-pub use bound::{UpperBound, upper_bound};
 #[doc(no_inline)]
 pub use channel_model::{
     ChannelKind, ChannelModel, CloneChannelModel, LinkRequest, PaperChannel, RateCase, RateScratch,
@@ -82,15 +83,13 @@ pub use objective::{
     Objective, ObjectiveKind, Served, SlotEvents,
 };
 pub use phase_solver::PhaseSolver;
-#[doc(no_inline)]
-pub use planner::{Planner, PlannerConfig};
-#[doc(no_inline)]
-pub use policy::{GreedyDeadline, Policy, RandomWalk, RateScheduler, Stationary, run_episode};
+pub use policy::{Policy, per_uav, run_episode};
 pub use ris_uav::{EnvSnapshot, RisUavEnv, ScenarioSource};
+pub use rules::{DeadlineRule, RateScheduler, deadline_first};
 pub use trajectory_env::{
     DEVICE_FEATURES, MAX_OBSERVED_DEVICES, TrajectoryConfig, TrajectoryEnv, TrajectoryView,
 };
-pub use world::{UavView, WorldView};
+pub use world::{UavView, WorldView, landing, one_uav, toward};
 
 /// The crate README's example, compiled and run as a doctest so it stays true.
 #[cfg(doctest)]

@@ -10,7 +10,8 @@ use ris_uav_phase::Solver;
 /// [`RisUavEnv::with_solver`](crate::RisUavEnv::with_solver).
 ///
 /// ```
-/// use ris_uav_env::{EnvConfig, GreedyDeadline, RisUavEnv, run_episode};
+/// use ris_uav_env::{EnvConfig, RisUavEnv, run_episode};
+/// use ris_uav_plan::GreedyDeadline;
 /// use ris_uav_rl::Environment;
 /// use ris_uav_phase::{Bcd, BcdConfig};
 /// use ris_uav_scenario::ScenarioConfig;

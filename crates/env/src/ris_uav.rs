@@ -461,8 +461,9 @@ impl RisUavEnv {
         error
     }
 
-    /// Turns the per-slot trace off (search copies do not need it).
-    pub(crate) fn stop_recording(&mut self) {
+    /// Turns the per-slot trace off, for a copy of the world that a search
+    /// plays on (it does not need the trace).
+    pub fn stop_recording(&mut self) {
         self.config.record_trace = false;
         self.trace.clear();
     }
@@ -470,7 +471,7 @@ impl RisUavEnv {
     /// Whether `other` plays the same world: the same scenario and settings,
     /// whether or not either records its trace (a search copy that stopped
     /// recording still models the world it was copied from).
-    pub(crate) fn same_world_as(&self, other: &RisUavEnv) -> bool {
+    pub fn same_world_as(&self, other: &RisUavEnv) -> bool {
         let untraced = |config: &EnvConfig| EnvConfig {
             record_trace: false,
             ..*config

@@ -3,7 +3,7 @@
 //! joint move + schedule action of [`RisUavEnv`]).
 //!
 //! The learner chooses only the UAV's move, one of the paper's 5; the `C`
-//! channels of the slot go to [`GreedyDeadline::schedule_at`]'s choice at the
+//! channels of the slot go to [`DeadlineRule::schedule_at`]'s choice at the
 //! landing position (earliest deadline first among the senders that can still
 //! finish, spare channels by rate), and BCD (or the configured phase method)
 //! sets the RIS phases, as in the paper. The slot itself, the reward and the
@@ -25,7 +25,7 @@
 //! | 6 remaining | `(Z_i − U_i)/Z_i` |
 //! | 7 need | `⌈(Z_i − U_i)/r_i⌉ / L`, slots of upload at its best-case rate above it, at most 3 |
 //! | 8 slack | `(F_i − max(n + travel, T_i) − need) / L` in `[-2, 4]` |
-//! | 9 can finish | 1 if [`GreedyDeadline`] judges it can still finish, else 0 |
+//! | 9 can finish | 1 if the [`DeadlineRule`] judges it can still finish, else 0 |
 //! | 10, 11 offset in moves | `(x_i − x_U)/V`, `(y_i − y_U)/V`, each in `[-3, 3]` (fine steering near the device) |
 //!
 //! The device blocks are a feature view of the full state that the paper's
@@ -38,8 +38,9 @@
 use ris_uav_channel::horizontal_distance;
 use serde::{Deserialize, Serialize};
 
-use crate::policy::GreedyDeadline;
-use crate::{EnvConfig, EnvError, Move, Policy, RisUavEnv, SlotInfo, UavAction, WorldView};
+use crate::{
+    DeadlineRule, EnvConfig, EnvError, Move, Policy, RisUavEnv, SlotInfo, UavAction, WorldView,
+};
 use ris_uav_rl::{ActionSpace, Environment, ItemLayout, RlError, Transition, check_len};
 
 /// Features per observed device.
@@ -90,7 +91,7 @@ impl TrajectoryConfig {
 #[derive(Debug, Clone)]
 pub struct TrajectoryView {
     config: TrajectoryConfig,
-    greedy: GreedyDeadline,
+    greedy: DeadlineRule,
     /// Scratch: `(deadline, distance, device)` of the observed candidates.
     ranked: Vec<(u32, f64, usize)>,
 }
@@ -101,7 +102,7 @@ impl TrajectoryView {
         config.validate()?;
         Ok(TrajectoryView {
             config,
-            greedy: GreedyDeadline::new(),
+            greedy: DeadlineRule::new(),
             ranked: Vec::new(),
         })
     }
@@ -251,7 +252,7 @@ pub struct TrajectoryEnv {
 impl TrajectoryEnv {
     /// Wraps `env` (its scenario source and settings are kept).
     pub fn new(env: RisUavEnv, config: TrajectoryConfig) -> Result<Self, EnvError> {
-        crate::bound::one_uav(&env, "the trajectory formulation")?;
+        crate::one_uav(&env, "the trajectory formulation")?;
         let view = TrajectoryView::new(config)?;
         Ok(TrajectoryEnv {
             inner_obs: vec![0.0; env.observation_len()],

@@ -13,9 +13,8 @@ use ris_uav_rl::check_len;
 /// ([`ChannelModel::best_case_bits`](crate::ChannelModel::best_case_bits)
 /// through the world, so a policy ranks devices with the model in use).
 ///
-/// The baselines ([`GreedyDeadline`](crate::GreedyDeadline),
-/// [`RandomWalk`](crate::RandomWalk), [`Stationary`](crate::Stationary)) act
-/// on any `WorldView`; [`run_episode`](crate::run_episode) plays any world
+/// The baselines of `ris-uav-plan` (GreedyDeadline, RandomWalk, Stationary)
+/// act on any `WorldView`; [`run_episode`](crate::run_episode) plays any world
 /// that is also an [`Environment`](ris_uav_rl::Environment) with
 /// [`UavAction`](crate::UavAction)s.
 ///
@@ -105,13 +104,13 @@ pub trait WorldView {
 
 /// Where `movement` takes the UAV: the move's target, or where it is when the
 /// move would leave the area.
-pub(crate) fn landing<W: WorldView + ?Sized>(world: &W, movement: Move) -> Point3 {
+pub fn landing<W: WorldView + ?Sized>(world: &W, movement: Move) -> Point3 {
     world.target_of(movement).unwrap_or(world.position())
 }
 
 /// The move among the 5 that brings the UAV closest (horizontally) to `goal`;
 /// hover when no move gets closer.
-pub(crate) fn toward<W: WorldView + ?Sized>(world: &W, goal: Point3) -> Move {
+pub fn toward<W: WorldView + ?Sized>(world: &W, goal: Point3) -> Move {
     let mut best = (horizontal_distance(world.position(), goal), Move::Hover);
     for m in Move::ALL {
         if let Some(p) = world.target_of(m) {
@@ -204,5 +203,19 @@ impl<W: WorldView + ?Sized> WorldView for UavView<'_, W> {
 
     fn move_distance_m(&self) -> f64 {
         self.world.move_distance_m()
+    }
+}
+
+/// Refuses a world of several UAVs for `what`, which flies one UAV (the
+/// planner's single-UAV search, the trajectory formulation), with
+/// [`EnvError::InvalidConfig`] naming `fleet.uavs`.
+pub fn one_uav<W: WorldView + ?Sized>(env: &W, what: &'static str) -> Result<(), EnvError> {
+    match env.uav_count() {
+        1 => Ok(()),
+        u => Err(EnvError::InvalidConfig {
+            field: "fleet.uavs",
+            value: format!("{u} (for {what})"),
+            expected: "1: the planner and the trajectory formulation fly one UAV",
+        }),
     }
 }

@@ -4,9 +4,9 @@
 //! are tested at their maximum and just past it.
 
 use ris_uav_env::{
-    EnvConfig, EnvError, MAX_OBSERVED_DEVICES, Move, Planner, PlannerConfig, RisUavEnv,
-    TrajectoryConfig, UavAction, upper_bound,
+    EnvConfig, EnvError, MAX_OBSERVED_DEVICES, Move, RisUavEnv, TrajectoryConfig, UavAction,
 };
+use ris_uav_plan::{Planner, PlannerConfig, upper_bound};
 use ris_uav_rl::{Environment, RlError};
 use ris_uav_scenario::ScenarioConfig;
 

@@ -7,11 +7,11 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::Point3;
 use ris_uav_env::{
-    AgentReward, EnvConfig, EnvError, EpisodeMetrics, FleetEnv, FleetEnvConfig, GreedyDeadline,
-    Move, Objective, ObjectiveKind, Planner, PlannerConfig, Policy, RandomWalk, RisUavEnv,
-    SeparationMode, Shaping, SlotEvents, Stationary, TrajectoryConfig, TrajectoryEnv, UavAction,
-    run_episode, upper_bound,
+    AgentReward, EnvConfig, EnvError, EpisodeMetrics, FleetEnv, FleetEnvConfig, Move, Objective,
+    ObjectiveKind, Policy, RisUavEnv, SeparationMode, Shaping, SlotEvents, TrajectoryConfig,
+    TrajectoryEnv, UavAction, run_episode,
 };
+use ris_uav_plan::{GreedyDeadline, Planner, PlannerConfig, RandomWalk, Stationary, upper_bound};
 use ris_uav_rl::{EnvStep, Environment, RlError, VecEnv, episode_seed};
 use ris_uav_scenario::{Device, Scenario, ScenarioConfig};
 

@@ -5,11 +5,12 @@
 use num_complex::Complex64;
 use ris_uav_channel::Point3;
 use ris_uav_env::{
-    AoiPenalty, ChannelKind, ChannelModel, EnvConfig, EnvError, EpisodeMetrics, GreedyDeadline,
-    LinkRequest, Move, Objective, ObjectiveKind, PaperChannel, RateCase, RateScratch, RisUavEnv,
-    SlotDraws, SlotEvents, SlotInfo, Stationary, UavAction, WorldView, run_episode, upper_bound,
+    AoiPenalty, ChannelKind, ChannelModel, EnvConfig, EnvError, EpisodeMetrics, LinkRequest, Move,
+    Objective, ObjectiveKind, PaperChannel, RateCase, RateScratch, RisUavEnv, SlotDraws,
+    SlotEvents, SlotInfo, UavAction, WorldView, run_episode,
 };
 use ris_uav_phase::{Bcd, Codebook, PhaseError, ProblemRef, SolveStats, Solver};
+use ris_uav_plan::{GreedyDeadline, Stationary, upper_bound};
 use ris_uav_rl::{Environment, RlError, Transition};
 use ris_uav_scenario::{Device, Scenario, ScenarioConfig};
 

@@ -5,9 +5,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::Point3;
 use ris_uav_env::{
-    DEVICE_FEATURES, EnvConfig, GreedyDeadline, Move, RateScheduler, RisUavEnv, TrajectoryConfig,
-    TrajectoryEnv, TrajectoryView, UavAction,
+    DEVICE_FEATURES, EnvConfig, Move, RateScheduler, RisUavEnv, TrajectoryConfig, TrajectoryEnv,
+    TrajectoryView, UavAction,
 };
+use ris_uav_plan::GreedyDeadline;
 use ris_uav_rl::Environment;
 use ris_uav_scenario::{Device, Scenario, ScenarioConfig};
 

@@ -8,8 +8,9 @@
 //! ```
 
 use ris_uav_env::stats::Interval;
-use ris_uav_env::{EnvConfig, GreedyDeadline, Policy, RisUavEnv, Stationary, run_episode};
+use ris_uav_env::{EnvConfig, Policy, RisUavEnv, run_episode};
 use ris_uav_experiments::TEST_SEED_BASE;
+use ris_uav_plan::{GreedyDeadline, Stationary};
 use ris_uav_scenario::ScenarioConfig;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

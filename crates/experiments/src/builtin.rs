@@ -2,10 +2,8 @@
 //! door a user's method enters a sweep by.
 
 use ris_uav_agents::{AgentPolicy, ControllerPolicy, fly_fleet};
-use ris_uav_env::{
-    EpisodeMetrics, FleetEnv, FleetEnvConfig, GreedyDeadline, Planner, RandomWalk, RisUavEnv,
-    Stationary, TrajectoryView, upper_bound,
-};
+use ris_uav_env::{EpisodeMetrics, FleetEnv, FleetEnvConfig, RisUavEnv, TrajectoryView};
+use ris_uav_plan::{GreedyDeadline, Planner, RandomWalk, Stationary, upper_bound};
 use ris_uav_ppo::Agent;
 use ris_uav_rl::Environment;
 

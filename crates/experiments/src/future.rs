@@ -12,7 +12,8 @@
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
-use ris_uav_env::{ObjectiveKind, PlannerConfig};
+use ris_uav_env::ObjectiveKind;
+use ris_uav_plan::PlannerConfig;
 use ris_uav_scenario::{ScenarioConfig, SweepParameter, SweepSetting, SweepSpec};
 use serde::{Deserialize, Serialize};
 

@@ -14,7 +14,7 @@
 //!     methods: vec![Method::GreedyDeadlineBcd, Method::StationaryBcd],
 //!     test_seeds: SeedRange { first: 1_000_000, count: 2 },
 //!     training: TrainingConfig::quick(),
-//!     planner: ris_uav_env::PlannerConfig::fast(),
+//!     planner: ris_uav_plan::PlannerConfig::fast(),
 //!     objective: ris_uav_env::ObjectiveKind::Served,
 //! };
 //! let runner = Runner { threads: 2, quiet: true };

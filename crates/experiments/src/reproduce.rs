@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use ris_uav_env::PlannerConfig;
+use ris_uav_plan::PlannerConfig;
 use ris_uav_scenario::{ScenarioConfig, SweepSpec};
 use serde::{Deserialize, Serialize};
 

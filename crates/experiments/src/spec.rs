@@ -3,9 +3,8 @@
 //! ([`SweepExperiment::with_methods`](crate::SweepExperiment::with_methods))
 //! and its files and figures exactly as a built-in one does.
 
-use ris_uav_env::{
-    EpisodeMetrics, PhaseMethod, PlannerConfig, Policy, RisUavEnv, UavAction, run_episode,
-};
+use ris_uav_env::{EpisodeMetrics, PhaseMethod, Policy, RisUavEnv, UavAction, run_episode};
+use ris_uav_plan::PlannerConfig;
 use ris_uav_ppo::Agent;
 use ris_uav_scenario::ScenarioConfig;
 use serde::{Deserialize, Serialize};
@@ -225,7 +224,7 @@ impl<P: Policy> Player for P {
 ///     methods: vec![Method::StationaryBcd],
 ///     test_seeds: SeedRange { first: 1_000_000, count: 2 },
 ///     training: TrainingConfig::quick(),
-///     planner: ris_uav_env::PlannerConfig::fast(),
+///     planner: ris_uav_plan::PlannerConfig::fast(),
 ///     objective: ris_uav_env::ObjectiveKind::Served,
 /// };
 /// let runner = Runner { threads: 2, quiet: true };

@@ -10,7 +10,8 @@ use std::path::Path;
 use indicatif::ProgressBar;
 use rayon::ThreadPool;
 use rayon::prelude::*;
-use ris_uav_env::{EnvConfig, FleetMetrics, ObjectiveKind, PlannerConfig, RisUavEnv};
+use ris_uav_env::{EnvConfig, FleetMetrics, ObjectiveKind, RisUavEnv};
+use ris_uav_plan::PlannerConfig;
 use ris_uav_scenario::{ScenarioConfig, SweepSpec};
 use serde::{Deserialize, Serialize};
 

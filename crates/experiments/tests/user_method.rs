@@ -2,12 +2,13 @@
 //! no training, played next to a built-in method and reported like one
 //! (records, intervals, figure files, shards), the same on every run.
 
-use ris_uav_env::{EnvError, Move, PlannerConfig, Policy, RisUavEnv, UavAction};
+use ris_uav_env::{EnvError, Move, Policy, RisUavEnv, UavAction};
 use ris_uav_experiments::{
     ExperimentError, Method, MethodSpec, Player, Runner, SeedRange, Shard, SweepAgent,
     SweepExperiment, SweepFigure, SweepMethod, SweepPoint, SweepResult, TrainingConfig, summarise,
     write_sweep_figure,
 };
+use ris_uav_plan::PlannerConfig;
 use ris_uav_scenario::SweepSpec;
 
 /// Hovers where it starts and lets the first device that can send do so.

@@ -5,10 +5,8 @@ use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::{pyclass, pymethods};
-use ris_uav_env::{
-    EpisodeMetrics, GreedyDeadline, Planner, PlannerConfig, Policy, RandomWalk, Stationary,
-    UavAction, upper_bound,
-};
+use ris_uav_env::{EpisodeMetrics, Policy, UavAction};
+use ris_uav_plan::{GreedyDeadline, Planner, PlannerConfig, RandomWalk, Stationary, upper_bound};
 use ris_uav_rl::Environment;
 
 use crate::convert::metrics_dict;
@@ -235,7 +233,7 @@ impl NativePolicy {
 }
 
 /// The upper bound on the devices any policy serves in `env`'s current
-/// scenario (`ris_uav_env::upper_bound`), with the interpreter detached:
+/// scenario (`ris_uav_plan::upper_bound`), with the interpreter detached:
 /// `served`, `dual` (the smallest Lagrangian value found) and
 /// `servable_alone`.
 #[pyfunction]

@@ -14,14 +14,14 @@ use num_complex::Complex64;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use ris_uav_env::{
-    EnvConfig, GreedyDeadline, Move, PhaseMethod, Planner, PlannerConfig, Policy, RandomWalk,
-    RisUavEnv, SlotInfo, Stationary, TrajectoryConfig, TrajectoryEnv, UavAction, run_episode,
-    upper_bound,
+    EnvConfig, Move, PhaseMethod, Policy, RisUavEnv, SlotInfo, TrajectoryConfig, TrajectoryEnv,
+    UavAction, run_episode,
 };
 use ris_uav_phase::{
     AlignTo, Bcd, BcdConfig, BcdInit, Codebook, ExactSingleUser, Exhaustive, ExhaustiveConfig,
     ProblemRef, QuantisedAlignment, RandomPhases, Solver,
 };
+use ris_uav_plan::{GreedyDeadline, Planner, PlannerConfig, RandomWalk, Stationary, upper_bound};
 use ris_uav_rl::{Environment, Transition};
 use ris_uav_scenario::ScenarioConfig;
 use serde_json::{Value, json};

@@ -9,7 +9,8 @@
 //! | [`energy`] | `ris-uav-energy` | rotary-wing propulsion power (eq. 13 / Zeng 2019), trajectory energy, energy efficiency |
 //! | [`scenario`] | `ris-uav-scenario` | TOML/JSON configs, presets, seeded scenarios |
 //! | [`rl`] | `ris-uav-rl` | the environment protocol (single and multi-agent), action spaces, snapshots, `VecEnv`, CartPole; no RIS in it |
-//! | [`env`](mod@env) | `ris-uav-env` | the RIS world: the MDP, its seams, baseline policies, planner and bound, trajectory and fleet views |
+//! | [`env`](mod@env) | `ris-uav-env` | the RIS world: the MDP, its seams, its trajectory and fleet views |
+//! | [`plan`] | `ris-uav-plan` | the baselines, the full-information planner, the upper bound |
 //! | `ppo` (feature `ppo`, default) | `ris-uav-ppo` | PPO on tch (libtorch) for any environment of `rl`; no RIS in it |
 //! | `agents` (feature `ppo`) | `ris-uav-agents` | the learned controllers: `ppo` trained on `env`'s world, lookahead, expert iteration |
 //!
@@ -90,13 +91,14 @@
 //!
 //! "DRL + BCD (ours)": the network flies the UAV, the earliest-deadline rule
 //! schedules, BCD sets the phases; it starts by imitating the full-information
-//! [`Planner`](crate::env::Planner) and is then trained by PPO
+//! [`Planner`](crate::plan::Planner) and is then trained by PPO
 //! ([docs/ppo.md](https://github.com/ris-uav/ris-uav/blob/main/docs/ppo.md) says why). `ControllerConfig::ours()` is the full setup
 //! (about five minutes on two cores); here a tiny one:
 //!
 //! ```
 //! # #[cfg(feature = "ppo")] {
-//! use ris_uav::env::{TrajectoryView, upper_bound};
+//! use ris_uav::env::TrajectoryView;
+//! use ris_uav::plan::upper_bound;
 //! use ris_uav::agents::{ControllerConfig, ControllerPolicy, train_controller};
 //! use ris_uav::prelude::*;
 //!
@@ -128,6 +130,8 @@ pub use ris_uav_energy as energy;
 pub use ris_uav_env as env;
 /// Discrete RIS phase optimisation (`ris-uav-phase`).
 pub use ris_uav_phase as phase;
+/// Baselines, the planner and the upper bound (`ris-uav-plan`).
+pub use ris_uav_plan as plan;
 /// The PPO agent, for any environment (`ris-uav-ppo`, feature `ppo`).
 #[cfg(feature = "ppo")]
 pub use ris_uav_ppo as ppo;
@@ -143,10 +147,12 @@ pub mod prelude {
     };
     pub use ris_uav_energy::{PropulsionConfig, PropulsionModel};
     pub use ris_uav_env::{
-        EnvConfig, EpisodeMetrics, GreedyDeadline, Move, PhaseMethod, Planner, PlannerConfig,
-        Policy, RandomWalk, RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
+        EnvConfig, EpisodeMetrics, Move, PhaseMethod, Policy, RisUavEnv, UavAction, run_episode,
     };
     pub use ris_uav_phase::{Bcd, Codebook, ExactSingleUser, ProblemRef, Solver};
+    pub use ris_uav_plan::{
+        GreedyDeadline, Planner, PlannerConfig, RandomWalk, Stationary, upper_bound,
+    };
     pub use ris_uav_rl::{Environment, VecEnv};
     pub use ris_uav_scenario::{Scenario, ScenarioConfig};
 

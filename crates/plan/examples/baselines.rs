@@ -1,13 +1,11 @@
 //! Plays each baseline policy on the paper preset and prints its metrics.
 //!
-//! `cargo run --release -p ris-uav-env --example baselines [-- SEEDS]`
+//! `cargo run --release -p ris-uav-plan --example baselines [-- SEEDS]`
 //!
 //! SEEDS (default 20) scenarios per policy, seeds 0..SEEDS; the means are printed.
 
-use ris_uav_env::{
-    EnvConfig, EpisodeMetrics, GreedyDeadline, PhaseMethod, Policy, RandomWalk, RisUavEnv,
-    Stationary, run_episode,
-};
+use ris_uav_env::{EnvConfig, EpisodeMetrics, PhaseMethod, Policy, RisUavEnv, run_episode};
+use ris_uav_plan::{GreedyDeadline, RandomWalk, Stationary};
 use ris_uav_scenario::ScenarioConfig;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

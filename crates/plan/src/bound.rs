@@ -31,7 +31,7 @@
 use ris_uav_channel::Point3;
 use serde::Serialize;
 
-use crate::{EnvError, RateCase, RateScratch, WorldView};
+use ris_uav_env::{EnvError, RateCase, RateScratch, WorldView};
 
 /// Projected subgradient steps on the multipliers `λ`.
 const ITERATIONS: usize = 60;
@@ -75,7 +75,8 @@ fn axis(start: f64, v: f64, size: f64) -> (i64, usize) {
 /// 2·10⁷ entries.
 ///
 /// ```
-/// use ris_uav_env::{EnvConfig, GreedyDeadline, RisUavEnv, run_episode, upper_bound};
+/// use ris_uav_env::{EnvConfig, RisUavEnv, run_episode};
+/// use ris_uav_plan::{GreedyDeadline, upper_bound};
 /// use ris_uav_rl::Environment;
 /// use ris_uav_scenario::ScenarioConfig;
 ///
@@ -520,16 +521,4 @@ impl Relaxation {
 fn window<W: WorldView + ?Sized>(env: &W, i: usize, horizon: usize) -> std::ops::Range<usize> {
     let d = &env.scenario().devices[i];
     (d.window_start as usize).min(horizon)..(d.deadline as usize).min(horizon)
-}
-
-/// Refuses a world of several UAVs for `what`, which plans one UAV.
-pub(crate) fn one_uav<W: WorldView + ?Sized>(env: &W, what: &'static str) -> Result<(), EnvError> {
-    match env.uav_count() {
-        1 => Ok(()),
-        u => Err(EnvError::InvalidConfig {
-            field: "fleet.uavs",
-            value: format!("{u} (for {what})"),
-            expected: "1: the planner and the trajectory formulation fly one UAV",
-        }),
-    }
 }

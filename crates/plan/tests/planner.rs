@@ -6,9 +6,9 @@ use rand_chacha::ChaCha8Rng;
 use ris_uav_channel::Point3;
 use ris_uav_energy::trajectory_energy;
 use ris_uav_env::{
-    EnvConfig, EnvError, GreedyDeadline, Move, PhaseMethod, Planner, PlannerConfig, Policy,
-    RandomWalk, RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
+    EnvConfig, EnvError, Move, PhaseMethod, Policy, RisUavEnv, UavAction, run_episode,
 };
+use ris_uav_plan::{GreedyDeadline, Planner, PlannerConfig, RandomWalk, Stationary, upper_bound};
 use ris_uav_rl::Environment;
 use ris_uav_scenario::{Device, Scenario, ScenarioConfig};
 

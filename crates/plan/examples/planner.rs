@@ -1,7 +1,7 @@
 //! Plays GreedyDeadline, a one-step lookahead and the planner on held-out
 //! scenarios, and the upper bound, with the time each takes per episode.
 //!
-//! `cargo run --release -p ris-uav-env --example planner -- [--preset P] [--seeds N]
+//! `cargo run --release -p ris-uav-plan --example planner -- [--preset P] [--seeds N]
 //! [--first S] [--budget fast|strong|all] [--no-lookahead]`
 //!
 //! Defaults: the paper preset, 100 scenarios from seed 1 000 000 (the held-out
@@ -11,10 +11,8 @@
 
 use std::time::Instant;
 
-use ris_uav_env::{
-    EnvConfig, EnvError, GreedyDeadline, Move, Planner, PlannerConfig, Policy, RandomWalk,
-    RisUavEnv, Stationary, UavAction, run_episode, upper_bound,
-};
+use ris_uav_env::{EnvConfig, EnvError, Move, Policy, RisUavEnv, UavAction, run_episode};
+use ris_uav_plan::{GreedyDeadline, Planner, PlannerConfig, RandomWalk, Stationary, upper_bound};
 use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;
 

@@ -3,13 +3,14 @@
 //! new held-out scenario, so the per-scenario relaxation is included), and one
 //! bound per iteration; and the fleet planner on the `multi-uav` preset.
 //!
-//! `cargo bench -p ris-uav-env --bench planner`
+//! `cargo bench -p ris-uav-plan --bench planner`
 
 // criterion_group! generates an undocumented `pub fn`.
 #![allow(missing_docs)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use ris_uav_env::{EnvConfig, Planner, PlannerConfig, RisUavEnv, run_episode, upper_bound};
+use ris_uav_env::{EnvConfig, RisUavEnv, run_episode};
+use ris_uav_plan::{Planner, PlannerConfig, upper_bound};
 use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;
 

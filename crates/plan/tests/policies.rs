@@ -1,9 +1,7 @@
 //! Baseline policies: determinism, behaviour, and the ranking they should show.
 
-use ris_uav_env::{
-    EnvConfig, GreedyDeadline, Policy, RandomWalk, RateScheduler, RisUavEnv, Stationary,
-    run_episode,
-};
+use ris_uav_env::{EnvConfig, Policy, RateScheduler, RisUavEnv, run_episode};
+use ris_uav_plan::{GreedyDeadline, RandomWalk, Stationary};
 use ris_uav_rl::Environment;
 use ris_uav_scenario::ScenarioConfig;
 

@@ -57,10 +57,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::bound::Relaxation;
-use crate::policy::deadline_first;
-use crate::{EnvError, EnvSnapshot, Move, Policy, RisUavEnv, UavAction, WorldView};
+use ris_uav_env::{
+    EnvError, EnvSnapshot, Move, Policy, RisUavEnv, UavAction, WorldView, deadline_first, one_uav,
+};
 use ris_uav_rl::Environment;
+
+use crate::bound::Relaxation;
 
 /// Weight of the data share collected from unfinished devices in a state's score.
 const PROGRESS_WEIGHT: f64 = 0.5;
@@ -189,7 +191,8 @@ struct World {
 /// of the environment, guided by the upper bound's relaxation.
 ///
 /// ```
-/// use ris_uav_env::{EnvConfig, GreedyDeadline, Planner, PlannerConfig, RisUavEnv, run_episode};
+/// use ris_uav_env::{EnvConfig, RisUavEnv, run_episode};
+/// use ris_uav_plan::{GreedyDeadline, Planner, PlannerConfig};
 /// use ris_uav_scenario::ScenarioConfig;
 ///
 /// let mut config = ScenarioConfig::preset("paper")?;
@@ -469,7 +472,7 @@ impl Policy for Planner {
     }
 
     fn act(&mut self, env: &RisUavEnv) -> Result<UavAction, EnvError> {
-        crate::bound::one_uav(env, "the planner's act (a fleet plays act_all)")?;
+        one_uav(env, "the planner's act (a fleet plays act_all)")?;
         self.prepare(env)?;
         let now = env.snapshot();
         let on_plan = self.plan.last().is_some_and(|(_, s)| s.same_state(&now));
