@@ -1,21 +1,23 @@
 //! Extending the world from your own crate, through the public API only: a
 //! channel model, an objective, a phase solver and a policy of our own,
-//! played with `run_episode` and compared in a small sweep with 95 %
-//! intervals. docs/extending.md walks through each seam.
+//! played with `run_episode`, compared in a small sweep with 95 %
+//! intervals, and the policy flying a fleet of three UAVs.
+//! docs/extending.md walks through each seam and gives the Cargo.toml lines
+//! a crate of one's own needs (tests/downstream/world builds this file so).
 //!
 //! Run with `cargo run --release --example extend`.
 
 use num_complex::Complex64;
 use ris_uav_channel::{Point3, distance, horizontal_distance};
-use ris_uav_env::stats::Interval;
 use ris_uav_env::{
     ChannelModel, EnvConfig, EnvError, EpisodeMetrics, LinkRequest, Move, Objective, PaperChannel,
     Policy, RateCase, RateScheduler, RateScratch, RisUavEnv, SlotDraws, SlotEvents, UavAction,
-    WorldView, run_episode,
+    WorldView, per_uav, run_episode,
 };
 use ris_uav_phase::{Codebook, PhaseError, ProblemRef, SolveStats, Solver};
 use ris_uav_plan::GreedyDeadline;
 use ris_uav_scenario::{Scenario, ScenarioConfig};
+use ris_uav_stats::Interval;
 
 /// A channel of our own: the paper's, with the direct link's propagation
 /// phase `exp(−j 2π D / λ)` that the paper's real gain leaves out. The
@@ -162,6 +164,11 @@ impl<W: WorldView + ?Sized> Policy<W> for NearestAwake {
             self.scheduler.schedule(world, at)?,
         ))
     }
+
+    /// A fleet: each UAV in turn, among the devices the UAVs before it left.
+    fn act_all(&mut self, world: &W, actions: &mut Vec<UavAction>) -> Result<(), EnvError> {
+        per_uav(world, actions, |_, view| self.act(view))
+    }
 }
 
 /// Plays one episode with every seam of our own, then the sweep.
@@ -219,5 +226,21 @@ pub fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
         }
     }
+
+    // The same policy flies a fleet of three UAVs kept 20 m apart.
+    let mut fleet_config = config;
+    fleet_config.fleet.uavs = 3;
+    fleet_config.fleet.min_separation_m = 20.0;
+    let mut fleet = RisUavEnv::new(fleet_config, EnvConfig::default())?
+        .with_channel_model(Box::new(PhasedDirect::default()))?;
+    let metrics = run_episode(&mut fleet, &mut nearest, 1)?;
+    let apart = fleet
+        .fleet_metrics()
+        .min_separation_m
+        .ok_or("a fleet reports it")?;
+    println!(
+        "\nthree UAVs, nearest-awake: {} served, smallest distance between two UAVs {apart:.1} m",
+        metrics.served,
+    );
     Ok(())
 }

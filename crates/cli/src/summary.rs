@@ -2,7 +2,7 @@
 //! confidence interval of the mean (Student's t, [`Interval::of`]) of every
 //! numeric column.
 
-use ris_uav_env::stats::Interval;
+use ris_uav_stats::Interval;
 use serde::Serialize;
 use serde_json::{Map, Value};
 

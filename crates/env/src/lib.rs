@@ -49,8 +49,6 @@
 //!   [`per_uav`] (a one-UAV rule flies a fleet) and [`run_episode`]; the
 //!   world's scheduling rules [`RateScheduler`] and [`DeadlineRule`]. The
 //!   baselines, the planner and the upper bound are in `ris-uav-plan`.
-//! - [`stats`]: means and 95 % confidence intervals over test scenarios and
-//!   training seeds.
 
 mod action;
 pub mod channel_model;
@@ -63,7 +61,6 @@ mod phase_solver;
 mod policy;
 mod ris_uav;
 mod rules;
-pub mod stats;
 mod trajectory_env;
 mod world;
 
@@ -90,6 +87,15 @@ pub use trajectory_env::{
     DEVICE_FEATURES, MAX_OBSERVED_DEVICES, TrajectoryConfig, TrajectoryEnv, TrajectoryView,
 };
 pub use world::{UavView, WorldView, landing, one_uav, toward};
+
+// The types the seams' signatures use, so that a channel model or an
+// objective of one's own needs no further import.
+#[doc(no_inline)]
+pub use num_complex::Complex64;
+#[doc(no_inline)]
+pub use ris_uav_channel::Point3;
+#[doc(no_inline)]
+pub use ris_uav_scenario::Scenario;
 
 /// The crate README's example, compiled and run as a doctest so it stays true.
 #[cfg(doctest)]

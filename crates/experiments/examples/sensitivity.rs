@@ -7,11 +7,11 @@
 //! cargo run -p ris-uav-experiments --example sensitivity
 //! ```
 
-use ris_uav_env::stats::Interval;
 use ris_uav_env::{EnvConfig, Policy, RisUavEnv, run_episode};
 use ris_uav_experiments::TEST_SEED_BASE;
 use ris_uav_plan::{GreedyDeadline, Stationary};
 use ris_uav_scenario::ScenarioConfig;
+use ris_uav_stats::Interval;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("| beta_1 | rho (dB) | policy | M = 0 | M = 50 | M = 100 |");

@@ -4,7 +4,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use ris_uav_env::stats::Interval;
+use ris_uav_stats::Interval;
 
 use crate::convergence::{base_value, curve};
 use crate::figures::{PointSummary, summarise};

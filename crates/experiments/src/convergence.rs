@@ -5,8 +5,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use ris_uav_env::stats::Interval;
 use ris_uav_scenario::ScenarioConfig;
+use ris_uav_stats::Interval;
 
 use crate::plot::{Axes, Series, line_chart};
 use crate::record::{CURVE_METHODS, TrainingCurve, TrainingRow};

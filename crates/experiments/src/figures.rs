@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use ris_uav_env::EpisodeMetrics;
-use ris_uav_env::stats::Interval;
+use ris_uav_stats::Interval;
 use serde::{Deserialize, Serialize};
 
 use crate::plot::{Axes, Series, line_chart, panel_chart};

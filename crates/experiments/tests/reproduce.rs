@@ -6,7 +6,6 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use ris_uav_env::stats::Interval;
 use ris_uav_env::{EnvConfig, Move, PhaseMethod, RisUavEnv, UavAction};
 use ris_uav_experiments::{
     CLAIMS_MD, EPISODES_CSV_HEADER, Figure, Method, Profile, Runner, Shard, SweepFigure,
@@ -15,6 +14,7 @@ use ris_uav_experiments::{
 };
 use ris_uav_rl::Environment;
 use ris_uav_scenario::{DataSize, ScenarioConfig};
+use ris_uav_stats::Interval;
 
 fn tiny() -> Profile {
     let mut p = Profile::quick();

@@ -11,6 +11,7 @@
 //! | [`rl`] | `ris-uav-rl` | the environment protocol (single and multi-agent), action spaces, snapshots, `VecEnv`, CartPole; no RIS in it |
 //! | [`env`](mod@env) | `ris-uav-env` | the RIS world: the MDP, its seams, its trajectory and fleet views |
 //! | [`plan`] | `ris-uav-plan` | the baselines, the full-information planner, the upper bound |
+//! | [`stats`] | `ris-uav-stats` | means and 95 % confidence intervals over test scenarios and training seeds |
 //! | `ppo` (feature `ppo`, default) | `ris-uav-ppo` | PPO on tch (libtorch) for any environment of `rl`; no RIS in it |
 //! | `agents` (feature `ppo`) | `ris-uav-agents` | the learned controllers: `ppo` trained on `env`'s world, lookahead, expert iteration |
 //!
@@ -139,6 +140,8 @@ pub use ris_uav_ppo as ppo;
 pub use ris_uav_rl as rl;
 /// Configs, presets and scenario generation (`ris-uav-scenario`).
 pub use ris_uav_scenario as scenario;
+/// Means and 95 % intervals over scenarios and training seeds (`ris-uav-stats`).
+pub use ris_uav_stats as stats;
 
 /// The handful of types most programs need.
 pub mod prelude {

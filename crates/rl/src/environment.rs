@@ -262,6 +262,7 @@ pub trait Environment {
 ///     Err(RlError::BufferLength { name: "observation", expected: 4, got: 3 })
 /// ));
 /// ```
+#[inline]
 pub fn check_len(name: &'static str, got: usize, expected: usize) -> Result<(), RlError> {
     if got == expected {
         Ok(())

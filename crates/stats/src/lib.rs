@@ -1,4 +1,5 @@
-//! Means and 95 % confidence intervals of episode metrics over seeds.
+//! Means and 95 % confidence intervals of episode metrics over seeds, for
+//! the experiments and the command line.
 //!
 //! Two designs occur: episodes of one policy on `n` test scenarios
 //! ([`Interval::of`], Student's t), and episodes of `s` independently trained
@@ -6,7 +7,7 @@
 //! the training seed and the test scenario are random draws.
 //!
 //! ```
-//! use ris_uav_env::stats::Interval;
+//! use ris_uav_stats::Interval;
 //!
 //! let one = Interval::of(&[1.0, 2.0, 6.0]).unwrap();
 //! assert_eq!(one.mean, 3.0);
@@ -318,3 +319,8 @@ mod tests {
         assert!(naive < 1000, "naive covered {naive} of 2000");
     }
 }
+
+/// The crate README's example, compiled and run as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
