@@ -7,7 +7,7 @@
 #   ./scripts/docs-rs.sh            # every crate with publish != false
 #   ./scripts/docs-rs.sh ris-uav-ppo ris-uav   # only these
 #
-# docs.rs has no libtorch, so the tch-based crates (ris-uav-ppo,
+# docs.rs has no libtorch, so the tch-based crates (ris-uav-ppo, ris-uav-agents,
 # ris-uav-experiments, the ris-uav facade with its default `ppo` feature) are
 # documented with their `doc-only` feature: torch-sys's build script then links
 # and compiles nothing (it does not look at DOCS_RS itself). To be sure no

@@ -220,14 +220,18 @@ impl DeadlineRule {
     /// Whether unfinished device `i` could still finish if the UAV flew straight
     /// above it now: travel `⌈distance / V⌉` slots, then `⌈remaining / r_i⌉`
     /// slots at its best-case rate there, all by its deadline (step 1 above).
-    /// Needs [`refresh_rates`](Self::refresh_rates) for this episode first.
+    /// Needs [`refresh_rates`](Self::refresh_rates) for this episode first
+    /// (before it, and for an index past the devices, `false`).
     pub fn can_still_finish<W: WorldView + ?Sized>(&self, env: &W, i: usize) -> bool {
         let n = env.slot();
-        let d = &env.scenario().devices[i];
+        // A device the world does not have cannot finish.
+        let Some(d) = env.scenario().devices.get(i) else {
+            return false;
+        };
         if env.completed_at()[i].is_some() || d.deadline <= n {
             return false;
         }
-        let rate = self.overhead_rate[i];
+        let rate = self.overhead_rate(i);
         if rate <= 0.0 {
             return false;
         }
@@ -290,14 +294,22 @@ impl DeadlineRule {
     }
 
     /// The action that flies toward device `goal` (hovering above it once
-    /// there, or when `goal` is `None`) with the schedule of step 3.
+    /// there, or when `goal` is `None`) with the schedule of step 3; a goal
+    /// past the devices is [`EnvError::UnknownDevice`].
     pub fn act_toward<W: WorldView + ?Sized>(
         &mut self,
         env: &W,
         goal: Option<usize>,
     ) -> Result<UavAction, EnvError> {
+        let devices = &env.scenario().devices;
         let movement = match goal {
-            Some(i) => toward(env, env.scenario().devices[i].position),
+            Some(i) => {
+                let device = devices.get(i).ok_or(EnvError::UnknownDevice {
+                    index: i,
+                    devices: devices.len(),
+                })?;
+                toward(env, device.position)
+            }
             None => Move::Hover,
         };
         let schedule = self.schedule_at(env, landing(env, movement))?;

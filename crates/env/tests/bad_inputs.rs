@@ -4,7 +4,8 @@
 //! are tested at their maximum and just past it.
 
 use ris_uav_env::{
-    EnvConfig, EnvError, MAX_OBSERVED_DEVICES, Move, RisUavEnv, TrajectoryConfig, UavAction,
+    DeadlineRule, EnvConfig, EnvError, MAX_OBSERVED_DEVICES, Move, RisUavEnv, TrajectoryConfig,
+    UavAction,
 };
 use ris_uav_plan::{Planner, PlannerConfig, upper_bound};
 use ris_uav_rl::{Environment, RlError};
@@ -254,4 +255,23 @@ fn too_many_devices_for_the_upper_bound_table_are_refused() {
     c.ris.elements = 4;
     let env = RisUavEnv::new(c, EnvConfig::default()).unwrap();
     assert_invalid(upper_bound(&env), "devices.count", "1000");
+}
+
+#[test]
+fn the_deadline_rule_refuses_a_device_the_world_does_not_have() {
+    let (env, _) = started_env();
+    let mut rule = DeadlineRule::new();
+    // Before its rates are computed no device can finish, and none past the
+    // four the world has, computed or not.
+    assert!(!rule.can_still_finish(&env, 0));
+    rule.refresh_rates(&env).unwrap();
+    assert!(!rule.can_still_finish(&env, 4));
+    assert!(matches!(
+        rule.act_toward(&env, Some(4)),
+        Err(EnvError::UnknownDevice {
+            index: 4,
+            devices: 4
+        })
+    ));
+    assert!(rule.act_toward(&env, Some(3)).is_ok());
 }
