@@ -4,7 +4,7 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use ris_uav_env::{EnvError, Policy, RisUavEnv, TrajectoryView, UavAction};
+use ris_uav_env::{EnvError, Move, Policy, RisUavEnv, TrajectoryView, UavAction};
 use ris_uav_rl::Environment;
 
 use ris_uav_ppo::{Agent, PpoError};
@@ -78,7 +78,7 @@ pub struct ControllerPolicy {
     greedy: bool,
     rng: ChaCha8Rng,
     obs: Vec<f32>,
-    mask: [bool; 5],
+    mask: [bool; Move::ALL.len()],
 }
 
 impl ControllerPolicy {
@@ -98,7 +98,7 @@ impl ControllerPolicy {
             view,
             greedy,
             rng: ChaCha8Rng::seed_from_u64(0),
-            mask: [true; 5],
+            mask: [true; Move::ALL.len()],
         })
     }
 

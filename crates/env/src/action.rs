@@ -81,7 +81,7 @@ impl UavAction {
 impl PolicyAction for UavAction {
     fn initial(space: &ActionSpace) -> Result<Self, RlError> {
         match space {
-            ActionSpace::ChoiceAndSubset { choices: 5, .. } => {
+            ActionSpace::ChoiceAndSubset { choices, .. } if *choices == Move::ALL.len() => {
                 Ok(UavAction::new(Move::Hover, Vec::new()))
             }
             other => Err(RlError::UnsupportedActionSpace {
