@@ -65,3 +65,8 @@ pub use fleet_controller::{
 };
 pub use lookahead::{FleetMoves, Lookahead, LookaheadConfig, PolicyMoves, fly_fleet_lookahead};
 pub use policy::{AgentPolicy, ControllerPolicy};
+
+/// The crate README's example, compiled as a doctest so it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
