@@ -91,7 +91,7 @@ impl TrajectoryConfig {
 #[derive(Debug, Clone)]
 pub struct TrajectoryView {
     config: TrajectoryConfig,
-    greedy: DeadlineRule,
+    rule: DeadlineRule,
     /// Scratch: `(deadline, distance, device)` of the observed candidates.
     ranked: Vec<(u32, f64, usize)>,
 }
@@ -102,7 +102,7 @@ impl TrajectoryView {
         config.validate()?;
         Ok(TrajectoryView {
             config,
-            greedy: DeadlineRule::new(),
+            rule: DeadlineRule::new(),
             ranked: Vec::new(),
         })
     }
@@ -142,7 +142,7 @@ impl TrajectoryView {
 
     /// Forgets the per-episode rates (call at each reset).
     pub fn reset(&mut self) {
-        self.greedy.forget_rates();
+        self.rule.forget_rates();
     }
 
     /// The moves that stay inside the area (hovering always does).
@@ -166,9 +166,9 @@ impl TrajectoryView {
         choice: usize,
     ) -> Result<UavAction, EnvError> {
         let movement = Move::from_index(choice)?;
-        self.greedy.refresh_rates(env)?;
+        self.rule.refresh_rates(env)?;
         let at = env.target_of(movement).unwrap_or(env.position());
-        let schedule = self.greedy.schedule_at(env, at)?;
+        let schedule = self.rule.schedule_at(env, at)?;
         Ok(UavAction::new(movement, schedule))
     }
 
@@ -179,7 +179,7 @@ impl TrajectoryView {
         obs: &mut [f32],
     ) -> Result<(), EnvError> {
         check_len("observation", obs.len(), self.observation_len())?;
-        self.greedy.refresh_rates(env)?;
+        self.rule.refresh_rates(env)?;
         let sc = &env.scenario().config;
         let (x_max, y_max) = (sc.area.size_x_m, sc.area.size_y_m);
         let n = env.slot();
@@ -211,7 +211,7 @@ impl TrajectoryView {
             let d = &env.scenario().devices[i];
             let remaining = (d.data_bits - env.fetched()[i]).max(0.0);
             let travel = if v > 0.0 { (dist / v).ceil() } else { 0.0 };
-            let rate = self.greedy.overhead_rate(i);
+            let rate = self.rule.overhead_rate(i);
             let need = if rate > 0.0 {
                 (remaining / rate).ceil()
             } else {
@@ -229,7 +229,7 @@ impl TrajectoryView {
                 remaining / d.data_bits,
                 (need / w).min(3.0),
                 (slack / w).clamp(-2.0, 4.0),
-                f64::from(u8::from(self.greedy.can_still_finish(env, i))),
+                f64::from(u8::from(self.rule.can_still_finish(env, i))),
                 moves(d.position.x - here.x),
                 moves(d.position.y - here.y),
             ];

@@ -175,12 +175,6 @@ impl GreedyDeadline {
         }
     }
 
-    /// The rule it plays, for other policies that schedule the same way
-    /// (lookaheads, planners): [`DeadlineRule::schedule_at`] and the rest.
-    pub fn rule_mut(&mut self) -> &mut DeadlineRule {
-        &mut self.rule
-    }
-
     /// The schedule of the rule's step 3 for the UAV landing at `at`
     /// ([`DeadlineRule::schedule_at`]).
     pub fn schedule_at<W: WorldView + ?Sized>(
